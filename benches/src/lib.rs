@@ -1,0 +1,1 @@
+//! Shared models for the benchmarks (work in progress).

@@ -1,0 +1,2 @@
+//! The `bearing` command line (work in progress).
+fn main() {}

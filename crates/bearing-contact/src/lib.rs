@@ -1,0 +1,2 @@
+//! bearing-contact (work in progress).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! bearing-dynamics (work in progress).
+#![warn(missing_docs)]

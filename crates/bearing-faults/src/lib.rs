@@ -1,0 +1,2 @@
+//! bearing-faults (work in progress).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! bearing-integrators (work in progress).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! bearing-kinematics (work in progress).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! bearing-signal (work in progress).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! bearing-validation (work in progress).
+#![warn(missing_docs)]
