@@ -1,1 +1,5 @@
-//! Shared models for the benchmarks (work in progress).
+//! Models shared by the criterion benchmarks in `benches/` and by tests, so both measure the same
+//! problems.
+#![warn(missing_docs)]
+
+pub mod integrator_models;

@@ -1,0 +1,7 @@
+//! Benchmarks: dynamics (placeholder until its issue lands).
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn placeholder(_c: &mut Criterion) {}
+
+criterion_group!(benches, placeholder);
+criterion_main!(benches);

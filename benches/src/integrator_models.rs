@@ -1,0 +1,1 @@
+//! Test models for the integrator benchmarks (filled in by the integrators issue).
