@@ -1,2 +1,568 @@
-//! bearing-kinematics (work in progress).
+//! Rolling-bearing geometry, race speeds, characteristic frequencies and ball angles.
+//!
+//! # Guide
+//!
+//! * [`Geometry`] is a validated bearing geometry (number of balls, ball and pitch diameters,
+//!   contact angle, radial clearance). Build it with [`Geometry::new`], a preset
+//!   ([`Geometry::paper_mb_er_16k`], [`Geometry::cwru_6205`], [`Geometry::mfpt_nice`]) or from
+//!   RON/serde through [`GeometrySpec`] (angles in degrees at that interface).
+//! * [`RaceSpeeds`] holds the rotation rates of the inner and outer race in Hz.
+//! * [`Geometry::frequencies`] gives the kinematic (no-slip) [`CharacteristicFrequencies`]:
+//!   cage, ball spin, ball pass outer/inner race, varying compliance; [`CharacteristicFrequencies::multiples`]
+//!   divides them by the relative race rate.
+//! * [`base_angle_rad`] / [`ball_angle_rad`] give the angular position of ball `j` (1-based, as in
+//!   the paper), measured from +x.
+//!
+//! # Formulas
+//!
+//! With γ = (D_b / D) cos α, inner race at f_i, outer race at f_o, load direction rotating at
+//! f_load (Harris & Kotzalas, *Rolling Bearing Analysis*, 5th ed., vol. 1, ch. 8 "Bearing
+//! kinematics"; Chen, Deng, Wang, He, Sensors 2022, 22, 8346, Table 2):
+//!
+//! * cage:               f_c  = ½ [f_i (1 − γ) + f_o (1 + γ)]
+//! * ball spin:          f_b  = (D / (2 D_b)) (1 − γ²) |f_o − f_i|  (once per ball revolution; CWRU's "BSF" is 2 f_b)
+//! * ball pass, outer:   BPFO = N |f_c − f_o|
+//! * ball pass, inner:   BPFI = N |f_c − f_i|
+//! * varying compliance: f_VC = N |f_c − f_load|
+//!
+//! # Example
+//!
+//! ```
+//! use bearing_kinematics::{Geometry, RaceSpeeds};
+//!
+//! // The paper's MB-ER-16K bearing, outer race turning at 3600 rpm, inner race fixed.
+//! let geometry = Geometry::paper_mb_er_16k();
+//! let speeds = RaceSpeeds::outer_rotating_rpm(3600.0)?;
+//! let f = geometry.frequencies(&speeds);
+//! assert!((f.cage_hz - 36.058).abs() < 1e-3);
+//! assert!((f.ball_spin_hz - 142.506).abs() < 1e-3);
+//! assert!((f.varying_compliance_hz - 324.52).abs() < 1e-2);
+//! let m = f.multiples();
+//! assert!((m.ball_spin - 2.375).abs() < 5e-4);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+/// Error for an invalid bearing geometry or ball index. Every variant names the offending field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// A real-valued field has a value outside its admissible range.
+    #[error("{field} = {value} {reason}")]
+    Invalid {
+        /// Name of the field (as in [`GeometrySpec`]).
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What is wrong, e.g. "must be positive".
+        reason: &'static str,
+    },
+    /// A field must be strictly smaller than another field.
+    #[error("{field} = {value} must be smaller than {limit_field} = {limit}")]
+    NotSmaller {
+        /// Name of the field that is too large.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// Name of the field it must stay below.
+        limit_field: &'static str,
+        /// The value of that field.
+        limit: f64,
+    },
+    /// Fewer than three balls.
+    #[error("n_balls = {n_balls} must be at least 3")]
+    TooFewBalls {
+        /// The rejected number of balls.
+        n_balls: usize,
+    },
+    /// A ball index outside 1..=N.
+    #[error("ball index j = {j} is out of range 1..={n_balls} (ball indices are 1-based)")]
+    BallIndex {
+        /// The rejected (1-based) index.
+        j: usize,
+        /// The number of balls.
+        n_balls: usize,
+    },
+}
+
+impl GeometryError {
+    /// Name of the field the error is about (`"j"` for a ball index).
+    pub fn field(&self) -> &'static str {
+        match self {
+            GeometryError::Invalid { field, .. } | GeometryError::NotSmaller { field, .. } => field,
+            GeometryError::TooFewBalls { .. } => "n_balls",
+            GeometryError::BallIndex { .. } => "j",
+        }
+    }
+}
+
+/// Error for invalid race speeds.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpeedError {
+    /// A speed is NaN or infinite.
+    #[error("{field} = {value} must be finite")]
+    NonFinite {
+        /// Name of the field (`inner_hz`, `outer_hz` or `speed_rpm`).
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+}
+
+/// Plain, unvalidated description of a bearing geometry: the serde / RON form of [`Geometry`].
+///
+/// Angles are in degrees here (user interface); [`Geometry`] stores radians.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// Number of balls N (≥ 3).
+    pub n_balls: usize,
+    /// Ball diameter D_b, m.
+    pub ball_diameter_m: f64,
+    /// Pitch diameter D, m.
+    pub pitch_diameter_m: f64,
+    /// Contact angle α in degrees, in [0, 90). Default 0.
+    #[serde(default)]
+    pub contact_angle_deg: f64,
+    /// Radial clearance ε, m (≥ 0). Default 0.
+    #[serde(default)]
+    pub radial_clearance_m: f64,
+}
+
+/// A validated rolling-bearing geometry.
+///
+/// Invariants (checked by [`Geometry::new`] and on deserialisation): N ≥ 3, all values finite,
+/// 0 < D_b < D, 0 ≤ α < 90°, ε ≥ 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GeometrySpec", into = "GeometrySpec")]
+pub struct Geometry {
+    n_balls: usize,
+    ball_diameter_m: f64,
+    pitch_diameter_m: f64,
+    contact_angle_rad: f64,
+    radial_clearance_m: f64,
+}
+
+fn check_finite(field: &'static str, value: f64) -> Result<(), GeometryError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(GeometryError::Invalid {
+            field,
+            value,
+            reason: "must be finite",
+        })
+    }
+}
+
+impl Geometry {
+    /// Builds a validated geometry. Angles in radians.
+    ///
+    /// # Errors
+    /// [`GeometryError`] naming the field if N < 3, a value is not finite, D_b ≤ 0, D ≤ 0,
+    /// D_b ≥ D, α outside [0, π/2) or ε < 0.
+    pub fn new(
+        n_balls: usize,
+        ball_diameter_m: f64,
+        pitch_diameter_m: f64,
+        contact_angle_rad: f64,
+        radial_clearance_m: f64,
+    ) -> Result<Geometry, GeometryError> {
+        if n_balls < 3 {
+            return Err(GeometryError::TooFewBalls { n_balls });
+        }
+        check_finite("ball_diameter_m", ball_diameter_m)?;
+        check_finite("pitch_diameter_m", pitch_diameter_m)?;
+        check_finite("contact_angle_rad", contact_angle_rad)?;
+        check_finite("radial_clearance_m", radial_clearance_m)?;
+        if ball_diameter_m <= 0.0 {
+            return Err(GeometryError::Invalid {
+                field: "ball_diameter_m",
+                value: ball_diameter_m,
+                reason: "must be positive",
+            });
+        }
+        if pitch_diameter_m <= 0.0 {
+            return Err(GeometryError::Invalid {
+                field: "pitch_diameter_m",
+                value: pitch_diameter_m,
+                reason: "must be positive",
+            });
+        }
+        if ball_diameter_m >= pitch_diameter_m {
+            return Err(GeometryError::NotSmaller {
+                field: "ball_diameter_m",
+                value: ball_diameter_m,
+                limit_field: "pitch_diameter_m",
+                limit: pitch_diameter_m,
+            });
+        }
+        if !(0.0..FRAC_PI_2).contains(&contact_angle_rad) {
+            return Err(GeometryError::Invalid {
+                field: "contact_angle_rad",
+                value: contact_angle_rad,
+                reason: "must lie in [0, pi/2)",
+            });
+        }
+        if radial_clearance_m < 0.0 {
+            return Err(GeometryError::Invalid {
+                field: "radial_clearance_m",
+                value: radial_clearance_m,
+                reason: "must not be negative",
+            });
+        }
+        Ok(Geometry {
+            n_balls,
+            ball_diameter_m,
+            pitch_diameter_m,
+            contact_angle_rad,
+            radial_clearance_m,
+        })
+    }
+
+    /// The paper's MB-ER-16K deep-groove bearing (Chen et al. 2022, Table 1):
+    /// N = 9, D_b = 7.94 mm, D = 39.32 mm, α = 0, ε = 0.
+    pub fn paper_mb_er_16k() -> Geometry {
+        Geometry {
+            n_balls: 9,
+            ball_diameter_m: 7.94e-3,
+            pitch_diameter_m: 39.32e-3,
+            contact_angle_rad: 0.0,
+            radial_clearance_m: 0.0,
+        }
+    }
+
+    /// SKF 6205-2RS JEM, CWRU drive-end bearing: N = 9, D_b = 0.3126 in = 7.940040 mm,
+    /// D = 1.537 in = 39.03980 mm, α = 0, ε = 0 (values of the recordings' manifest.ron).
+    pub fn cwru_6205() -> Geometry {
+        Geometry {
+            n_balls: 9,
+            ball_diameter_m: 7.940040e-3,
+            pitch_diameter_m: 3.903980e-2,
+            contact_angle_rad: 0.0,
+            radial_clearance_m: 0.0,
+        }
+    }
+
+    /// NICE bearing of the MFPT fault data set: N = 8, D_b = 0.235 in = 5.969 mm,
+    /// D = 1.245 in = 31.623 mm, α = 0, ε = 0 (values of the recordings' manifest.ron).
+    pub fn mfpt_nice() -> Geometry {
+        Geometry {
+            n_balls: 8,
+            ball_diameter_m: 5.969e-3,
+            pitch_diameter_m: 3.1623e-2,
+            contact_angle_rad: 0.0,
+            radial_clearance_m: 0.0,
+        }
+    }
+
+    /// Number of balls N.
+    pub fn n_balls(&self) -> usize {
+        self.n_balls
+    }
+
+    /// Ball diameter D_b, m.
+    pub fn ball_diameter_m(&self) -> f64 {
+        self.ball_diameter_m
+    }
+
+    /// Pitch diameter D, m.
+    pub fn pitch_diameter_m(&self) -> f64 {
+        self.pitch_diameter_m
+    }
+
+    /// Contact angle α, rad.
+    pub fn contact_angle_rad(&self) -> f64 {
+        self.contact_angle_rad
+    }
+
+    /// Radial clearance ε, m.
+    pub fn radial_clearance_m(&self) -> f64 {
+        self.radial_clearance_m
+    }
+
+    /// γ = (D_b / D) cos α, in [0, 1).
+    pub fn gamma(&self) -> f64 {
+        self.ball_diameter_m / self.pitch_diameter_m * self.contact_angle_rad.cos()
+    }
+
+    /// Signed cage rotation rate f_c = ½ [f_i (1 − γ) + f_o (1 + γ)], Hz (Harris & Kotzalas, ch. 8).
+    pub fn cage_rate_hz(&self, speeds: &RaceSpeeds) -> f64 {
+        let g = self.gamma();
+        0.5 * (speeds.inner_hz * (1.0 - g) + speeds.outer_hz * (1.0 + g))
+    }
+
+    /// Signed cage angular rate ω_c = 2π f_c, rad/s (the ω_c of the ball angle θ_j(t)).
+    pub fn cage_angular_rate_rad_s(&self, speeds: &RaceSpeeds) -> f64 {
+        TAU * self.cage_rate_hz(speeds)
+    }
+
+    /// Characteristic frequencies with a fixed load direction (f_load = 0, e.g. gravity).
+    pub fn frequencies(&self, speeds: &RaceSpeeds) -> CharacteristicFrequencies {
+        self.frequencies_with_load_rotation(speeds, 0.0)
+    }
+
+    /// Characteristic frequencies with the load direction rotating at `load_rotation_hz`
+    /// (f_VC = N |f_c − f_load|; the other frequencies do not depend on the load).
+    pub fn frequencies_with_load_rotation(
+        &self,
+        speeds: &RaceSpeeds,
+        load_rotation_hz: f64,
+    ) -> CharacteristicFrequencies {
+        let g = self.gamma();
+        let n = self.n_balls as f64;
+        let fc = self.cage_rate_hz(speeds);
+        let rel = speeds.relative_hz();
+        let fb = self.pitch_diameter_m / (2.0 * self.ball_diameter_m) * (1.0 - g * g) * rel;
+        CharacteristicFrequencies {
+            cage_hz: fc.abs(),
+            ball_spin_hz: fb,
+            ball_spin_twice_hz: 2.0 * fb,
+            bpfo_hz: n * (fc - speeds.outer_hz).abs(),
+            bpfi_hz: n * (fc - speeds.inner_hz).abs(),
+            varying_compliance_hz: n * (fc - load_rotation_hz).abs(),
+            reference_hz: rel,
+        }
+    }
+}
+
+impl TryFrom<GeometrySpec> for Geometry {
+    type Error = GeometryError;
+
+    fn try_from(spec: GeometrySpec) -> Result<Geometry, GeometryError> {
+        let deg = spec.contact_angle_deg;
+        if !deg.is_finite() {
+            return Err(GeometryError::Invalid {
+                field: "contact_angle_deg",
+                value: deg,
+                reason: "must be finite",
+            });
+        }
+        if !(0.0..90.0).contains(&deg) {
+            return Err(GeometryError::Invalid {
+                field: "contact_angle_deg",
+                value: deg,
+                reason: "must lie in [0, 90)",
+            });
+        }
+        // 89.999... degrees may round to exactly pi/2 in radians; clamp below it.
+        let rad = deg.to_radians().min(FRAC_PI_2.next_down_compat());
+        Geometry::new(
+            spec.n_balls,
+            spec.ball_diameter_m,
+            spec.pitch_diameter_m,
+            rad,
+            spec.radial_clearance_m,
+        )
+    }
+}
+
+/// `f64::next_down` is not stable on the MSRV; a local equivalent for positive finite values.
+trait NextDown {
+    fn next_down_compat(self) -> f64;
+}
+
+impl NextDown for f64 {
+    fn next_down_compat(self) -> f64 {
+        f64::from_bits(self.to_bits() - 1)
+    }
+}
+
+impl From<Geometry> for GeometrySpec {
+    fn from(g: Geometry) -> GeometrySpec {
+        GeometrySpec {
+            n_balls: g.n_balls,
+            ball_diameter_m: g.ball_diameter_m,
+            pitch_diameter_m: g.pitch_diameter_m,
+            contact_angle_deg: g.contact_angle_rad.to_degrees(),
+            radial_clearance_m: g.radial_clearance_m,
+        }
+    }
+}
+
+/// Which race turns (the other is fixed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum RotatingRace {
+    /// Inner race (shaft) turns, outer race fixed (CWRU, MFPT).
+    Inner,
+    /// Outer race turns, inner race fixed (the paper's flywheel bearing).
+    Outer,
+}
+
+/// Rotation rates of the two races, Hz (signed: both measured in the same sense).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RaceSpeeds {
+    /// Inner race rotation rate f_i, Hz.
+    pub inner_hz: f64,
+    /// Outer race rotation rate f_o, Hz.
+    pub outer_hz: f64,
+}
+
+fn check_speed(field: &'static str, value: f64) -> Result<(), SpeedError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SpeedError::NonFinite { field, value })
+    }
+}
+
+impl RaceSpeeds {
+    /// Race speeds from the two rates in Hz.
+    ///
+    /// # Errors
+    /// [`SpeedError::NonFinite`] naming `inner_hz` or `outer_hz`.
+    pub fn new(inner_hz: f64, outer_hz: f64) -> Result<RaceSpeeds, SpeedError> {
+        check_speed("inner_hz", inner_hz)?;
+        check_speed("outer_hz", outer_hz)?;
+        Ok(RaceSpeeds { inner_hz, outer_hz })
+    }
+
+    /// Outer race turning at `speed_rpm`, inner race fixed (the paper's case).
+    ///
+    /// # Errors
+    /// [`SpeedError::NonFinite`] if `speed_rpm` is not finite.
+    pub fn outer_rotating_rpm(speed_rpm: f64) -> Result<RaceSpeeds, SpeedError> {
+        Self::from_rpm(RotatingRace::Outer, speed_rpm)
+    }
+
+    /// Inner race turning at `speed_rpm`, outer race fixed (CWRU, MFPT).
+    ///
+    /// # Errors
+    /// [`SpeedError::NonFinite`] if `speed_rpm` is not finite.
+    pub fn inner_rotating_rpm(speed_rpm: f64) -> Result<RaceSpeeds, SpeedError> {
+        Self::from_rpm(RotatingRace::Inner, speed_rpm)
+    }
+
+    /// The `rotating` race turning at `speed_rpm`, the other fixed.
+    ///
+    /// # Errors
+    /// [`SpeedError::NonFinite`] if `speed_rpm` is not finite.
+    pub fn from_rpm(rotating: RotatingRace, speed_rpm: f64) -> Result<RaceSpeeds, SpeedError> {
+        check_speed("speed_rpm", speed_rpm)?;
+        let hz = speed_rpm / 60.0;
+        Ok(match rotating {
+            RotatingRace::Inner => RaceSpeeds {
+                inner_hz: hz,
+                outer_hz: 0.0,
+            },
+            RotatingRace::Outer => RaceSpeeds {
+                inner_hz: 0.0,
+                outer_hz: hz,
+            },
+        })
+    }
+
+    /// Relative race rate |f_o − f_i|, Hz.
+    pub fn relative_hz(&self) -> f64 {
+        (self.outer_hz - self.inner_hz).abs()
+    }
+}
+
+/// Kinematic characteristic frequencies of a bearing, Hz (all non-negative).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CharacteristicFrequencies {
+    /// Cage (fundamental train) frequency |f_c|.
+    pub cage_hz: f64,
+    /// Ball spin frequency f_b: once per ball revolution about its own axis (the paper's f_b).
+    pub ball_spin_hz: f64,
+    /// 2 f_b: a ball defect strikes both races once per ball revolution (CWRU's "BSF").
+    pub ball_spin_twice_hz: f64,
+    /// Ball pass frequency, outer race: N |f_c − f_o|.
+    pub bpfo_hz: f64,
+    /// Ball pass frequency, inner race: N |f_c − f_i|.
+    pub bpfi_hz: f64,
+    /// Varying-compliance frequency N |f_c − f_load|.
+    pub varying_compliance_hz: f64,
+    /// Reference rate for [`CharacteristicFrequencies::multiples`]: |f_o − f_i|. With one race
+    /// fixed this is the rotating race's rate; with both turning it is their relative rate.
+    pub reference_hz: f64,
+}
+
+/// Characteristic frequencies as multiples of [`CharacteristicFrequencies::reference_hz`]
+/// (dimensionless "orders"). All NaN when the reference rate is 0 (no relative race motion).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CharacteristicMultiples {
+    /// Cage (FTF) multiple.
+    pub cage: f64,
+    /// Ball spin multiple (f_b / reference).
+    pub ball_spin: f64,
+    /// Twice the ball spin multiple (CWRU's BSF).
+    pub ball_spin_twice: f64,
+    /// BPFO multiple.
+    pub bpfo: f64,
+    /// BPFI multiple.
+    pub bpfi: f64,
+    /// Varying-compliance multiple.
+    pub varying_compliance: f64,
+}
+
+impl CharacteristicFrequencies {
+    /// Each frequency divided by `reference_hz` = |f_o − f_i| (the rotating race's rate when
+    /// the other race is fixed). All fields are NaN if `reference_hz` is 0 or not finite.
+    pub fn multiples(&self) -> CharacteristicMultiples {
+        let r = self.reference_hz;
+        let div = |x: f64| {
+            if r > 0.0 && r.is_finite() {
+                x / r
+            } else {
+                f64::NAN
+            }
+        };
+        CharacteristicMultiples {
+            cage: div(self.cage_hz),
+            ball_spin: div(self.ball_spin_hz),
+            ball_spin_twice: div(self.ball_spin_twice_hz),
+            bpfo: div(self.bpfo_hz),
+            bpfi: div(self.bpfi_hz),
+            varying_compliance: div(self.varying_compliance_hz),
+        }
+    }
+}
+
+/// Checks a 1-based ball index: `1 <= j <= n_balls`.
+///
+/// # Errors
+/// [`GeometryError::BallIndex`] otherwise.
+pub fn validate_ball_index(j: usize, n_balls: usize) -> Result<(), GeometryError> {
+    if (1..=n_balls).contains(&j) {
+        Ok(())
+    } else {
+        Err(GeometryError::BallIndex { j, n_balls })
+    }
+}
+
+/// Base angle of ball `j` (1-based), 2π (j − 1) / N, rad, measured from +x (model.md §1).
+///
+/// Does not validate `j` (use [`validate_ball_index`]); never panics (j = 0 gives −2π/N).
+#[inline]
+pub fn base_angle_rad(j: usize, n_balls: usize) -> f64 {
+    TAU * (j as f64 - 1.0) / n_balls as f64
+}
+
+/// Angle of ball `j` (1-based) at time `t_s`: θ_j(t) = 2π (j − 1)/N + ω_c t + θ_0, rad
+/// (model.md §1; Chen et al. 2022). Not reduced modulo 2π.
+#[inline]
+pub fn ball_angle_rad(
+    j: usize,
+    n_balls: usize,
+    cage_angular_rate_rad_s: f64,
+    t_s: f64,
+    theta0_rad: f64,
+) -> f64 {
+    base_angle_rad(j, n_balls) + cage_angular_rate_rad_s * t_s + theta0_rad
+}
+
+/// Reduces an angle to [0, 2π).
+#[inline]
+pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
+    let r = angle_rad.rem_euclid(TAU);
+    // rem_euclid can return exactly TAU for tiny negative inputs due to rounding.
+    if r >= TAU {
+        0.0
+    } else {
+        r
+    }
+}
