@@ -79,7 +79,7 @@ fn stiffness_must_stay_positive() {
         .contains("stiffness_change"));
     // Two faults of ξ = -0.6 each on ball 1: each valid alone, together not.
     let g = Fault::CageFriction(CageFriction::new(vec![1], -0.6, 1e-4));
-    assert!(FaultModel::resolve(&[g.clone()], 9, &paper_rates(), 0.0).is_ok());
+    assert!(FaultModel::resolve(std::slice::from_ref(&g), 9, &paper_rates(), 0.0).is_ok());
     let e = FaultModel::resolve(&[g.clone(), g], 9, &paper_rates(), 0.0).unwrap_err();
     assert!(e.to_string().contains("ball 1"), "{e}");
     // Negative ξ is fine.
