@@ -332,6 +332,9 @@ pub enum HertzMethod {
     /// Closed forms of Brewe & Hamrock, "Simplified solution for elliptical-contact deformation
     /// between two elastic solids", J. Lubr. Technol. 99(4), 485–487, 1977:
     /// κ ≈ 1.0339 (R_y/R_x)^0.636, 𝓔 ≈ 1.0003 + 0.5968 R_x/R_y, 𝒦 ≈ 1.5277 + 0.6023 ln(R_y/R_x).
+    /// Measured against [`HertzMethod::Exact`] (test `brewe_hamrock_against_exact`): for
+    /// 1 ≤ R_y/R_x ≤ 40 κ within 3.4 %, 𝒦 2.8 %, 𝓔 1.7 %, K within 8.7 % (worst for the circle)
+    /// and 2.3 % for 2.5 ≤ R_y/R_x ≤ 40; beyond 40 the κ fit drifts (6.3 % at 100).
     BreweHamrock,
 }
 
@@ -380,18 +383,21 @@ pub fn complete_elliptic_integrals(m: f64) -> Result<(f64, f64), ContactError> {
 fn agm_elliptic(m: f64) -> (f64, f64) {
     let mut a = 1.0_f64;
     let mut b = (1.0 - m).sqrt();
+    // c_n² = a_n² − b_n²; the recurrence c_{n+1} = c_n² / (4 a_{n+1}) avoids the cancellation
+    // of (a_n − b_n)/2 once a_n ≈ b_n.
+    let mut c = m.sqrt();
     let mut sum = 0.5 * m;
     let mut weight = 0.5;
     for _ in 0..64 {
-        let c = 0.5 * (a - b);
-        weight *= 2.0;
-        sum += weight * c * c;
-        let a_next = 0.5 * (a + b);
-        b = (a * b).sqrt();
-        a = a_next;
-        if c.abs() <= 1e-17 * a {
+        if c <= f64::EPSILON * a {
             break;
         }
+        let a_next = 0.5 * (a + b);
+        c = c * c / (4.0 * a_next);
+        b = (a * b).sqrt();
+        a = a_next;
+        weight *= 2.0;
+        sum += weight * c * c;
     }
     let k = PI / (2.0 * a);
     (k, k * (1.0 - sum))
