@@ -43,7 +43,10 @@
 //!
 //! against the paper's K = 9.39e9 N/m^1.5 (Table 1, which gives neither conformities nor
 //! material). The Brewe–Hamrock value matches the paper's to 3 digits (−0.03 %); the exact
-//! solution is 1.2 % lower. The test `paper_bearing_load_deflection_factor` pins these numbers.
+//! solution is 1.15 % lower. K is far more sensitive to the (unpublished) conformity than to
+//! the method: with the exact method, f = 0.51 gives 1.188e10, 0.53 gives 8.09e9 N/m^1.5
+//! (+28 % / −13 %), and E = 208 GPa instead of 207.5 GPa gives 9.304e9. The test
+//! `paper_bearing_load_deflection_factor` pins these numbers.
 //!
 //! # Example
 //!

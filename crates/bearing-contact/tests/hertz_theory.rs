@@ -320,7 +320,28 @@ fn paper_bearing_load_deflection_factor() {
         outer: 0.51,
     };
     let stiffer = load_deflection_factor(&g, tight, steel, HertzMethod::Exact).unwrap();
-    assert!(stiffer.total_n_per_m15 > exact.total_n_per_m15);
+    assert!(
+        rel(stiffer.total_n_per_m15, 1.1881e10) < 1e-4,
+        "{:.5e}",
+        stiffer.total_n_per_m15
+    );
+    let loose = Conformity {
+        inner: 0.53,
+        outer: 0.53,
+    };
+    let softer = load_deflection_factor(&g, loose, steel, HertzMethod::Exact).unwrap();
+    assert!(
+        rel(softer.total_n_per_m15, 8.0923e9) < 1e-4,
+        "{:.5e}",
+        softer.total_n_per_m15
+    );
+    let e208 = Material {
+        elastic_modulus_pa: 208e9,
+        poisson_ratio: 0.3,
+    };
+    let k208 = load_deflection_factor(&g, Conformity::typical(), e208, HertzMethod::Exact).unwrap();
+    // K ∝ E*: exactly the ratio of the moduli.
+    assert!(rel(k208.total_n_per_m15 / exact.total_n_per_m15, 208.0 / 207.5) < 1e-14);
 }
 
 #[test]
