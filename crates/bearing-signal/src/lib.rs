@@ -1,2 +1,79 @@
-//! bearing-signal (work in progress).
+//! # bearing-signal
+//!
+//! Vibration signal analysis for bearing diagnosis, independent of any bearing model:
+//!
+//! | module | what |
+//! |---|---|
+//! | [`window`] | Rectangular, Hann, FlatTop windows; coherent gain, ENBW, scalloping, kernels |
+//! | [`spectrum`] | amplitude-correct single-sided spectra, Welch PSD (V²/Hz), [`FrequencyAxis`], the plan-caching [`SpectrumAnalyzer`] |
+//! | [`envelope`] | analytic signal and Hilbert envelope by FFT (any length), envelope / squared-envelope spectra, demodulation [`Band`] |
+//! | [`filter`] | Butterworth SOS (bilinear transform), zero-phase `filtfilt`, [`decimate`] |
+//! | [`stats`] | RMS, peak, crest factor, skewness, kurtosis (non-excess, Gaussian = 3) |
+//! | [`lines`] | line amplitudes at known frequencies: [`Estimator::PeakSearch`] (interpolated, with a resolution guard) and [`Estimator::LeastSquares`] |
+//! | [`sidebands`] | sideband families `f ± k s` and the ratios R_L, R_U of Chen et al. (2022) |
+//! | [`kurtogram`] | STFT spectral kurtosis and Antoni's fast kurtogram (best demodulation band) |
+//! | [`error`] | [`SignalError`]: every error names its field |
+//!
+//! Units: seconds, hertz, radians; amplitudes in the units of the input signal. All results are
+//! `serde`-serialisable. Functions that take an analyzer reuse its FFT plans and buffers; the free
+//! functions of the same name create a temporary one.
+//!
+//! **Resolution trap** (model.md §7): lines 1.73 Hz apart are not separable in a 1 s record.
+//! Every line estimate says which [`Estimator`] produced it and whether it is `resolved`; prefer
+//! [`Estimator::LeastSquares`] with the full set of known lines as context.
+//!
+//! ```
+//! use bearing_signal::{Estimator, EnvelopeOptions, SpectrumAnalyzer};
+//! use std::f64::consts::PI;
+//! // An amplitude-modulated carrier: 2 kHz carrier, 50 Hz modulation of depth 0.3, fs 10 kHz, 1 s.
+//! let fs = 10_000.0;
+//! let x: Vec<f64> = (0..10_000)
+//!     .map(|i| {
+//!         let t = i as f64 / fs;
+//!         (1.0 + 0.3 * (2.0 * PI * 50.0 * t).cos()) * (2.0 * PI * 2000.0 * t).cos()
+//!     })
+//!     .collect();
+//! let mut analyzer = SpectrumAnalyzer::new();
+//! let es = analyzer.envelope_spectrum(&x, fs, &EnvelopeOptions::default())?;
+//! let (f_peak, a_peak) = es.spectrum.peak_in(10.0, 500.0).unwrap();
+//! assert!((f_peak - 50.0).abs() < 1e-9 && (a_peak - 0.3).abs() < 1e-9);
+//!
+//! // The same line by least squares, in the raw signal: the 2050 Hz sideband has amplitude 0.15.
+//! let fit = analyzer.estimate_lines(&x, fs, &[2050.0], &[1950.0, 2000.0], &Estimator::LeastSquares)?;
+//! assert!((fit.lines[0].amplitude - 0.15).abs() < 1e-9 && fit.all_resolved);
+//! # Ok::<(), bearing_signal::SignalError>(())
+//! ```
 #![warn(missing_docs)]
+
+pub mod envelope;
+pub mod error;
+pub mod filter;
+pub mod kurtogram;
+pub mod lines;
+pub mod sidebands;
+pub mod spectrum;
+pub mod stats;
+pub mod window;
+
+pub use envelope::{
+    analytic_signal, envelope_spectrum, hilbert_envelope, Band, EnvelopeOptions, EnvelopeSpectrum,
+};
+pub use error::{Result, SignalError};
+pub use filter::{bandpass_zero_phase, decimate, Biquad, Decimated, SosFilter};
+pub use kurtogram::{
+    fast_kurtogram, kurtogram_levels, Kurtogram, KurtogramBand, KurtogramOptions, SpectralKurtosis,
+};
+pub use lines::{
+    estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines, Estimator,
+    LineEstimate, LineFit, LEAST_SQUARES_MIN_CYCLES,
+};
+pub use realfft::num_complex::Complex64;
+pub use sidebands::{
+    sideband_family, sideband_ratio, SidebandFamily, SidebandRatio, UnresolvedLine,
+};
+pub use spectrum::{
+    amplitude_spectrum, resolution_hz, welch_psd, AmplitudeSpectrum, FrequencyAxis,
+    PowerSpectralDensity, SpectrumAnalyzer, SpectrumOptions, WelchOptions,
+};
+pub use stats::{crest_factor, kurtosis, peak, rms, skewness, statistics, Statistics};
+pub use window::Window;

@@ -1,0 +1,325 @@
+//! Analytic signal, Hilbert envelope and envelope spectra.
+//!
+//! The analytic signal is computed by FFT for any length n (Marple 1999, "Computing the
+//! discrete-time analytic signal via FFT", IEEE Trans. Signal Process. 47(9); the same convention
+//! as `scipy.signal.hilbert`): `Z_k = X_k · h_k` with h_0 = 1, h_k = 2 for 0 < k < n/2,
+//! h_{n/2} = 1 (even n), h_k = 0 for negative frequencies. It is evaluated with two real inverse
+//! FFTs: Re z = x (or the band-passed x) and Im z = H{x}, whose spectrum is `−j·sgn(k)·X_k`
+//! (zero at DC and Nyquist).
+//!
+//! Demodulation band: an optional [`Band`] applies an ideal, zero-phase FFT-domain band-pass
+//! before the Hilbert transform (bins with `low_hz ≤ f ≤ high_hz` kept with gain 1, all others
+//! set to 0). Its response is a brick wall on the record's own DFT grid: exactly 1 in the band,
+//! exactly 0 outside, no phase shift; the price is time-domain ringing (Gibbs) at the record
+//! edges, which the Hann window of the envelope spectrum suppresses.
+//!
+//! Envelope spectrum (model.md §7): a = x − mean(x); e = |z| (or e = |z|² for the squared
+//! envelope); e − mean(e); single-sided amplitude spectrum of e (window and zero padding as
+//! configured, scaling of [`crate::spectrum`]). For an AM signal
+//! `(1 + m cos 2πf_m t) cos 2πf_c t` the envelope spectrum shows `m` at f_m; the squared-envelope
+//! spectrum shows `2m` at f_m and `m²/2` at 2f_m.
+
+use crate::error::{check_frequency, check_sample_rate, check_signal, Result, SignalError};
+use crate::spectrum::{scale_amplitude, AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
+use crate::window::Window;
+use realfft::num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+/// A frequency band `[low_hz, high_hz]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// Lower edge, Hz (≥ 0).
+    pub low_hz: f64,
+    /// Upper edge, Hz (> low_hz, ≤ Nyquist of the record it is applied to).
+    pub high_hz: f64,
+}
+
+impl Band {
+    /// A band from its edges; errors unless `0 ≤ low_hz < high_hz` and both finite.
+    pub fn new(low_hz: f64, high_hz: f64) -> Result<Self> {
+        for (field, v) in [("band.low_hz", low_hz), ("band.high_hz", high_hz)] {
+            if !v.is_finite() {
+                return Err(SignalError::NonFinite {
+                    field,
+                    index: 0,
+                    value: v,
+                });
+            }
+        }
+        if low_hz < 0.0 {
+            return Err(SignalError::InvalidParameter {
+                field: "band.low_hz",
+                value: low_hz,
+                reason: "must be >= 0 Hz",
+            });
+        }
+        if high_hz <= low_hz {
+            return Err(SignalError::InvalidParameter {
+                field: "band.high_hz",
+                value: high_hz,
+                reason: "must be > band.low_hz",
+            });
+        }
+        Ok(Self { low_hz, high_hz })
+    }
+    /// A band from its centre and width.
+    pub fn centred(centre_hz: f64, bandwidth_hz: f64) -> Result<Self> {
+        Self::new(
+            centre_hz - 0.5 * bandwidth_hz,
+            centre_hz + 0.5 * bandwidth_hz,
+        )
+    }
+    /// Centre frequency, Hz.
+    pub fn centre_hz(&self) -> f64 {
+        0.5 * (self.low_hz + self.high_hz)
+    }
+    /// Width, Hz.
+    pub fn bandwidth_hz(&self) -> f64 {
+        self.high_hz - self.low_hz
+    }
+    /// Validates the band against a sample rate (edges ordered, high edge ≤ Nyquist).
+    pub fn check(&self, sample_rate_hz: f64) -> Result<()> {
+        Band::new(self.low_hz, self.high_hz)?;
+        check_frequency("band.low_hz", self.low_hz, sample_rate_hz)?;
+        check_frequency("band.high_hz", self.high_hz, sample_rate_hz)
+    }
+}
+
+/// Options of [`SpectrumAnalyzer::envelope_spectrum`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EnvelopeOptions {
+    /// Demodulation band (ideal FFT-domain band-pass before the Hilbert transform); `None`: full band.
+    pub band: Option<Band>,
+    /// Squared envelope `|z|²` instead of `|z|`.
+    pub squared: bool,
+    /// Window of the envelope spectrum.
+    pub window: Window,
+    /// Zero-pad the envelope to this DFT length (≥ signal length); `None`: no padding.
+    pub n_fft: Option<usize>,
+}
+
+impl Default for EnvelopeOptions {
+    fn default() -> Self {
+        Self {
+            band: None,
+            squared: false,
+            window: Window::Hann,
+            n_fft: None,
+        }
+    }
+}
+
+/// Envelope spectrum and how it was made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvelopeSpectrum {
+    /// Single-sided amplitude spectrum of the mean-removed envelope.
+    pub spectrum: AmplitudeSpectrum,
+    /// Options used.
+    pub options: EnvelopeOptions,
+    /// Mean of the envelope that was removed (units of the signal, squared if `squared`).
+    pub envelope_mean: f64,
+}
+
+impl SpectrumAnalyzer {
+    /// Computes `Re z` into `self.real_buf2` and `Im z` into `self.real_buf` (both length n) from
+    /// the signal `x` (mean `mean` subtracted), optionally band-limited.
+    fn analytic_parts(
+        &mut self,
+        x: &[f64],
+        mean: f64,
+        band_bins: Option<(usize, usize)>,
+    ) -> Result<()> {
+        let n = x.len();
+        self.real_buf.clear();
+        self.real_buf.extend(x.iter().map(|v| v - mean));
+        self.forward_in_place(n)?;
+        let nb = n / 2 + 1;
+        let inv_n = 1.0 / n as f64;
+        let zero = Complex64::new(0.0, 0.0);
+        let (lo, hi) = band_bins.unwrap_or((0, nb - 1));
+        let in_band = |k: usize| k >= lo && k <= hi;
+        // Real part.
+        let mut re = std::mem::take(&mut self.real_buf2);
+        re.resize(n, 0.0);
+        if band_bins.is_some() {
+            self.spec_buf2.clear();
+            self.spec_buf2
+                .extend(self.spec_buf[..nb].iter().enumerate().map(|(k, &c)| {
+                    if in_band(k) {
+                        c * inv_n
+                    } else {
+                        zero
+                    }
+                }));
+            self.inverse_from_buf2(n, &mut re)?;
+        } else {
+            for (r, v) in re.iter_mut().zip(x) {
+                *r = v - mean;
+            }
+        }
+        // Imaginary part: spectrum −j X_k for 0 < k < n/2, 0 at DC and Nyquist.
+        self.spec_buf2.clear();
+        self.spec_buf2
+            .extend(self.spec_buf[..nb].iter().enumerate().map(|(k, &c)| {
+                let nyq = n % 2 == 0 && k == n / 2;
+                if k == 0 || nyq || !in_band(k) {
+                    zero
+                } else {
+                    Complex64::new(c.im, -c.re) * inv_n
+                }
+            }));
+        let mut im = std::mem::take(&mut self.real_buf);
+        im.resize(n, 0.0);
+        let r = self.inverse_from_buf2(n, &mut im);
+        self.real_buf = im;
+        self.real_buf2 = re;
+        r
+    }
+
+    fn band_bins(&self, n: usize, sample_rate_hz: f64, band: &Band) -> Result<(usize, usize)> {
+        band.check(sample_rate_hz)?;
+        let axis = FrequencyAxis {
+            sample_rate_hz,
+            n_fft: n,
+        };
+        let lo = axis.bin_of_hz(band.low_hz).ceil() as usize;
+        let hi = (axis.bin_of_hz(band.high_hz).floor() as usize).min(n / 2);
+        if hi < lo {
+            return Err(SignalError::InvalidParameter {
+                field: "band",
+                value: band.bandwidth_hz(),
+                reason: "the band contains no DFT bin of this record (too narrow)",
+            });
+        }
+        Ok((lo, hi))
+    }
+
+    /// Analytic signal `z = x + j H{x}` of any length (no mean removal; full band).
+    pub fn analytic_signal(&mut self, x: &[f64]) -> Result<Vec<Complex64>> {
+        check_signal("signal", x, 1)?;
+        self.analytic_parts(x, 0.0, None)?;
+        Ok(self
+            .real_buf2
+            .iter()
+            .zip(&self.real_buf)
+            .map(|(&r, &i)| Complex64::new(r, i))
+            .collect())
+    }
+
+    /// Analytic signal of `x` band-limited to `band` by the ideal FFT-domain band-pass.
+    pub fn analytic_signal_in_band(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        band: &Band,
+    ) -> Result<Vec<Complex64>> {
+        check_signal("signal", x, 1)?;
+        check_sample_rate(sample_rate_hz)?;
+        let bins = self.band_bins(x.len(), sample_rate_hz, band)?;
+        self.analytic_parts(x, 0.0, Some(bins))?;
+        Ok(self
+            .real_buf2
+            .iter()
+            .zip(&self.real_buf)
+            .map(|(&r, &i)| Complex64::new(r, i))
+            .collect())
+    }
+
+    /// Hilbert envelope `|z|` of `x` (no mean removal), optionally in a demodulation band.
+    pub fn envelope(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        band: Option<&Band>,
+    ) -> Result<Vec<f64>> {
+        check_signal("signal", x, 1)?;
+        check_sample_rate(sample_rate_hz)?;
+        let bins = match band {
+            Some(b) => Some(self.band_bins(x.len(), sample_rate_hz, b)?),
+            None => None,
+        };
+        self.analytic_parts(x, 0.0, bins)?;
+        Ok(self
+            .real_buf2
+            .iter()
+            .zip(&self.real_buf)
+            .map(|(&r, &i)| r.hypot(i))
+            .collect())
+    }
+
+    /// Envelope spectrum following model.md §7 (see the module docs).
+    pub fn envelope_spectrum(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        options: &EnvelopeOptions,
+    ) -> Result<EnvelopeSpectrum> {
+        check_signal("signal", x, 2)?;
+        check_sample_rate(sample_rate_hz)?;
+        let n = x.len();
+        let n_fft = options.n_fft.unwrap_or(n);
+        if n_fft < n {
+            return Err(SignalError::InvalidParameter {
+                field: "n_fft",
+                value: n_fft as f64,
+                reason: "the DFT length must be >= the signal length",
+            });
+        }
+        let bins = match &options.band {
+            Some(b) => Some(self.band_bins(n, sample_rate_hz, b)?),
+            None => None,
+        };
+        let mean = x.iter().sum::<f64>() / n as f64;
+        self.analytic_parts(x, mean, bins)?;
+        // Envelope into real_buf (overwriting Im z), then its mean.
+        let squared = options.squared;
+        let mut env = std::mem::take(&mut self.real_buf);
+        for (e, &r) in env.iter_mut().zip(&self.real_buf2) {
+            let p = r * r + *e * *e;
+            *e = if squared { p } else { p.sqrt() };
+        }
+        let env_mean = env.iter().sum::<f64>() / n as f64;
+        let w = self.take_window(options.window, n);
+        let win_sum: f64 = w.iter().sum();
+        for (e, wi) in env.iter_mut().zip(&w) {
+            *e = (*e - env_mean) * wi;
+        }
+        self.put_window(options.window, n, w);
+        env.resize(n_fft, 0.0);
+        self.real_buf = env;
+        self.forward_in_place(n_fft)?;
+        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
+        Ok(EnvelopeSpectrum {
+            spectrum: AmplitudeSpectrum {
+                axis: FrequencyAxis {
+                    sample_rate_hz,
+                    n_fft,
+                },
+                n_signal: n,
+                window: options.window,
+                amplitude,
+            },
+            options: *options,
+            envelope_mean: env_mean,
+        })
+    }
+}
+
+/// Analytic signal with a temporary [`SpectrumAnalyzer`].
+pub fn analytic_signal(x: &[f64]) -> Result<Vec<Complex64>> {
+    SpectrumAnalyzer::new().analytic_signal(x)
+}
+
+/// Hilbert envelope `|x + jH{x}|` (full band) with a temporary [`SpectrumAnalyzer`].
+pub fn hilbert_envelope(x: &[f64]) -> Result<Vec<f64>> {
+    SpectrumAnalyzer::new().envelope(x, 1.0, None)
+}
+
+/// Envelope spectrum with a temporary [`SpectrumAnalyzer`].
+pub fn envelope_spectrum(
+    x: &[f64],
+    sample_rate_hz: f64,
+    options: &EnvelopeOptions,
+) -> Result<EnvelopeSpectrum> {
+    SpectrumAnalyzer::new().envelope_spectrum(x, sample_rate_hz, options)
+}

@@ -1,0 +1,304 @@
+//! Butterworth filters as second-order sections, zero-phase (forward–backward) filtering, and
+//! decimation with an anti-alias filter.
+//!
+//! Design (Oppenheim & Schafer, "Discrete-Time Signal Processing", 3rd ed., §7.1–7.2): analog
+//! Butterworth prototype poles `p_k = exp(jπ(2k + N + 1)/(2N))`, k = 0..N−1; band edges pre-warped
+//! `Ω = 2 fs tan(π f / fs)`; low-pass `s → s/Ω_c`; band-pass `s → (s² + Ω_0²)/(B s)` with
+//! `Ω_0 = √(Ω_1 Ω_2)`, `B = Ω_2 − Ω_1`; bilinear transform `z = (1 + s/2fs)/(1 − s/2fs)`. Each
+//! section is normalised to unit gain at DC (low-pass) or at the digital centre
+//! `2 atan(Ω_0 / 2fs)` (band-pass).
+//!
+//! Single-pass magnitude responses (exact, in terms of `Ω(f) = 2 fs tan(π f/fs)`):
+//! low-pass `|H|² = 1/(1 + (Ω/Ω_c)^{2N})`; band-pass `|H|² = 1/(1 + ((Ω² − Ω_0²)/(B Ω))^{2N})`.
+//! [`SosFilter::filtfilt`] runs the sections forward and backward: zero phase, magnitude `|H|²`
+//! (−6 dB at the band edges, twice the single-pass attenuation in dB elsewhere).
+
+use crate::envelope::Band;
+use crate::error::SignalError;
+use crate::error::{check_frequency, check_positive, check_sample_rate, check_signal, Result};
+use realfft::num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// One second-order section `H(z) = (b0 + b1 z⁻¹ + b2 z⁻²)/(1 + a1 z⁻¹ + a2 z⁻²)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Biquad {
+    /// Numerator coefficients `[b0, b1, b2]`.
+    pub b: [f64; 3],
+    /// Denominator coefficients `[a1, a2]` (a0 = 1).
+    pub a: [f64; 2],
+}
+
+impl Biquad {
+    fn response(&self, omega: f64) -> Complex64 {
+        let z1 = Complex64::from_polar(1.0, -omega);
+        let z2 = z1 * z1;
+        (self.b[0] + z1 * self.b[1] + z2 * self.b[2]) / (1.0 + z1 * self.a[0] + z2 * self.a[1])
+    }
+    /// Steady-state direct-form-II-transposed state for a constant unit input.
+    fn zi(&self) -> [f64; 2] {
+        let g = (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1]);
+        [g - self.b[0], self.b[2] - self.a[1] * g]
+    }
+    fn dc_gain(&self) -> f64 {
+        (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1])
+    }
+}
+
+/// A cascade of second-order sections at a given sample rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SosFilter {
+    /// The sections, applied in order.
+    pub sections: Vec<Biquad>,
+    /// Sample rate the filter was designed for, Hz.
+    pub sample_rate_hz: f64,
+}
+
+fn check_order(order: usize) -> Result<()> {
+    if order == 0 || order > 20 {
+        return Err(SignalError::InvalidParameter {
+            field: "order",
+            value: order as f64,
+            reason: "Butterworth order must be in 1..=20",
+        });
+    }
+    Ok(())
+}
+
+fn prototype_poles(order: usize) -> Vec<Complex64> {
+    let n = order as f64;
+    (0..order)
+        .map(|k| Complex64::from_polar(1.0, PI * (2.0 * k as f64 + n + 1.0) / (2.0 * n)))
+        .collect()
+}
+
+fn bilinear(s: Complex64, fs: f64) -> Complex64 {
+    let t = s / (2.0 * fs);
+    (1.0 + t) / (1.0 - t)
+}
+
+fn section_from_poles(z1: Complex64, z2: Complex64, b: [f64; 3]) -> Biquad {
+    let sum = z1 + z2;
+    let prod = z1 * z2;
+    Biquad {
+        b,
+        a: [-sum.re, prod.re],
+    }
+}
+
+impl SosFilter {
+    /// Butterworth low-pass of order `order` with −3 dB (single pass) cutoff `cutoff_hz`.
+    pub fn butterworth_lowpass(order: usize, cutoff_hz: f64, sample_rate_hz: f64) -> Result<Self> {
+        check_order(order)?;
+        check_sample_rate(sample_rate_hz)?;
+        check_positive("cutoff_hz", cutoff_hz)?;
+        check_frequency("cutoff_hz", cutoff_hz, sample_rate_hz)?;
+        if cutoff_hz >= 0.5 * sample_rate_hz {
+            return Err(SignalError::AboveNyquist {
+                field: "cutoff_hz",
+                value_hz: cutoff_hz,
+                nyquist_hz: 0.5 * sample_rate_hz,
+            });
+        }
+        let fs = sample_rate_hz;
+        let wc = 2.0 * fs * (PI * cutoff_hz / fs).tan();
+        let mut sections = Vec::new();
+        for p in prototype_poles(order) {
+            if p.im > 1e-12 {
+                let z = bilinear(p * wc, fs);
+                sections.push(section_from_poles(z, z.conj(), [1.0, 2.0, 1.0]));
+            } else if p.im.abs() <= 1e-12 {
+                let z = bilinear(p * wc, fs).re;
+                sections.push(Biquad {
+                    b: [1.0, 1.0, 0.0],
+                    a: [-z, 0.0],
+                });
+            }
+        }
+        for s in &mut sections {
+            let g = s.dc_gain();
+            for b in &mut s.b {
+                *b /= g;
+            }
+        }
+        Ok(Self {
+            sections,
+            sample_rate_hz,
+        })
+    }
+
+    /// Butterworth band-pass from a prototype of order `order` (filter order 2·order, `order`
+    /// sections), −3 dB (single pass) at the band edges.
+    pub fn butterworth_bandpass(order: usize, band: &Band, sample_rate_hz: f64) -> Result<Self> {
+        check_order(order)?;
+        check_sample_rate(sample_rate_hz)?;
+        band.check(sample_rate_hz)?;
+        if band.low_hz <= 0.0 {
+            return Err(SignalError::InvalidParameter {
+                field: "band.low_hz",
+                value: band.low_hz,
+                reason: "a band-pass needs a lower edge > 0 Hz (use a low-pass)",
+            });
+        }
+        if band.high_hz >= 0.5 * sample_rate_hz {
+            return Err(SignalError::AboveNyquist {
+                field: "band.high_hz",
+                value_hz: band.high_hz,
+                nyquist_hz: 0.5 * sample_rate_hz,
+            });
+        }
+        let fs = sample_rate_hz;
+        let w1 = 2.0 * fs * (PI * band.low_hz / fs).tan();
+        let w2 = 2.0 * fs * (PI * band.high_hz / fs).tan();
+        let w0 = (w1 * w2).sqrt();
+        let bw = w2 - w1;
+        let omega_c = 2.0 * (w0 / (2.0 * fs)).atan();
+        let mut sections = Vec::new();
+        for p in prototype_poles(order) {
+            if p.im < -1e-12 {
+                continue; // its conjugate partner produces the same sections
+            }
+            // s² − p B s + Ω0² = 0
+            let pb = p * bw;
+            let disc = (pb * pb - 4.0 * w0 * w0).sqrt();
+            let s1 = (pb + disc) * 0.5;
+            let s2 = (pb - disc) * 0.5;
+            let (z1, z2) = (bilinear(s1, fs), bilinear(s2, fs));
+            if p.im > 1e-12 {
+                sections.push(section_from_poles(z1, z1.conj(), [1.0, 0.0, -1.0]));
+                sections.push(section_from_poles(z2, z2.conj(), [1.0, 0.0, -1.0]));
+            } else {
+                // real prototype pole: s1, s2 are a conjugate pair or both real
+                sections.push(section_from_poles(z1, z2, [1.0, 0.0, -1.0]));
+            }
+        }
+        for s in &mut sections {
+            let g = s.response(omega_c).norm();
+            for b in &mut s.b {
+                *b /= g;
+            }
+        }
+        Ok(Self {
+            sections,
+            sample_rate_hz,
+        })
+    }
+
+    /// Complex single-pass frequency response at `f_hz`.
+    pub fn frequency_response(&self, f_hz: f64) -> Complex64 {
+        let omega = 2.0 * PI * f_hz / self.sample_rate_hz;
+        self.sections
+            .iter()
+            .fold(Complex64::new(1.0, 0.0), |acc, s| acc * s.response(omega))
+    }
+
+    /// Causal filtering (direct form II transposed) in place, starting from state `zi` scaled by
+    /// `x0` (steady state for a constant input `x0`) or from rest (`None`).
+    fn run(&self, x: &mut [f64], x0: Option<f64>) {
+        let mut scale = 1.0;
+        for s in &self.sections {
+            let (mut z0, mut z1) = match x0 {
+                Some(v) => {
+                    let zi = s.zi();
+                    (zi[0] * v * scale, zi[1] * v * scale)
+                }
+                None => (0.0, 0.0),
+            };
+            scale *= s.dc_gain();
+            let [b0, b1, b2] = s.b;
+            let [a1, a2] = s.a;
+            for v in x.iter_mut() {
+                let xi = *v;
+                let y = b0 * xi + z0;
+                z0 = b1 * xi - a1 * y + z1;
+                z1 = b2 * xi - a2 * y;
+                *v = y;
+            }
+        }
+    }
+
+    /// Causal single-pass filtering from rest.
+    pub fn filter(&self, x: &[f64]) -> Result<Vec<f64>> {
+        check_signal("signal", x, 1)?;
+        let mut y = x.to_vec();
+        self.run(&mut y, None);
+        Ok(y)
+    }
+
+    /// Zero-phase forward–backward filtering (as `scipy.signal.sosfiltfilt`): the signal is
+    /// extended at both ends by odd reflection over `3·(2·sections + 1)` samples (at most n − 1),
+    /// each pass starts from the steady state for its first sample, and the extension is
+    /// removed. Magnitude response `|H(f)|²`, phase 0.
+    pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>> {
+        check_signal("signal", x, 2)?;
+        let n = x.len();
+        let pad = (3 * (2 * self.sections.len() + 1)).min(n - 1);
+        let mut ext = Vec::with_capacity(n + 2 * pad);
+        let (first, last) = (x[0], x[n - 1]);
+        ext.extend((1..=pad).rev().map(|i| 2.0 * first - x[i]));
+        ext.extend_from_slice(x);
+        ext.extend((1..=pad).map(|i| 2.0 * last - x[n - 1 - i]));
+        let e0 = ext[0];
+        self.run(&mut ext, Some(e0));
+        ext.reverse();
+        let e0 = ext[0];
+        self.run(&mut ext, Some(e0));
+        ext.reverse();
+        Ok(ext[pad..pad + n].to_vec())
+    }
+}
+
+/// Zero-phase Butterworth band-pass (`order` prototype order, forward–backward).
+pub fn bandpass_zero_phase(
+    x: &[f64],
+    sample_rate_hz: f64,
+    band: &Band,
+    order: usize,
+) -> Result<Vec<f64>> {
+    SosFilter::butterworth_bandpass(order, band, sample_rate_hz)?.filtfilt(x)
+}
+
+/// A decimated signal and its new sample rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Decimated {
+    /// The samples `y[i] = filtered[i·factor]`.
+    pub signal: Vec<f64>,
+    /// `sample_rate_hz / factor`.
+    pub sample_rate_hz: f64,
+}
+
+/// Butterworth order of the anti-alias filter of [`decimate`].
+pub const DECIMATION_FILTER_ORDER: usize = 10;
+/// Cutoff of the anti-alias filter of [`decimate`] as a fraction of the new Nyquist frequency.
+pub const DECIMATION_CUTOFF_FRACTION: f64 = 0.8;
+
+/// Decimates by an integer `factor`: zero-phase order-10 Butterworth low-pass at 0.8 × the new
+/// Nyquist frequency f_N' (forward–backward, amplitude response `1/(1 + (Ω/Ω_c)^{20})`): −6 dB at
+/// 0.8 f_N', loss < 1e-4 below 0.5 f_N'; a component that would alias below 0.8 f_N' comes from
+/// above 1.2 f_N' and is attenuated by ≥ 35 dB (≥ 60 dB from 1.6 f_N' up). Then every
+/// `factor`-th sample from the first is kept. `factor = 1` returns a copy.
+pub fn decimate(x: &[f64], sample_rate_hz: f64, factor: usize) -> Result<Decimated> {
+    check_signal("signal", x, 2)?;
+    check_sample_rate(sample_rate_hz)?;
+    if factor == 0 {
+        return Err(SignalError::InvalidParameter {
+            field: "factor",
+            value: 0.0,
+            reason: "decimation factor must be >= 1",
+        });
+    }
+    if factor == 1 {
+        return Ok(Decimated {
+            signal: x.to_vec(),
+            sample_rate_hz,
+        });
+    }
+    let new_fs = sample_rate_hz / factor as f64;
+    let cutoff = DECIMATION_CUTOFF_FRACTION * 0.5 * new_fs;
+    let lp = SosFilter::butterworth_lowpass(DECIMATION_FILTER_ORDER, cutoff, sample_rate_hz)?;
+    let y = lp.filtfilt(x)?;
+    Ok(Decimated {
+        signal: y.iter().step_by(factor).copied().collect(),
+        sample_rate_hz: new_fs,
+    })
+}

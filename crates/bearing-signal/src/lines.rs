@@ -1,0 +1,566 @@
+//! Amplitudes of spectral lines at known frequencies, by two estimators, with a resolution guard.
+//!
+//! * [`Estimator::PeakSearch`]: windowed amplitude spectrum (no zero padding, mean removed), the
+//!   largest bin within ±`search_half_width_hz` of the nominal frequency, then the offset δ of the
+//!   tone from that bin is solved from the ratio of the larger neighbour bin to the peak bin,
+//!   `|W(1−δ)|/|W(δ)| = A_{k±1}/A_k`, with the window's exact finite-N kernel
+//!   ([`Window::kernel_exact`]), and the amplitude is corrected for scalloping,
+//!   `A = A_k / |W(δ)|`. Exact for an isolated noise-free tone (Rectangular: Jain et al. 1979;
+//!   Hann: Grandke 1983, IEEE Trans. Instrum. Meas. 32(2), here generalised to any cosine window
+//!   by bisection), apart from the leakage of the negative-frequency image.
+//!
+//!   **Resolution criterion**: a line is *resolved* when its nearest other known line (among the
+//!   requested and the context lines) is more than `k · ENBW · fs / n` away, with `k` the
+//!   estimator's `resolution_factor` (default [`Window::default_resolution_factor`]: Hann k = 3,
+//!   i.e. 4.5 bins; see there for the reasoning). Example (model.md §7): 70.39 Hz and 72.12 Hz,
+//!   1.73 Hz apart: with Hann, a 1 s record has a limit of 4.5 Hz (flagged), a 4 s record 1.125 Hz
+//!   (resolved).
+//!
+//! * [`Estimator::LeastSquares`]: fits `x(t) ≈ c + Σ_l [a_l cos(2πf_l t') + b_l sin(2πf_l t')]`
+//!   for all requested and context lines jointly, t' measured from the centre of the record. With
+//!   centred time the normal equations split exactly into a cosine block (L+1 unknowns, with the
+//!   mean) and a sine block (L unknowns) whose entries are closed-form Dirichlet sums
+//!   `Σ_i cos(θ m_i) = sin(Nθ/2)/sin(θ/2)`, m_i = i − (N−1)/2; each block is solved by Cholesky.
+//!   Only the right-hand sides `Σ x_i cos/sin(θ_l m_i)` touch the data (O(N·L), no FFT). The fit
+//!   is exact for a noise-free signal made of the fitted lines whatever their spacing, but its
+//!   conditioning degrades as (T Δf)^{-2} once the record T is shorter than 1/Δf. **Resolution
+//!   criterion**: resolved when the neighbour is more than `LEAST_SQUARES_MIN_CYCLES / T`
+//!   (= 1/T) away.
+
+use crate::error::{check_sample_rate, check_signal, Result, SignalError};
+use crate::spectrum::{AmplitudeSpectrum, SpectrumAnalyzer, SpectrumOptions};
+use crate::window::Window;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The least-squares estimator counts two lines as resolved when they are more than
+/// `LEAST_SQUARES_MIN_CYCLES / T` apart (T the record duration).
+pub const LEAST_SQUARES_MIN_CYCLES: f64 = 1.0;
+
+/// How line amplitudes are estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Estimator {
+    /// Interpolated peak search in a windowed amplitude spectrum (see the module docs).
+    PeakSearch {
+        /// Window of the spectrum.
+        window: Window,
+        /// Search the largest bin within ± this many Hz of the nominal frequency.
+        search_half_width_hz: f64,
+        /// Resolution factor k: resolved when the neighbour is > k·ENBW·fs/n away.
+        resolution_factor: f64,
+    },
+    /// Joint least-squares fit of all known lines (cos + sin per line, plus mean).
+    LeastSquares,
+}
+
+impl Estimator {
+    /// Peak search with a Hann window, the given half-width and the default k = 3.
+    pub fn hann_peak_search(search_half_width_hz: f64) -> Self {
+        Estimator::PeakSearch {
+            window: Window::Hann,
+            search_half_width_hz,
+            resolution_factor: Window::Hann.default_resolution_factor(),
+        }
+    }
+
+    /// The separation (Hz) below which two lines count as unresolved for a record of `n_samples`
+    /// samples at `sample_rate_hz`.
+    pub fn resolution_limit_hz(&self, n_samples: usize, sample_rate_hz: f64) -> f64 {
+        let n = n_samples.max(1) as f64;
+        match self {
+            Estimator::PeakSearch {
+                window,
+                resolution_factor,
+                ..
+            } => resolution_factor * window.enbw_bins() * sample_rate_hz / n,
+            Estimator::LeastSquares => LEAST_SQUARES_MIN_CYCLES * sample_rate_hz / n,
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        if let Estimator::PeakSearch {
+            search_half_width_hz,
+            resolution_factor,
+            ..
+        } = self
+        {
+            if !(search_half_width_hz.is_finite() && *search_half_width_hz >= 0.0) {
+                return Err(SignalError::InvalidParameter {
+                    field: "estimator.search_half_width_hz",
+                    value: *search_half_width_hz,
+                    reason: "must be finite and >= 0",
+                });
+            }
+            if !(resolution_factor.is_finite() && *resolution_factor >= 0.0) {
+                return Err(SignalError::InvalidParameter {
+                    field: "estimator.resolution_factor",
+                    value: *resolution_factor,
+                    reason: "must be finite and >= 0",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The estimate of one line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineEstimate {
+    /// The known (nominal) frequency, Hz.
+    pub nominal_hz: f64,
+    /// Peak search: interpolated frequency of the peak found; least squares: the nominal frequency.
+    pub measured_hz: f64,
+    /// Amplitude (peak, units of the signal).
+    pub amplitude: f64,
+    /// Least squares: phase φ at t = 0 of `A cos(2π f t + φ)`, radians; peak search: `None`.
+    pub phase_rad: Option<f64>,
+    /// Whether the nearest other known line lies beyond the resolution limit.
+    pub resolved: bool,
+    /// The nearest other known line, Hz (`None` if there is none).
+    pub nearest_neighbour_hz: Option<f64>,
+    /// The resolution limit that was applied, Hz.
+    pub resolution_limit_hz: f64,
+    /// The estimator that produced this number.
+    pub estimator: Estimator,
+}
+
+/// Line estimates of one record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineFit {
+    /// The requested lines, in the order requested.
+    pub lines: Vec<LineEstimate>,
+    /// The context lines (used by the guard, and fitted by least squares), in the order given.
+    pub context: Vec<LineEstimate>,
+    /// The estimator used.
+    pub estimator: Estimator,
+    /// Whether every requested line is resolved.
+    pub all_resolved: bool,
+    /// Least squares: the fitted mean; peak search: `None`.
+    pub mean: Option<f64>,
+    /// Least squares: RMS of the residual; peak search: `None`.
+    pub residual_rms: Option<f64>,
+    /// Record length, samples.
+    pub n_samples: usize,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+}
+
+impl LineFit {
+    /// Record duration `n / fs`, s.
+    pub fn record_duration_s(&self) -> f64 {
+        self.n_samples as f64 / self.sample_rate_hz
+    }
+}
+
+fn check_lines(
+    field: &'static str,
+    lines: &[f64],
+    sample_rate_hz: f64,
+    strict: bool,
+) -> Result<()> {
+    let nyq = 0.5 * sample_rate_hz;
+    for (index, &f) in lines.iter().enumerate() {
+        if !f.is_finite() {
+            return Err(SignalError::NonFinite {
+                field,
+                index,
+                value: f,
+            });
+        }
+        if f < 0.0 || (strict && f == 0.0) {
+            return Err(SignalError::InvalidParameter {
+                field,
+                value: f,
+                reason: if strict {
+                    "line frequencies must be > 0 Hz (the mean is fitted separately)"
+                } else {
+                    "line frequencies must be >= 0 Hz"
+                },
+            });
+        }
+        if f > nyq || (strict && f == nyq) {
+            return Err(SignalError::AboveNyquist {
+                field,
+                value_hz: f,
+                nyquist_hz: nyq,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn same_line(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
+/// Nearest other distinct frequency of `all` to `f`.
+fn nearest_other(f: f64, all: &[f64]) -> Option<f64> {
+    all.iter()
+        .copied()
+        .filter(|&g| !same_line(f, g))
+        .min_by(|a, b| (a - f).abs().total_cmp(&(b - f).abs()))
+}
+
+/// Distinct frequencies of `lines ∪ context`, in first-seen order.
+fn distinct(lines: &[f64], context: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for &f in lines.iter().chain(context) {
+        if !out.iter().any(|&g| same_line(f, g)) {
+            out.push(f);
+        }
+    }
+    out
+}
+
+fn guard(f: f64, all: &[f64], limit: f64) -> (bool, Option<f64>) {
+    let nb = nearest_other(f, all);
+    let resolved = nb.is_none_or(|g| (g - f).abs() > limit);
+    (resolved, nb)
+}
+
+/// Solves `|W(1−δ)|/|W(δ)| = ratio` for δ ∈ [0, 0.5] by bisection.
+fn solve_offset(window: Window, n: usize, ratio: f64) -> f64 {
+    let r = |d: f64| window.kernel_exact(1.0 - d, n) / window.kernel_exact(d, n).max(1e-300);
+    if ratio <= r(0.0) {
+        return 0.0;
+    }
+    if ratio >= 1.0 {
+        return 0.5;
+    }
+    let (mut lo, mut hi) = (0.0, 0.5);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) < ratio {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Interpolated peak reading of `spectrum` near `f_hz` (see the module docs):
+/// returns `(measured_hz, amplitude)`.
+pub fn interpolated_peak(
+    spectrum: &AmplitudeSpectrum,
+    f_hz: f64,
+    search_half_width_hz: f64,
+) -> (f64, f64) {
+    let a = &spectrum.amplitude;
+    let nb = a.len();
+    let axis = spectrum.axis;
+    let mut r = spectrum.bin_range(f_hz - search_half_width_hz, f_hz + search_half_width_hz);
+    if r.is_empty() {
+        let k = axis.nearest_bin(f_hz);
+        r = k..k + 1;
+    }
+    let k0 = r
+        .clone()
+        .max_by(|&i, &j| a[i].total_cmp(&a[j]))
+        .unwrap_or(axis.nearest_bin(f_hz));
+    let a0 = a[k0];
+    if a0 <= 0.0 {
+        return (axis.frequency_hz(k0), 0.0);
+    }
+    let ap = if k0 + 1 < nb { a[k0 + 1] } else { 0.0 };
+    let am = if k0 > 0 { a[k0 - 1] } else { 0.0 };
+    // Interpolation is only valid on the unpadded grid of the record.
+    let n = spectrum.n_signal;
+    if axis.n_fft != n {
+        return (axis.frequency_hz(k0), a0);
+    }
+    let w = spectrum.window;
+    let delta = if ap >= am {
+        solve_offset(w, n, ap / a0)
+    } else {
+        -solve_offset(w, n, am / a0)
+    };
+    let gain = w.kernel_exact(delta, n);
+    ((k0 as f64 + delta) * axis.bin_width_hz(), a0 / gain)
+}
+
+/// Peak-search estimates of `lines_hz` in a precomputed spectrum (no zero padding for the
+/// interpolation to apply). `context_hz` only enters the resolution guard.
+pub fn peak_search_lines(
+    spectrum: &AmplitudeSpectrum,
+    lines_hz: &[f64],
+    context_hz: &[f64],
+    search_half_width_hz: f64,
+    resolution_factor: f64,
+) -> Result<LineFit> {
+    let fs = spectrum.axis.sample_rate_hz;
+    check_lines("lines_hz", lines_hz, fs, false)?;
+    check_lines("context_hz", context_hz, fs, false)?;
+    let estimator = Estimator::PeakSearch {
+        window: spectrum.window,
+        search_half_width_hz,
+        resolution_factor,
+    };
+    estimator.check()?;
+    let limit = estimator.resolution_limit_hz(spectrum.n_signal, fs);
+    let all = distinct(lines_hz, context_hz);
+    let est = |f: f64| {
+        let (measured_hz, amplitude) = interpolated_peak(spectrum, f, search_half_width_hz);
+        let (resolved, nb) = guard(f, &all, limit);
+        LineEstimate {
+            nominal_hz: f,
+            measured_hz,
+            amplitude,
+            phase_rad: None,
+            resolved,
+            nearest_neighbour_hz: nb,
+            resolution_limit_hz: limit,
+            estimator,
+        }
+    };
+    let lines: Vec<LineEstimate> = lines_hz.iter().map(|&f| est(f)).collect();
+    let context = context_hz.iter().map(|&f| est(f)).collect();
+    Ok(LineFit {
+        all_resolved: lines.iter().all(|l| l.resolved),
+        lines,
+        context,
+        estimator,
+        mean: None,
+        residual_rms: None,
+        n_samples: spectrum.n_signal,
+        sample_rate_hz: fs,
+    })
+}
+
+/// `Σ_{i<N} cos(θ (i − (N−1)/2)) = sin(Nθ/2)/sin(θ/2)`.
+fn dirichlet_sum(theta: f64, n: usize) -> f64 {
+    let nf = n as f64;
+    let k = (theta / (2.0 * PI)).round();
+    let eps = theta - 2.0 * PI * k;
+    let sign = if ((k as i64) * (n as i64 - 1)).rem_euclid(2) == 0 {
+        1.0
+    } else {
+        -1.0
+    };
+    if eps.abs() < 1e-300 {
+        return sign * nf;
+    }
+    sign * (0.5 * nf * eps).sin() / (0.5 * eps).sin()
+}
+
+/// In-place Cholesky solve of the dense SPD system `g x = r` (g row-major, size m).
+fn cholesky_solve(g: &mut [f64], r: &mut [f64], m: usize) -> std::result::Result<(), String> {
+    for j in 0..m {
+        let diag0 = g[j * m + j];
+        let mut d = diag0;
+        for k in 0..j {
+            d -= g[j * m + k] * g[j * m + k];
+        }
+        if d.is_nan() || d <= 1e-13 * diag0.abs().max(f64::MIN_POSITIVE) {
+            return Err(format!(
+                "normal matrix not positive definite at unknown {j} (pivot {d:.3e} of {diag0:.3e}): \
+                 duplicate lines or lines closer than the record can separate"
+            ));
+        }
+        let l = d.sqrt();
+        g[j * m + j] = l;
+        for i in j + 1..m {
+            let mut s = g[i * m + j];
+            for k in 0..j {
+                s -= g[i * m + k] * g[j * m + k];
+            }
+            g[i * m + j] = s / l;
+        }
+    }
+    for i in 0..m {
+        let mut s = r[i];
+        for k in 0..i {
+            s -= g[i * m + k] * r[k];
+        }
+        r[i] = s / g[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut s = r[i];
+        for k in i + 1..m {
+            s -= g[k * m + i] * r[k];
+        }
+        r[i] = s / g[i * m + i];
+    }
+    Ok(())
+}
+
+/// Correlations `Σ x_i cos(θ m_i)`, `Σ x_i sin(θ m_i)` with m_i = i − (N−1)/2, by a rotating
+/// phasor re-synchronised every 1024 samples.
+fn correlate(x: &[f64], theta: f64) -> (f64, f64) {
+    const BLOCK: usize = 1024;
+    let n = x.len();
+    let c_off = 0.5 * (n as f64 - 1.0);
+    let (sd, cd) = theta.sin_cos();
+    let (mut sc, mut ss) = (0.0, 0.0);
+    for (b, chunk) in x.chunks(BLOCK).enumerate() {
+        let m0 = (b * BLOCK) as f64 - c_off;
+        let (mut s, mut c) = (theta * m0).sin_cos();
+        let (mut bc, mut bs) = (0.0, 0.0);
+        for &v in chunk {
+            bc += v * c;
+            bs += v * s;
+            let c2 = c * cd - s * sd;
+            s = s * cd + c * sd;
+            c = c2;
+        }
+        sc += bc;
+        ss += bs;
+    }
+    (sc, ss)
+}
+
+/// Joint least-squares fit of `lines_hz ∪ context_hz` (see the module docs).
+pub fn least_squares_lines(
+    x: &[f64],
+    sample_rate_hz: f64,
+    lines_hz: &[f64],
+    context_hz: &[f64],
+) -> Result<LineFit> {
+    check_sample_rate(sample_rate_hz)?;
+    check_signal("signal", x, 3)?;
+    check_lines("lines_hz", lines_hz, sample_rate_hz, true)?;
+    check_lines("context_hz", context_hz, sample_rate_hz, true)?;
+    if lines_hz.is_empty() {
+        return Err(SignalError::TooShort {
+            field: "lines_hz",
+            len: 0,
+            min: 1,
+        });
+    }
+    let n = x.len();
+    let all = distinct(lines_hz, context_hz);
+    let l = all.len();
+    if 2 * l + 1 > n {
+        return Err(SignalError::TooShort {
+            field: "signal",
+            len: n,
+            min: 2 * l + 1,
+        });
+    }
+    let theta: Vec<f64> = all.iter().map(|f| 2.0 * PI * f / sample_rate_hz).collect();
+    // Cosine block (mean + L cosines) and sine block (L sines).
+    let mc = l + 1;
+    let mut gc = vec![0.0; mc * mc];
+    let mut gs = vec![0.0; l * l];
+    gc[0] = n as f64;
+    for i in 0..l {
+        let d = dirichlet_sum(theta[i], n);
+        gc[i + 1] = d;
+        gc[(i + 1) * mc] = d;
+        for j in 0..l {
+            let dm = dirichlet_sum(theta[i] - theta[j], n);
+            let dp = dirichlet_sum(theta[i] + theta[j], n);
+            gc[(i + 1) * mc + j + 1] = 0.5 * (dm + dp);
+            gs[i * l + j] = 0.5 * (dm - dp);
+        }
+    }
+    let mut rc = vec![0.0; mc];
+    let mut rs = vec![0.0; l];
+    rc[0] = x.iter().sum();
+    for (i, &t) in theta.iter().enumerate() {
+        let (c, s) = correlate(x, t);
+        rc[i + 1] = c;
+        rs[i] = s;
+    }
+    let rc0 = rc.clone();
+    let rs0 = rs.clone();
+    cholesky_solve(&mut gc, &mut rc, mc).map_err(|reason| SignalError::SingularFit {
+        field: "lines_hz",
+        reason,
+    })?;
+    cholesky_solve(&mut gs, &mut rs, l).map_err(|reason| SignalError::SingularFit {
+        field: "lines_hz",
+        reason,
+    })?;
+    let energy: f64 = x.iter().map(|v| v * v).sum();
+    let explained: f64 = rc.iter().zip(&rc0).map(|(a, b)| a * b).sum::<f64>()
+        + rs.iter().zip(&rs0).map(|(a, b)| a * b).sum::<f64>();
+    let residual_rms = ((energy - explained).max(0.0) / n as f64).sqrt();
+    let estimator = Estimator::LeastSquares;
+    let limit = estimator.resolution_limit_hz(n, sample_rate_hz);
+    let t_c = 0.5 * (n as f64 - 1.0) / sample_rate_hz;
+    let est = |f: f64| {
+        let idx = all.iter().position(|&g| same_line(f, g)).unwrap_or(0);
+        let (a, b) = (rc[idx + 1], rs[idx]);
+        let psi = b.atan2(a);
+        let mut phase = -(2.0 * PI * f * t_c + psi);
+        phase = (phase + PI).rem_euclid(2.0 * PI) - PI;
+        let (resolved, nb) = guard(f, &all, limit);
+        LineEstimate {
+            nominal_hz: f,
+            measured_hz: f,
+            amplitude: a.hypot(b),
+            phase_rad: Some(phase),
+            resolved,
+            nearest_neighbour_hz: nb,
+            resolution_limit_hz: limit,
+            estimator,
+        }
+    };
+    let lines: Vec<LineEstimate> = lines_hz.iter().map(|&f| est(f)).collect();
+    let context = context_hz.iter().map(|&f| est(f)).collect();
+    Ok(LineFit {
+        all_resolved: lines.iter().all(|l| l.resolved),
+        lines,
+        context,
+        estimator,
+        mean: Some(rc[0]),
+        residual_rms: Some(residual_rms),
+        n_samples: n,
+        sample_rate_hz,
+    })
+}
+
+impl SpectrumAnalyzer {
+    /// Estimates the amplitudes of `lines_hz` in `x` with `estimator`; `context_hz` are other
+    /// known lines of the signal (they enter the resolution guard, and the least-squares model).
+    pub fn estimate_lines(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        lines_hz: &[f64],
+        context_hz: &[f64],
+        estimator: &Estimator,
+    ) -> Result<LineFit> {
+        estimator.check()?;
+        match *estimator {
+            Estimator::LeastSquares => least_squares_lines(x, sample_rate_hz, lines_hz, context_hz),
+            Estimator::PeakSearch {
+                window,
+                search_half_width_hz,
+                resolution_factor,
+            } => {
+                check_sample_rate(sample_rate_hz)?;
+                check_lines("lines_hz", lines_hz, sample_rate_hz, false)?;
+                check_lines("context_hz", context_hz, sample_rate_hz, false)?;
+                let spec = self.amplitude_spectrum(
+                    x,
+                    sample_rate_hz,
+                    &SpectrumOptions {
+                        window,
+                        n_fft: None,
+                        remove_mean: true,
+                    },
+                )?;
+                peak_search_lines(
+                    &spec,
+                    lines_hz,
+                    context_hz,
+                    search_half_width_hz,
+                    resolution_factor,
+                )
+            }
+        }
+    }
+}
+
+/// [`SpectrumAnalyzer::estimate_lines`] with a temporary analyzer.
+pub fn estimate_lines(
+    x: &[f64],
+    sample_rate_hz: f64,
+    lines_hz: &[f64],
+    context_hz: &[f64],
+    estimator: &Estimator,
+) -> Result<LineFit> {
+    SpectrumAnalyzer::new().estimate_lines(x, sample_rate_hz, lines_hz, context_hz, estimator)
+}

@@ -1,0 +1,442 @@
+//! Single-sided amplitude spectra, Welch power spectral density, the frequency axis, and the
+//! [`SpectrumAnalyzer`] that caches FFT plans and scratch buffers.
+//!
+//! Scaling (amplitude-correct): with window `w` of the signal length `n` (zero padding to `n_fft`
+//! does not change it) and DFT `X_k = Σ x_i w_i e^{-j2πik/n_fft}`,
+//! `A_k = 2 |X_k| / Σ w_i` for 0 < k < n_fft/2 and `A_k = |X_k| / Σ w_i` at DC and (even `n_fft`)
+//! Nyquist. A sine `A cos(2π f t + φ)` centred on bin k therefore reads `A` there (leakage of the
+//! negative-frequency image aside). Between bins the reading drops by at most the window's
+//! scalloping loss ([`Window::worst_case_scalloping`]).
+//!
+//! Welch PSD (Welch 1967, IEEE Trans. Audio Electroacoust. 15(2)), one-sided density in units²/Hz:
+//! `P_k = c_k |X_k|² / (fs Σ w_i²)` averaged over segments, `c_k = 2` except DC and Nyquist (1),
+//! so `Σ_k P_k Δf` equals the mean square of the (detrended) segment — Parseval.
+
+use crate::error::{check_sample_rate, check_signal, Result, SignalError};
+use crate::window::Window;
+use realfft::num_complex::Complex64;
+use realfft::RealFftPlanner;
+use serde::{Deserialize, Serialize};
+
+/// The frequency axis of a DFT of length `n_fft` at sample rate `sample_rate_hz`
+/// (bins 0..=n_fft/2, bin k at `k · fs / n_fft`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrequencyAxis {
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// DFT length (after zero padding).
+    pub n_fft: usize,
+}
+
+impl FrequencyAxis {
+    /// Bin width `fs / n_fft`, Hz.
+    pub fn bin_width_hz(&self) -> f64 {
+        self.sample_rate_hz / self.n_fft as f64
+    }
+    /// Number of single-sided bins, `n_fft/2 + 1`.
+    pub fn n_bins(&self) -> usize {
+        self.n_fft / 2 + 1
+    }
+    /// Nyquist frequency `fs/2`, Hz.
+    pub fn nyquist_hz(&self) -> f64 {
+        0.5 * self.sample_rate_hz
+    }
+    /// Frequency of bin `bin`, Hz.
+    pub fn frequency_hz(&self, bin: usize) -> f64 {
+        bin as f64 * self.bin_width_hz()
+    }
+    /// Fractional bin position of frequency `f_hz`.
+    pub fn bin_of_hz(&self, f_hz: f64) -> f64 {
+        f_hz / self.bin_width_hz()
+    }
+    /// Nearest bin to `f_hz`, clamped to 0..n_bins.
+    pub fn nearest_bin(&self, f_hz: f64) -> usize {
+        let b = self.bin_of_hz(f_hz).round();
+        if b <= 0.0 || !b.is_finite() {
+            0
+        } else {
+            (b as usize).min(self.n_bins() - 1)
+        }
+    }
+    /// All bin frequencies, Hz.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        (0..self.n_bins()).map(|k| self.frequency_hz(k)).collect()
+    }
+}
+
+/// Frequency resolution of a record of `n_signal` samples at `sample_rate_hz` under `window`:
+/// the equivalent noise bandwidth `ENBW · fs / n_signal`, Hz (zero padding does not improve it).
+pub fn resolution_hz(window: Window, n_signal: usize, sample_rate_hz: f64) -> f64 {
+    window.enbw_bins() * sample_rate_hz / n_signal.max(1) as f64
+}
+
+/// Options of [`SpectrumAnalyzer::amplitude_spectrum`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SpectrumOptions {
+    /// Window applied to the whole record.
+    pub window: Window,
+    /// Zero-pad to this DFT length (must be ≥ the signal length); `None`: no padding.
+    pub n_fft: Option<usize>,
+    /// Subtract the mean before windowing.
+    pub remove_mean: bool,
+}
+
+impl Default for SpectrumOptions {
+    fn default() -> Self {
+        Self {
+            window: Window::Hann,
+            n_fft: None,
+            remove_mean: false,
+        }
+    }
+}
+
+/// A single-sided, amplitude-scaled spectrum (units of the signal, peak amplitude).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AmplitudeSpectrum {
+    /// Frequency axis.
+    pub axis: FrequencyAxis,
+    /// Number of signal samples (before zero padding).
+    pub n_signal: usize,
+    /// Window used.
+    pub window: Window,
+    /// Amplitude per bin, length `axis.n_bins()`.
+    pub amplitude: Vec<f64>,
+}
+
+impl AmplitudeSpectrum {
+    /// Bin frequencies, Hz.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.axis.frequencies_hz()
+    }
+    /// Resolution (ENBW · fs / n_signal), Hz.
+    pub fn resolution_hz(&self) -> f64 {
+        resolution_hz(self.window, self.n_signal, self.axis.sample_rate_hz)
+    }
+    /// Bin range covering `[low_hz, high_hz]` (clamped to the axis); empty if outside.
+    pub fn bin_range(&self, low_hz: f64, high_hz: f64) -> std::ops::Range<usize> {
+        let n = self.amplitude.len();
+        let lo = self.axis.bin_of_hz(low_hz).ceil().max(0.0);
+        let hi = self.axis.bin_of_hz(high_hz).floor();
+        if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+            return 0..0;
+        }
+        let lo = (lo as usize).min(n);
+        let hi = ((hi as usize) + 1).min(n);
+        lo..hi.max(lo)
+    }
+    /// Largest bin in `[low_hz, high_hz]`: `(frequency_hz, amplitude)`, `None` if the range is empty.
+    pub fn peak_in(&self, low_hz: f64, high_hz: f64) -> Option<(f64, f64)> {
+        let r = self.bin_range(low_hz, high_hz);
+        let start = r.start;
+        self.amplitude[r]
+            .iter()
+            .enumerate()
+            .fold(None, |best: Option<(usize, f64)>, (i, &a)| match best {
+                Some((_, b)) if b >= a => best,
+                _ => Some((i, a)),
+            })
+            .map(|(i, a)| (self.axis.frequency_hz(start + i), a))
+    }
+    /// Median amplitude of the bins in `[low_hz, high_hz]`, `None` if the range is empty.
+    pub fn median_in(&self, low_hz: f64, high_hz: f64) -> Option<f64> {
+        let r = self.bin_range(low_hz, high_hz);
+        if r.is_empty() {
+            return None;
+        }
+        let mut v: Vec<f64> = self.amplitude[r].to_vec();
+        v.sort_by(|a, b| a.total_cmp(b));
+        let m = v.len();
+        Some(if m % 2 == 1 {
+            v[m / 2]
+        } else {
+            0.5 * (v[m / 2 - 1] + v[m / 2])
+        })
+    }
+}
+
+/// Options of Welch's PSD.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WelchOptions {
+    /// Segment length in samples (also the DFT length).
+    pub segment_len: usize,
+    /// Overlap between consecutive segments in samples (< segment_len).
+    pub overlap: usize,
+    /// Window of each segment.
+    pub window: Window,
+    /// Subtract each segment's mean before windowing (scipy's `detrend='constant'`).
+    pub detrend_mean: bool,
+}
+
+impl WelchOptions {
+    /// Hann segments of `segment_len` with 50 % overlap and mean removal.
+    pub fn hann(segment_len: usize) -> Self {
+        Self {
+            segment_len,
+            overlap: segment_len / 2,
+            window: Window::Hann,
+            detrend_mean: true,
+        }
+    }
+}
+
+/// One-sided power spectral density (units²/Hz).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PowerSpectralDensity {
+    /// Frequency axis (n_fft = segment length).
+    pub axis: FrequencyAxis,
+    /// Options used.
+    pub options: WelchOptions,
+    /// Number of averaged segments.
+    pub n_segments: usize,
+    /// Density per bin, units²/Hz.
+    pub psd: Vec<f64>,
+}
+
+impl PowerSpectralDensity {
+    /// Bin frequencies, Hz.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.axis.frequencies_hz()
+    }
+    /// Total power `Σ P_k Δf` (mean square of the signal by Parseval), units².
+    pub fn total_power(&self) -> f64 {
+        self.psd.iter().sum::<f64>() * self.axis.bin_width_hz()
+    }
+}
+
+/// Caches realfft plans (through a [`RealFftPlanner`]), windows, and scratch buffers so that
+/// repeated spectra, envelopes and line fits of the same length do not re-plan or re-allocate
+/// their work buffers. Not `Sync`: use one analyzer per thread.
+pub struct SpectrumAnalyzer {
+    planner: RealFftPlanner<f64>,
+    pub(crate) real_buf: Vec<f64>,
+    pub(crate) real_buf2: Vec<f64>,
+    pub(crate) spec_buf: Vec<Complex64>,
+    pub(crate) spec_buf2: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+    window_cache: Option<(Window, usize, Vec<f64>)>,
+}
+
+impl Default for SpectrumAnalyzer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::fmt::Debug for SpectrumAnalyzer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpectrumAnalyzer").finish_non_exhaustive()
+    }
+}
+
+impl SpectrumAnalyzer {
+    /// A new analyzer with empty caches.
+    pub fn new() -> Self {
+        Self {
+            planner: RealFftPlanner::new(),
+            real_buf: Vec::new(),
+            real_buf2: Vec::new(),
+            spec_buf: Vec::new(),
+            spec_buf2: Vec::new(),
+            scratch: Vec::new(),
+            window_cache: None,
+        }
+    }
+
+    /// Takes the cached periodic window of length `n` out of the cache (computing it on a miss);
+    /// give it back with [`Self::put_window`].
+    pub(crate) fn take_window(&mut self, window: Window, n: usize) -> Vec<f64> {
+        match self.window_cache.take() {
+            Some((w, len, v)) if w == window && len == n => v,
+            _ => window.coefficients(n),
+        }
+    }
+
+    /// Returns a window to the cache.
+    pub(crate) fn put_window(&mut self, window: Window, n: usize, v: Vec<f64>) {
+        self.window_cache = Some((window, n, v));
+    }
+
+    /// Forward real FFT of `self.real_buf` (length `n`) into `self.spec_buf` (n/2+1 bins).
+    /// `real_buf` is destroyed.
+    pub(crate) fn forward_in_place(&mut self, n: usize) -> Result<()> {
+        let plan = self.planner.plan_fft_forward(n);
+        self.spec_buf.resize(n / 2 + 1, Complex64::new(0.0, 0.0));
+        let need = plan.get_scratch_len();
+        if self.scratch.len() < need {
+            self.scratch.resize(need, Complex64::new(0.0, 0.0));
+        }
+        plan.process_with_scratch(
+            &mut self.real_buf[..n],
+            &mut self.spec_buf[..n / 2 + 1],
+            &mut self.scratch[..need],
+        )
+        .map_err(|e| SignalError::Fft(e.to_string()))
+    }
+
+    /// Inverse real FFT (unnormalised) of `self.spec_buf2` (n/2+1 bins) into `out` (length n).
+    /// The imaginary parts of DC (and Nyquist for even n) are zeroed first. `spec_buf2` is destroyed.
+    pub(crate) fn inverse_from_buf2(&mut self, n: usize, out: &mut [f64]) -> Result<()> {
+        let plan = self.planner.plan_fft_inverse(n);
+        self.spec_buf2[0].im = 0.0;
+        if n % 2 == 0 {
+            self.spec_buf2[n / 2].im = 0.0;
+        }
+        let need = plan.get_scratch_len();
+        if self.scratch.len() < need {
+            self.scratch.resize(need, Complex64::new(0.0, 0.0));
+        }
+        plan.process_with_scratch(
+            &mut self.spec_buf2[..n / 2 + 1],
+            out,
+            &mut self.scratch[..need],
+        )
+        .map_err(|e| SignalError::Fft(e.to_string()))
+    }
+
+    /// Unnormalised single-sided DFT `X_k = Σ x_i e^{-j2πik/n}`, k = 0..=n/2.
+    pub fn fft(&mut self, x: &[f64]) -> Result<Vec<Complex64>> {
+        check_signal("signal", x, 1)?;
+        let n = x.len();
+        self.real_buf.clear();
+        self.real_buf.extend_from_slice(x);
+        self.forward_in_place(n)?;
+        Ok(self.spec_buf[..n / 2 + 1].to_vec())
+    }
+
+    /// Single-sided amplitude spectrum of `x` sampled at `sample_rate_hz` (see the module docs
+    /// for the scaling).
+    pub fn amplitude_spectrum(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        options: &SpectrumOptions,
+    ) -> Result<AmplitudeSpectrum> {
+        check_signal("signal", x, 1)?;
+        check_sample_rate(sample_rate_hz)?;
+        let n = x.len();
+        let n_fft = options.n_fft.unwrap_or(n);
+        if n_fft < n {
+            return Err(SignalError::InvalidParameter {
+                field: "n_fft",
+                value: n_fft as f64,
+                reason: "the DFT length must be >= the signal length",
+            });
+        }
+        let mean = if options.remove_mean {
+            x.iter().sum::<f64>() / n as f64
+        } else {
+            0.0
+        };
+        let w = self.take_window(options.window, n);
+        let win_sum: f64 = w.iter().sum();
+        self.real_buf.clear();
+        self.real_buf
+            .extend(x.iter().zip(&w).map(|(xi, wi)| (xi - mean) * wi));
+        self.put_window(options.window, n, w);
+        self.real_buf.resize(n_fft, 0.0);
+        self.forward_in_place(n_fft)?;
+        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
+        Ok(AmplitudeSpectrum {
+            axis: FrequencyAxis {
+                sample_rate_hz,
+                n_fft,
+            },
+            n_signal: n,
+            window: options.window,
+            amplitude,
+        })
+    }
+
+    /// Welch power spectral density (one-sided, density scaling units²/Hz).
+    pub fn welch_psd(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        options: &WelchOptions,
+    ) -> Result<PowerSpectralDensity> {
+        check_sample_rate(sample_rate_hz)?;
+        let m = options.segment_len;
+        if m < 2 {
+            return Err(SignalError::InvalidParameter {
+                field: "segment_len",
+                value: m as f64,
+                reason: "must be >= 2",
+            });
+        }
+        if options.overlap >= m {
+            return Err(SignalError::InvalidParameter {
+                field: "overlap",
+                value: options.overlap as f64,
+                reason: "must be < segment_len",
+            });
+        }
+        check_signal("signal", x, m)?;
+        let step = m - options.overlap;
+        let n_segments = (x.len() - m) / step + 1;
+        let w = self.take_window(options.window, m);
+        let w2: f64 = w.iter().map(|v| v * v).sum();
+        let nb = m / 2 + 1;
+        let mut acc = vec![0.0; nb];
+        for s in 0..n_segments {
+            let seg = &x[s * step..s * step + m];
+            let mean = if options.detrend_mean {
+                seg.iter().sum::<f64>() / m as f64
+            } else {
+                0.0
+            };
+            self.real_buf.clear();
+            self.real_buf
+                .extend(seg.iter().zip(&w).map(|(xi, wi)| (xi - mean) * wi));
+            self.forward_in_place(m)?;
+            for (a, c) in acc.iter_mut().zip(&self.spec_buf[..nb]) {
+                *a += c.norm_sqr();
+            }
+        }
+        self.put_window(options.window, m, w);
+        let scale = 1.0 / (sample_rate_hz * w2 * n_segments as f64);
+        for (k, a) in acc.iter_mut().enumerate() {
+            let edge = k == 0 || (m % 2 == 0 && k == m / 2);
+            *a *= if edge { scale } else { 2.0 * scale };
+        }
+        Ok(PowerSpectralDensity {
+            axis: FrequencyAxis {
+                sample_rate_hz,
+                n_fft: m,
+            },
+            options: *options,
+            n_segments,
+            psd: acc,
+        })
+    }
+}
+
+/// Amplitude scaling of a single-sided DFT (see module docs).
+pub(crate) fn scale_amplitude(spec: &[Complex64], n_fft: usize, win_sum: f64) -> Vec<f64> {
+    let inv = if win_sum != 0.0 { 1.0 / win_sum } else { 0.0 };
+    spec.iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let edge = k == 0 || (n_fft % 2 == 0 && k == n_fft / 2);
+            c.norm() * if edge { inv } else { 2.0 * inv }
+        })
+        .collect()
+}
+
+/// Single-sided amplitude spectrum with a temporary [`SpectrumAnalyzer`].
+pub fn amplitude_spectrum(
+    x: &[f64],
+    sample_rate_hz: f64,
+    options: &SpectrumOptions,
+) -> Result<AmplitudeSpectrum> {
+    SpectrumAnalyzer::new().amplitude_spectrum(x, sample_rate_hz, options)
+}
+
+/// Welch PSD with a temporary [`SpectrumAnalyzer`].
+pub fn welch_psd(
+    x: &[f64],
+    sample_rate_hz: f64,
+    options: &WelchOptions,
+) -> Result<PowerSpectralDensity> {
+    SpectrumAnalyzer::new().welch_psd(x, sample_rate_hz, options)
+}
