@@ -18,7 +18,7 @@
 //! every band signal (filter transient) are skipped.
 //!
 //! **STFT spectral kurtosis** (Antoni 2006, MSSP 20, 282–307): `SK(f) = ⟨|X(t,f)|⁴⟩/⟨|X(t,f)|²⟩² − 2`
-//! over Hann-windowed segments.
+//! over Hann-windowed segments (`− 3` at the real DC and Nyquist bins), 0 for Gaussian noise.
 
 use crate::envelope::Band;
 use crate::error::{check_sample_rate, check_signal, Result, SignalError};
@@ -435,12 +435,15 @@ impl SpectrumAnalyzer {
         let sk = s2
             .iter()
             .zip(&s4)
-            .map(|(&a, &b)| {
+            .enumerate()
+            .map(|(k, (&a, &b))| {
                 let a = a / ns;
+                // DC and Nyquist bins are real: Gaussian reference 3 instead of 2.
+                let real_bin = k == 0 || (segment_len % 2 == 0 && k == segment_len / 2);
                 if a <= 0.0 {
                     0.0
                 } else {
-                    (b / ns) / (a * a) - 2.0
+                    (b / ns) / (a * a) - if real_bin { 3.0 } else { 2.0 }
                 }
             })
             .collect();

@@ -1,0 +1,219 @@
+//! Envelope analysis of measured bearing recordings (CWRU, MFPT) in the fast-kurtogram band.
+//!
+//! Records: `/work/shared/data/bearing-recordings` (env `BEARING_RECORDINGS_DIR` overrides).
+//! Missing files fail the test.
+//!
+//! Rule fixed before looking at the results: the kurtogram depth is the deepest level whose
+//! bands are still at least twice as wide as the highest kinematic fault frequency
+//! (max(BPFO, BPFI)), so that a selected band can carry a carrier and its first pair of fault
+//! sidebands; all levels and bands are eligible. Pass: the envelope spectrum (Hann, mean
+//! removed) has its largest bin within ±2 % of the kinematic BPFI (inner-race records) or BPFO
+//! (outer-race records), and that peak is ≥ 10× the median of the bins in 0.5–1.5× that frequency.
+//! The healthy record must show neither. The ball-fault record is reported, not judged.
+
+use bearing_kinematics::{Geometry, RaceSpeeds};
+use bearing_signal::{fast_kurtogram, EnvelopeOptions, KurtogramOptions, SpectrumAnalyzer, Window};
+use serde::Deserialize;
+use std::path::PathBuf;
+
+#[derive(Debug, Deserialize)]
+#[allow(dead_code)]
+enum Race {
+    Inner,
+    Outer,
+}
+
+#[derive(Debug, Deserialize, PartialEq, Clone, Copy)]
+enum Fault {
+    Healthy,
+    InnerRace,
+    OuterRace,
+    Ball,
+}
+
+#[derive(Debug, Deserialize)]
+#[allow(dead_code)]
+struct Bearing {
+    name: String,
+    n_balls: usize,
+    ball_diameter_m: f64,
+    pitch_diameter_m: f64,
+    contact_angle_deg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[allow(dead_code)]
+struct Multipliers {
+    bpfi: f64,
+    bpfo: f64,
+    ftf: f64,
+    bsf_twice_spin: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[allow(dead_code)]
+struct Record {
+    id: String,
+    file: String,
+    source: String,
+    units: String,
+    sample_rate_hz: f64,
+    shaft_speed_rpm: f64,
+    rotating_race: Race,
+    load: String,
+    fault: Fault,
+    fault_size: String,
+    bearing: Bearing,
+    published_multipliers: Option<Multipliers>,
+    samples: usize,
+}
+
+fn data_dir() -> PathBuf {
+    std::env::var_os("BEARING_RECORDINGS_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/data/bearing-recordings"
+            ))
+        })
+}
+
+fn load(dir: &std::path::Path, r: &Record) -> Vec<f64> {
+    let path = dir.join(&r.file);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| {
+        panic!(
+            "measured record {} missing at {} ({e}); set BEARING_RECORDINGS_DIR",
+            r.id,
+            path.display()
+        )
+    });
+    let npy = npyz::NpyFile::new(&bytes[..])
+        .unwrap_or_else(|e| panic!("{}: not a .npy file: {e}", path.display()));
+    let x: Vec<f64> = npy
+        .into_vec()
+        .unwrap_or_else(|e| panic!("{}: not float64: {e}", path.display()));
+    assert_eq!(x.len(), r.samples, "{}: sample count", r.id);
+    x
+}
+
+/// Peak within ±2 % of `f` and its ratio to the median over 0.5–1.5 f.
+fn line_check(es: &bearing_signal::AmplitudeSpectrum, f: f64) -> (f64, f64) {
+    let (fp, a) = es
+        .peak_in(0.98 * f, 1.02 * f)
+        .expect("band inside the spectrum");
+    let med = es
+        .median_in(0.5 * f, 1.5 * f)
+        .expect("band inside the spectrum");
+    (fp, a / med)
+}
+
+#[test]
+fn envelope_in_kurtogram_band_shows_the_fault_lines() {
+    let dir = data_dir();
+    let manifest_path = dir.join("manifest.ron");
+    let text = std::fs::read_to_string(&manifest_path).unwrap_or_else(|e| {
+        panic!(
+            "measured recordings manifest missing at {} ({e}); set BEARING_RECORDINGS_DIR",
+            manifest_path.display()
+        )
+    });
+    let records: Vec<Record> = ron::from_str(&text).expect("manifest.ron parses");
+    assert_eq!(records.len(), 6);
+    let mut analyzer = SpectrumAnalyzer::new();
+    let mut failures = Vec::new();
+    eprintln!(
+        "{:<24} {:>6} {:>9} {:>9} | {:>6} {:>9} {:>8} | {:>9} {:>7} {:>9} {:>7}",
+        "record",
+        "fault",
+        "BPFO",
+        "BPFI",
+        "level",
+        "fc",
+        "bw",
+        "f@BPFO",
+        "ratio",
+        "f@BPFI",
+        "ratio"
+    );
+    for r in &records {
+        let x = load(&dir, r);
+        let g = Geometry::new(
+            r.bearing.n_balls,
+            r.bearing.ball_diameter_m,
+            r.bearing.pitch_diameter_m,
+            r.bearing.contact_angle_deg.to_radians(),
+            0.0,
+        )
+        .expect("geometry");
+        let speeds = RaceSpeeds::inner_rotating_rpm(r.shaft_speed_rpm).expect("speed");
+        let f = g.frequencies(&speeds);
+        let fs = r.sample_rate_hz;
+        let f_max = f.bpfo_hz.max(f.bpfi_hz);
+        let by_length = (x.len() as f64).log2().floor() as usize - 7;
+        let by_band = ((fs / (2.0 * f_max)).log2() - 1.0).floor() as usize;
+        let max_level = by_length.min(by_band).max(1);
+        let kg = fast_kurtogram(&x, fs, &KurtogramOptions::new(max_level)).expect("kurtogram");
+        let band = kg.best.band();
+        let es = analyzer
+            .envelope_spectrum(
+                &x,
+                fs,
+                &EnvelopeOptions {
+                    band: Some(band),
+                    squared: false,
+                    window: Window::Hann,
+                    n_fft: None,
+                },
+            )
+            .expect("envelope spectrum");
+        let s = &es.spectrum;
+        let (fo, ro) = line_check(s, f.bpfo_hz);
+        let (fi, ri) = line_check(s, f.bpfi_hz);
+        eprintln!(
+            "{:<24} {:>6} {:>9.3} {:>9.3} | {:>6.3} {:>9.1} {:>8.1} | {:>9.3} {:>7.1} {:>9.3} {:>7.1}  (max level {max_level}, K {:.2})",
+            r.id,
+            format!("{:?}", r.fault).chars().take(6).collect::<String>(),
+            f.bpfo_hz,
+            f.bpfi_hz,
+            kg.best.level,
+            kg.best.centre_hz,
+            kg.best.bandwidth_hz,
+            fo,
+            ro,
+            fi,
+            ri,
+            kg.best.kurtosis,
+        );
+        match r.fault {
+            Fault::InnerRace if ri < 10.0 => {
+                failures.push(format!("{}: BPFI peak/median {ri:.2} < 10", r.id))
+            }
+            Fault::OuterRace if ro < 10.0 => {
+                failures.push(format!("{}: BPFO peak/median {ro:.2} < 10", r.id))
+            }
+            Fault::Healthy if ri >= 10.0 || ro >= 10.0 => failures.push(format!(
+                "{}: healthy record shows a fault line (BPFO {ro:.2}, BPFI {ri:.2})",
+                r.id
+            )),
+            Fault::Ball => {
+                let lines = [
+                    ("cage", f.cage_hz),
+                    ("ball spin f_b", f.ball_spin_hz),
+                    ("2 f_b (BSF)", f.ball_spin_twice_hz),
+                    ("shaft", speeds.relative_hz()),
+                ];
+                for (name, fl) in lines {
+                    let (fp, rr) = line_check(s, fl);
+                    eprintln!(
+                        "    ball record {name:>14}: kinematic {fl:8.3} Hz, largest bin within ±2 % at {fp:8.3} Hz, peak/median(0.5–1.5×) {rr:6.2}"
+                    );
+                }
+                let (fp, a) = s.peak_in(1.0, 400.0).expect("spectrum");
+                eprintln!("    ball record: largest envelope line 1–400 Hz at {fp:.3} Hz (amplitude {a:.4e} g)");
+            }
+            _ => {}
+        }
+    }
+    assert!(failures.is_empty(), "failed records: {failures:#?}");
+}
