@@ -1,0 +1,764 @@
+//! Newmark-β for M a + C v + f_int(t, x) = f_ext(t) with full Newton–Raphson.
+//!
+//! The scheme (Newmark 1959, "A method of computation for structural dynamics", J. Eng. Mech.
+//! Div. ASCE 85; notation of Hughes, *The Finite Element Method*, 2000, §9.1):
+//!
+//! ```text
+//! x_{n+1} = x_n + h v_n + h² [(½ − β) a_n + β a_{n+1}]
+//! v_{n+1} = v_n + h [(1 − γ) a_n + γ a_{n+1}]
+//! ```
+//!
+//! Writing a_{n+1} and v_{n+1} as functions of x_{n+1}, the residual
+//! r(x) = M a(x) + C v(x) + f_int(t_{n+1}, x) − f_ext(t_{n+1}) is driven to zero by Newton's
+//! method on the effective tangent K_eff = M/(β h²) + γ C/(β h) + ∂f_int/∂x.
+//! With β = ¼, γ = ½ (average acceleration, the default) the scheme is second order,
+//! unconditionally stable and conserves the energy of undamped linear systems.
+
+use serde::{Deserialize, Serialize};
+
+use crate::breakpoints::{next_breakpoint_after, snap_tol};
+use crate::error::IntegrationError;
+use crate::linalg::{Dense, LinearSolve, Small};
+use crate::observer::SecondOrderObserver;
+use crate::problem::SecondOrderSystem;
+
+/// How the tangent stiffness ∂f_int/∂x is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Tangent {
+    /// From `internal_force(.., Some(tangent))` (the default).
+    #[default]
+    Analytic,
+    /// Forward differences of `internal_force` with perturbation √ε·max(|x_j|, ‖x‖∞) (√ε if
+    /// that is zero); costs `dim` extra force evaluations per iteration.
+    FiniteDifference,
+}
+
+/// Which linear solver factorises the effective stiffness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum LinearSolver {
+    /// Stack-array fast path (closed form for dimension 1 and 2, Gaussian elimination with
+    /// partial pivoting for 3 and 4) when `dim ≤ 4`, faer's LU otherwise (the default).
+    #[default]
+    Auto,
+    /// Always faer's LU with partial pivoting.
+    Faer,
+}
+
+/// Settings of [`Newmark`]. Every field has a default (see [`Default`]); unknown fields are
+/// rejected when deserialising.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NewmarkSettings {
+    /// Newmark β, 0 < β ≤ 1 (default ¼). Unconditional stability needs 2β ≥ γ ≥ ½.
+    pub beta: f64,
+    /// Newmark γ, ½ ≤ γ ≤ 1 (default ½; γ > ½ adds numerical damping and drops to first order).
+    pub gamma: f64,
+    /// Step size in units of `t` (default 1e-6).
+    pub dt: f64,
+    /// Maximum Newton iterations per step (default 20).
+    pub max_iterations: usize,
+    /// Relative increment tolerance (default 1e-10): converged when
+    /// ‖Δx‖∞ ≤ `increment_tol`·max(‖x_{n+1}‖∞, ‖x_{n+1} − x_n‖∞) + `increment_atol`.
+    pub increment_tol: f64,
+    /// Absolute increment tolerance in units of `x` (default 0).
+    pub increment_atol: f64,
+    /// Relative residual tolerance (default 1e-10): converged when
+    /// ‖r‖∞ ≤ `residual_tol`·max(‖M a‖∞, ‖C v‖∞, ‖f_int‖∞, ‖f_ext‖∞) + `residual_atol`.
+    /// `r` is the residual at the start of the final iteration; Newton's quadratic convergence
+    /// makes the residual after the final update smaller still. A residual below the round-off
+    /// floor 64·ε·max_i Σ_j (|M_ij|/(βh²) + γ|C_ij|/(βh))·|x_j| (what a few ulps of x produce)
+    /// is also accepted: with small steps this floor exceeds `residual_tol` times the forces.
+    pub residual_tol: f64,
+    /// Absolute residual tolerance in force units (default 0).
+    pub residual_atol: f64,
+    /// Tangent stiffness source (default [`Tangent::Analytic`]).
+    pub tangent: Tangent,
+    /// The observer is called at t0 and at every `stride`-th grid point (default 1, ≥ 1).
+    pub stride: usize,
+    /// Linear solver (default [`LinearSolver::Auto`]).
+    pub linear_solver: LinearSolver,
+}
+
+impl Default for NewmarkSettings {
+    fn default() -> Self {
+        Self {
+            beta: 0.25,
+            gamma: 0.5,
+            dt: 1e-6,
+            max_iterations: 20,
+            increment_tol: 1e-10,
+            increment_atol: 0.0,
+            residual_tol: 1e-10,
+            residual_atol: 0.0,
+            tangent: Tangent::Analytic,
+            stride: 1,
+            linear_solver: LinearSolver::Auto,
+        }
+    }
+}
+
+impl NewmarkSettings {
+    /// Checks every field; the error names the first invalid one.
+    pub fn validate(&self) -> Result<(), IntegrationError> {
+        fn bad(field: &'static str, reason: String) -> Result<(), IntegrationError> {
+            Err(IntegrationError::InvalidSetting { field, reason })
+        }
+        if !(self.beta.is_finite() && self.beta > 0.0 && self.beta <= 1.0) {
+            return bad("beta", format!("must be in (0, 1], got {}", self.beta));
+        }
+        if !(self.gamma.is_finite() && (0.5..=1.0).contains(&self.gamma)) {
+            return bad("gamma", format!("must be in [0.5, 1], got {}", self.gamma));
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("dt", format!("must be finite and > 0, got {}", self.dt));
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "must be at least 1".into());
+        }
+        for (field, v) in [
+            ("increment_tol", self.increment_tol),
+            ("increment_atol", self.increment_atol),
+            ("residual_tol", self.residual_tol),
+            ("residual_atol", self.residual_atol),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, format!("must be finite and >= 0, got {v}"));
+            }
+        }
+        if self.increment_tol == 0.0 && self.increment_atol == 0.0 {
+            return bad(
+                "increment_tol",
+                "increment_tol and increment_atol cannot both be 0".into(),
+            );
+        }
+        if self.residual_tol == 0.0 && self.residual_atol == 0.0 {
+            return bad(
+                "residual_tol",
+                "residual_tol and residual_atol cannot both be 0".into(),
+            );
+        }
+        if self.stride == 0 {
+            return bad("stride", "must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// Counters of one [`Newmark::integrate`] run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct NewmarkStats {
+    /// Newmark steps solved (full grid steps plus partial ones).
+    pub steps: usize,
+    /// How many of those were partial steps: pieces of a grid interval split by a breakpoint, or
+    /// the last step to a `t_end` off the grid.
+    pub substeps: usize,
+    /// Newton iterations (linear solves of the effective system) over the run.
+    pub newton_iterations: usize,
+    /// Largest number of Newton iterations in one step.
+    pub max_newton_iterations: usize,
+    /// Breakpoints landed on.
+    pub breakpoints_crossed: usize,
+}
+
+/// The Newmark-β integrator. Construct with [`Newmark::new`]; scratch buffers for a given
+/// dimension are allocated on the first [`integrate`](Self::integrate) and reused afterwards.
+#[derive(Debug)]
+pub struct Newmark {
+    settings: NewmarkSettings,
+    /// Scratch for the general (faer) path: 12 vectors and 6 matrices.
+    scratch: Vec<f64>,
+    dense: Option<Dense>,
+    /// Final state: t, then x, v, a.
+    last_t: f64,
+    last: Vec<f64>,
+}
+
+const NVEC: usize = 12;
+/// Multiple of ε·Σ_j (|M_ij|/(βh²) + γ|C_ij|/(βh))·|x_j| accepted as the residual's round-off
+/// floor.
+const ROUNDOFF: f64 = 64.0 * f64::EPSILON;
+const NMAT: usize = 6;
+
+impl Newmark {
+    /// Validates `settings` (errors name the offending field).
+    pub fn new(settings: NewmarkSettings) -> Result<Self, IntegrationError> {
+        settings.validate()?;
+        Ok(Self {
+            settings,
+            scratch: Vec::new(),
+            dense: None,
+            last_t: f64::NAN,
+            last: Vec::new(),
+        })
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &NewmarkSettings {
+        &self.settings
+    }
+
+    /// Time of the last state reached by `integrate` (NaN before the first run). After an error
+    /// this is the last completed step.
+    pub fn last_time(&self) -> f64 {
+        self.last_t
+    }
+
+    /// Displacement at [`last_time`](Self::last_time).
+    pub fn last_x(&self) -> &[f64] {
+        let n = self.last.len() / 3;
+        &self.last[..n]
+    }
+
+    /// Velocity at [`last_time`](Self::last_time).
+    pub fn last_v(&self) -> &[f64] {
+        let n = self.last.len() / 3;
+        &self.last[n..2 * n]
+    }
+
+    /// Acceleration at [`last_time`](Self::last_time) (left limit if it is a breakpoint).
+    pub fn last_a(&self) -> &[f64] {
+        let n = self.last.len() / 3;
+        &self.last[2 * n..]
+    }
+
+    /// Integrates from `(t0, x0, v0)` to `t_end` on the grid t0 + k·dt.
+    ///
+    /// The initial acceleration solves M a0 = f_ext(t0) − C v0 − f_int(t0, x0). A breakpoint
+    /// inside a grid interval splits it into substeps that land exactly on the breakpoint; after
+    /// the breakpoint the system's `enter_segment` is called and the acceleration is re-solved from
+    /// the equation of motion (the restart). The observer is called at t0 and at every
+    /// `stride`-th grid point with (t, x, v, a), never at substeps; at a grid point that is a
+    /// breakpoint it sees the left limit. If `t_end` is off the grid the run ends with a partial
+    /// step to `t_end` that is not observed; the final state is available from
+    /// [`last_x`](Self::last_x) etc.
+    ///
+    /// After the first call for a given dimension this performs no heap allocation.
+    pub fn integrate<S: SecondOrderSystem, O: SecondOrderObserver>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<NewmarkStats, IntegrationError> {
+        let n = system.dim();
+        check_inputs(n, t0, x0, v0, t_end)?;
+        if self.last.len() != 3 * n {
+            self.last.resize(3 * n, 0.0);
+        }
+        let use_small = n <= 4 && self.settings.linear_solver == LinearSolver::Auto;
+        let settings = self.settings.clone();
+        let last = Last {
+            t: &mut self.last_t,
+            state: &mut self.last,
+        };
+        let args = Args { t0, x0, v0, t_end };
+        if use_small {
+            match n {
+                1 => run_small::<1, S, O>(&settings, system, args, observer, last),
+                2 => run_small::<2, S, O>(&settings, system, args, observer, last),
+                3 => run_small::<3, S, O>(&settings, system, args, observer, last),
+                _ => run_small::<4, S, O>(&settings, system, args, observer, last),
+            }
+        } else {
+            let len = NVEC * n + NMAT * n * n;
+            if self.scratch.len() != len {
+                self.scratch.clear();
+                self.scratch.resize(len, 0.0);
+            }
+            if self.dense.as_ref().map(Dense::dim) != Some(n) {
+                self.dense = Some(Dense::new(n));
+            }
+            let Some(dense) = self.dense.as_mut() else {
+                unreachable!("dense solver was just created")
+            };
+            let bufs = Bufs::split(&mut self.scratch, n);
+            let mut core = Core {
+                s: &settings,
+                n,
+                b: bufs,
+                lin: dense,
+            };
+            core.run(system, args, observer, last)
+        }
+    }
+}
+
+fn check_inputs(
+    n: usize,
+    t0: f64,
+    x0: &[f64],
+    v0: &[f64],
+    t_end: f64,
+) -> Result<(), IntegrationError> {
+    if n == 0 {
+        return Err(IntegrationError::InvalidInput {
+            field: "system",
+            reason: "dim() is 0".into(),
+        });
+    }
+    if x0.len() != n {
+        return Err(IntegrationError::DimensionMismatch {
+            field: "x0",
+            expected: n,
+            actual: x0.len(),
+        });
+    }
+    if v0.len() != n {
+        return Err(IntegrationError::DimensionMismatch {
+            field: "v0",
+            expected: n,
+            actual: v0.len(),
+        });
+    }
+    if !t0.is_finite() {
+        return Err(IntegrationError::InvalidInput {
+            field: "t0",
+            reason: format!("must be finite, got {t0}"),
+        });
+    }
+    if !(t_end.is_finite() && t_end >= t0) {
+        return Err(IntegrationError::InvalidInput {
+            field: "t_end",
+            reason: format!("must be finite and >= t0 = {t0}, got {t_end}"),
+        });
+    }
+    if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+        return Err(IntegrationError::InvalidInput {
+            field: "x0",
+            reason: format!("component {i} is {}", x0[i]),
+        });
+    }
+    if let Some(i) = v0.iter().position(|v| !v.is_finite()) {
+        return Err(IntegrationError::InvalidInput {
+            field: "v0",
+            reason: format!("component {i} is {}", v0[i]),
+        });
+    }
+    Ok(())
+}
+
+#[derive(Clone, Copy)]
+struct Args<'a> {
+    t0: f64,
+    x0: &'a [f64],
+    v0: &'a [f64],
+    t_end: f64,
+}
+
+struct Last<'a> {
+    t: &'a mut f64,
+    state: &'a mut Vec<f64>,
+}
+
+struct Bufs<'a> {
+    x: &'a mut [f64],
+    v: &'a mut [f64],
+    a: &'a mut [f64],
+    /// Predictor part x_n + h v_n + h²(½ − β) a_n.
+    xt: &'a mut [f64],
+    /// Predictor part v_n + h (1 − γ) a_n.
+    vt: &'a mut [f64],
+    /// Newton iterate of x_{n+1}.
+    xi: &'a mut [f64],
+    fint: &'a mut [f64],
+    fext: &'a mut [f64],
+    r: &'a mut [f64],
+    dx: &'a mut [f64],
+    xp: &'a mut [f64],
+    fp: &'a mut [f64],
+    m: &'a mut [f64],
+    c: &'a mut [f64],
+    klin: &'a mut [f64],
+    kt: &'a mut [f64],
+    keff: &'a mut [f64],
+    mfac: &'a mut [f64],
+}
+
+impl<'a> Bufs<'a> {
+    fn split(data: &'a mut [f64], n: usize) -> Self {
+        let (vecs, mats) = data.split_at_mut(NVEC * n);
+        let mut v = vecs.chunks_exact_mut(n);
+        let mut m = mats.chunks_exact_mut(n * n);
+        let mut nv = || v.next().unwrap_or_default();
+        let (x, vv, a, xt, vt, xi, fint, fext, r, dx, xp, fp) = (
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+            nv(),
+        );
+        let mut nm = || m.next().unwrap_or_default();
+        let (mm, c, klin, kt, keff, mfac) = (nm(), nm(), nm(), nm(), nm(), nm());
+        Self {
+            x,
+            v: vv,
+            a,
+            xt,
+            vt,
+            xi,
+            fint,
+            fext,
+            r,
+            dx,
+            xp,
+            fp,
+            m: mm,
+            c,
+            klin,
+            kt,
+            keff,
+            mfac,
+        }
+    }
+}
+
+#[inline(always)]
+fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
+    settings: &NewmarkSettings,
+    system: &mut S,
+    args: Args<'_>,
+    observer: &mut O,
+    last: Last<'_>,
+) -> Result<NewmarkStats, IntegrationError> {
+    let mut vecs = [[0.0f64; N]; NVEC];
+    let mut mats = [[[0.0f64; N]; N]; NMAT];
+    let [x, v, a, xt, vt, xi, fint, fext, r, dx, xp, fp] = &mut vecs;
+    let [m, c, klin, kt, keff, mfac] = &mut mats;
+    let b = Bufs {
+        x,
+        v,
+        a,
+        xt,
+        vt,
+        xi,
+        fint,
+        fext,
+        r,
+        dx,
+        xp,
+        fp,
+        m: m.as_flattened_mut(),
+        c: c.as_flattened_mut(),
+        klin: klin.as_flattened_mut(),
+        kt: kt.as_flattened_mut(),
+        keff: keff.as_flattened_mut(),
+        mfac: mfac.as_flattened_mut(),
+    };
+    let mut lin = Small::<N>;
+    let mut core = Core {
+        s: settings,
+        n: N,
+        b,
+        lin: &mut lin,
+    };
+    core.run(system, args, observer, last)
+}
+
+struct Core<'a, L: LinearSolve> {
+    s: &'a NewmarkSettings,
+    n: usize,
+    b: Bufs<'a>,
+    lin: &'a mut L,
+}
+
+#[inline(always)]
+fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+impl<L: LinearSolve> Core<'_, L> {
+    #[inline(always)]
+    fn run<S: SecondOrderSystem, O: SecondOrderObserver>(
+        &mut self,
+        system: &mut S,
+        args: Args<'_>,
+        observer: &mut O,
+        last: Last<'_>,
+    ) -> Result<NewmarkStats, IntegrationError> {
+        let Args { t0, x0, v0, t_end } = args;
+        let n = self.n;
+        let dt = self.s.dt;
+        let stride = self.s.stride;
+        let mut stats = NewmarkStats::default();
+        let mut t = t0;
+        let result = (|| {
+            self.b.x.copy_from_slice(x0);
+            self.b.v.copy_from_slice(v0);
+            system.mass(self.b.m);
+            system.damping(self.b.c);
+            if !self
+                .b
+                .m
+                .iter()
+                .chain(self.b.c.iter())
+                .all(|v| v.is_finite())
+            {
+                return Err(IntegrationError::NonFinite { t: t0 });
+            }
+            // Linear part of the effective stiffness for the grid step.
+            let c0 = 1.0 / (self.s.beta * dt * dt);
+            let c1 = self.s.gamma / (self.s.beta * dt);
+            for ((k, m), c) in self
+                .b
+                .klin
+                .iter_mut()
+                .zip(self.b.m.iter())
+                .zip(self.b.c.iter())
+            {
+                *k = c0 * m + c1 * c;
+            }
+
+            let tol = snap_tol(t0, t_end, dt);
+            let next =
+                |s: &S, t: f64| next_breakpoint_after(|q| s.next_breakpoint(q), t, t_end, tol);
+            let mut bp = next(system, t0)?;
+            system.enter_segment(t0, bp.unwrap_or(t_end));
+            self.solve_acceleration(system, t0)?;
+            observer.observe(t0, self.b.x, self.b.v, self.b.a);
+
+            // Grid: last k with t0 + k dt ≤ t_end (within tolerance).
+            let span = t_end - t0;
+            let mut k_last = (span / dt).floor() as usize;
+            while t0 + (k_last + 1) as f64 * dt <= t_end + tol {
+                k_last += 1;
+            }
+            while k_last > 0 && t0 + k_last as f64 * dt > t_end + tol {
+                k_last -= 1;
+            }
+            let t_grid_last = t0 + k_last as f64 * dt;
+            let partial_end = t_end - t_grid_last > tol;
+            let k_total = k_last + usize::from(partial_end);
+
+            for k in 1..=k_total {
+                let on_grid = k <= k_last;
+                let t_target = if on_grid { t0 + k as f64 * dt } else { t_end };
+                let mut at_grid_start = true;
+                let mut pending_restart = false;
+                loop {
+                    let (stop, hits_bp) = match bp {
+                        Some(b) if b < t_target - tol => (b, true),
+                        Some(b) if b <= t_target + tol => (t_target, true),
+                        _ => (t_target, false),
+                    };
+                    let full = at_grid_start && on_grid && stop == t_target;
+                    let h = if full { dt } else { stop - t };
+                    let iters = self.step(system, stop, h, full)?;
+                    stats.steps += 1;
+                    stats.substeps += usize::from(!full);
+                    stats.newton_iterations += iters;
+                    stats.max_newton_iterations = stats.max_newton_iterations.max(iters);
+                    t = stop;
+                    at_grid_start = false;
+                    if hits_bp {
+                        stats.breakpoints_crossed += 1;
+                        bp = next(system, stop)?;
+                        if stop == t_target {
+                            pending_restart = true;
+                        } else {
+                            system.enter_segment(stop, bp.unwrap_or(t_end));
+                            self.solve_acceleration(system, stop)?;
+                        }
+                    }
+                    if stop == t_target {
+                        break;
+                    }
+                }
+                if on_grid && k % stride == 0 {
+                    observer.observe(t, self.b.x, self.b.v, self.b.a);
+                }
+                if pending_restart {
+                    system.enter_segment(t, bp.unwrap_or(t_end));
+                    self.solve_acceleration(system, t)?;
+                }
+            }
+            Ok(())
+        })();
+        *last.t = t;
+        last.state[..n].copy_from_slice(self.b.x);
+        last.state[n..2 * n].copy_from_slice(self.b.v);
+        last.state[2 * n..3 * n].copy_from_slice(self.b.a);
+        result.map(|()| stats)
+    }
+
+    /// a = M⁻¹ (f_ext(t) − C v − f_int(t, x)).
+    fn solve_acceleration<S: SecondOrderSystem>(
+        &mut self,
+        system: &S,
+        t: f64,
+    ) -> Result<(), IntegrationError> {
+        let n = self.n;
+        let b = &mut self.b;
+        system.external_force(t, b.fext);
+        system.internal_force(t, b.x, b.fint, None);
+        for i in 0..n {
+            let cv: f64 = (0..n).map(|j| b.c[i * n + j] * b.v[j]).sum();
+            b.a[i] = b.fext[i] - cv - b.fint[i];
+        }
+        if !b.a.iter().all(|v| v.is_finite()) {
+            return Err(IntegrationError::NonFinite { t });
+        }
+        b.mfac.copy_from_slice(b.m);
+        if !self.lin.solve(n, b.mfac, b.a) {
+            return Err(IntegrationError::SingularMatrix { matrix: "mass", t });
+        }
+        Ok(())
+    }
+
+    /// One Newmark step of size `h` ending at `t_new`; returns the Newton iteration count.
+    #[inline(always)]
+    fn step<S: SecondOrderSystem>(
+        &mut self,
+        system: &S,
+        t_new: f64,
+        h: f64,
+        grid_step: bool,
+    ) -> Result<usize, IntegrationError> {
+        let n = self.n;
+        let beta = self.s.beta;
+        let gamma = self.s.gamma;
+        let c0 = 1.0 / (beta * h * h);
+        let c1 = gamma / (beta * h);
+        let gh = gamma * h;
+        let b = &mut self.b;
+        let p1 = h * h * (0.5 - beta);
+        let p2 = h * (1.0 - gamma);
+        let half_h2 = 0.5 * h * h;
+        for i in 0..n {
+            b.xt[i] = b.x[i] + h * b.v[i] + p1 * b.a[i];
+            b.vt[i] = b.v[i] + p2 * b.a[i];
+            // Predictor: a_{n+1} = a_n.
+            b.xi[i] = b.x[i] + h * b.v[i] + half_h2 * b.a[i];
+        }
+        system.external_force(t_new, b.fext);
+        let fd = self.s.tangent == Tangent::FiniteDifference;
+        let mut rnorm = f64::NAN;
+        for iter in 1..=self.s.max_iterations {
+            if fd {
+                system.internal_force(t_new, b.xi, b.fint, None);
+                fd_tangent(system, t_new, n, b.xi, b.fint, b.xp, b.fp, b.kt);
+            } else {
+                system.internal_force(t_new, b.xi, b.fint, Some(&mut *b.kt));
+            }
+            // Residual and force scale.
+            let mut scale = 0.0f64;
+            let mut floor = 0.0f64;
+            rnorm = 0.0;
+            for i in 0..n {
+                let mut ma = 0.0;
+                let mut cv = 0.0;
+                let mut fl = 0.0;
+                for j in 0..n {
+                    let aj = c0 * (b.xi[j] - b.xt[j]);
+                    let vj = b.vt[j] + gh * aj;
+                    let (mij, cij) = (b.m[i * n + j], b.c[i * n + j]);
+                    ma += mij * aj;
+                    cv += cij * vj;
+                    fl += (c0 * mij.abs() + c1 * cij.abs()) * b.xi[j].abs().max(b.xt[j].abs());
+                }
+                floor = floor.max(fl);
+                let ri = ma + cv + b.fint[i] - b.fext[i];
+                b.r[i] = -ri;
+                scale = scale
+                    .max(ma.abs())
+                    .max(cv.abs())
+                    .max(b.fint[i].abs())
+                    .max(b.fext[i].abs());
+                rnorm = rnorm.max(ri.abs());
+            }
+            if !rnorm.is_finite() {
+                return Err(IntegrationError::NonFinite { t: t_new });
+            }
+            // Round-off floor: the residual caused by perturbing x by a few ulps, which no
+            // iteration can go below (it dominates the force scale when h is small).
+            let res_ok =
+                rnorm <= self.s.residual_tol * scale + self.s.residual_atol + ROUNDOFF * floor;
+            // Effective tangent.
+            if grid_step {
+                for ((e, l), k) in b.keff.iter_mut().zip(b.klin.iter()).zip(b.kt.iter()) {
+                    *e = l + k;
+                }
+            } else {
+                for (((e, m), c), k) in b
+                    .keff
+                    .iter_mut()
+                    .zip(b.m.iter())
+                    .zip(b.c.iter())
+                    .zip(b.kt.iter())
+                {
+                    *e = c0 * m + c1 * c + k;
+                }
+            }
+            b.dx.copy_from_slice(b.r);
+            if !self.lin.solve(n, b.keff, b.dx) {
+                return Err(IntegrationError::SingularMatrix {
+                    matrix: "effective stiffness",
+                    t: t_new,
+                });
+            }
+            let mut dnorm = 0.0f64;
+            let mut xnorm = 0.0f64;
+            let mut stepnorm = 0.0f64;
+            for i in 0..n {
+                b.xi[i] += b.dx[i];
+                dnorm = dnorm.max(b.dx[i].abs());
+                xnorm = xnorm.max(b.xi[i].abs());
+                stepnorm = stepnorm.max((b.xi[i] - b.x[i]).abs());
+            }
+            let inc_ok =
+                dnorm <= self.s.increment_tol * xnorm.max(stepnorm) + self.s.increment_atol;
+            if inc_ok && res_ok {
+                for i in 0..n {
+                    let ai = c0 * (b.xi[i] - b.xt[i]);
+                    b.a[i] = ai;
+                    b.v[i] = b.vt[i] + gh * ai;
+                    b.x[i] = b.xi[i];
+                }
+                return Ok(iter);
+            }
+        }
+        Err(IntegrationError::NewtonDiverged {
+            t: t_new,
+            iterations: self.s.max_iterations,
+            residual: rnorm,
+        })
+    }
+}
+
+/// Forward-difference tangent K[i][j] ≈ (f_i(x + h_j e_j) − f_i(x)) / h_j.
+#[allow(clippy::too_many_arguments)]
+fn fd_tangent<S: SecondOrderSystem>(
+    system: &S,
+    t: f64,
+    n: usize,
+    x: &[f64],
+    f0: &[f64],
+    xp: &mut [f64],
+    fp: &mut [f64],
+    kt: &mut [f64],
+) {
+    let sqrt_eps = f64::EPSILON.sqrt();
+    let xn = norm_inf(x);
+    xp.copy_from_slice(x);
+    for j in 0..n {
+        let mut hj = sqrt_eps * x[j].abs().max(xn);
+        if hj == 0.0 {
+            hj = sqrt_eps;
+        }
+        xp[j] = x[j] + hj;
+        let hj = xp[j] - x[j];
+        system.internal_force(t, xp, fp, None);
+        for i in 0..n {
+            kt[i * n + j] = (fp[i] - f0[i]) / hj;
+        }
+        xp[j] = x[j];
+    }
+}

@@ -1,0 +1,737 @@
+//! Adaptive Dormand–Prince 5(4) with PI step-size control, breakpoints and dense output.
+//!
+//! Tableau, error estimator, dense-output coefficients, initial step selection and the PI
+//! controller follow Hairer, Nørsett & Wanner, *Solving Ordinary Differential Equations I*,
+//! 2nd ed., Springer 1993, §II.4–II.6 and their code `DOPRI5` (Dormand & Prince, J. Comput.
+//! Appl. Math. 6 (1980) 19–26; dense output of Shampine, Math. Comp. 46 (1986) 135–150).
+//! The method is 5th order with a 4th-order embedded estimate, FSAL (the last stage is
+//! f(t_{n+1}, y_{n+1}), reused as the first stage of the next step) and a 4th-order continuous
+//! extension.
+
+use serde::{Deserialize, Serialize};
+
+use crate::breakpoints::{next_breakpoint_after, snap_tol};
+use crate::error::IntegrationError;
+use crate::observer::FirstOrderObserver;
+use crate::problem::FirstOrderSystem;
+
+// Dormand–Prince 5(4) coefficients (Hairer, Nørsett & Wanner, Table II.5.2; DOPRI5 `CDOPRI`).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output (DOPRI5 `CDOPRI`, D1..D7).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Where the observer is called.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum OutputGrid {
+    /// At t0 and at the end of every accepted step (the default).
+    #[default]
+    Steps,
+    /// At the times `start_s + k·interval_s` (k = 0, 1, …, computed by multiplication, not
+    /// accumulation) that lie in [t0, t_end], from the 4th-order continuous extension.
+    Uniform {
+        /// First sample time.
+        start_s: f64,
+        /// Sampling interval (> 0).
+        interval_s: f64,
+    },
+}
+
+/// How `dydt` is obtained at interpolated output points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum DenseDerivative {
+    /// Evaluate f(t, y) at the interpolated point (exact for the model; one evaluation per
+    /// sample, counted in [`Rk45Stats::evaluations`]). The default.
+    #[default]
+    Evaluate,
+    /// The time derivative of the continuous extension (3rd-order accurate, free).
+    Interpolate,
+}
+
+/// Settings of [`Rk45`]. Every field has a default (see [`Default`]); unknown fields are rejected
+/// when deserialising.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Rk45Settings {
+    /// Relative tolerance (> 0, default 1e-6).
+    pub rtol: f64,
+    /// Absolute tolerance (≥ 0, default 1e-9), used for all components unless
+    /// `atol_per_component` is given. The error of component i is measured against
+    /// `atol_i + rtol·max(|y_i(t)|, |y_i(t + h)|)` (Hairer's norm, RMS over components).
+    pub atol: f64,
+    /// Per-component absolute tolerances (length `dim`, each ≥ 0; default `None`).
+    pub atol_per_component: Option<Vec<f64>>,
+    /// Initial step; `None` (default) selects it with Hairer's algorithm (one extra evaluation).
+    pub h_init: Option<f64>,
+    /// Smallest allowed step (default 0: only round-off limits it, 0.1·h ≤ ε·|t|).
+    pub h_min: f64,
+    /// Largest allowed step (default `None`: unlimited).
+    pub h_max: Option<f64>,
+    /// Maximum number of attempted steps (default 100 000 000).
+    pub max_steps: usize,
+    /// Safety factor of the step-size controller, in (0, 1) (default 0.9).
+    pub safety: f64,
+    /// PI controller exponent α on the current error (default 0.17 = 1/5 − 0.75·β, Hairer).
+    pub pi_alpha: f64,
+    /// PI controller exponent β on the previous error (default 0.04, Hairer; 0 gives the classic
+    /// I controller).
+    pub pi_beta: f64,
+    /// Smallest step-size ratio h_new/h (default 0.2).
+    pub factor_min: f64,
+    /// Largest step-size ratio h_new/h (default 10).
+    pub factor_max: f64,
+    /// Output times (default [`OutputGrid::Steps`]).
+    pub output: OutputGrid,
+    /// Derivative at interpolated output points (default [`DenseDerivative::Evaluate`]).
+    pub derivative: DenseDerivative,
+}
+
+impl Default for Rk45Settings {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol: 1e-9,
+            atol_per_component: None,
+            h_init: None,
+            h_min: 0.0,
+            h_max: None,
+            max_steps: 100_000_000,
+            safety: 0.9,
+            pi_alpha: 0.17,
+            pi_beta: 0.04,
+            factor_min: 0.2,
+            factor_max: 10.0,
+            output: OutputGrid::Steps,
+            derivative: DenseDerivative::Evaluate,
+        }
+    }
+}
+
+impl Rk45Settings {
+    /// Checks every field; the error names the first invalid one.
+    pub fn validate(&self) -> Result<(), IntegrationError> {
+        fn bad(field: &'static str, reason: String) -> Result<(), IntegrationError> {
+            Err(IntegrationError::InvalidSetting { field, reason })
+        }
+        if !(self.rtol.is_finite() && self.rtol > 0.0) {
+            return bad("rtol", format!("must be finite and > 0, got {}", self.rtol));
+        }
+        if !(self.atol.is_finite() && self.atol >= 0.0) {
+            return bad(
+                "atol",
+                format!("must be finite and >= 0, got {}", self.atol),
+            );
+        }
+        if let Some(a) = &self.atol_per_component {
+            if let Some(i) = a.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+                return bad(
+                    "atol_per_component",
+                    format!("component {i} must be finite and >= 0, got {}", a[i]),
+                );
+            }
+        }
+        if let Some(h) = self.h_init {
+            if !(h.is_finite() && h > 0.0) {
+                return bad("h_init", format!("must be finite and > 0, got {h}"));
+            }
+        }
+        if !(self.h_min.is_finite() && self.h_min >= 0.0) {
+            return bad(
+                "h_min",
+                format!("must be finite and >= 0, got {}", self.h_min),
+            );
+        }
+        if let Some(h) = self.h_max {
+            if !(h > 0.0 && h >= self.h_min) || h.is_nan() {
+                return bad("h_max", format!("must be > 0 and >= h_min, got {h}"));
+            }
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", "must be at least 1".into());
+        }
+        if !(self.safety > 0.0 && self.safety < 1.0) {
+            return bad("safety", format!("must be in (0, 1), got {}", self.safety));
+        }
+        if !(self.pi_alpha.is_finite() && self.pi_alpha > 0.0 && self.pi_alpha <= 1.0) {
+            return bad(
+                "pi_alpha",
+                format!("must be in (0, 1], got {}", self.pi_alpha),
+            );
+        }
+        if !(self.pi_beta.is_finite() && self.pi_beta >= 0.0 && self.pi_beta < self.pi_alpha) {
+            return bad(
+                "pi_beta",
+                format!("must be in [0, pi_alpha), got {}", self.pi_beta),
+            );
+        }
+        if !(self.factor_min > 0.0 && self.factor_min < 1.0) {
+            return bad(
+                "factor_min",
+                format!("must be in (0, 1), got {}", self.factor_min),
+            );
+        }
+        if !(self.factor_max.is_finite() && self.factor_max > 1.0) {
+            return bad(
+                "factor_max",
+                format!("must be finite and > 1, got {}", self.factor_max),
+            );
+        }
+        if let OutputGrid::Uniform {
+            start_s,
+            interval_s,
+        } = self.output
+        {
+            if !start_s.is_finite() {
+                return bad("output.start_s", format!("must be finite, got {start_s}"));
+            }
+            if !(interval_s.is_finite() && interval_s > 0.0) {
+                return bad(
+                    "output.interval_s",
+                    format!("must be finite and > 0, got {interval_s}"),
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Counters of one [`Rk45::integrate`] run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Rk45Stats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Evaluations of f (stages, initial-step selection, restarts at breakpoints and
+    /// [`DenseDerivative::Evaluate`] samples).
+    pub evaluations: usize,
+    /// Breakpoints landed on.
+    pub breakpoints_crossed: usize,
+    /// Observer calls.
+    pub samples: usize,
+}
+
+/// The Dormand–Prince 5(4) integrator. Construct with [`Rk45::new`]; scratch buffers are
+/// allocated on the first [`integrate`](Self::integrate) for a dimension and reused afterwards.
+#[derive(Debug)]
+pub struct Rk45 {
+    settings: Rk45Settings,
+    scratch: Vec<f64>,
+    last_t: f64,
+    last_h: f64,
+}
+
+const NBUF: usize = 17;
+
+impl Rk45 {
+    /// Validates `settings` (errors name the offending field).
+    pub fn new(settings: Rk45Settings) -> Result<Self, IntegrationError> {
+        settings.validate()?;
+        Ok(Self {
+            settings,
+            scratch: Vec::new(),
+            last_t: f64::NAN,
+            last_h: f64::NAN,
+        })
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &Rk45Settings {
+        &self.settings
+    }
+
+    /// Time of the last accepted state (NaN before the first run).
+    pub fn last_time(&self) -> f64 {
+        self.last_t
+    }
+
+    /// The last accepted state (at [`last_time`](Self::last_time)).
+    pub fn last_y(&self) -> &[f64] {
+        let n = self.scratch.len() / NBUF;
+        &self.scratch[7 * n..8 * n]
+    }
+
+    /// The step size the controller proposed last (useful as `h_init` of a continuation run).
+    pub fn last_step_size(&self) -> f64 {
+        self.last_h
+    }
+
+    /// Integrates y' = f(t, y) from `(t0, y0)` to `t_end` (≥ t0).
+    ///
+    /// Steps never cross a breakpoint: a step that would is shortened to land on it; there the
+    /// system's `enter_segment` is called and f is re-evaluated (no FSAL reuse across the jump).
+    /// The observer receives (t, y, dydt) at the times chosen by [`Rk45Settings::output`];
+    /// samples that fall on a step end use the step's values (y_{n+1}, f(t_{n+1}, y_{n+1})), so a
+    /// sample exactly on a breakpoint comes from the segment that ends there.
+    ///
+    /// After the first call for a given dimension this performs no heap allocation.
+    pub fn integrate<S: FirstOrderSystem, O: FirstOrderObserver>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<Rk45Stats, IntegrationError> {
+        let n = system.dim();
+        if n == 0 {
+            return Err(IntegrationError::InvalidInput {
+                field: "system",
+                reason: "dim() is 0".into(),
+            });
+        }
+        if y0.len() != n {
+            return Err(IntegrationError::DimensionMismatch {
+                field: "y0",
+                expected: n,
+                actual: y0.len(),
+            });
+        }
+        if let Some(a) = &self.settings.atol_per_component {
+            if a.len() != n {
+                return Err(IntegrationError::DimensionMismatch {
+                    field: "atol_per_component",
+                    expected: n,
+                    actual: a.len(),
+                });
+            }
+        }
+        if !t0.is_finite() {
+            return Err(IntegrationError::InvalidInput {
+                field: "t0",
+                reason: format!("must be finite, got {t0}"),
+            });
+        }
+        if !(t_end.is_finite() && t_end >= t0) {
+            return Err(IntegrationError::InvalidInput {
+                field: "t_end",
+                reason: format!("must be finite and >= t0 = {t0}, got {t_end}"),
+            });
+        }
+        if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::InvalidInput {
+                field: "y0",
+                reason: format!("component {i} is {}", y0[i]),
+            });
+        }
+        if self.scratch.len() != NBUF * n {
+            self.scratch.clear();
+            self.scratch.resize(NBUF * n, 0.0);
+        }
+        let mut last_t = t0;
+        let mut last_h = f64::NAN;
+        let result = run(
+            &self.settings,
+            &mut self.scratch,
+            n,
+            system,
+            t0,
+            y0,
+            t_end,
+            observer,
+            &mut last_t,
+            &mut last_h,
+        );
+        self.last_t = last_t;
+        self.last_h = last_h;
+        result
+    }
+}
+
+#[inline(always)]
+fn atol_i(atol: f64, per: Option<&[f64]>, i: usize) -> f64 {
+    match per {
+        Some(a) => a[i],
+        None => atol,
+    }
+}
+
+/// Position of the `y` buffer in the scratch: [k1..k7, y, y1, ytmp, r2..r5, ys, dys, spare].
+const Y_SLOT: usize = 7;
+
+#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_lines)]
+fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
+    st: &Rk45Settings,
+    scratch: &mut [f64],
+    n: usize,
+    system: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    observer: &mut O,
+    last_t: &mut f64,
+    last_h: &mut f64,
+) -> Result<Rk45Stats, IntegrationError> {
+    let mut stats = Rk45Stats::default();
+    let mut bufs = scratch.chunks_exact_mut(n);
+    let mut next_buf = || bufs.next().unwrap_or_default();
+    let mut k1 = next_buf();
+    let k2 = next_buf();
+    let k3 = next_buf();
+    let k4 = next_buf();
+    let k5 = next_buf();
+    let k6 = next_buf();
+    let mut k7 = next_buf();
+    // The y buffer must stay at Y_SLOT so `last_y` finds it: swap contents, not slices.
+    let y = next_buf();
+    let y1 = next_buf();
+    let yt = next_buf();
+    let r2 = next_buf();
+    let r3 = next_buf();
+    let r4 = next_buf();
+    let r5 = next_buf();
+    let ys = next_buf();
+    let dys = next_buf();
+    let _spare = next_buf();
+    debug_assert_eq!(Y_SLOT, 7);
+
+    let per = st.atol_per_component.as_deref();
+    let atol = st.atol;
+    let rtol = st.rtol;
+    let span = t_end - t0;
+    let tol = snap_tol(t0, t_end, span);
+    let h_max = st
+        .h_max
+        .unwrap_or(f64::INFINITY)
+        .min(span.max(f64::MIN_POSITIVE));
+    let next = |s: &S, t: f64| next_breakpoint_after(|q| s.next_breakpoint(q), t, t_end, tol);
+
+    y.copy_from_slice(y0);
+    let mut t = t0;
+    let mut bp = next(system, t0)?;
+    let mut seg_end = bp.unwrap_or(t_end);
+    system.enter_segment(t0, seg_end);
+    system.rhs(t0, y, k1);
+    stats.evaluations += 1;
+    if !k1.iter().all(|v| v.is_finite()) {
+        return Err(IntegrationError::NonFinite { t: t0 });
+    }
+
+    // Output grid bookkeeping.
+    let (grid, start_s, interval_s) = match st.output {
+        OutputGrid::Steps => (false, 0.0, 0.0),
+        OutputGrid::Uniform {
+            start_s,
+            interval_s,
+        } => (true, start_s, interval_s),
+    };
+    let mut ks: f64 = if grid {
+        ((t0 - start_s) / interval_s).ceil().max(0.0)
+    } else {
+        0.0
+    };
+    if grid {
+        // Step back if the previous grid time is within tolerance of t0.
+        while ks > 0.0 && start_s + (ks - 1.0) * interval_s >= t0 - tol {
+            ks -= 1.0;
+        }
+        let s = start_s + ks * interval_s;
+        if (s - t0).abs() <= tol && s <= t_end + tol {
+            observer.observe(s, y, k1);
+            stats.samples += 1;
+            ks += 1.0;
+        }
+    } else {
+        observer.observe(t0, y, k1);
+        stats.samples += 1;
+    }
+    if span <= tol {
+        *last_t = t0;
+        return Ok(stats);
+    }
+
+    // Initial step (Hairer's HINIT for DOPRI5, order 5).
+    let mut h = match st.h_init {
+        Some(h) => h.min(h_max),
+        None => {
+            let mut dnf = 0.0;
+            let mut dny = 0.0;
+            for i in 0..n {
+                let sk = atol_i(atol, per, i) + rtol * y[i].abs();
+                dnf += (k1[i] / sk).powi(2);
+                dny += (y[i] / sk).powi(2);
+            }
+            let mut h0 = if dnf <= 1e-10 || dny <= 1e-10 {
+                1e-6
+            } else {
+                (dny / dnf).sqrt() * 0.01
+            };
+            h0 = h0.min(h_max).min(seg_end - t0);
+            for i in 0..n {
+                yt[i] = y[i] + h0 * k1[i];
+            }
+            system.rhs(t0 + h0, yt, k2);
+            stats.evaluations += 1;
+            let mut der2 = 0.0;
+            for i in 0..n {
+                let sk = atol_i(atol, per, i) + rtol * y[i].abs();
+                der2 += ((k2[i] - k1[i]) / sk).powi(2);
+            }
+            let der2 = der2.sqrt() / h0;
+            let der12 = der2.abs().max(dnf.sqrt());
+            let h1 = if der12 <= 1e-15 || !der12.is_finite() {
+                (h0 * 1e-3).max(1e-6)
+            } else {
+                (0.01 / der12).powf(0.2)
+            };
+            (100.0 * h0).min(h1).min(h_max)
+        }
+    };
+    if !(h > 0.0 && h.is_finite()) {
+        h = (seg_end - t0).min(h_max);
+    }
+
+    let inv_n = 1.0 / n as f64;
+    let mut facold: f64 = 1e-4;
+    let mut last_rejected = false;
+    let mut last_nonfinite = false;
+    let expo1 = st.pi_alpha;
+    let beta = st.pi_beta;
+    let facc1 = 1.0 / st.factor_min;
+    let facc2 = 1.0 / st.factor_max;
+    let safe = st.safety;
+
+    loop {
+        if stats.accepted + stats.rejected >= st.max_steps {
+            *last_h = h;
+            return Err(IntegrationError::MaxSteps {
+                t,
+                max_steps: st.max_steps,
+            });
+        }
+        let mut h_try = h.min(h_max);
+        let lands = t + 1.01 * h_try >= seg_end;
+        if lands {
+            h_try = seg_end - t;
+        }
+        if !lands && (h_try < st.h_min || 0.1 * h_try <= t.abs() * f64::EPSILON) {
+            *last_h = h_try;
+            return Err(if last_nonfinite {
+                IntegrationError::NonFinite { t }
+            } else {
+                IntegrationError::StepSizeUnderflow { t, h: h_try }
+            });
+        }
+        let t_new = if lands { seg_end } else { t + h_try };
+
+        // Stages (FSAL: k1 = f(t, y) is known).
+        let (kk1, kk2, kk3, kk4, kk5, kk6) = (
+            &k1[..n],
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut k5[..n],
+            &mut k6[..n],
+        );
+        let yy = &y[..n];
+        let yt = &mut yt[..n];
+        for i in 0..n {
+            yt[i] = yy[i] + h_try * (A21 * kk1[i]);
+        }
+        system.rhs(t + C2 * h_try, yt, kk2);
+        for i in 0..n {
+            yt[i] = yy[i] + h_try * (A31 * kk1[i] + A32 * kk2[i]);
+        }
+        system.rhs(t + C3 * h_try, yt, kk3);
+        for i in 0..n {
+            yt[i] = yy[i] + h_try * (A41 * kk1[i] + A42 * kk2[i] + A43 * kk3[i]);
+        }
+        system.rhs(t + C4 * h_try, yt, kk4);
+        for i in 0..n {
+            yt[i] = yy[i] + h_try * (A51 * kk1[i] + A52 * kk2[i] + A53 * kk3[i] + A54 * kk4[i]);
+        }
+        system.rhs(t + C5 * h_try, yt, kk5);
+        for i in 0..n {
+            yt[i] = yy[i]
+                + h_try
+                    * (A61 * kk1[i] + A62 * kk2[i] + A63 * kk3[i] + A64 * kk4[i] + A65 * kk5[i]);
+        }
+        system.rhs(t_new, yt, kk6);
+        let yy1 = &mut y1[..n];
+        for i in 0..n {
+            yy1[i] = yy[i]
+                + h_try
+                    * (A71 * kk1[i] + A73 * kk3[i] + A74 * kk4[i] + A75 * kk5[i] + A76 * kk6[i]);
+        }
+        let kk7 = &mut k7[..n];
+        system.rhs(t_new, yy1, kk7);
+        stats.evaluations += 6;
+
+        // Error estimate (Hairer's RMS norm).
+        let mut err = 0.0;
+        for i in 0..n {
+            let e = h_try
+                * (E1 * kk1[i]
+                    + E3 * kk3[i]
+                    + E4 * kk4[i]
+                    + E5 * kk5[i]
+                    + E6 * kk6[i]
+                    + E7 * kk7[i]);
+            let sk = atol_i(atol, per, i) + rtol * yy[i].abs().max(yy1[i].abs());
+            let q = e / sk.max(f64::MIN_POSITIVE);
+            err += q * q;
+        }
+        let err = (err * inv_n).sqrt();
+        if !err.is_finite() {
+            // NaN/inf in a stage: shrink hard and retry.
+            last_nonfinite = true;
+            last_rejected = true;
+            stats.rejected += 1;
+            h = h_try * st.factor_min;
+            continue;
+        }
+        last_nonfinite = false;
+        let fac11 = err.powf(expo1);
+        if err <= 1.0 {
+            // PI controller (Hairer: fac = err^α / errold^β).
+            let fac = (fac11 / facold.powf(beta) / safe).clamp(facc2, facc1);
+            let mut h_new = h_try / fac;
+            facold = err.max(1e-4);
+            if last_rejected {
+                h_new = h_new.min(h_try);
+            }
+            last_rejected = false;
+            stats.accepted += 1;
+
+            // Dense output onto the uniform grid.
+            if grid {
+                let mut have_coeffs = false;
+                loop {
+                    let s = start_s + ks * interval_s;
+                    if s > t_new + tol || s > t_end + tol {
+                        break;
+                    }
+                    if s >= t_new - tol {
+                        observer.observe(s, yy1, kk7);
+                    } else {
+                        if !have_coeffs {
+                            dense_coefficients(
+                                h_try, yy, yy1, kk1, kk3, kk4, kk5, kk6, kk7, r2, r3, r4, r5,
+                            );
+                            have_coeffs = true;
+                        }
+                        let theta = (s - t) / h_try;
+                        let th1 = 1.0 - theta;
+                        for i in 0..n {
+                            ys[i] = yy[i]
+                                + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])));
+                        }
+                        match st.derivative {
+                            DenseDerivative::Evaluate => {
+                                system.rhs(s, ys, dys);
+                                stats.evaluations += 1;
+                            }
+                            DenseDerivative::Interpolate => {
+                                let inv_h = 1.0 / h_try;
+                                let c3 = 1.0 - 2.0 * theta;
+                                let c4 = theta * (2.0 - 3.0 * theta);
+                                let c5 = 2.0 * theta * th1 * (1.0 - 2.0 * theta);
+                                for i in 0..n {
+                                    dys[i] = (r2[i] + c3 * r3[i] + c4 * r4[i] + c5 * r5[i]) * inv_h;
+                                }
+                            }
+                        }
+                        observer.observe(s, ys, dys);
+                    }
+                    stats.samples += 1;
+                    ks += 1.0;
+                }
+            }
+
+            t = t_new;
+            y.copy_from_slice(y1);
+            std::mem::swap(&mut k1, &mut k7);
+            if !grid {
+                observer.observe(t, y, k1);
+                stats.samples += 1;
+            }
+            h = h_new;
+            if lands {
+                if bp.is_none() {
+                    *last_t = t;
+                    *last_h = h;
+                    return Ok(stats);
+                }
+                stats.breakpoints_crossed += 1;
+                bp = next(system, t)?;
+                seg_end = bp.unwrap_or(t_end);
+                system.enter_segment(t, seg_end);
+                system.rhs(t, y, k1);
+                stats.evaluations += 1;
+                if !k1.iter().all(|v| v.is_finite()) {
+                    *last_t = t;
+                    return Err(IntegrationError::NonFinite { t });
+                }
+            }
+            *last_t = t;
+        } else {
+            h = h_try / facc1.min(fac11 / safe);
+            last_rejected = true;
+            stats.rejected += 1;
+        }
+    }
+}
+
+/// Coefficients of the continuous extension y(t + θh) = y + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))
+/// (DOPRI5 `CONTD5`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn dense_coefficients(
+    h: f64,
+    y: &[f64],
+    y1: &[f64],
+    k1: &[f64],
+    k3: &[f64],
+    k4: &[f64],
+    k5: &[f64],
+    k6: &[f64],
+    k7: &[f64],
+    r2: &mut [f64],
+    r3: &mut [f64],
+    r4: &mut [f64],
+    r5: &mut [f64],
+) {
+    for i in 0..y.len() {
+        let ydiff = y1[i] - y[i];
+        let bspl = h * k1[i] - ydiff;
+        r2[i] = ydiff;
+        r3[i] = bspl;
+        r4[i] = ydiff - h * k7[i] - bspl;
+        r5[i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+    }
+}
