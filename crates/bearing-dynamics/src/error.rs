@@ -1,0 +1,169 @@
+//! Errors of scenario loading and simulation.
+
+use std::path::Path;
+
+use bearing_faults::FaultError;
+use bearing_integrators::IntegrationError;
+
+use crate::equilibrium::EquilibriumError;
+
+/// A scenario could not be read or is invalid. Every variant says where and what.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// RON syntax or type error at a position (1-based line and column).
+    #[error("{}line {line}, column {column}: {message}", file_prefix(file))]
+    Syntax {
+        /// File, if read from one.
+        file: Option<String>,
+        /// Line, 1-based.
+        line: usize,
+        /// Column, 1-based.
+        column: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A field name that the scenario format does not know.
+    #[error(
+        "{}line {line}, column {column}: unknown field `{field}`{}; expected one of: {expected}",
+        file_prefix(file),
+        outer.as_ref().map(|o| format!(" in `{o}`")).unwrap_or_default()
+    )]
+    UnknownField {
+        /// File, if read from one.
+        file: Option<String>,
+        /// The unknown field.
+        field: String,
+        /// The struct it appeared in, if known.
+        outer: Option<String>,
+        /// The accepted fields.
+        expected: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Column, 1-based.
+        column: usize,
+    },
+    /// A field has an invalid value.
+    #[error("{}invalid `{field}`: {message}", file_prefix(file))]
+    Invalid {
+        /// File, if read from one.
+        file: Option<String>,
+        /// Path of the field, e.g. `mass_kg`, `faults[0].balls`, `integrator.dt`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file could not be read.
+    #[error("cannot read scenario file {path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS error.
+        message: String,
+    },
+}
+
+fn file_prefix(file: &Option<String>) -> String {
+    file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default()
+}
+
+impl ScenarioError {
+    pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ScenarioError::Invalid {
+            file: None,
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn from_fault(e: FaultError) -> Self {
+        match e {
+            FaultError::InvalidField { field, message } => ScenarioError::invalid(field, message),
+        }
+    }
+
+    pub(crate) fn from_integrator(e: &IntegrationError) -> Self {
+        match e {
+            IntegrationError::InvalidSetting { field, reason } => {
+                ScenarioError::invalid(format!("integrator.{field}"), reason.clone())
+            }
+            other => ScenarioError::invalid("integrator", other.to_string()),
+        }
+    }
+
+    pub(crate) fn from_ron(e: ron::error::SpannedError) -> Self {
+        let line = e.span.start.line;
+        let column = e.span.start.col;
+        match e.code {
+            ron::Error::NoSuchStructField {
+                expected,
+                found,
+                outer,
+            } => ScenarioError::UnknownField {
+                file: None,
+                field: found,
+                outer,
+                expected: expected.join(", "),
+                line,
+                column,
+            },
+            code => ScenarioError::Syntax {
+                file: None,
+                line,
+                column,
+                message: code.to_string(),
+            },
+        }
+    }
+
+    pub(crate) fn in_file(self, path: &Path) -> Self {
+        let p = Some(path.display().to_string());
+        match self {
+            ScenarioError::Syntax {
+                line,
+                column,
+                message,
+                ..
+            } => ScenarioError::Syntax {
+                file: p,
+                line,
+                column,
+                message,
+            },
+            ScenarioError::UnknownField {
+                field,
+                outer,
+                expected,
+                line,
+                column,
+                ..
+            } => ScenarioError::UnknownField {
+                file: p,
+                field,
+                outer,
+                expected,
+                line,
+                column,
+            },
+            ScenarioError::Invalid { field, message, .. } => ScenarioError::Invalid {
+                file: p,
+                field,
+                message,
+            },
+            io @ ScenarioError::Io { .. } => io,
+        }
+    }
+}
+
+/// A simulation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// The scenario is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// No static equilibrium for the initial state.
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
+    /// The integrator failed.
+    #[error("integration failed: {0}")]
+    Integration(#[from] IntegrationError),
+}

@@ -1,0 +1,393 @@
+//! The 2-DOF bearing model (`model.md` §3–4): Hertzian ball contacts, faults, gravity.
+
+use std::cell::Cell;
+
+use bearing_faults::{FaultModel, SegmentState};
+use bearing_integrators::{FirstOrderSystem, SecondOrderSystem};
+use serde::{Deserialize, Serialize};
+
+/// Sign convention of the contact compression (`model.md` §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum SignConvention {
+    /// Physical outer-race convention (default): δ_j = −(x cos θ_j + y sin θ_j) − ε, and ball j
+    /// pushes the outer race along +(cos θ_j, sin θ_j), so f_int = −Σ Q_j (cos θ_j, sin θ_j).
+    #[default]
+    OuterRace,
+    /// The convention printed in the paper (eq. 1, 3): δ_j = x cos θ_j + y sin θ_j − ε with
+    /// f_int = +Σ Q_j (cos θ_j, sin θ_j). Identical to `OuterRace` with θ_0 shifted by π.
+    Printed,
+}
+
+impl SignConvention {
+    /// s in δ_j = s (x cos θ_j + y sin θ_j) − ε and f_int = s Σ Q_j (cos θ_j, sin θ_j).
+    #[inline]
+    #[must_use]
+    pub fn sign(self) -> f64 {
+        match self {
+            SignConvention::OuterRace => -1.0,
+            SignConvention::Printed => 1.0,
+        }
+    }
+}
+
+/// The assembled model: a [`SecondOrderSystem`] (dim 2, state (x, y)) and a [`FirstOrderSystem`]
+/// (dim 4, state (x, y, ẋ, ẏ)) of `bearing-integrators`.
+///
+/// Equations (`model.md` §4): m ẍ + c ẋ + f_int,x = m g + F_x(t), m ÿ + c ẏ + f_int,y = F_y(t) with
+/// f_int = s Σ_j Q_j (cos θ_j, sin θ_j), Q_j = K_j δ_j^n H(δ_j), δ_j = s (x cos θ_j + y sin θ_j)
+/// − ε − e_j (e_j the extra clearance of a spall), θ_j = 2π (j−1)/N + ω_c t + θ_0, and s the
+/// [`SignConvention`] sign. The tangent ∂f_int/∂x = Σ_j n K_j δ_j^{n−1} [cos², cs; cs, sin²] is the
+/// same in both conventions.
+///
+/// Build it with [`BearingModel::from_scenario`](crate::Scenario::model).
+#[derive(Debug, Clone)]
+pub struct BearingModel {
+    pub(crate) n_balls: usize,
+    /// cos/sin of 2π (j−1)/N + θ_0.
+    base_cos: Vec<f64>,
+    base_sin: Vec<f64>,
+    pub(crate) k: f64,
+    pub(crate) exponent: f64,
+    ball_law: bool,
+    pub(crate) clearance_m: f64,
+    pub(crate) mass_kg: f64,
+    pub(crate) damping: f64,
+    pub(crate) gravity: f64,
+    pub(crate) cage_rad_s: f64,
+    pub(crate) theta0_rad: f64,
+    pub(crate) sign: SignConvention,
+    pub(crate) faults: FaultModel,
+    seg: SegmentState,
+    /// K_j on the current segment.
+    k_seg: Vec<f64>,
+    /// ε + extra clearance on the current segment.
+    gap_seg: Vec<f64>,
+    /// (t, cos(ω_c t), sin(ω_c t)) of the last evaluation.
+    trig: Cell<(f64, f64, f64)>,
+}
+
+/// Parameters of [`BearingModel::new`] (all SI, validated by the scenario).
+#[derive(Debug, Clone)]
+pub struct ModelParams {
+    /// Number of balls N.
+    pub n_balls: usize,
+    /// Load-deflection factor K, N/m^n.
+    pub load_deflection_factor: f64,
+    /// Contact exponent n (3/2 balls, 10/9 rollers).
+    pub exponent: f64,
+    /// Radial clearance ε, m.
+    pub clearance_m: f64,
+    /// Outer race mass, kg.
+    pub mass_kg: f64,
+    /// Viscous damping, N s/m.
+    pub damping_n_s_per_m: f64,
+    /// Gravity along +x, m/s².
+    pub gravity_m_s2: f64,
+    /// Cage angular rate ω_c, rad/s.
+    pub cage_rad_s: f64,
+    /// Ball-set origin θ_0, rad.
+    pub theta0_rad: f64,
+    /// Sign convention.
+    pub sign: SignConvention,
+}
+
+impl BearingModel {
+    /// Assembles a model from validated parameters and resolved faults; the fault state is that
+    /// of the segment starting at t = 0.
+    #[must_use]
+    pub fn new(p: &ModelParams, faults: FaultModel) -> Self {
+        let n = p.n_balls;
+        let (base_sin, base_cos): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|j| (std::f64::consts::TAU * j as f64 / n as f64 + p.theta0_rad).sin_cos())
+            .unzip();
+        let mut m = BearingModel {
+            n_balls: n,
+            base_cos,
+            base_sin,
+            k: p.load_deflection_factor,
+            exponent: p.exponent,
+            ball_law: p.exponent == 1.5,
+            clearance_m: p.clearance_m,
+            mass_kg: p.mass_kg,
+            damping: p.damping_n_s_per_m,
+            gravity: p.gravity_m_s2,
+            cage_rad_s: p.cage_rad_s,
+            theta0_rad: p.theta0_rad,
+            sign: p.sign,
+            faults,
+            seg: SegmentState::new(n),
+            k_seg: vec![p.load_deflection_factor; n],
+            gap_seg: vec![p.clearance_m; n],
+            trig: Cell::new((0.0, 1.0, 0.0)),
+        };
+        m.set_segment_from(0.0);
+        m
+    }
+
+    /// Number of balls.
+    #[must_use]
+    pub fn n_balls(&self) -> usize {
+        self.n_balls
+    }
+
+    /// The resolved faults.
+    #[must_use]
+    pub fn faults(&self) -> &FaultModel {
+        &self.faults
+    }
+
+    /// Ball-set origin θ_0, rad.
+    #[must_use]
+    pub fn theta0_rad(&self) -> f64 {
+        self.theta0_rad
+    }
+
+    /// Cage angular rate ω_c, rad/s.
+    #[must_use]
+    pub fn cage_rad_s(&self) -> f64 {
+        self.cage_rad_s
+    }
+
+    /// Sets the fault state to that of the smooth segment starting at `t` (up to the next
+    /// breakpoint).
+    pub fn set_segment_from(&mut self, t: f64) {
+        match self.faults.next_breakpoint(t) {
+            Some(b) => self.set_segment(t, b),
+            None => self.set_segment(t, t),
+        }
+    }
+
+    fn set_segment(&mut self, t0: f64, t1: f64) {
+        self.faults.segment_state(t0, t1, &mut self.seg);
+        self.apply_state();
+    }
+
+    /// Sets the fault state to its value at the instant `t` (closed pulse intervals).
+    pub fn set_state_at(&mut self, t: f64) {
+        self.faults.state_at(t, &mut self.seg);
+        self.apply_state();
+    }
+
+    fn apply_state(&mut self) {
+        for j in 0..self.n_balls {
+            self.k_seg[j] = self.k * self.seg.stiffness_factor[j];
+            self.gap_seg[j] = self.clearance_m + self.seg.extra_clearance_m[j];
+        }
+    }
+
+    #[inline]
+    fn rotation(&self, t: f64) -> (f64, f64) {
+        let (tc, c, s) = self.trig.get();
+        if tc.to_bits() == t.to_bits() {
+            return (c, s);
+        }
+        let (s, c) = (self.cage_rad_s * t).sin_cos();
+        self.trig.set((t, c, s));
+        (c, s)
+    }
+
+    /// cos θ_j, sin θ_j of ball j (0-based) at time t.
+    #[inline]
+    #[must_use]
+    pub fn ball_cos_sin(&self, j: usize, t: f64) -> (f64, f64) {
+        let (c0, s0) = self.rotation(t);
+        (
+            self.base_cos[j] * c0 - self.base_sin[j] * s0,
+            self.base_sin[j] * c0 + self.base_cos[j] * s0,
+        )
+    }
+
+    /// Angle θ_j of ball j (0-based) at t, wrapped to [0, 2π).
+    #[must_use]
+    pub fn ball_angle_rad(&self, j: usize, t: f64) -> f64 {
+        bearing_kinematics::wrap_angle_rad(
+            std::f64::consts::TAU * j as f64 / self.n_balls as f64
+                + self.cage_rad_s * t
+                + self.theta0_rad,
+        )
+    }
+
+    /// Contact force Q_j of every ball at (t, x, y) under the current fault state, N.
+    pub fn contact_forces(&self, t: f64, x: f64, y: f64, q: &mut [f64]) {
+        let s = self.sign.sign();
+        for (j, qj) in q.iter_mut().enumerate().take(self.n_balls) {
+            let (c, sn) = self.ball_cos_sin(j, t);
+            let d = s * (x * c + y * sn) - self.gap_seg[j];
+            *qj = if d > 0.0 {
+                self.k_seg[j] * self.pow_n(d)
+            } else {
+                0.0
+            };
+        }
+    }
+
+    #[inline]
+    fn pow_n(&self, d: f64) -> f64 {
+        if self.ball_law {
+            d * d.sqrt()
+        } else {
+            d.powf(self.exponent)
+        }
+    }
+
+    /// f_int (and optionally its tangent, row-major 2×2) at (t, x, y). One pass, no allocation.
+    #[inline]
+    pub fn eval_internal(
+        &self,
+        t: f64,
+        x: f64,
+        y: f64,
+        with_tangent: bool,
+    ) -> ([f64; 2], [f64; 3]) {
+        let (c0, s0) = self.rotation(t);
+        let s = self.sign.sign();
+        let (mut fx, mut fy) = (0.0, 0.0);
+        let (mut kxx, mut kxy, mut kyy) = (0.0, 0.0, 0.0);
+        let n = self.n_balls;
+        let (bc, bs) = (&self.base_cos[..n], &self.base_sin[..n]);
+        let (ks, gs) = (&self.k_seg[..n], &self.gap_seg[..n]);
+        if self.ball_law {
+            for j in 0..n {
+                let c = bc[j] * c0 - bs[j] * s0;
+                let sn = bs[j] * c0 + bc[j] * s0;
+                let d = s * (x * c + y * sn) - gs[j];
+                if d > 0.0 {
+                    let r = d.sqrt();
+                    let kr = ks[j] * r;
+                    let q = kr * d;
+                    fx += q * c;
+                    fy += q * sn;
+                    if with_tangent {
+                        let dq = 1.5 * kr;
+                        kxx += dq * c * c;
+                        kxy += dq * c * sn;
+                        kyy += dq * sn * sn;
+                    }
+                }
+            }
+        } else {
+            let e = self.exponent;
+            for j in 0..n {
+                let c = bc[j] * c0 - bs[j] * s0;
+                let sn = bs[j] * c0 + bc[j] * s0;
+                let d = s * (x * c + y * sn) - gs[j];
+                if d > 0.0 {
+                    let p = d.powf(e - 1.0);
+                    let q = ks[j] * p * d;
+                    fx += q * c;
+                    fy += q * sn;
+                    if with_tangent {
+                        let dq = e * ks[j] * p;
+                        kxx += dq * c * c;
+                        kxy += dq * c * sn;
+                        kyy += dq * sn * sn;
+                    }
+                }
+            }
+        }
+        ([s * fx, s * fy], [kxx, kxy, kyy])
+    }
+
+    /// External force m g e_x + F(t), N.
+    #[inline]
+    #[must_use]
+    pub fn eval_external(&self, t: f64) -> [f64; 2] {
+        let f = self.faults.external_force(t);
+        [self.mass_kg * self.gravity + f[0], f[1]]
+    }
+
+    /// Acceleration (ẍ, ÿ) at (t, x, y, ẋ, ẏ), m/s².
+    #[inline]
+    #[must_use]
+    pub fn acceleration(&self, t: f64, x: f64, y: f64, vx: f64, vy: f64) -> [f64; 2] {
+        let (fi, _) = self.eval_internal(t, x, y, false);
+        let fe = self.eval_external(t);
+        let inv_m = 1.0 / self.mass_kg;
+        [
+            (fe[0] - self.damping * vx - fi[0]) * inv_m,
+            (fe[1] - self.damping * vy - fi[1]) * inv_m,
+        ]
+    }
+
+    /// Potential energy of the contacts Σ K_j δ_j^{n+1} / (n+1) at (t, x, y), J
+    /// (∫ Q dδ; for n = 3/2 this is (2/5) K δ^{5/2}).
+    #[must_use]
+    pub fn contact_energy(&self, t: f64, x: f64, y: f64) -> f64 {
+        let s = self.sign.sign();
+        let mut e = 0.0;
+        for j in 0..self.n_balls {
+            let (c, sn) = self.ball_cos_sin(j, t);
+            let d = s * (x * c + y * sn) - self.gap_seg[j];
+            if d > 0.0 {
+                e += self.k_seg[j] * d.powf(self.exponent + 1.0) / (self.exponent + 1.0);
+            }
+        }
+        e
+    }
+}
+
+impl SecondOrderSystem for BearingModel {
+    fn dim(&self) -> usize {
+        2
+    }
+
+    fn mass(&self, m: &mut [f64]) {
+        m.copy_from_slice(&[self.mass_kg, 0.0, 0.0, self.mass_kg]);
+    }
+
+    fn damping(&self, c: &mut [f64]) {
+        c.copy_from_slice(&[self.damping, 0.0, 0.0, self.damping]);
+    }
+
+    #[inline]
+    fn internal_force(&self, t: f64, x: &[f64], force: &mut [f64], tangent: Option<&mut [f64]>) {
+        let want = tangent.is_some();
+        let (f, k) = self.eval_internal(t, x[0], x[1], want);
+        force[0] = f[0];
+        force[1] = f[1];
+        if let Some(kt) = tangent {
+            kt[0] = k[0];
+            kt[1] = k[1];
+            kt[2] = k[1];
+            kt[3] = k[2];
+        }
+    }
+
+    #[inline]
+    fn external_force(&self, t: f64, force: &mut [f64]) {
+        let f = self.eval_external(t);
+        force[0] = f[0];
+        force[1] = f[1];
+    }
+
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        self.faults.next_breakpoint(t)
+    }
+
+    fn enter_segment(&mut self, t_start: f64, t_end: f64) {
+        self.set_segment(t_start, t_end);
+    }
+}
+
+impl FirstOrderSystem for BearingModel {
+    fn dim(&self) -> usize {
+        4
+    }
+
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let a = self.acceleration(t, y[0], y[1], y[2], y[3]);
+        dydt[0] = y[2];
+        dydt[1] = y[3];
+        dydt[2] = a[0];
+        dydt[3] = a[1];
+    }
+
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        self.faults.next_breakpoint(t)
+    }
+
+    fn enter_segment(&mut self, t_start: f64, t_end: f64) {
+        self.set_segment(t_start, t_end);
+    }
+}

@@ -1,0 +1,416 @@
+//! [`Scenario`]: everything one simulation needs, as a serde / RON value with documented defaults.
+
+use std::path::Path;
+
+use bearing_faults::{
+    first_cage_fault_balls, opposite_fault_balls_theta0, Angle, Fault, FaultModel, KinematicRates,
+};
+use bearing_integrators::{NewmarkSettings, Rk45Settings};
+use bearing_kinematics::{CharacteristicFrequencies, Geometry, RaceSpeeds};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+use crate::model::{BearingModel, ModelParams, SignConvention};
+
+/// Race speeds at the user interface, rpm (same sense for both races).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Speed {
+    /// Outer race speed, rpm (default 3600, the paper's flywheel).
+    pub outer_rpm: f64,
+    /// Inner race speed, rpm (default 0: fixed).
+    pub inner_rpm: f64,
+}
+
+impl Default for Speed {
+    fn default() -> Self {
+        Self {
+            outer_rpm: 3600.0,
+            inner_rpm: 0.0,
+        }
+    }
+}
+
+/// Hertzian contact law Q = K δ^n (`model.md` §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Contact {
+    /// Load-deflection factor K, N/m^n (Table 1: 9.39e9 N/m^1.5).
+    pub load_deflection_factor: f64,
+    /// Exponent n: 1.5 for balls (default), 10/9 for rollers. Must be ≥ 1.
+    pub exponent: f64,
+}
+
+impl Default for Contact {
+    fn default() -> Self {
+        Self {
+            load_deflection_factor: 9.39e9,
+            exponent: 1.5,
+        }
+    }
+}
+
+/// Ball-set origin θ_0 of θ_j(t) = 2π (j−1)/N + ω_c t + θ_0.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum Theta0 {
+    /// θ_0 = π − circular mean of the first cage fault's ball base angles (`model.md` §5.2; 100°
+    /// for balls 2 and 4 of 9), so the out-of-balance force points away from the fault balls.
+    /// 0 when there is no cage fault. Default.
+    #[default]
+    OppositeFaultBalls,
+    /// An explicit angle.
+    Explicit(Angle),
+}
+
+/// Which integrator and its settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Integrator {
+    /// Newmark-β with Newton (default: average acceleration, dt = 1 µs). `stride` is derived from
+    /// `output_rate_hz` (leave it at 1 or set it consistently).
+    Newmark(NewmarkSettings),
+    /// Adaptive Dormand–Prince 5(4) with dense output at `output_rate_hz`.
+    Rk45(Rk45Settings),
+}
+
+impl Default for Integrator {
+    fn default() -> Self {
+        Integrator::Newmark(NewmarkSettings::default())
+    }
+}
+
+/// Initial state at t = 0 (at rest in both cases).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum InitialState {
+    /// Static equilibrium under the loads at t = 0 (default).
+    #[default]
+    StaticEquilibrium,
+    /// The origin x = y = 0.
+    Origin,
+    /// Displaced: (x, y) in metres, at rest.
+    Displaced {
+        /// x, m.
+        x_m: f64,
+        /// y, m.
+        y_m: f64,
+    },
+}
+
+/// Optional per-sample channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Record {
+    /// Each ball's contact force Q_j per output sample.
+    pub ball_forces: bool,
+    /// The load region: which balls are in contact and their angles, per output sample.
+    pub load_region: bool,
+}
+
+/// One simulation case. Every field has a default (Table 1 of Chen et al. 2022, 3600 rpm outer
+/// race, Newmark at 1 µs, 0.2 s transient, 1 s record at 1 MHz); unknown fields are rejected.
+///
+/// RON files may write newtype variants without the inner parentheses
+/// (`CageFriction(balls: [2, 4])`, `Newmark(dt: 1e-6)`): [`Scenario::from_ron_str`] enables ron's
+/// `unwrap_variant_newtypes` extension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name (free text, used in logs).
+    pub name: String,
+    /// Bearing geometry, RON fields `n_balls`, `ball_diameter_m`, `pitch_diameter_m`,
+    /// `contact_angle_deg`, `radial_clearance_m` (default: MB-ER-16K, N = 9, D_b = 7.94 mm,
+    /// D = 39.32 mm, α = 0, ε = 0).
+    pub geometry: Geometry,
+    /// Race speeds (default outer 3600 rpm, inner fixed).
+    pub speed: Speed,
+    /// Contact law (default K = 9.39e9 N/m^1.5, n = 1.5).
+    pub contact: Contact,
+    /// Outer race mass m, kg (default 0.5).
+    pub mass_kg: f64,
+    /// Viscous damping c, N s/m (default 200).
+    pub damping_n_s_per_m: f64,
+    /// Gravity g along +x (x vertical, positive along gravity), m/s² (default 9.81).
+    pub gravity_m_s2: f64,
+    /// Contact sign convention (default [`SignConvention::OuterRace`]).
+    pub sign_convention: SignConvention,
+    /// Ball-set origin θ_0 (default [`Theta0::OppositeFaultBalls`]).
+    pub theta0: Theta0,
+    /// Faults and loads (default none: healthy, gravity only).
+    pub faults: Vec<Fault>,
+    /// Integrator (default Newmark, dt = 1 µs).
+    pub integrator: Integrator,
+    /// Time simulated before recording starts, s (default 0.2; rounded to the output grid).
+    pub transient_s: f64,
+    /// Length of the record after the transient, s (default 1.0).
+    pub duration_s: f64,
+    /// Output sample rate, Hz (default 1e6). For Newmark 1/(dt · rate) must be an integer (the
+    /// stride); samples are taken, not filtered.
+    pub output_rate_hz: f64,
+    /// Initial state (default static equilibrium).
+    pub initial_state: InitialState,
+    /// Optional channels (default none).
+    pub record: Record,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: String::new(),
+            geometry: Geometry::paper_mb_er_16k(),
+            speed: Speed::default(),
+            contact: Contact::default(),
+            mass_kg: 0.5,
+            damping_n_s_per_m: 200.0,
+            gravity_m_s2: 9.81,
+            sign_convention: SignConvention::OuterRace,
+            theta0: Theta0::OppositeFaultBalls,
+            faults: Vec::new(),
+            integrator: Integrator::default(),
+            transient_s: 0.2,
+            duration_s: 1.0,
+            output_rate_hz: 1e6,
+            initial_state: InitialState::StaticEquilibrium,
+            record: Record::default(),
+        }
+    }
+}
+
+/// The time plan of a validated scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// Output sample interval, s.
+    pub sample_interval_s: f64,
+    /// Index (on the output grid from t = 0) of the first recorded sample.
+    pub first_sample: usize,
+    /// Number of recorded samples.
+    pub samples: usize,
+    /// Newmark stride (1 for RK45).
+    pub stride: usize,
+    /// Time of the first recorded sample, s.
+    pub record_start_s: f64,
+    /// Time of the last recorded sample, s.
+    pub record_end_s: f64,
+}
+
+fn ron_options() -> ron::Options {
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES)
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("must be finite, got {v}"),
+        ))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("must be > 0, got {v}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("must be >= 0, got {v}"),
+        ))
+    }
+}
+
+impl Scenario {
+    /// Parses a scenario from RON text and validates it.
+    ///
+    /// Errors: [`ScenarioError::Syntax`] with line and column, [`ScenarioError::UnknownField`]
+    /// naming the field, [`ScenarioError::Invalid`] naming the field of a bad value.
+    pub fn from_ron_str(text: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = ron_options()
+            .from_str(text)
+            .map_err(ScenarioError::from_ron)?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads and parses a RON scenario file (see [`from_ron_str`](Self::from_ron_str)).
+    pub fn from_ron_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_ron_str(&text).map_err(|e| e.in_file(path))
+    }
+
+    /// Pretty RON text of the scenario (readable back by [`from_ron_str`](Self::from_ron_str)).
+    pub fn to_ron_string(&self) -> Result<String, ScenarioError> {
+        ron_options()
+            .to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .map_err(|e| ScenarioError::invalid("scenario", e.to_string()))
+    }
+
+    /// Race speeds in Hz.
+    pub fn race_speeds(&self) -> Result<RaceSpeeds, ScenarioError> {
+        let o = finite("speed.outer_rpm", self.speed.outer_rpm)?;
+        let i = finite("speed.inner_rpm", self.speed.inner_rpm)?;
+        RaceSpeeds::new(i / 60.0, o / 60.0)
+            .map_err(|e| ScenarioError::invalid("speed", e.to_string()))
+    }
+
+    /// Kinematic characteristic frequencies (load direction fixed).
+    pub fn frequencies(&self) -> Result<CharacteristicFrequencies, ScenarioError> {
+        Ok(self.geometry.frequencies(&self.race_speeds()?))
+    }
+
+    /// Kinematic rates for the faults.
+    pub fn kinematic_rates(&self) -> Result<KinematicRates, ScenarioError> {
+        let sp = self.race_speeds()?;
+        let f = self.geometry.frequencies(&sp);
+        Ok(KinematicRates::from_hz(
+            self.geometry.cage_rate_hz(&sp),
+            sp.outer_hz,
+            sp.inner_hz,
+            f.ball_spin_hz,
+        ))
+    }
+
+    /// The resolved θ_0, rad.
+    pub fn theta0_rad(&self) -> Result<f64, ScenarioError> {
+        match self.theta0 {
+            Theta0::Explicit(a) => {
+                let v = a.to_rad();
+                finite("theta0", v)
+            }
+            Theta0::OppositeFaultBalls => match first_cage_fault_balls(&self.faults) {
+                None => Ok(0.0),
+                Some(b) => opposite_fault_balls_theta0(b, self.geometry.n_balls())
+                    .map_err(|e| ScenarioError::from_fault(e.prefixed("faults[cage]"))),
+            },
+        }
+    }
+
+    /// Checks every field; the error names the first invalid one.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.model()?;
+        self.plan()?;
+        Ok(())
+    }
+
+    /// Assembles the [`BearingModel`] (validating the physical fields and faults).
+    pub fn model(&self) -> Result<BearingModel, ScenarioError> {
+        positive(
+            "contact.load_deflection_factor",
+            self.contact.load_deflection_factor,
+        )?;
+        finite("contact.exponent", self.contact.exponent)?;
+        if self.contact.exponent < 1.0 {
+            return Err(ScenarioError::invalid(
+                "contact.exponent",
+                format!("must be >= 1, got {}", self.contact.exponent),
+            ));
+        }
+        positive("mass_kg", self.mass_kg)?;
+        non_negative("damping_n_s_per_m", self.damping_n_s_per_m)?;
+        finite("gravity_m_s2", self.gravity_m_s2)?;
+        let rates = self.kinematic_rates()?;
+        let theta0 = self.theta0_rad()?;
+        let faults = FaultModel::resolve(&self.faults, self.geometry.n_balls(), &rates, theta0)
+            .map_err(ScenarioError::from_fault)?;
+        if let InitialState::Displaced { x_m, y_m } = self.initial_state {
+            finite("initial_state.x_m", x_m)?;
+            finite("initial_state.y_m", y_m)?;
+        }
+        let p = ModelParams {
+            n_balls: self.geometry.n_balls(),
+            load_deflection_factor: self.contact.load_deflection_factor,
+            exponent: self.contact.exponent,
+            clearance_m: self.geometry.radial_clearance_m(),
+            mass_kg: self.mass_kg,
+            damping_n_s_per_m: self.damping_n_s_per_m,
+            gravity_m_s2: self.gravity_m_s2,
+            cage_rad_s: rates.cage_rad_s,
+            theta0_rad: theta0,
+            sign: self.sign_convention,
+        };
+        Ok(BearingModel::new(&p, faults))
+    }
+
+    /// Checks the timing fields and the integrator settings and returns the time plan.
+    pub fn plan(&self) -> Result<Plan, ScenarioError> {
+        non_negative("transient_s", self.transient_s)?;
+        positive("duration_s", self.duration_s)?;
+        let rate = positive("output_rate_hz", self.output_rate_hz)?;
+        let dt_out = 1.0 / rate;
+        let first = (self.transient_s * rate).round();
+        let samples = (self.duration_s * rate).round();
+        if samples < 1.0 {
+            return Err(ScenarioError::invalid(
+                "duration_s",
+                format!(
+                    "gives no sample at output_rate_hz = {rate}: need duration_s >= {dt_out} s"
+                ),
+            ));
+        }
+        if first + samples > 1e10 {
+            return Err(ScenarioError::invalid(
+                "duration_s",
+                "too many output samples (more than 1e10)",
+            ));
+        }
+        let stride = match &self.integrator {
+            Integrator::Newmark(s) => {
+                s.validate()
+                    .map_err(|e| ScenarioError::from_integrator(&e))?;
+                let r = 1.0 / (s.dt * rate);
+                let k = r.round();
+                if k < 1.0 || (r - k).abs() > 1e-9 * k {
+                    return Err(ScenarioError::invalid(
+                        "output_rate_hz",
+                        format!(
+                            "must divide the integration rate 1/dt = {} Hz (stride 1/(dt*rate) = {r} is not an integer)",
+                            1.0 / s.dt
+                        ),
+                    ));
+                }
+                let k = k as usize;
+                if s.stride != 1 && s.stride != k {
+                    return Err(ScenarioError::invalid(
+                        "integrator.stride",
+                        format!(
+                            "is derived from output_rate_hz (stride {k}); leave it at 1, got {}",
+                            s.stride
+                        ),
+                    ));
+                }
+                k
+            }
+            Integrator::Rk45(s) => {
+                s.validate()
+                    .map_err(|e| ScenarioError::from_integrator(&e))?;
+                1
+            }
+        };
+        let first = first as usize;
+        let samples = samples as usize;
+        Ok(Plan {
+            sample_interval_s: dt_out,
+            first_sample: first,
+            samples,
+            stride,
+            record_start_s: first as f64 * dt_out,
+            record_end_s: (first + samples - 1) as f64 * dt_out,
+        })
+    }
+}
