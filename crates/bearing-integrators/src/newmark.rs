@@ -10,7 +10,8 @@
 //!
 //! Writing a_{n+1} and v_{n+1} as functions of x_{n+1}, the residual
 //! r(x) = M a(x) + C v(x) + f_int(t_{n+1}, x) − f_ext(t_{n+1}) is driven to zero by Newton's
-//! method on the effective tangent K_eff = M/(β h²) + γ C/(β h) + ∂f_int/∂x.
+//! method, with a_{n+1} as the unknown and Newton matrix M + γh C + βh² ∂f_int/∂x (β h² times
+//! the usual effective stiffness K_eff = M/(β h²) + γ C/(β h) + ∂f_int/∂x).
 //! With β = ¼, γ = ½ (average acceleration, the default) the scheme is second order,
 //! unconditionally stable and conserves the energy of undamped linear systems.
 
@@ -66,8 +67,8 @@ pub struct NewmarkSettings {
     /// ‖r‖∞ ≤ `residual_tol`·max(‖M a‖∞, ‖C v‖∞, ‖f_int‖∞, ‖f_ext‖∞) + `residual_atol`.
     /// `r` is the residual at the start of the final iteration; Newton's quadratic convergence
     /// makes the residual after the final update smaller still. A residual below the round-off
-    /// floor 64·ε·max_i Σ_j (|M_ij|/(βh²) + γ|C_ij|/(βh))·|x_j| (what a few ulps of x produce)
-    /// is also accepted: with small steps this floor exceeds `residual_tol` times the forces.
+    /// floor 64·ε·max_i Σ_j (|M_ij a_j| + |C_ij v_j| + |K_ij x_j|) is also accepted (with
+    /// `K` the tangent stiffness): it matters when forces nearly cancel.
     pub residual_tol: f64,
     /// Absolute residual tolerance in force units (default 0).
     pub residual_atol: f64,
@@ -174,8 +175,8 @@ pub struct Newmark {
 }
 
 const NVEC: usize = 12;
-/// Multiple of ε·Σ_j (|M_ij|/(βh²) + γ|C_ij|/(βh))·|x_j| accepted as the residual's round-off
-/// floor.
+/// Multiple of ε·max_i Σ_j (|M_ij a_j| + |C_ij v_j| + |K_ij x_j|) accepted as the residual's
+/// round-off floor.
 const ROUNDOFF: f64 = 64.0 * f64::EPSILON;
 const NMAT: usize = 6;
 
@@ -504,9 +505,8 @@ impl<L: LinearSolve> Core<'_, L> {
             {
                 return Err(IntegrationError::NonFinite { t: t0 });
             }
-            // Linear part of the effective stiffness for the grid step.
-            let c0 = 1.0 / (self.s.beta * dt * dt);
-            let c1 = self.s.gamma / (self.s.beta * dt);
+            // Linear part M + γ dt C of the Newton matrix for the grid step.
+            let c1 = self.s.gamma * dt;
             for ((k, m), c) in self
                 .b
                 .klin
@@ -514,7 +514,7 @@ impl<L: LinearSolve> Core<'_, L> {
                 .zip(self.b.m.iter())
                 .zip(self.b.c.iter())
             {
-                *k = c0 * m + c1 * c;
+                *k = m + c1 * c;
             }
 
             let tol = snap_tol(t0, t_end, dt);
@@ -614,6 +614,10 @@ impl<L: LinearSolve> Core<'_, L> {
     }
 
     /// One Newmark step of size `h` ending at `t_new`; returns the Newton iteration count.
+    ///
+    /// The unknown is a_{n+1} (x_{n+1} = x̃ + βh² a_{n+1}, v_{n+1} = ṽ + γh a_{n+1}), so no
+    /// digits are lost forming a_{n+1} from nearly equal displacements when h is small; the
+    /// Newton matrix is βh²·K_eff = M + γh C + βh² K_t.
     #[inline(always)]
     fn step<S: SecondOrderSystem>(
         &mut self,
@@ -625,30 +629,31 @@ impl<L: LinearSolve> Core<'_, L> {
         let n = self.n;
         let beta = self.s.beta;
         let gamma = self.s.gamma;
-        let c0 = 1.0 / (beta * h * h);
-        let c1 = gamma / (beta * h);
+        let bh2 = beta * h * h;
         let gh = gamma * h;
         let b = &mut self.b;
         let p1 = h * h * (0.5 - beta);
         let p2 = h * (1.0 - gamma);
-        let half_h2 = 0.5 * h * h;
         for i in 0..n {
             b.xt[i] = b.x[i] + h * b.v[i] + p1 * b.a[i];
             b.vt[i] = b.v[i] + p2 * b.a[i];
-            // Predictor: a_{n+1} = a_n.
-            b.xi[i] = b.x[i] + h * b.v[i] + half_h2 * b.a[i];
+            // Predictor a_{n+1} = a_n; the iterate is kept in `fp`.
+            b.fp[i] = b.a[i];
         }
         system.external_force(t_new, b.fext);
         let fd = self.s.tangent == Tangent::FiniteDifference;
         let mut rnorm = f64::NAN;
         for iter in 1..=self.s.max_iterations {
+            for i in 0..n {
+                b.xi[i] = b.xt[i] + bh2 * b.fp[i];
+            }
             if fd {
                 system.internal_force(t_new, b.xi, b.fint, None);
-                fd_tangent(system, t_new, n, b.xi, b.fint, b.xp, b.fp, b.kt);
+                fd_tangent(system, t_new, n, b.xi, b.fint, b.xp, b.dx, b.kt);
             } else {
                 system.internal_force(t_new, b.xi, b.fint, Some(&mut *b.kt));
             }
-            // Residual and force scale.
+            // Residual, force scale and round-off floor.
             let mut scale = 0.0f64;
             let mut floor = 0.0f64;
             rnorm = 0.0;
@@ -657,12 +662,12 @@ impl<L: LinearSolve> Core<'_, L> {
                 let mut cv = 0.0;
                 let mut fl = 0.0;
                 for j in 0..n {
-                    let aj = c0 * (b.xi[j] - b.xt[j]);
+                    let aj = b.fp[j];
                     let vj = b.vt[j] + gh * aj;
                     let (mij, cij) = (b.m[i * n + j], b.c[i * n + j]);
                     ma += mij * aj;
                     cv += cij * vj;
-                    fl += (c0 * mij.abs() + c1 * cij.abs()) * b.xi[j].abs().max(b.xt[j].abs());
+                    fl += (mij * aj).abs() + (cij * vj).abs() + (b.kt[i * n + j] * b.xi[j]).abs();
                 }
                 floor = floor.max(fl);
                 let ri = ma + cv + b.fint[i] - b.fext[i];
@@ -677,14 +682,12 @@ impl<L: LinearSolve> Core<'_, L> {
             if !rnorm.is_finite() {
                 return Err(IntegrationError::NonFinite { t: t_new });
             }
-            // Round-off floor: the residual caused by perturbing x by a few ulps, which no
-            // iteration can go below (it dominates the force scale when h is small).
             let res_ok =
                 rnorm <= self.s.residual_tol * scale + self.s.residual_atol + ROUNDOFF * floor;
-            // Effective tangent.
+            // Newton matrix M + γh C + βh² K_t.
             if grid_step {
                 for ((e, l), k) in b.keff.iter_mut().zip(b.klin.iter()).zip(b.kt.iter()) {
-                    *e = l + k;
+                    *e = l + bh2 * k;
                 }
             } else {
                 for (((e, m), c), k) in b
@@ -694,11 +697,10 @@ impl<L: LinearSolve> Core<'_, L> {
                     .zip(b.c.iter())
                     .zip(b.kt.iter())
                 {
-                    *e = c0 * m + c1 * c + k;
+                    *e = m + gh * c + bh2 * k;
                 }
             }
-            b.dx.copy_from_slice(b.r);
-            if !self.lin.solve(n, b.keff, b.dx) {
+            if !self.lin.solve(n, b.keff, b.r) {
                 return Err(IntegrationError::SingularMatrix {
                     matrix: "effective stiffness",
                     t: t_new,
@@ -708,19 +710,20 @@ impl<L: LinearSolve> Core<'_, L> {
             let mut xnorm = 0.0f64;
             let mut stepnorm = 0.0f64;
             for i in 0..n {
-                b.xi[i] += b.dx[i];
-                dnorm = dnorm.max(b.dx[i].abs());
-                xnorm = xnorm.max(b.xi[i].abs());
-                stepnorm = stepnorm.max((b.xi[i] - b.x[i]).abs());
+                b.fp[i] += b.r[i];
+                let xn = b.xt[i] + bh2 * b.fp[i];
+                dnorm = dnorm.max((bh2 * b.r[i]).abs());
+                xnorm = xnorm.max(xn.abs());
+                stepnorm = stepnorm.max((xn - b.x[i]).abs());
             }
             let inc_ok =
                 dnorm <= self.s.increment_tol * xnorm.max(stepnorm) + self.s.increment_atol;
             if inc_ok && res_ok {
                 for i in 0..n {
-                    let ai = c0 * (b.xi[i] - b.xt[i]);
+                    let ai = b.fp[i];
                     b.a[i] = ai;
                     b.v[i] = b.vt[i] + gh * ai;
-                    b.x[i] = b.xi[i];
+                    b.x[i] = b.xt[i] + bh2 * ai;
                 }
                 return Ok(iter);
             }
