@@ -295,8 +295,15 @@ impl Scenario {
             }
             Theta0::OppositeFaultBalls => match first_cage_fault_balls(&self.faults) {
                 None => Ok(0.0),
-                Some(b) => opposite_fault_balls_theta0(b, self.geometry.n_balls())
-                    .map_err(|e| ScenarioError::from_fault(e.prefixed("faults[cage]"))),
+                Some(b) => {
+                    let i = self
+                        .faults
+                        .iter()
+                        .position(|f| matches!(f, Fault::CageFriction(_)))
+                        .unwrap_or(0);
+                    opposite_fault_balls_theta0(b, self.geometry.n_balls())
+                        .map_err(|e| ScenarioError::from_fault(e.prefixed(&format!("faults[{i}]"))))
+                }
             },
         }
     }
