@@ -1,2 +1,222 @@
-//! `cargo xtask` (work in progress).
-fn main() {}
+//! `cargo xtask`: project automation (matklad's xtask convention).
+//!
+//! * `cargo xtask reproduce [--only <id>]... [--out DIR] [--quick] [--check]` regenerates the
+//!   paper's tables and figures, checks its claims and writes `report.md` / `report.html`
+//!   (default output `target/reproduce/`). `--check` compares the run with
+//!   `fixtures/golden/*.ron` and exits non-zero with a readable diff when they differ (goldens
+//!   are of the `--quick` configuration, so `--check` implies `--quick`).
+//! * `cargo xtask bless [--only <id>]...` reruns the quick configuration and rewrites the goldens.
+//!
+//! Claims that do not hold are results, not failures: `reproduce` exits 0 when it ran.
+
+use anyhow::{bail, Context, Result};
+use bearing_validation::experiment::{experiment_ids, select};
+use bearing_validation::runner::{self, Progress};
+use bearing_validation::{Config, Profile};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "bearing-dynamics project automation")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Reproduce the paper: tables, figures, claims, report.
+    Reproduce {
+        /// Run only this experiment (repeatable). Ids: see `--list`.
+        #[arg(long = "only", value_name = "ID")]
+        only: Vec<String>,
+        /// Output directory (default: <workspace>/target/reproduce).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Short records (0.5 s): fast, sidebands not resolved (the estimators say so).
+        #[arg(long)]
+        quick: bool,
+        /// Compare with fixtures/golden and fail on differences (implies --quick).
+        #[arg(long)]
+        check: bool,
+        /// List experiment ids and exit.
+        #[arg(long)]
+        list: bool,
+        /// Multiply the outer-race mass of every scenario (demonstrates that --check catches a model change).
+        #[arg(long, value_name = "FACTOR", default_value_t = 1.0, hide = true)]
+        perturb_mass: f64,
+        /// Worker threads (default: all cores). The output does not depend on it.
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+    },
+    /// Rewrite fixtures/golden/*.ron from a quick run.
+    Bless {
+        /// Bless only this experiment (repeatable).
+        #[arg(long = "only", value_name = "ID")]
+        only: Vec<String>,
+        /// Worker threads.
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+    },
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn progress_bar(total: usize) -> ProgressBar {
+    let pb = ProgressBar::new(total as u64);
+    pb.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb
+}
+
+fn run_summary(cfg: &Config, only: &[String]) -> Result<runner::RunSummary> {
+    let exps = select(only)?;
+    let n_sims = runner::planned_simulations(cfg, &exps).len();
+    let pb = progress_bar(n_sims + exps.len());
+    let report = |p: Progress| {
+        match p {
+            Progress::Simulation(l) => pb.set_message(format!("simulated {l}")),
+            Progress::Experiment(id) => pb.set_message(format!("experiment {id} done")),
+        }
+        pb.inc(1);
+    };
+    let summary = runner::run(cfg, &exps, &report);
+    pb.finish_with_message("done");
+    Ok(summary)
+}
+
+fn init_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("building the thread pool")?;
+    }
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let root = workspace_root();
+    let t0 = Instant::now();
+    match cli.cmd {
+        Cmd::Reproduce {
+            only,
+            out,
+            quick,
+            check,
+            list,
+            perturb_mass,
+            threads,
+        } => {
+            if list {
+                for id in experiment_ids() {
+                    println!("{id}");
+                }
+                return Ok(());
+            }
+            init_threads(threads)?;
+            if !(perturb_mass.is_finite() && perturb_mass > 0.0) {
+                bail!("--perturb-mass must be a positive number, got {perturb_mass}");
+            }
+            let profile = if quick || check {
+                Profile::Quick
+            } else {
+                Profile::Full
+            };
+            let mut cfg = Config::new(profile, &root);
+            cfg.mass_factor = perturb_mass;
+            let out_dir = out.unwrap_or_else(|| root.join("target/reproduce"));
+            let summary = run_summary(&cfg, &only)?;
+            let written = runner::write_outputs(&out_dir, &summary)?;
+            let (mut holds, mut not, mut failed) = (0, 0, 0);
+            for r in &summary.runs {
+                match &r.result {
+                    Ok(o) => {
+                        for c in &o.claims {
+                            match c.verdict {
+                                bearing_validation::claims::Verdict::Holds => holds += 1,
+                                bearing_validation::claims::Verdict::DoesNotHold => not += 1,
+                                _ => {}
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        failed += 1;
+                        eprintln!("experiment {} failed: {e}", r.id);
+                    }
+                }
+            }
+            println!(
+                "{} experiments ({} configuration), {} simulations: {holds} claims hold, {not} do not hold{}",
+                summary.runs.len(),
+                profile.name(),
+                summary.n_simulations,
+                if failed > 0 { format!(", {failed} experiment(s) failed") } else { String::new() }
+            );
+            println!(
+                "wrote {} files; report: {}",
+                written.len(),
+                out_dir.join("report.html").display()
+            );
+            let mut exit_code = if failed > 0 { 1 } else { 0 };
+            if check {
+                let rep = runner::check(&summary, &cfg.fixtures_dir.join("golden"));
+                for m in &rep.mismatches {
+                    eprint!("{m}");
+                    if !m.ends_with('\n') {
+                        eprintln!();
+                    }
+                }
+                for m in &rep.missing {
+                    eprintln!("no golden: {m}");
+                }
+                if rep.ok() {
+                    println!(
+                        "golden check: {} experiment(s) match fixtures/golden",
+                        rep.matching.len()
+                    );
+                } else {
+                    println!(
+                        "golden check FAILED: {} match, {} differ, {} without golden",
+                        rep.matching.len(),
+                        rep.mismatches.len(),
+                        rep.missing.len()
+                    );
+                    exit_code = 2;
+                }
+            }
+            println!("took {:.1} s", t0.elapsed().as_secs_f64());
+            if exit_code != 0 {
+                std::process::exit(exit_code);
+            }
+        }
+        Cmd::Bless { only, threads } => {
+            init_threads(threads)?;
+            let cfg = Config::new(Profile::Quick, &root);
+            let summary = run_summary(&cfg, &only)?;
+            let written = runner::bless(&summary, &cfg.fixtures_dir.join("golden"))?;
+            for p in &written {
+                println!("blessed {}", p.display());
+            }
+            println!("took {:.1} s", t0.elapsed().as_secs_f64());
+        }
+    }
+    Ok(())
+}

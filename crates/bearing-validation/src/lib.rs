@@ -1,2 +1,59 @@
-//! bearing-validation (work in progress).
+//! The paper's experiments, their claims, figures and report, and golden-spectrum comparison.
+//!
+//! # Guide
+//!
+//! This crate reproduces C. Chen, Z. Deng, H. Wang, T. He, "Simulation of Friction Fault of
+//! Lightly Loaded Flywheel Bearing Cage and Its Fault Characteristics", *Sensors* 2022, 22, 8346,
+//! figure group by figure group, with the model and protocol of `shared/paper/model.md`.
+//!
+//! * An [`Experiment`] (one module per figure group in [`experiments`]) has an id, a title, what
+//!   the paper shows, and `run(&Config) -> ExperimentOutput` with figures ([`plot::Figure`]),
+//!   tables ([`table::Table`]), checked claims ([`claims::Claim`]) and golden data
+//!   ([`golden::GoldenData`]). [`experiment::registry`] lists them in report order.
+//! * A [`Config`] is `Full` (4 s records after a 0.2 s transient, model.md §6) or `Quick`
+//!   (0.5 s records, for tests and goldens). Simulations go through a shared cache
+//!   ([`sim::SimCache`]) so a scenario used by several experiments is simulated once.
+//! * [`runner::run`] runs experiments in parallel (rayon) and collects them in registry order, so
+//!   the output is the same for any number of threads; [`runner::write_outputs`] writes SVG + CSV
+//!   per figure, the tables, `report.md` and a self-contained `report.html`, all atomically
+//!   ([`io::write_atomic`]).
+//! * [`runner::check`] compares a run with `fixtures/golden/<id>.ron` and returns a readable diff;
+//!   [`runner::bless`] rewrites the goldens. `cargo xtask reproduce [--check]` and
+//!   `cargo xtask bless` drive all of this.
+//! * A claim is a predicate over measured numbers: [`claims::Verdict::Holds`] or
+//!   [`claims::Verdict::DoesNotHold`] with the numbers. Trend claims use Spearman's ρ
+//!   ([`claims::spearman`]) and monotonicity counts. A claim that does not hold is a result.
+//!
+//! # Example
+//!
+//! ```
+//! use bearing_validation::{experiment::select, claims::Verdict, Config, Profile};
+//!
+//! let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+//! let cfg = Config::new(Profile::Quick, &root);
+//! let table2 = &select(&["table2".to_string()])?[0];
+//! let out = table2.run(&cfg)?;
+//! // Table 2 of the paper: f_b = 2.375 f_n, f_c = 0.601 f_n, f_VC = 5.409 f_n.
+//! assert_eq!(out.claims[0].verdict, Verdict::Holds);
+//! assert!(out.tables[0].to_markdown().contains("2.375"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
+
+pub mod analysis;
+pub mod claims;
+pub mod error;
+pub mod experiment;
+pub mod experiments;
+pub mod golden;
+pub mod io;
+pub mod plot;
+pub mod recordings;
+pub mod report;
+pub mod runner;
+pub mod sim;
+pub mod simulate;
+pub mod table;
+
+pub use error::ValidationError;
+pub use experiment::{Config, Experiment, ExperimentOutput, Profile};

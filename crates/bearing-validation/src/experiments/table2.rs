@@ -1,0 +1,177 @@
+//! Table 2 of the paper (kinematic frequencies of the MB-ER-16K as multiples of f_n) and the
+//! second kinematic check: the multipliers CWRU publishes for the SKF 6205.
+
+use crate::claims::{num, Claim, Verdict};
+use crate::error::ValidationError;
+use crate::experiment::{Config, Experiment, ExperimentOutput};
+use crate::recordings::read_manifest;
+use crate::table::Table;
+use bearing_kinematics::{Geometry, RaceSpeeds, RotatingRace};
+
+/// Table 2 + CWRU multiplier check.
+pub struct Table2;
+
+/// Paper speed (rpm).
+pub const PAPER_SPEED_RPM: f64 = 3600.0;
+
+/// Half a unit in the last printed digit of Table 2 (values printed to 3 decimals).
+const TABLE2_PRINT_TOL: f64 = 5e-4;
+/// Relative agreement demanded of the CWRU multipliers (published with 5 significant digits).
+const CWRU_REL_TOL: f64 = 1e-4;
+
+impl Experiment for Table2 {
+    fn id(&self) -> &'static str {
+        "table2"
+    }
+    fn title(&self) -> &'static str {
+        "Kinematic frequencies"
+    }
+    fn paper_figures(&self) -> &'static str {
+        "Table 2"
+    }
+    fn paper_shows(&self) -> &'static str {
+        "With the inner race fixed and the outer race turning at f_n, the MB-ER-16K bearing has its ball spin \
+         frequency at 2.375 f_n, its cage at 0.601 f_n and its varying-compliance frequency (nine balls passing \
+         the fixed load direction) at 5.409 f_n. As a second check of the same formulas we compare with the \
+         multipliers CWRU publishes for its SKF 6205 (inner race rotating)."
+    }
+    fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
+        let mut out = ExperimentOutput::default();
+        let g = Geometry::paper_mb_er_16k();
+        let speeds = RaceSpeeds::from_rpm(RotatingRace::Outer, PAPER_SPEED_RPM)
+            .map_err(|e| ValidationError::analysis("race speeds", e))?;
+        let f = g.frequencies(&speeds);
+        let m = f.multiples();
+        let mut t = Table::new(
+            "table2",
+            "Table 2: MB-ER-16K, inner race fixed, outer race at f_n = 60 Hz (3600 rpm)",
+            &[
+                "quantity",
+                "paper (× f_n)",
+                "ours (× f_n)",
+                "difference (× f_n)",
+                "ours at 3600 rpm (Hz)",
+            ],
+        );
+        let rows = [
+            ("ball spin f_b", 2.375, m.ball_spin, f.ball_spin_hz),
+            ("cage f_c", 0.601, m.cage, f.cage_hz),
+            (
+                "varying compliance f_VC",
+                5.409,
+                m.varying_compliance,
+                f.varying_compliance_hz,
+            ),
+        ];
+        let mut worst = 0.0f64;
+        for (q, paper, ours, hz) in rows {
+            let d = ours - paper;
+            worst = worst.max(d.abs());
+            t.push(vec![
+                q.into(),
+                format!("{paper:.3}"),
+                format!("{ours:.5}"),
+                format!("{d:+.5}"),
+                format!("{hz:.3}"),
+            ]);
+            out.golden.scalar(format!("{q} multiple"), ours);
+        }
+        out.tables.push(t);
+        out.claims.push(Claim::new(
+            "table2.frequencies",
+            "Table 2: f_b = 2.375 f_n, f_c = 0.601 f_n, f_VC = 5.409 f_n",
+            "kinematics of model.md §2 (no slip)",
+            format!("|ours − paper| ≤ {TABLE2_PRINT_TOL} (half a unit of the printed 3rd decimal) for all three"),
+            "closed-form kinematics",
+            format!(
+                "f_b {}, f_c {}, f_VC {} (× f_n); worst |diff| {:.2e}",
+                num(m.ball_spin),
+                num(m.cage),
+                num(m.varying_compliance),
+                worst
+            ),
+            Verdict::from_bool(worst <= TABLE2_PRINT_TOL),
+        ));
+
+        // CWRU / MFPT tables from the recordings' manifest.
+        let manifest = read_manifest(&cfg.recordings_dir);
+        match manifest {
+            Err(e) => out
+                .notes
+                .push(format!("CWRU check skipped: manifest not readable ({e})")),
+            Ok(entries) => {
+                let mut t = Table::new(
+                    "cwru_multipliers",
+                    "Published multipliers (of the shaft rate) vs ours from the manifest geometry",
+                    &[
+                        "bearing",
+                        "quantity",
+                        "published",
+                        "ours",
+                        "relative difference",
+                    ],
+                );
+                let mut seen: Vec<String> = Vec::new();
+                let mut worst_rel = 0.0f64;
+                let mut n_cmp = 0;
+                for e in &entries {
+                    if seen.contains(&e.bearing.name) {
+                        continue;
+                    }
+                    seen.push(e.bearing.name.clone());
+                    let geo = e.bearing.geometry()?;
+                    let sp = RaceSpeeds::from_rpm(e.rotating_race, 60.0)
+                        .map_err(|er| ValidationError::analysis("race speeds", er))?;
+                    let mm = geo.frequencies(&sp).multiples();
+                    let ours = [
+                        ("BPFI", mm.bpfi),
+                        ("BPFO", mm.bpfo),
+                        ("FTF", mm.cage),
+                        ("BSF (= 2 × ball spin)", mm.ball_spin_twice),
+                    ];
+                    match e.published_multipliers {
+                        Some(p) => {
+                            let publ = [p.bpfi, p.bpfo, p.ftf, p.bsf_twice_spin];
+                            for ((q, o), pv) in ours.iter().zip(publ) {
+                                let rel = (o - pv) / pv;
+                                worst_rel = worst_rel.max(rel.abs());
+                                n_cmp += 1;
+                                t.push(vec![
+                                    e.bearing.name.clone(),
+                                    q.to_string(),
+                                    format!("{pv}"),
+                                    format!("{o:.5}"),
+                                    format!("{rel:+.2e}"),
+                                ]);
+                                out.golden.scalar(format!("{} {q}", e.bearing.name), *o);
+                            }
+                        }
+                        None => {
+                            for (q, o) in ours {
+                                t.push(vec![
+                                    e.bearing.name.clone(),
+                                    q.to_string(),
+                                    "(not published)".into(),
+                                    format!("{o:.5}"),
+                                    String::new(),
+                                ]);
+                                out.golden.scalar(format!("{} {q}", e.bearing.name), o);
+                            }
+                        }
+                    }
+                }
+                out.tables.push(t);
+                out.claims.push(Claim::new(
+                    "table2.cwru",
+                    "Our kinematics reproduces CWRU's published SKF 6205 multipliers (BPFI 5.4152, BPFO 3.5848, FTF 0.39828, BSF 4.7135)",
+                    "inner race rotating, outer fixed; CWRU BSF = 2 f_b",
+                    format!("|relative difference| ≤ {CWRU_REL_TOL:.0e} for all {n_cmp} values"),
+                    "closed-form kinematics",
+                    format!("worst relative difference {worst_rel:.2e}"),
+                    if n_cmp == 0 { Verdict::NotEvaluated("no published multipliers".into()) } else { Verdict::from_bool(worst_rel <= CWRU_REL_TOL) },
+                ));
+            }
+        }
+        Ok(out)
+    }
+}

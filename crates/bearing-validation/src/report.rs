@@ -1,0 +1,264 @@
+//! The report: Markdown (`report.md`, figures linked) and self-contained HTML (`report.html`,
+//! SVG inline). A summary table of all claims comes first, then one section per experiment.
+
+use crate::claims::Verdict;
+use crate::runner::RunSummary;
+use crate::table::{html_escape, Table};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// The summary table of all claims of the run.
+pub fn claims_table(s: &RunSummary) -> Table {
+    let mut t = Table::new(
+        "claims",
+        "All claims",
+        &[
+            "experiment",
+            "claim",
+            "reading",
+            "predicate",
+            "measured",
+            "estimator",
+            "verdict",
+        ],
+    );
+    for r in &s.runs {
+        match &r.result {
+            Ok(o) => {
+                for c in &o.claims {
+                    t.push(vec![
+                        r.id.to_string(),
+                        c.statement.clone(),
+                        c.reading.clone(),
+                        c.predicate.clone(),
+                        c.measured.clone(),
+                        c.estimator.clone(),
+                        c.verdict.label(),
+                    ]);
+                }
+            }
+            Err(e) => t.push(vec![
+                r.id.to_string(),
+                "(experiment failed to run)".into(),
+                String::new(),
+                String::new(),
+                e.clone(),
+                String::new(),
+                Verdict::NotEvaluated("error".into()).label(),
+            ]),
+        }
+    }
+    t
+}
+
+fn counts(s: &RunSummary) -> (usize, usize, usize) {
+    let (mut h, mut n, mut e) = (0, 0, 0);
+    for r in &s.runs {
+        if let Ok(o) = &r.result {
+            for c in &o.claims {
+                match c.verdict {
+                    Verdict::Holds => h += 1,
+                    Verdict::DoesNotHold => n += 1,
+                    Verdict::NotEvaluated(_) => e += 1,
+                }
+            }
+        } else {
+            e += 1;
+        }
+    }
+    (h, n, e)
+}
+
+const INTRO: &str = "Reproduction of C. Chen, Z. Deng, H. Wang, T. He, \"Simulation of Friction Fault of \
+Lightly Loaded Flywheel Bearing Cage and Its Fault Characteristics\", Sensors 2022, 22(21), 8346, \
+doi:10.3390/s22218346, with the model and conventions of `model.md`. Every claim of the paper is a \
+predicate over numbers measured on our simulation; a claim that does not hold is a result, reported \
+with its numbers. The model is never tuned to make a claim hold.";
+
+/// Report as Markdown; figures are linked as `<experiment>/<figure>.svg`.
+pub fn markdown(s: &RunSummary) -> String {
+    let mut m = String::new();
+    let (h, n, e) = counts(s);
+    let _ = writeln!(m, "# Reproduction report: Chen et al., Sensors 2022\n");
+    let _ = writeln!(m, "{INTRO}\n");
+    let _ = writeln!(
+        m,
+        "Configuration: **{}**; {} experiments, {} distinct simulations, wall time {:.1} s.\n",
+        s.profile,
+        s.runs.len(),
+        s.n_simulations,
+        s.wall_s
+    );
+    let _ = writeln!(
+        m,
+        "## Summary of claims\n\n{h} hold, {n} do not hold, {e} not evaluated.\n"
+    );
+    m.push_str(&claims_table(s).to_markdown());
+    m.push('\n');
+    for r in &s.runs {
+        let _ = writeln!(m, "## {} — {} (`{}`)\n", r.paper_figures, r.title, r.id);
+        let _ = writeln!(m, "**What the paper shows.** {}\n", r.paper_shows);
+        match &r.result {
+            Err(err) => {
+                let _ = writeln!(m, "**The experiment failed to run:** {err}\n");
+            }
+            Ok(o) => {
+                for f in &o.figures {
+                    let _ = writeln!(
+                        m,
+                        "![{}]({}/{}.svg)\n\n*{}* (data: [`{}/{}.csv`]({}/{}.csv))\n",
+                        f.caption, r.id, f.id, f.caption, r.id, f.id, r.id, f.id
+                    );
+                }
+                for t in &o.tables {
+                    let _ = writeln!(m, "**{}**\n\n{}", t.title, t.to_markdown());
+                }
+                if !o.claims.is_empty() {
+                    let mut t = Table::new(
+                        "c",
+                        "claims",
+                        &[
+                            "claim",
+                            "reading",
+                            "predicate",
+                            "measured",
+                            "estimator",
+                            "verdict",
+                        ],
+                    );
+                    for c in &o.claims {
+                        t.push(vec![
+                            c.statement.clone(),
+                            c.reading.clone(),
+                            c.predicate.clone(),
+                            c.measured.clone(),
+                            c.estimator.clone(),
+                            c.verdict.label(),
+                        ]);
+                    }
+                    let _ = writeln!(m, "**Claims**\n\n{}", t.to_markdown());
+                }
+                for note in &o.notes {
+                    let _ = writeln!(m, "> {note}\n");
+                }
+            }
+        }
+        let _ = writeln!(m, "*(ran in {:.2} s)*\n", r.wall_s);
+    }
+    m
+}
+
+const CSS: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
+table{border-collapse:collapse;margin:0.8em 0;font-size:0.88em}th,td{border:1px solid #ccc;padding:3px 7px;vertical-align:top}\
+th{background:#f0f0f0}td.holds{background:#dff3df}td.fails{background:#f8dcdc}td.noeval{background:#f3f0d8}\
+figure{margin:1em 0}figcaption{font-style:italic;font-size:0.9em}blockquote{color:#555;border-left:3px solid #ccc;margin-left:0;padding-left:1em}\
+svg{max-width:100%;height:auto}h2{border-top:2px solid #ddd;padding-top:0.6em}";
+
+/// Strips an XML declaration so an SVG document can be inlined in HTML.
+fn inline_svg(svg: &str) -> &str {
+    match svg.find("<svg") {
+        Some(i) => &svg[i..],
+        None => svg,
+    }
+}
+
+/// Self-contained HTML report (SVG inline).
+pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String {
+    let mut m = String::new();
+    let (h, n, e) = counts(s);
+    let _ = write!(
+        m,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Reproduction report: Chen et al. 2022</title><style>{CSS}</style></head><body>\n"
+    );
+    let _ = writeln!(
+        m,
+        "<h1>Reproduction report: Chen et al., Sensors 2022</h1>\n<p>{}</p>",
+        html_escape(INTRO)
+    );
+    let _ = writeln!(
+        m,
+        "<p>Configuration: <b>{}</b>; {} experiments, {} distinct simulations, wall time {:.1} s.</p>",
+        s.profile,
+        s.runs.len(),
+        s.n_simulations,
+        s.wall_s
+    );
+    let _ = writeln!(
+        m,
+        "<h2>Summary of claims</h2><p>{h} hold, {n} do not hold, {e} not evaluated.</p>"
+    );
+    m.push_str(&claims_table(s).to_html());
+    for r in &s.runs {
+        let _ = writeln!(
+            m,
+            "<h2 id=\"{}\">{} — {} (<code>{}</code>)</h2>",
+            r.id,
+            html_escape(r.paper_figures),
+            html_escape(r.title),
+            r.id
+        );
+        let _ = writeln!(
+            m,
+            "<p><b>What the paper shows.</b> {}</p>",
+            html_escape(r.paper_shows)
+        );
+        match &r.result {
+            Err(err) => {
+                let _ = writeln!(
+                    m,
+                    "<p><b>The experiment failed to run:</b> {}</p>",
+                    html_escape(err)
+                );
+            }
+            Ok(o) => {
+                for f in &o.figures {
+                    let svg = svgs
+                        .get(&(r.id.to_string(), f.id.clone()))
+                        .map(|s| inline_svg(s))
+                        .unwrap_or("");
+                    let _ = writeln!(
+                        m,
+                        "<figure>{svg}<figcaption>{} (data: {}/{}.csv)</figcaption></figure>",
+                        html_escape(&f.caption),
+                        r.id,
+                        f.id
+                    );
+                }
+                for t in &o.tables {
+                    let _ = writeln!(m, "<p><b>{}</b></p>{}", html_escape(&t.title), t.to_html());
+                }
+                if !o.claims.is_empty() {
+                    let mut t = Table::new(
+                        "c",
+                        "claims",
+                        &[
+                            "claim",
+                            "reading",
+                            "predicate",
+                            "measured",
+                            "estimator",
+                            "verdict",
+                        ],
+                    );
+                    for c in &o.claims {
+                        t.push(vec![
+                            c.statement.clone(),
+                            c.reading.clone(),
+                            c.predicate.clone(),
+                            c.measured.clone(),
+                            c.estimator.clone(),
+                            c.verdict.label(),
+                        ]);
+                    }
+                    let _ = writeln!(m, "<p><b>Claims</b></p>{}", t.to_html());
+                }
+                for note in &o.notes {
+                    let _ = writeln!(m, "<blockquote>{}</blockquote>", html_escape(note));
+                }
+            }
+        }
+        let _ = writeln!(m, "<p><small>ran in {:.2} s</small></p>", r.wall_s);
+    }
+    m.push_str("</body></html>\n");
+    m
+}

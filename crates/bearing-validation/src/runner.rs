@@ -1,0 +1,240 @@
+//! Runs experiments (in parallel with rayon) and writes their outputs.
+//!
+//! Output layout under the output directory:
+//!
+//! * `report.md`, `report.html` (self-contained, SVG inline), `claims.csv`
+//! * `<experiment>/<figure>.svg` and `<figure>.csv` (the data behind the figure)
+//! * `<experiment>/<table>.md` and `<table>.csv`
+//! * `golden-run/<experiment>.ron`: this run's golden data (what `bless` would write)
+//!
+//! Determinism: every experiment is a pure function of the [`Config`]; results are collected in
+//! registry order, so the output does not depend on the number of threads.
+
+use crate::error::ValidationError;
+use crate::experiment::{Config, Experiment, ExperimentOutput};
+use crate::golden::{self, GoldenFile};
+use crate::io::write_atomic;
+use crate::sim::SimRequest;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One experiment's run.
+#[derive(Debug)]
+pub struct ExperimentRun {
+    /// Experiment id.
+    pub id: &'static str,
+    /// Title.
+    pub title: &'static str,
+    /// Figures of the paper it covers.
+    pub paper_figures: &'static str,
+    /// What the paper shows.
+    pub paper_shows: &'static str,
+    /// Output, or the error text.
+    pub result: Result<ExperimentOutput, String>,
+    /// Wall time (s).
+    pub wall_s: f64,
+}
+
+/// A whole run.
+#[derive(Debug)]
+pub struct RunSummary {
+    /// Configuration profile name.
+    pub profile: &'static str,
+    /// The runs, in registry order.
+    pub runs: Vec<ExperimentRun>,
+    /// Wall time of the run (s).
+    pub wall_s: f64,
+    /// Number of distinct simulations.
+    pub n_simulations: usize,
+}
+
+/// Progress events reported while running.
+#[derive(Debug, Clone)]
+pub enum Progress {
+    /// A prefetched simulation finished.
+    Simulation(String),
+    /// An experiment finished.
+    Experiment(&'static str),
+}
+
+/// Distinct simulations the experiments will prefetch, longest first.
+pub fn planned_simulations(cfg: &Config, exps: &[Box<dyn Experiment>]) -> Vec<SimRequest> {
+    let mut seen = BTreeMap::new();
+    for e in exps {
+        for r in e.prefetch(cfg) {
+            seen.entry(r.key()).or_insert(r);
+        }
+    }
+    let mut v: Vec<SimRequest> = seen.into_values().collect();
+    // Longest first for load balance; ties by key for a deterministic order.
+    v.sort_by(|a, b| {
+        let ca = a.transient_s + a.record_s;
+        let cb = b.transient_s + b.record_s;
+        cb.total_cmp(&ca).then_with(|| a.key().cmp(&b.key()))
+    });
+    v
+}
+
+/// Runs `exps` under `cfg`; `progress` is called from worker threads.
+pub fn run(
+    cfg: &Config,
+    exps: &[Box<dyn Experiment>],
+    progress: &(dyn Fn(Progress) + Sync),
+) -> RunSummary {
+    let t0 = Instant::now();
+    let sims = planned_simulations(cfg, exps);
+    sims.par_iter().with_max_len(1).for_each(|r| {
+        if let Err(e) = cfg.cache.get(r) {
+            tracing::warn!("simulation {} failed: {e}", r.label);
+        }
+        progress(Progress::Simulation(r.label.clone()));
+    });
+    let runs: Vec<ExperimentRun> = exps
+        .par_iter()
+        .with_max_len(1)
+        .map(|e| {
+            let t = Instant::now();
+            let result = e.run(cfg).map_err(|err| err.to_string());
+            if let Err(m) = &result {
+                tracing::error!("experiment {} failed: {m}", e.id());
+            }
+            progress(Progress::Experiment(e.id()));
+            ExperimentRun {
+                id: e.id(),
+                title: e.title(),
+                paper_figures: e.paper_figures(),
+                paper_shows: e.paper_shows(),
+                result,
+                wall_s: t.elapsed().as_secs_f64(),
+            }
+        })
+        .collect();
+    RunSummary {
+        profile: cfg.profile.name(),
+        runs,
+        wall_s: t0.elapsed().as_secs_f64(),
+        n_simulations: cfg.cache.len(),
+    }
+}
+
+/// Writes figures, tables, report and run goldens under `out_dir`; returns the paths written.
+pub fn write_outputs(
+    out_dir: &Path,
+    summary: &RunSummary,
+) -> Result<Vec<PathBuf>, ValidationError> {
+    let mut written = Vec::new();
+    let mut put = |p: PathBuf, bytes: &[u8]| -> Result<(), ValidationError> {
+        write_atomic(&p, bytes)?;
+        written.push(p);
+        Ok(())
+    };
+    let mut svgs: BTreeMap<(String, String), String> = BTreeMap::new();
+    for r in &summary.runs {
+        let Ok(out) = &r.result else { continue };
+        let dir = out_dir.join(r.id);
+        for f in &out.figures {
+            let svg = f.to_svg()?;
+            put(dir.join(format!("{}.svg", f.id)), svg.as_bytes())?;
+            put(dir.join(format!("{}.csv", f.id)), f.to_csv().as_bytes())?;
+            svgs.insert((r.id.to_string(), f.id.clone()), svg);
+        }
+        for t in &out.tables {
+            put(dir.join(format!("{}.md", t.id)), t.to_markdown().as_bytes())?;
+            put(dir.join(format!("{}.csv", t.id)), t.to_csv().as_bytes())?;
+        }
+        let g = GoldenFile::new(r.id, summary.profile, out.golden.clone());
+        put(
+            out_dir.join("golden-run").join(format!("{}.ron", r.id)),
+            g.to_ron()?.as_bytes(),
+        )?;
+    }
+    put(
+        out_dir.join("claims.csv"),
+        crate::report::claims_table(summary).to_csv().as_bytes(),
+    )?;
+    put(
+        out_dir.join("report.md"),
+        crate::report::markdown(summary).as_bytes(),
+    )?;
+    put(
+        out_dir.join("report.html"),
+        crate::report::html(summary, &svgs).as_bytes(),
+    )?;
+    Ok(written)
+}
+
+/// Result of comparing a run against the golden files.
+#[derive(Debug, Default)]
+pub struct CheckReport {
+    /// Experiments that match their golden file.
+    pub matching: Vec<String>,
+    /// Readable diffs of experiments that do not.
+    pub mismatches: Vec<String>,
+    /// Experiments without a golden file (or that failed to run).
+    pub missing: Vec<String>,
+}
+
+impl CheckReport {
+    /// True when every experiment matched.
+    pub fn ok(&self) -> bool {
+        self.mismatches.is_empty() && self.missing.is_empty()
+    }
+}
+
+/// Compares every experiment of `summary` with `golden_dir/<id>.ron`.
+pub fn check(summary: &RunSummary, golden_dir: &Path) -> CheckReport {
+    let mut rep = CheckReport::default();
+    for r in &summary.runs {
+        let out = match &r.result {
+            Ok(o) => o,
+            Err(e) => {
+                rep.missing.push(format!("{}: did not run ({e})", r.id));
+                continue;
+            }
+        };
+        let path = golden_dir.join(format!("{}.ron", r.id));
+        let g = match GoldenFile::read(&path) {
+            Ok(g) => g,
+            Err(e) => {
+                rep.missing.push(format!("{}: {e}", r.id));
+                continue;
+            }
+        };
+        if g.configuration != summary.profile {
+            rep.mismatches.push(format!(
+                "{}: golden file is of the `{}` configuration, this run is `{}` (goldens are for --quick)",
+                r.id, g.configuration, summary.profile
+            ));
+            continue;
+        }
+        let d = golden::compare(&g, &out.golden);
+        if d.is_empty() {
+            rep.matching.push(r.id.to_string());
+        } else {
+            rep.mismatches.push(golden::render_diff(r.id, &d, 25));
+        }
+    }
+    rep
+}
+
+/// Writes every experiment's golden data to `golden_dir/<id>.ron` (the `bless` command).
+pub fn bless(summary: &RunSummary, golden_dir: &Path) -> Result<Vec<PathBuf>, ValidationError> {
+    let mut v = Vec::new();
+    for r in &summary.runs {
+        let out = r.result.as_ref().map_err(|e| ValidationError::Config {
+            field: r.id.to_string(),
+            message: format!("experiment failed, golden not written: {e}"),
+        })?;
+        let p = golden_dir.join(format!("{}.ron", r.id));
+        write_atomic(
+            &p,
+            GoldenFile::new(r.id, summary.profile, out.golden.clone())
+                .to_ron()?
+                .as_bytes(),
+        )?;
+        v.push(p);
+    }
+    Ok(v)
+}
