@@ -1,2 +1,60 @@
-//! The `bearing` command line (work in progress).
-fn main() {}
+//! The `bearing` command line: `simulate`, `analyze`, `freqs` and `sweep`.
+//!
+//! Every subcommand lives in its own module; this file parses the arguments, sets up logging and
+//! turns an error into one message on stderr and a non-zero exit code.
+
+mod analyze;
+mod cli;
+mod freqs;
+mod geometry;
+mod io;
+mod output;
+mod plot;
+mod ronnode;
+mod simulate;
+mod sweep;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let cli = cli::Cli::parse();
+    init_tracing(cli.verbose, cli.quiet);
+    let quiet = cli.quiet > 0;
+    let result = match cli.command {
+        cli::Command::Simulate(args) => simulate::run(&args, quiet),
+        cli::Command::Analyze(args) => analyze::run(&args),
+        cli::Command::Freqs(args) => freqs::run(&args),
+        cli::Command::Sweep(args) => sweep::run(&args, quiet),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            // One message: the context chain joined by ": ", no backtrace.
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn init_tracing(verbose: u8, quiet: u8) {
+    use std::io::IsTerminal;
+    use tracing_subscriber::EnvFilter;
+    let level = match (quiet, verbose) {
+        (q, _) if q >= 2 => "off",
+        (1, _) => "error",
+        (_, 0) => "warn",
+        (_, 1) => "info",
+        (_, 2) => "debug",
+        _ => "trace",
+    };
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(level));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_target(false)
+        .without_time()
+        .init();
+}

@@ -1,0 +1,766 @@
+//! `bearing analyze`: statistics, envelope spectrum in a given or kurtogram-chosen band, the
+//! characteristic lines with amplitudes and peak-to-median ratios, and sideband ratios.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use bearing_signal::{
+    fast_kurtogram, Band, EnvelopeOptions, EnvelopeSpectrum, Estimator, KurtogramOptions,
+    LineEstimate, SpectrumAnalyzer,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::cli::{AnalyzeArgs, EstimatorChoice, Format};
+use crate::io::{self, format_f64};
+use crate::output;
+use crate::sweep::runner_estimator_name as estimator_name;
+
+/// Statistics of the signal (units of the signal).
+#[derive(Debug, Clone, Serialize)]
+pub struct StatsReport {
+    /// Mean.
+    pub mean: f64,
+    /// Root mean square (mean included).
+    pub rms: f64,
+    /// Largest absolute value.
+    pub peak: f64,
+    /// Peak / RMS.
+    pub crest_factor: Option<f64>,
+    /// Kurtosis (non-excess: 3 for a Gaussian).
+    pub kurtosis: Option<f64>,
+}
+
+/// The demodulation band and how it was chosen.
+#[derive(Debug, Clone, Serialize)]
+pub struct BandReport {
+    /// Lower edge, Hz.
+    pub low_hz: f64,
+    /// Upper edge, Hz.
+    pub high_hz: f64,
+    /// `"--band"`, `"kurtogram"` or `"full band"`.
+    pub chosen_by: String,
+    /// Kurtogram level of the band (kurtogram only).
+    pub kurtogram_level: Option<f64>,
+    /// Spectral kurtosis of the band (kurtogram only).
+    pub kurtogram_kurtosis: Option<f64>,
+}
+
+/// One characteristic line in the envelope.
+#[derive(Debug, Clone, Serialize)]
+pub struct LineReport {
+    /// Name (BPFO, ...).
+    pub name: String,
+    /// Nominal (kinematic) frequency, Hz.
+    pub nominal_hz: f64,
+    /// Frequency of the estimate, Hz (peak search: the interpolated peak).
+    pub measured_hz: f64,
+    /// Amplitude in the envelope, units of the signal.
+    pub amplitude: f64,
+    /// Largest envelope-spectrum bin within the search window over the median of the bins in
+    /// [0.5 f, 1.5 f].
+    pub peak_to_median: Option<f64>,
+    /// Whether the nearest other known line lies beyond the resolution limit.
+    pub resolved: bool,
+    /// The nearest other known line, Hz.
+    pub nearest_neighbour_hz: Option<f64>,
+    /// The resolution limit applied, Hz.
+    pub resolution_limit_hz: f64,
+    /// The estimator that produced the amplitude.
+    pub estimator: String,
+}
+
+/// One sideband family `carrier ± k spacing`, k = 1, 2.
+#[derive(Debug, Clone, Serialize)]
+pub struct SidebandReport {
+    /// `CARRIER±SPACING`.
+    pub name: String,
+    /// Carrier, Hz.
+    pub carrier_hz: f64,
+    /// Spacing, Hz.
+    pub spacing_hz: f64,
+    /// Carrier amplitude.
+    pub carrier_amplitude: f64,
+    /// A(c − s), A(c − 2s).
+    pub lower_amplitudes: [f64; 2],
+    /// A(c + s), A(c + 2s).
+    pub upper_amplitudes: [f64; 2],
+    /// R_L = A(c − 2s) / A(c − s).
+    pub r_lower: Option<f64>,
+    /// R_U = A(c + 2s) / A(c + s).
+    pub r_upper: Option<f64>,
+    /// All four sidebands resolved.
+    pub resolved: bool,
+    /// Lines that failed the resolution guard: (line, neighbour, limit) in Hz.
+    pub unresolved: Vec<(f64, f64, f64)>,
+    /// The estimator.
+    pub estimator: String,
+}
+
+/// Everything `bearing analyze` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnalyzeReport {
+    /// The input file.
+    pub signal: String,
+    /// The column analysed.
+    pub column: String,
+    /// Number of samples.
+    pub samples: usize,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Record length, s.
+    pub duration_s: f64,
+    /// Resolution of the envelope spectrum (ENBW · fs / n, Hann), Hz.
+    pub envelope_resolution_hz: f64,
+    /// Statistics of the raw signal.
+    pub statistics: StatsReport,
+    /// The demodulation band.
+    pub band: BandReport,
+    /// The characteristic lines.
+    pub lines: Vec<LineReport>,
+    /// The sideband families.
+    pub sidebands: Vec<SidebandReport>,
+}
+
+#[derive(Debug, Deserialize)]
+struct SidecarChannel {
+    name: String,
+}
+
+#[derive(Debug, Deserialize)]
+struct Sidecar {
+    sample_rate_hz: f64,
+    channels: Vec<SidecarChannel>,
+}
+
+/// Reads the `.meta.ron` of a `bearing simulate` output, if there is one.
+fn sidecar(signal: &Path) -> Option<Sidecar> {
+    let text = std::fs::read_to_string(io::meta_path(signal)).ok()?;
+    let opts = ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+    opts.from_str(&text).ok()
+}
+
+/// Picks the analysed column.
+fn pick_column(table: &io::Table, column: Option<&str>, path: &Path) -> Result<usize> {
+    let n = table.columns.len();
+    let list = || table.names.join(", ");
+    match column {
+        Some(c) => {
+            if let Ok(k) = c.parse::<usize>() {
+                if k < n {
+                    return Ok(k);
+                }
+                bail!(
+                    "--column {k} is out of range: {} has {n} column(s) ({}), 0-based",
+                    path.display(),
+                    list()
+                );
+            }
+            table.names.iter().position(|x| x == c).with_context(|| {
+                format!(
+                    "--column {c:?}: {} has no such column (columns: {})",
+                    path.display(),
+                    list()
+                )
+            })
+        }
+        None if n == 1 => Ok(0),
+        None => table.names.iter().position(|x| x == "ax").with_context(|| {
+            format!(
+                "{} has {n} columns ({}); choose one with --column",
+                path.display(),
+                list()
+            )
+        }),
+    }
+}
+
+fn parse_band(s: &str, fs: f64) -> Result<Band> {
+    let (lo, hi) = s
+        .split_once(':')
+        .with_context(|| format!("--band {s:?}: expected LO:HI in Hz, e.g. 2000:5000"))?;
+    let lo: f64 = lo
+        .trim()
+        .parse()
+        .with_context(|| format!("--band {s:?}: {lo:?} is not a number"))?;
+    let hi: f64 = hi
+        .trim()
+        .parse()
+        .with_context(|| format!("--band {s:?}: {hi:?} is not a number"))?;
+    let band = Band::new(lo, hi).with_context(|| format!("--band {s:?}"))?;
+    band.check(fs)
+        .with_context(|| format!("--band {s:?} with --fs {fs}"))?;
+    Ok(band)
+}
+
+/// A named frequency.
+#[derive(Debug, Clone)]
+struct Named {
+    name: String,
+    hz: f64,
+}
+
+impl crate::plot::LineLike for Named {
+    fn hz(&self) -> f64 {
+        self.hz
+    }
+    fn label(&self) -> String {
+        self.name.clone()
+    }
+}
+
+fn parse_lines(specs: &[String]) -> Result<Vec<Named>> {
+    let mut out: Vec<Named> = Vec::new();
+    for s in specs {
+        let (name, hz) = s
+            .split_once('=')
+            .with_context(|| format!("--lines {s:?}: expected NAME=HZ"))?;
+        let hz: f64 = hz
+            .trim()
+            .parse()
+            .with_context(|| format!("--lines {s:?}: {hz:?} is not a number"))?;
+        if !(hz.is_finite() && hz > 0.0) {
+            bail!("--lines {s:?}: the frequency must be positive");
+        }
+        let name = name.trim().to_owned();
+        if name.is_empty() || out.iter().any(|l| l.name == name) {
+            bail!("--lines {s:?}: names must be non-empty and unique");
+        }
+        out.push(Named { name, hz });
+    }
+    Ok(out)
+}
+
+fn same_line(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
+fn resolve_freq(s: &str, lines: &[Named]) -> Result<f64> {
+    if let Some(l) = lines.iter().find(|l| l.name.eq_ignore_ascii_case(s.trim())) {
+        return Ok(l.hz);
+    }
+    let hz: f64 = s.trim().parse().with_context(|| {
+        let names: Vec<&str> = lines.iter().map(|l| l.name.as_str()).collect();
+        format!(
+            "--sidebands: {s:?} is neither a line name ({}) nor a number of Hz",
+            names.join(", ")
+        )
+    })?;
+    if !(hz.is_finite() && hz > 0.0) {
+        bail!("--sidebands: {s:?} must be a positive frequency");
+    }
+    Ok(hz)
+}
+
+/// Runs `bearing analyze`.
+pub fn run(args: &AnalyzeArgs) -> Result<()> {
+    let table = io::read_table(&args.signal)?;
+    let meta = sidecar(&args.signal);
+    let mut table = table;
+    if let Some(m) = &meta {
+        if m.channels.len() == table.columns.len() {
+            table.names = m.channels.iter().map(|c| c.name.clone()).collect();
+        }
+    }
+    let fs = match (args.fs, &meta) {
+        (Some(fs), _) => fs,
+        (None, Some(m)) => m.sample_rate_hz,
+        (None, None) => bail!(
+            "--fs is required (the sample rate of {}, Hz)",
+            args.signal.display()
+        ),
+    };
+    if !(fs.is_finite() && fs > 0.0) {
+        bail!("--fs {fs} must be a positive sample rate in Hz");
+    }
+    if !(args.slip.is_finite() && (0.0..0.5).contains(&args.slip)) {
+        bail!("--slip {} must lie in [0, 0.5)", args.slip);
+    }
+    let k = pick_column(&table, args.column.as_deref(), &args.signal)?;
+    let name = table.names[k].clone();
+    let x = &table.columns[k];
+    io::check_finite(&format!("{} column {name}", args.signal.display()), x)?;
+    if x.len() < 256 {
+        bail!(
+            "{} has {} samples; at least 256 are needed",
+            args.signal.display(),
+            x.len()
+        );
+    }
+    // The lines to look for.
+    let (lines, families) = if let Some(g) = &args.bearing {
+        let (_, geometry) = crate::geometry::load(g)?;
+        let speed = args.speed.context("--bearing needs --speed RPM")?;
+        let speeds = crate::geometry::speeds(args.rotating, speed)?;
+        let lines: Vec<Named> = crate::geometry::lines(&geometry, &speeds)
+            .into_iter()
+            .map(|l| Named {
+                name: l.name,
+                hz: l.hz,
+            })
+            .collect();
+        let mut all = lines.clone();
+        all.push(Named {
+            name: "SHAFT".into(),
+            hz: speeds.relative_hz(),
+        });
+        let fam = if args.sidebands.is_empty() {
+            vec![
+                "BSF1:FTF".to_owned(),
+                "BSF2:FTF".into(),
+                "BPFI:SHAFT".into(),
+            ]
+        } else {
+            args.sidebands.clone()
+        };
+        (lines, families_of(&fam, &all)?)
+    } else {
+        let lines = parse_lines(&args.lines)?;
+        let fam = families_of(&args.sidebands, &lines)?;
+        (lines, fam)
+    };
+    for l in &lines {
+        if l.hz >= 0.5 * fs {
+            bail!(
+                "line {} at {} Hz lies above the Nyquist frequency {} Hz",
+                l.name,
+                l.hz,
+                0.5 * fs
+            );
+        }
+    }
+    let report = analyze(args, fs, x, &name, &lines, &families)?;
+    let text = match args.format {
+        Format::Table => table_text(&report),
+        Format::Ron => output::ron_pretty(&report)?,
+        Format::Json => output::json(&report)?,
+        Format::Csv => csv_text(&report),
+    };
+    if let Some(p) = &args.plot {
+        let es = report_spectrum(args, fs, x, &report)?;
+        let svg = crate::plot::envelope_svg(&report, &es, &lines, args.plot_max)?;
+        io::write_atomic(p, svg.as_bytes())?;
+    }
+    output::emit(&text)
+}
+
+fn families_of(specs: &[String], lines: &[Named]) -> Result<Vec<(String, f64, f64)>> {
+    specs
+        .iter()
+        .map(|s| {
+            let (c, sp) = s
+                .split_once(':')
+                .with_context(|| format!("--sidebands {s:?}: expected CARRIER:SPACING"))?;
+            Ok((
+                format!("{}±{}", c.trim(), sp.trim()),
+                resolve_freq(c, lines)?,
+                resolve_freq(sp, lines)?,
+            ))
+        })
+        .collect()
+}
+
+fn centred(x: &[f64]) -> Vec<f64> {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    x.iter().map(|v| v - mean).collect()
+}
+
+fn report_spectrum(
+    args: &AnalyzeArgs,
+    fs: f64,
+    x: &[f64],
+    r: &AnalyzeReport,
+) -> Result<EnvelopeSpectrum> {
+    let _ = args;
+    let band = Band::new(r.band.low_hz, r.band.high_hz)?;
+    let opts = EnvelopeOptions {
+        band: Some(band),
+        ..EnvelopeOptions::default()
+    };
+    Ok(SpectrumAnalyzer::new().envelope_spectrum(&centred(x), fs, &opts)?)
+}
+
+fn analyze(
+    args: &AnalyzeArgs,
+    fs: f64,
+    x: &[f64],
+    column: &str,
+    lines: &[Named],
+    families: &[(String, f64, f64)],
+) -> Result<AnalyzeReport> {
+    let st = bearing_signal::statistics(x).context("statistics")?;
+    let n = x.len();
+    let xc = centred(x);
+    // Demodulation band.
+    let band = match &args.band {
+        Some(b) => BandReport {
+            low_hz: parse_band(b, fs)?.low_hz,
+            high_hz: parse_band(b, fs)?.high_hz,
+            chosen_by: "--band".into(),
+            kurtogram_level: None,
+            kurtogram_kurtosis: None,
+        },
+        None => {
+            let max_allowed = (n as f64).log2().floor() as usize - 7;
+            let level = max_allowed.min(7);
+            if level >= 1 {
+                let kg = fast_kurtogram(&xc, fs, &KurtogramOptions::new(level))
+                    .context("fast kurtogram")?;
+                let b = kg.best.band();
+                BandReport {
+                    low_hz: b.low_hz.max(0.0),
+                    high_hz: b.high_hz.min(0.5 * fs),
+                    chosen_by: "kurtogram".into(),
+                    kurtogram_level: Some(kg.best.level),
+                    kurtogram_kurtosis: Some(kg.best.kurtosis),
+                }
+            } else {
+                BandReport {
+                    low_hz: 0.0,
+                    high_hz: 0.5 * fs,
+                    chosen_by: "full band".into(),
+                    kurtogram_level: None,
+                    kurtogram_kurtosis: None,
+                }
+            }
+        }
+    };
+    let b = Band::new(band.low_hz, band.high_hz)?;
+    let mut analyzer = SpectrumAnalyzer::new();
+    let env = analyzer.envelope(&xc, fs, Some(&b)).context("envelope")?;
+    let es = analyzer
+        .envelope_spectrum(
+            &xc,
+            fs,
+            &EnvelopeOptions {
+                band: Some(b),
+                ..EnvelopeOptions::default()
+            },
+        )
+        .context("envelope spectrum")?;
+    let resolution = es.spectrum.resolution_hz();
+    // Unique frequencies (f_VC coincides with BPFO or BPFI when one race is fixed).
+    let mut uniq: Vec<f64> = Vec::new();
+    for l in lines {
+        if !uniq.iter().any(|&u| same_line(u, l.hz)) {
+            uniq.push(l.hz);
+        }
+    }
+    // Every known line: the characteristic lines and the sideband families' members. A peak
+    // search window never reaches past half the distance to the nearest other known line.
+    let mut known: Vec<f64> = uniq.clone();
+    for (_, c, sp) in families {
+        for k in -2i32..=2 {
+            let f = c + f64::from(k) * sp;
+            if f > 0.0 && !known.iter().any(|&u| same_line(u, f)) {
+                known.push(f);
+            }
+        }
+    }
+    let half_width = |fs_: &[f64]| -> f64 {
+        fs_.iter()
+            .map(|&f| {
+                let gap = known
+                    .iter()
+                    .filter(|&&g| !same_line(g, f) && !fs_.iter().any(|&h| same_line(h, g)))
+                    .map(|&g| (g - f).abs())
+                    .fold(f64::INFINITY, f64::min);
+                (args.slip * f).min(0.5 * gap)
+            })
+            .fold(f64::INFINITY, f64::min)
+            .max(0.5 * resolution)
+    };
+    let estimates: Vec<Option<LineEstimate>> = match args.estimator {
+        EstimatorChoice::Ls => {
+            let fit = analyzer
+                .estimate_lines(&env, fs, &uniq, &[], &Estimator::LeastSquares)
+                .context("least-squares line fit (try --estimator peak)")?;
+            uniq.iter()
+                .map(|f| {
+                    fit.lines
+                        .iter()
+                        .find(|l| same_line(l.nominal_hz, *f))
+                        .cloned()
+                })
+                .collect()
+        }
+        EstimatorChoice::Peak => uniq
+            .iter()
+            .map(|&f| {
+                let others: Vec<f64> = known
+                    .iter()
+                    .copied()
+                    .filter(|&o| !same_line(o, f))
+                    .collect();
+                let est = Estimator::hann_peak_search(half_width(&[f]));
+                analyzer
+                    .estimate_lines(&env, fs, &[f], &others, &est)
+                    .map(|fit| fit.lines.into_iter().next())
+            })
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .context("peak search")?,
+    };
+    let mut line_reports = Vec::with_capacity(lines.len());
+    for l in lines {
+        let i = uniq.iter().position(|&u| same_line(u, l.hz)).unwrap_or(0);
+        let Some(e) = estimates[i].clone() else {
+            continue;
+        };
+        let half = half_width(&[l.hz]);
+        let peak = es
+            .spectrum
+            .peak_in(l.hz - half, l.hz + half)
+            .map(|(_, a)| a);
+        let median = es.spectrum.median_in(0.5 * l.hz, 1.5 * l.hz);
+        let ptm = match (peak, median) {
+            (Some(p), Some(m)) if m > 0.0 => Some(p / m),
+            _ => None,
+        };
+        line_reports.push(LineReport {
+            name: l.name.clone(),
+            nominal_hz: l.hz,
+            measured_hz: e.measured_hz,
+            amplitude: e.amplitude,
+            peak_to_median: ptm,
+            resolved: e.resolved,
+            nearest_neighbour_hz: e.nearest_neighbour_hz,
+            resolution_limit_hz: e.resolution_limit_hz,
+            estimator: estimator_name(&e.estimator),
+        });
+    }
+    let mut sidebands = Vec::new();
+    for (fname, carrier, spacing) in families {
+        if carrier - 2.0 * spacing <= 0.0 || carrier + 2.0 * spacing >= 0.5 * fs {
+            tracing::warn!(family = %fname, "sideband family skipped: carrier ± 2 spacing leaves (0, Nyquist)");
+            continue;
+        }
+        let members: Vec<f64> = (-2i32..=2)
+            .map(|k| carrier + f64::from(k) * spacing)
+            .collect();
+        let context: Vec<f64> = known
+            .iter()
+            .copied()
+            .filter(|&g| !members.iter().any(|&m| same_line(m, g)))
+            .collect();
+        let (est, context) = match args.estimator {
+            EstimatorChoice::Ls => (Estimator::LeastSquares, Vec::new()),
+            EstimatorChoice::Peak => (Estimator::hann_peak_search(half_width(&members)), context),
+        };
+        let fam = analyzer
+            .sideband_family(&env, fs, *carrier, *spacing, 2, &context, &est)
+            .and_then(|f| f.ratio().map(|r| (f, r)))
+            .with_context(|| format!("sideband family {fname}"))?;
+        let (f, r) = fam;
+        sidebands.push(SidebandReport {
+            name: fname.clone(),
+            carrier_hz: *carrier,
+            spacing_hz: *spacing,
+            carrier_amplitude: f.carrier.amplitude,
+            lower_amplitudes: r.lower_amplitudes,
+            upper_amplitudes: r.upper_amplitudes,
+            r_lower: r.lower,
+            r_upper: r.upper,
+            resolved: r.resolved && f.carrier.resolved,
+            unresolved: r
+                .unresolved
+                .iter()
+                .map(|u| (u.line_hz, u.neighbour_hz, u.resolution_limit_hz))
+                .collect(),
+            estimator: estimator_name(&r.estimator),
+        });
+    }
+    Ok(AnalyzeReport {
+        signal: args.signal.display().to_string(),
+        column: column.to_owned(),
+        samples: n,
+        sample_rate_hz: fs,
+        duration_s: n as f64 / fs,
+        envelope_resolution_hz: resolution,
+        statistics: StatsReport {
+            mean: st.mean,
+            rms: st.rms,
+            peak: st.peak,
+            crest_factor: st.crest_factor,
+            kurtosis: st.kurtosis,
+        },
+        band,
+        lines: line_reports,
+        sidebands,
+    })
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    match x {
+        Some(v) if v.is_finite() => format!("{v:.digits$}"),
+        _ => "-".into(),
+    }
+}
+
+fn sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    format!("{x:.4e}")
+}
+
+fn table_text(r: &AnalyzeReport) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "signal {} [{}]: {} samples at {} Hz = {:.3} s\n",
+        r.signal, r.column, r.samples, r.sample_rate_hz, r.duration_s
+    ));
+    let st = &r.statistics;
+    s.push_str(&format!(
+        "statistics (units of the signal): RMS {}  peak {}  crest {}  kurtosis {}  mean {}\n",
+        sig(st.rms),
+        sig(st.peak),
+        opt(st.crest_factor, 3),
+        opt(st.kurtosis, 3),
+        sig(st.mean)
+    ));
+    let b = &r.band;
+    s.push_str(&format!(
+        "demodulation band {:.1}-{:.1} Hz, chosen by {}",
+        b.low_hz, b.high_hz, b.chosen_by
+    ));
+    if let (Some(l), Some(k)) = (b.kurtogram_level, b.kurtogram_kurtosis) {
+        s.push_str(&format!(" (level {l:.2}, spectral kurtosis {k:.2})"));
+    }
+    s.push_str(&format!(
+        "\nenvelope spectrum: Hann window, amplitude-scaled, resolution {:.3} Hz\n\n",
+        r.envelope_resolution_hz
+    ));
+    if !r.lines.is_empty() {
+        let rows: Vec<Vec<String>> = r
+            .lines
+            .iter()
+            .map(|l| {
+                vec![
+                    l.name.clone(),
+                    format!("{:.3}", l.nominal_hz),
+                    format!("{:.3}", l.measured_hz),
+                    sig(l.amplitude),
+                    opt(l.peak_to_median, 1),
+                    if l.resolved {
+                        "yes".into()
+                    } else {
+                        "NO".into()
+                    },
+                    l.estimator.clone(),
+                ]
+            })
+            .collect();
+        s.push_str(&output::text_table(
+            &[
+                "line",
+                "nominal Hz",
+                "found Hz",
+                "amplitude",
+                "peak/median",
+                "resolved",
+                "estimator",
+            ],
+            &rows,
+            &[false, true, true, true, true, false, false],
+        ));
+    }
+    if !r.sidebands.is_empty() {
+        s.push('\n');
+        let rows: Vec<Vec<String>> = r
+            .sidebands
+            .iter()
+            .map(|f| {
+                vec![
+                    f.name.clone(),
+                    format!("{:.3}", f.carrier_hz),
+                    format!("{:.3}", f.spacing_hz),
+                    sig(f.lower_amplitudes[1]),
+                    sig(f.lower_amplitudes[0]),
+                    sig(f.carrier_amplitude),
+                    sig(f.upper_amplitudes[0]),
+                    sig(f.upper_amplitudes[1]),
+                    opt(f.r_lower, 3),
+                    opt(f.r_upper, 3),
+                    if f.resolved {
+                        "yes".into()
+                    } else {
+                        "NO".into()
+                    },
+                    f.estimator.clone(),
+                ]
+            })
+            .collect();
+        s.push_str(&output::text_table(
+            &[
+                "family",
+                "carrier Hz",
+                "spacing Hz",
+                "A(c-2s)",
+                "A(c-s)",
+                "A(c)",
+                "A(c+s)",
+                "A(c+2s)",
+                "R_L",
+                "R_U",
+                "resolved",
+                "estimator",
+            ],
+            &rows,
+            &[
+                false, true, true, true, true, true, true, true, true, true, false, false,
+            ],
+        ));
+        s.push_str("R_L = A(c-2s)/A(c-s), R_U = A(c+2s)/A(c+s) (Chen et al. 2022); a NO means a neighbouring known line lies within the resolution: do not trust that number.\n");
+    }
+    s
+}
+
+fn csv_text(r: &AnalyzeReport) -> String {
+    let mut s = String::from(
+        "kind,name,frequency_hz,measured_hz,value,peak_to_median,resolved,estimator\n",
+    );
+    let st = &r.statistics;
+    for (n, v) in [
+        ("rms", Some(st.rms)),
+        ("peak", Some(st.peak)),
+        ("crest_factor", st.crest_factor),
+        ("kurtosis", st.kurtosis),
+        ("mean", Some(st.mean)),
+    ] {
+        s.push_str(&format!(
+            "stat,{n},,,{},,,\n",
+            format_f64(v.unwrap_or(f64::NAN))
+        ));
+    }
+    s.push_str(&format!(
+        "band,{},{},{},,,,\n",
+        output::csv_field(&r.band.chosen_by),
+        format_f64(r.band.low_hz),
+        format_f64(r.band.high_hz)
+    ));
+    for l in &r.lines {
+        s.push_str(&format!(
+            "line,{},{},{},{},{},{},{}\n",
+            output::csv_field(&l.name),
+            format_f64(l.nominal_hz),
+            format_f64(l.measured_hz),
+            format_f64(l.amplitude),
+            format_f64(l.peak_to_median.unwrap_or(f64::NAN)),
+            l.resolved,
+            output::csv_field(&l.estimator)
+        ));
+    }
+    for f in &r.sidebands {
+        for (kind, v) in [("R_L", f.r_lower), ("R_U", f.r_upper)] {
+            s.push_str(&format!(
+                "{kind},{},{},,{},,{},{}\n",
+                output::csv_field(&f.name),
+                format_f64(f.carrier_hz),
+                format_f64(v.unwrap_or(f64::NAN)),
+                f.resolved,
+                output::csv_field(&f.estimator)
+            ));
+        }
+    }
+    s
+}

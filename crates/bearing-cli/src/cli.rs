@@ -1,0 +1,254 @@
+//! Command-line arguments (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Simulate rolling-bearing vibration and diagnose bearing faults from vibration records.
+#[derive(Debug, Parser)]
+#[command(name = "bearing", version, about, propagate_version = true)]
+#[command(after_help = "Examples:
+  bearing freqs tests/data/cwru_6205.ron --speed 1797
+  bearing simulate fixtures/scenarios/light_load.ron -o out.npy --duration 0.5
+  bearing analyze rec.npy --fs 12000 --bearing tests/data/cwru_6205.ron --speed 1797
+  bearing sweep tests/data/sweep_example.ron -o sweep-out")]
+pub struct Cli {
+    /// More log output on stderr (-v info, -vv debug, -vvv trace). RUST_LOG overrides.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Less log output (-q errors only, -qq nothing); also hides progress bars.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true, conflicts_with = "verbose")]
+    pub quiet: u8,
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario and write the chosen channels (.npy or .csv) plus OUT.meta.ron.
+    Simulate(SimulateArgs),
+    /// Statistics, envelope spectrum and characteristic lines of a recorded signal.
+    Analyze(AnalyzeArgs),
+    /// Characteristic frequencies of a bearing at a given speed.
+    Freqs(FreqsArgs),
+    /// Run a parameter grid over a scenario (parallel, resumable, shardable).
+    Sweep(SweepArgs),
+}
+
+/// Output format of a report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// An aligned text table for people.
+    Table,
+    /// RON.
+    Ron,
+    /// JSON.
+    Json,
+    /// CSV (one row per line or frequency).
+    Csv,
+}
+
+/// Which race the shaft turns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Rotating {
+    /// Inner race turns, outer race fixed (CWRU, MFPT, most machines).
+    Inner,
+    /// Outer race turns, inner race fixed (the paper's flywheel).
+    Outer,
+}
+
+/// Integrator override.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorChoice {
+    /// Newmark-β average acceleration with Newton iterations.
+    Newmark,
+    /// Adaptive Dormand–Prince 5(4).
+    Rk45,
+}
+
+/// `bearing simulate`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  bearing simulate fixtures/scenarios/light_load.ron -o light.npy
+  bearing simulate scen.ron -o short.csv --channels t,ax,ay --duration 0.05 --integrator rk45
+
+Channels: t (s), x, y (m), vx, vy (m/s), ax, ay (m/s^2) and whatever else the scenario's
+simulation records (the error for an unknown channel lists them). The .npy output is a 2-D float64
+array (samples x channels, C order); the CSV output has a header line. OUT.meta.ron beside the
+output records the scenario, sample rate, channel names and units and the crate versions.")]
+pub struct SimulateArgs {
+    /// Scenario file (RON).
+    pub scenario: PathBuf,
+    /// Output file: .npy or .csv.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Comma-separated channels to write, in order.
+    #[arg(long, value_delimiter = ',', default_value = "t,ax,ay")]
+    pub channels: Vec<String>,
+    /// Override the recorded duration, seconds (after the discarded transient).
+    #[arg(long, value_name = "SECONDS")]
+    pub duration: Option<f64>,
+    /// Override the integrator.
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorChoice>,
+    /// Never draw a progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// Line estimator of `bearing analyze`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EstimatorChoice {
+    /// Interpolated peak search (Hann window) within the slip tolerance, with a resolution guard.
+    Peak,
+    /// Joint least squares of all known lines at their nominal frequencies.
+    Ls,
+}
+
+/// `bearing analyze`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  bearing analyze cwru_105_ir007_12k_de.npy --fs 12000 --bearing tests/data/cwru_6205.ron --speed 1797
+  bearing analyze sim.npy --fs 1e6 --column 1 --lines fb=142.506,fc=36.058 --band 2000:20000
+  bearing analyze rec.csv --fs 48000 --column ax --format json --plot env.svg
+
+Without --band the demodulation band is chosen by the fast kurtogram. Line amplitudes are read
+from the envelope spectrum; each line reports its peak-to-median ratio and whether a neighbouring
+line lies within the spectral resolution (such a line is flagged, not trusted).")]
+pub struct AnalyzeArgs {
+    /// Signal file: .npy (1-D, or 2-D samples x channels) or .csv with a header.
+    pub signal: PathBuf,
+    /// Sample rate, Hz (may be left out for a `bearing simulate` output with its .meta.ron).
+    #[arg(long, value_name = "HZ")]
+    pub fs: Option<f64>,
+    /// Bearing geometry (RON) for the characteristic lines; needs --speed.
+    #[arg(
+        long,
+        value_name = "GEOMETRY.ron",
+        requires = "speed",
+        conflicts_with = "lines"
+    )]
+    pub bearing: Option<PathBuf>,
+    /// Shaft speed, rpm.
+    #[arg(long, value_name = "RPM", requires = "bearing")]
+    pub speed: Option<f64>,
+    /// Which race turns.
+    #[arg(long, value_enum, default_value = "inner", requires = "bearing")]
+    pub rotating: Rotating,
+    /// Explicit lines instead of a bearing: NAME=HZ,NAME=HZ,...
+    #[arg(long, value_delimiter = ',', value_name = "NAME=HZ")]
+    pub lines: Vec<String>,
+    /// Demodulation band LO:HI in Hz (default: chosen by the fast kurtogram).
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    /// Column of a 2-D .npy (0-based index) or of a CSV (index or header name).
+    #[arg(long, value_name = "K")]
+    pub column: Option<String>,
+    /// Sideband families CARRIER:SPACING (line names or Hz), orders 1 and 2, e.g. BSF1:FTF.
+    /// Default with --bearing: BSF1:FTF, BSF2:FTF, BPFI:SHAFT; with --lines: none.
+    #[arg(long, value_delimiter = ',', value_name = "C:S")]
+    pub sidebands: Vec<String>,
+    /// Line estimator on the envelope: peak (interpolated peak search within the slip
+    /// tolerance, Hann window) or ls (joint least squares at the nominal frequencies, for
+    /// simulated signals without slip).
+    #[arg(long, value_enum, default_value = "peak")]
+    pub estimator: EstimatorChoice,
+    /// Slip tolerance of the peak search, as a fraction of each line's frequency.
+    #[arg(long, default_value = "0.02")]
+    pub slip: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    /// Also draw the envelope spectrum with the lines marked, as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Upper frequency of the plot, Hz (default: a little above the highest line).
+    #[arg(long, value_name = "HZ")]
+    pub plot_max: Option<f64>,
+}
+
+/// `bearing freqs`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  bearing freqs tests/data/cwru_6205.ron --speed 1797
+  bearing freqs tests/data/paper_flywheel.ron --speed 3600 --rotating outer --format ron
+
+GEOMETRY.ron: (n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.04e-3,
+contact_angle_deg: 0.0), optionally with name: \"...\". The manifest of the measured
+recordings uses the same fields.")]
+pub struct FreqsArgs {
+    /// Bearing geometry (RON).
+    pub geometry: PathBuf,
+    /// Shaft speed, rpm.
+    #[arg(long, value_name = "RPM")]
+    pub speed: f64,
+    /// Which race turns.
+    #[arg(long, value_enum, default_value = "inner")]
+    pub rotating: Rotating,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+/// `bearing sweep`.
+#[derive(Debug, Args)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_help = "Examples:
+  bearing sweep tests/data/sweep_example.ron -o out
+  bearing sweep sweep.ron -o out --shard 0/3      # cases 0, 3, 6, ... (0-based K)
+  bearing sweep merge out                          # join out/results.shard-*-of-3.csv
+  sbatch --array=0-15 --wrap 'bearing sweep sweep.ron -o out'   # K/N from SLURM_ARRAY_*
+
+A rerun with the same output directory skips every case already in OUT/cases/; a killed sweep
+loses at most the cases that were running. Cases are numbered in grid order, the first
+parameter varying slowest. See tests/data/sweep_example.ron for the SWEEP.ron format."
+)]
+pub struct SweepArgs {
+    /// `merge` joins shard tables.
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+    /// Sweep definition (RON).
+    #[arg(required = true)]
+    pub sweep: Option<PathBuf>,
+    /// Output directory (default: `output` of the sweep file, relative to that file).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Run only cases i with i % N == K (K is 0-based). Default: SLURM_ARRAY_TASK_ID minus
+    /// SLURM_ARRAY_TASK_MIN over SLURM_ARRAY_TASK_COUNT when those are set, else 0/1.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(short, long)]
+    pub jobs: Option<usize>,
+    /// Also write each case's signal to OUT/signals/case-NNNNNN.npy.
+    #[arg(long)]
+    pub save_signals: bool,
+    /// Never draw a progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// Sub-actions of `bearing sweep`.
+#[derive(Debug, Subcommand)]
+pub enum SweepAction {
+    /// Join shard tables into the table an unsharded run writes (byte for byte).
+    #[command(after_help = "Examples:
+  bearing sweep merge out                 # all out/results.shard-K-of-N.csv
+  bearing sweep merge out-0 out-1 out-2 -o results.csv")]
+    Merge(MergeArgs),
+}
+
+/// `bearing sweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Output directories of the shards, or shard tables (.csv) themselves.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Merged table (default: results.csv in the first input directory).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}

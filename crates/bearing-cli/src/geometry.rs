@@ -1,0 +1,111 @@
+//! Bearing geometry files (`GEOMETRY.ron`) and race speeds from the command line.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use bearing_kinematics::{Geometry, GeometrySpec, RaceSpeeds, RotatingRace};
+use serde::{Deserialize, Serialize};
+
+use crate::cli::Rotating;
+
+/// The RON form of a bearing for the CLI: the fields of [`GeometrySpec`] (and of the bearing
+/// entries of the recordings' manifest.ron) plus an optional name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryFile {
+    /// Free-text name of the bearing.
+    #[serde(default)]
+    pub name: String,
+    /// Number of balls N.
+    pub n_balls: usize,
+    /// Ball diameter D_b, m.
+    pub ball_diameter_m: f64,
+    /// Pitch diameter D, m.
+    pub pitch_diameter_m: f64,
+    /// Contact angle, degrees (default 0).
+    #[serde(default)]
+    pub contact_angle_deg: f64,
+    /// Radial clearance, m (default 0).
+    #[serde(default)]
+    pub radial_clearance_m: f64,
+}
+
+impl GeometryFile {
+    /// The kinematics crate's unvalidated form.
+    pub fn spec(&self) -> GeometrySpec {
+        GeometrySpec {
+            n_balls: self.n_balls,
+            ball_diameter_m: self.ball_diameter_m,
+            pitch_diameter_m: self.pitch_diameter_m,
+            contact_angle_deg: self.contact_angle_deg,
+            radial_clearance_m: self.radial_clearance_m,
+        }
+    }
+}
+
+/// Reads and validates a geometry file.
+pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let file: GeometryFile = ron::from_str(&text)
+        .map_err(|e| crate::io::ron_error(path, &e))
+        .context("invalid geometry file")?;
+    let geometry = Geometry::try_from(file.spec())
+        .with_context(|| format!("{}: invalid bearing geometry", path.display()))?;
+    Ok((file, geometry))
+}
+
+/// Race speeds for `speed_rpm` of the `rotating` race.
+pub fn speeds(rotating: Rotating, speed_rpm: f64) -> Result<RaceSpeeds> {
+    if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
+        anyhow::bail!("--speed {speed_rpm} must be a positive number of rpm");
+    }
+    let race = match rotating {
+        Rotating::Inner => RotatingRace::Inner,
+        Rotating::Outer => RotatingRace::Outer,
+    };
+    Ok(RaceSpeeds::from_rpm(race, speed_rpm)?)
+}
+
+/// One named characteristic line.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LineFreq {
+    /// Short name (BPFO, BPFI, FTF, BSF1, BSF2, FVC).
+    pub name: String,
+    /// What it is.
+    pub description: String,
+    /// Frequency, Hz.
+    pub hz: f64,
+    /// Frequency as a multiple of the rotating race's rate.
+    pub multiple: f64,
+}
+
+/// The bearing's characteristic lines at the given speeds.
+pub fn lines(geometry: &Geometry, speeds: &RaceSpeeds) -> Vec<LineFreq> {
+    let f = geometry.frequencies(speeds);
+    let m = f.multiples();
+    let mk = |name: &str, description: &str, hz: f64, multiple: f64| LineFreq {
+        name: name.to_owned(),
+        description: description.to_owned(),
+        hz,
+        multiple,
+    };
+    vec![
+        mk("BPFO", "ball pass, outer race", f.bpfo_hz, m.bpfo),
+        mk("BPFI", "ball pass, inner race", f.bpfi_hz, m.bpfi),
+        mk("FTF", "cage (fundamental train)", f.cage_hz, m.cage),
+        mk("BSF1", "ball spin f_b", f.ball_spin_hz, m.ball_spin),
+        mk(
+            "BSF2",
+            "2x ball spin (CWRU's BSF)",
+            f.ball_spin_twice_hz,
+            m.ball_spin_twice,
+        ),
+        mk(
+            "FVC",
+            "varying compliance (fixed load)",
+            f.varying_compliance_hz,
+            m.varying_compliance,
+        ),
+    ]
+}

@@ -1,0 +1,324 @@
+//! `bearing simulate`: run a scenario, write the chosen channels and a metadata sidecar.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use bearing_dynamics::{simulate_with_sink, Integrator, RunSummary, Sample, Scenario};
+
+use crate::cli::{IntegratorChoice, SimulateArgs};
+use crate::io::{self, Table};
+
+/// One output channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Channel {
+    /// Time since the start of the simulation, s.
+    T,
+    /// Displacement x (vertical, along gravity), m.
+    X,
+    /// Displacement y, m.
+    Y,
+    /// Velocity ẋ, m/s.
+    Vx,
+    /// Velocity ẏ, m/s.
+    Vy,
+    /// Acceleration ẍ, m/s².
+    Ax,
+    /// Acceleration ÿ, m/s².
+    Ay,
+    /// Contact force of ball j (1-based), N.
+    Q(usize),
+}
+
+impl Channel {
+    /// Parses a channel name.
+    pub fn parse(name: &str, n_balls: usize) -> Result<Channel> {
+        let c = match name.trim() {
+            "t" => Channel::T,
+            "x" => Channel::X,
+            "y" => Channel::Y,
+            "vx" => Channel::Vx,
+            "vy" => Channel::Vy,
+            "ax" => Channel::Ax,
+            "ay" => Channel::Ay,
+            other => match other
+                .strip_prefix('q')
+                .and_then(|j| j.parse::<usize>().ok())
+            {
+                Some(j) if (1..=n_balls).contains(&j) => Channel::Q(j),
+                _ => bail!(
+                    "unknown channel {other:?}; known: t, x, y, vx, vy, ax, ay, q1..q{n_balls} \
+                     (contact force of ball j)"
+                ),
+            },
+        };
+        Ok(c)
+    }
+
+    /// Canonical name.
+    pub fn name(&self) -> String {
+        match self {
+            Channel::T => "t".into(),
+            Channel::X => "x".into(),
+            Channel::Y => "y".into(),
+            Channel::Vx => "vx".into(),
+            Channel::Vy => "vy".into(),
+            Channel::Ax => "ax".into(),
+            Channel::Ay => "ay".into(),
+            Channel::Q(j) => format!("q{j}"),
+        }
+    }
+
+    /// SI unit.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Channel::T => "s",
+            Channel::X | Channel::Y => "m",
+            Channel::Vx | Channel::Vy => "m/s",
+            Channel::Ax | Channel::Ay => "m/s^2",
+            Channel::Q(_) => "N",
+        }
+    }
+
+    /// What it is.
+    pub fn description(&self) -> String {
+        match self {
+            Channel::T => "time since the start of the simulation".into(),
+            Channel::X => "outer-race displacement x (vertical, along gravity)".into(),
+            Channel::Y => "outer-race displacement y (horizontal)".into(),
+            Channel::Vx => "velocity dx/dt".into(),
+            Channel::Vy => "velocity dy/dt".into(),
+            Channel::Ax => "acceleration d2x/dt2 (the paper's vertical acceleration)".into(),
+            Channel::Ay => "acceleration d2y/dt2".into(),
+            Channel::Q(j) => format!("Hertzian contact force of ball {j}"),
+        }
+    }
+
+    fn value(&self, s: &Sample<'_>) -> f64 {
+        match self {
+            Channel::T => s.t_s,
+            Channel::X => s.x_m[0],
+            Channel::Y => s.x_m[1],
+            Channel::Vx => s.v_m_s[0],
+            Channel::Vy => s.v_m_s[1],
+            Channel::Ax => s.a_m_s2[0],
+            Channel::Ay => s.a_m_s2[1],
+            Channel::Q(j) => s.ball_forces_n.get(j - 1).copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// Parses a channel list for `scenario`; turns on ball-force recording if a `qJ` is asked for.
+pub fn parse_channels(names: &[String], scenario: &mut Scenario) -> Result<Vec<Channel>> {
+    if names.is_empty() {
+        bail!("no channels chosen");
+    }
+    let n_balls = scenario.geometry.n_balls();
+    let mut out = Vec::with_capacity(names.len());
+    for n in names {
+        let c = Channel::parse(n, n_balls)?;
+        if out.contains(&c) {
+            bail!("channel {:?} is listed twice", c.name());
+        }
+        if matches!(c, Channel::Q(_)) {
+            scenario.record.ball_forces = true;
+        }
+        out.push(c);
+    }
+    Ok(out)
+}
+
+/// Runs `scenario` and keeps `channels`; `progress` is advanced per sample when given.
+pub fn run_channels(
+    scenario: &Scenario,
+    channels: &[Channel],
+    progress: Option<&indicatif::ProgressBar>,
+) -> Result<(Table, RunSummary)> {
+    let plan = scenario.plan().context("invalid scenario")?;
+    let n = plan.samples;
+    let mut columns: Vec<Vec<f64>> = channels.iter().map(|_| Vec::with_capacity(n)).collect();
+    let mut sink = |s: &Sample<'_>| {
+        for (col, ch) in columns.iter_mut().zip(channels) {
+            col.push(ch.value(s));
+        }
+        if let Some(pb) = progress {
+            if s.index % 1024 == 0 {
+                pb.set_position(s.index as u64);
+            }
+        }
+    };
+    let summary = simulate_with_sink(scenario, &mut sink).context("simulation failed")?;
+    let table = Table {
+        names: channels.iter().map(Channel::name).collect(),
+        columns,
+    };
+    for (name, col) in table.names.iter().zip(&table.columns) {
+        io::check_finite(name, col).context("the simulation diverged")?;
+    }
+    Ok((table, summary))
+}
+
+/// Applies the command-line overrides to a scenario and re-validates it.
+pub fn apply_overrides(
+    scenario: &mut Scenario,
+    duration: Option<f64>,
+    integrator: Option<IntegratorChoice>,
+) -> Result<()> {
+    if let Some(d) = duration {
+        scenario.duration_s = d;
+    }
+    match (integrator, &scenario.integrator) {
+        (Some(IntegratorChoice::Newmark), Integrator::Rk45(_)) => {
+            scenario.integrator = Integrator::Newmark(Default::default());
+        }
+        (Some(IntegratorChoice::Rk45), Integrator::Newmark(_)) => {
+            scenario.integrator = Integrator::Rk45(Default::default());
+        }
+        _ => {}
+    }
+    scenario
+        .validate()
+        .context("the scenario with the command-line overrides is invalid")
+}
+
+/// Runs `bearing simulate`.
+pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
+    // Check the output path before spending time on the simulation.
+    io::SignalFormat::from_path(&args.output)?;
+    let mut scenario = Scenario::from_ron_file(&args.scenario)?;
+    apply_overrides(&mut scenario, args.duration, args.integrator)
+        .with_context(|| format!("{}", args.scenario.display()))?;
+    let channels = parse_channels(&args.channels, &mut scenario)?;
+    let plan = scenario.plan()?;
+    let pb = if quiet || args.no_progress || plan.samples < 20_000 {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let pb = indicatif::ProgressBar::new(plan.samples as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulate [{bar:40}] {percent}% of the record, {elapsed} elapsed, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        pb.enable_steady_tick(std::time::Duration::from_millis(200));
+        pb
+    };
+    let started = std::time::Instant::now();
+    let (table, summary) = run_channels(&scenario, &channels, Some(&pb))?;
+    pb.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    let meta = metadata(
+        &args.scenario,
+        &scenario,
+        &channels,
+        &table,
+        &summary,
+        seconds,
+    )?;
+    let mut files = io::AtomicFiles::new();
+    files.stage(&args.output, &io::table_bytes(&table, &args.output)?)?;
+    files.stage(&io::meta_path(&args.output), meta.as_bytes())?;
+    files.commit()?;
+    tracing::info!(
+        samples = table.rows(),
+        seconds,
+        out = %args.output.display(),
+        "simulate done"
+    );
+    Ok(())
+}
+
+/// The `OUT.meta.ron` sidecar.
+fn metadata(
+    scenario_path: &Path,
+    scenario: &Scenario,
+    channels: &[Channel],
+    table: &Table,
+    summary: &RunSummary,
+    seconds: f64,
+) -> Result<String> {
+    use std::fmt::Write as _;
+    let q = |s: &str| ron::to_string(s).unwrap_or_else(|_| "\"\"".into());
+    let f = |x: f64| ron::to_string(&x).unwrap_or_else(|_| "0.0".into());
+    let v = env!("CARGO_PKG_VERSION");
+    let mut m = String::new();
+    let _ = writeln!(
+        m,
+        "// Written by `bearing simulate`. Read it with ron's unwrap_variant_newtypes extension."
+    );
+    let _ = writeln!(m, "#![enable(unwrap_variant_newtypes)]");
+    let _ = writeln!(m, "(");
+    let _ = writeln!(
+        m,
+        "    scenario_file: {},",
+        q(&scenario_path.display().to_string())
+    );
+    let _ = writeln!(m, "    sample_rate_hz: {},", f(scenario.output_rate_hz));
+    let _ = writeln!(m, "    samples: {},", table.rows());
+    let _ = writeln!(m, "    record_start_s: {},", f(summary.plan.record_start_s));
+    let _ = writeln!(m, "    record_end_s: {},", f(summary.plan.record_end_s));
+    let _ = writeln!(
+        m,
+        "    layout: \"rows are samples, columns are channels (float64)\","
+    );
+    let _ = writeln!(m, "    channels: [");
+    for c in channels {
+        let _ = writeln!(
+            m,
+            "        (name: {}, unit: {}, description: {}),",
+            q(&c.name()),
+            q(c.unit()),
+            q(&c.description())
+        );
+    }
+    let _ = writeln!(m, "    ],");
+    let fr = &summary.frequencies;
+    let _ = writeln!(
+        m,
+        "    frequencies_hz: (cage: {}, ball_spin: {}, ball_spin_twice: {}, bpfo: {}, bpfi: {}, varying_compliance: {}),",
+        f(fr.cage_hz),
+        f(fr.ball_spin_hz),
+        f(fr.ball_spin_twice_hz),
+        f(fr.bpfo_hz),
+        f(fr.bpfi_hz),
+        f(fr.varying_compliance_hz)
+    );
+    let st = &summary.stats;
+    let _ = writeln!(
+        m,
+        "    run: (integrator: {:?}, steps: {}, rejected_steps: {}, newton_iterations: {}, breakpoints: {}, wall_time_s: {}),",
+        format!("{:?}", st.integrator),
+        st.steps,
+        st.rejected_steps,
+        st.newton_iterations,
+        st.breakpoints,
+        f(seconds)
+    );
+    let _ = writeln!(
+        m,
+        "    initial_x_m: ({}, {}),",
+        f(summary.initial_x_m[0]),
+        f(summary.initial_x_m[1])
+    );
+    let _ = writeln!(m, "    theta0_rad: {},", f(summary.theta0_rad));
+    let _ = writeln!(
+        m,
+        "    versions: (bearing_cli: {}, bearing_dynamics: {}, bearing_signal: {}, bearing_kinematics: {}),",
+        q(v),
+        q(v),
+        q(v),
+        q(v)
+    );
+    let text = scenario
+        .to_ron_string()
+        .context("cannot encode the scenario for the metadata")?;
+    let _ = write!(m, "    scenario: ");
+    for (i, line) in text.lines().enumerate() {
+        if i > 0 {
+            m.push_str("\n    ");
+        }
+        m.push_str(line);
+    }
+    let _ = writeln!(m, ",\n)");
+    Ok(m)
+}

@@ -1,0 +1,170 @@
+//! `bearing sweep merge`: join shard tables into the table an unsharded run writes.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+
+use super::TableMeta;
+use crate::cli::MergeArgs;
+use crate::io;
+
+fn shard_tables(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
+        let path = entry?.path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if name.starts_with("results.shard-") && name.ends_with(".csv") {
+            found.push(path);
+        }
+    }
+    found.sort();
+    if found.is_empty() {
+        let whole = dir.join("results.csv");
+        if whole.is_file() {
+            found.push(whole);
+        } else {
+            bail!(
+                "{} holds no shard tables (results.shard-K-of-N.csv) and no results.csv",
+                dir.display()
+            );
+        }
+    }
+    Ok(found)
+}
+
+fn read_meta(table: &Path) -> Result<TableMeta> {
+    let path = io::meta_path(table);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "cannot read {} (the sidecar of {}; was the table written by `bearing sweep`?)",
+            path.display(),
+            table.display()
+        )
+    })?;
+    ron::from_str(&text)
+        .map_err(|e| io::ron_error(&path, &e))
+        .context("invalid table metadata")
+}
+
+/// Runs `bearing sweep merge`.
+pub fn run(args: &MergeArgs) -> Result<()> {
+    let mut tables = Vec::new();
+    for input in &args.inputs {
+        if input.is_dir() {
+            tables.extend(shard_tables(input)?);
+        } else if input.is_file() {
+            tables.push(input.clone());
+        } else {
+            bail!("{} does not exist", input.display());
+        }
+    }
+    let mut reference: Option<(PathBuf, TableMeta)> = None;
+    let mut rows: BTreeMap<usize, (String, PathBuf)> = BTreeMap::new();
+    for table in &tables {
+        let meta = read_meta(table)?;
+        if let Some((first, r)) = &reference {
+            if r.sweep_digest != meta.sweep_digest
+                || r.n_cases != meta.n_cases
+                || r.header != meta.header
+            {
+                bail!(
+                    "{} and {} come from different sweeps (definition digest, number of cases or \
+                     columns differ)",
+                    first.display(),
+                    table.display()
+                );
+            }
+        }
+        let text = std::fs::read_to_string(table)
+            .with_context(|| format!("cannot read {}", table.display()))?;
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or("");
+        if header != meta.header {
+            bail!(
+                "{}: the header does not match its metadata",
+                table.display()
+            );
+        }
+        for (i, line) in lines.enumerate() {
+            let id: usize = line
+                .split(',')
+                .next()
+                .and_then(|s| s.parse().ok())
+                .with_context(|| format!("{}: line {}: no case id", table.display(), i + 2))?;
+            if id >= meta.n_cases {
+                bail!(
+                    "{}: line {}: case {id} is outside 0..{}",
+                    table.display(),
+                    i + 2,
+                    meta.n_cases
+                );
+            }
+            match rows.get(&id) {
+                Some((other, from)) if other != line => bail!(
+                    "case {id} differs between {} and {}",
+                    from.display(),
+                    table.display()
+                ),
+                Some(_) => {}
+                None => {
+                    rows.insert(id, (line.to_owned(), table.clone()));
+                }
+            }
+        }
+        if reference.is_none() {
+            reference = Some((table.clone(), meta));
+        }
+    }
+    let Some((_, meta)) = reference else {
+        bail!("nothing to merge");
+    };
+    let missing: Vec<usize> = (0..meta.n_cases)
+        .filter(|i| !rows.contains_key(i))
+        .collect();
+    if !missing.is_empty() {
+        let list: Vec<String> = missing.iter().take(10).map(usize::to_string).collect();
+        bail!(
+            "{} of {} case(s) are missing (cases {}{}); run or finish the missing shards first",
+            missing.len(),
+            meta.n_cases,
+            list.join(", "),
+            if missing.len() > 10 { ", ..." } else { "" }
+        );
+    }
+    let mut out = String::with_capacity(64 * (rows.len() + 1));
+    out.push_str(&meta.header);
+    out.push('\n');
+    for (row, _) in rows.values() {
+        out.push_str(row);
+        out.push('\n');
+    }
+    let merged = TableMeta {
+        n_cases: meta.n_cases,
+        shard: 0,
+        shards: 1,
+        sweep_digest: meta.sweep_digest.clone(),
+        cases: rows.keys().copied().collect(),
+        header: meta.header.clone(),
+    };
+    let target = match &args.output {
+        Some(p) => p.clone(),
+        None => {
+            let first = &args.inputs[0];
+            let dir = if first.is_dir() {
+                first.clone()
+            } else {
+                first.parent().map(Path::to_path_buf).unwrap_or_default()
+            };
+            dir.join("results.csv")
+        }
+    };
+    super::write_table_at(&target, &out, &merged)?;
+    eprintln!(
+        "merge: {} table(s), {} cases -> {}",
+        tables.len(),
+        meta.n_cases,
+        target.display()
+    );
+    Ok(())
+}
