@@ -446,7 +446,8 @@ fn analyze(
             uniq.push(l.hz);
         }
     }
-    // Every known line: the characteristic lines and the sideband families' members. A peak
+    // Known lines. The characteristic lines are read against each other; a sideband family
+    // against every known line (the characteristic lines and all families' members). A peak
     // search window never reaches past half the distance to the nearest other known line.
     let mut known: Vec<f64> = uniq.clone();
     for (_, c, sp) in families {
@@ -457,12 +458,13 @@ fn analyze(
             }
         }
     }
-    let half_width = |fs_: &[f64]| -> f64 {
-        fs_.iter()
+    let half_width = |targets: &[f64], set: &[f64]| -> f64 {
+        targets
+            .iter()
             .map(|&f| {
-                let gap = known
+                let gap = set
                     .iter()
-                    .filter(|&&g| !same_line(g, f) && !fs_.iter().any(|&h| same_line(h, g)))
+                    .filter(|&&g| !targets.iter().any(|&h| same_line(h, g)))
                     .map(|&g| (g - f).abs())
                     .fold(f64::INFINITY, f64::min);
                 (args.slip * f).min(0.5 * gap)
@@ -487,12 +489,8 @@ fn analyze(
         EstimatorChoice::Peak => uniq
             .iter()
             .map(|&f| {
-                let others: Vec<f64> = known
-                    .iter()
-                    .copied()
-                    .filter(|&o| !same_line(o, f))
-                    .collect();
-                let est = Estimator::hann_peak_search(half_width(&[f]));
+                let others: Vec<f64> = uniq.iter().copied().filter(|&o| !same_line(o, f)).collect();
+                let est = Estimator::hann_peak_search(half_width(&[f], &uniq));
                 analyzer
                     .estimate_lines(&env, fs, &[f], &others, &est)
                     .map(|fit| fit.lines.into_iter().next())
@@ -506,7 +504,7 @@ fn analyze(
         let Some(e) = estimates[i].clone() else {
             continue;
         };
-        let half = half_width(&[l.hz]);
+        let half = half_width(&[l.hz], &uniq);
         let peak = es
             .spectrum
             .peak_in(l.hz - half, l.hz + half)
@@ -544,7 +542,10 @@ fn analyze(
             .collect();
         let (est, context) = match args.estimator {
             EstimatorChoice::Ls => (Estimator::LeastSquares, Vec::new()),
-            EstimatorChoice::Peak => (Estimator::hann_peak_search(half_width(&members)), context),
+            EstimatorChoice::Peak => (
+                Estimator::hann_peak_search(half_width(&members, &known)),
+                context,
+            ),
         };
         let fam = analyzer
             .sideband_family(&env, fs, *carrier, *spacing, 2, &context, &est)

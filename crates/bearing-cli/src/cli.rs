@@ -88,7 +88,7 @@ pub struct SimulateArgs {
     #[arg(long, value_delimiter = ',', default_value = "t,ax,ay")]
     pub channels: Vec<String>,
     /// Override the recorded duration, seconds (after the discarded transient).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Override the integrator.
     #[arg(long, value_enum)]
@@ -132,7 +132,12 @@ pub struct AnalyzeArgs {
     )]
     pub bearing: Option<PathBuf>,
     /// Shaft speed, rpm.
-    #[arg(long, value_name = "RPM", requires = "bearing")]
+    #[arg(
+        long,
+        value_name = "RPM",
+        requires = "bearing",
+        allow_negative_numbers = true
+    )]
     pub speed: Option<f64>,
     /// Which race turns.
     #[arg(long, value_enum, default_value = "inner", requires = "bearing")]
@@ -182,7 +187,7 @@ pub struct FreqsArgs {
     /// Bearing geometry (RON).
     pub geometry: PathBuf,
     /// Shaft speed, rpm.
-    #[arg(long, value_name = "RPM")]
+    #[arg(long, value_name = "RPM", allow_negative_numbers = true)]
     pub speed: f64,
     /// Which race turns.
     #[arg(long, value_enum, default_value = "inner")]
