@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::cli::{AnalyzeArgs, EstimatorChoice, Format};
 use crate::io::{self, format_f64};
 use crate::output;
-use crate::sweep::runner_estimator_name as estimator_name;
+use crate::sweep::{context_without, runner_estimator_name as estimator_name};
 
 /// Statistics of the signal (units of the signal).
 #[derive(Debug, Clone, Serialize)]
@@ -287,7 +287,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             x.len()
         );
     }
-    // The lines to look for.
+    // The lines to look for, the sideband families, and other known lines (cage and shaft
+    // harmonics) that enter the resolution guard and the least-squares model.
+    let mut extras: Vec<f64> = Vec::new();
     let (lines, families) = if let Some(g) = &args.bearing {
         let (_, geometry) = crate::geometry::load(g)?;
         let speed = args.speed.context("--bearing needs --speed RPM")?;
@@ -300,10 +302,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             })
             .collect();
         let mut all = lines.clone();
+        let shaft = speeds.relative_hz();
         all.push(Named {
             name: "SHAFT".into(),
-            hz: speeds.relative_hz(),
+            hz: shaft,
         });
+        let ftf = geometry.frequencies(&speeds).cage_hz;
+        extras.extend([2.0 * ftf, 3.0 * ftf, 4.0 * ftf, shaft, 2.0 * shaft]);
+        extras.retain(|&f| f > 0.0 && f < 0.5 * fs);
         let fam = if args.sidebands.is_empty() {
             vec![
                 "BSF1:FTF".to_owned(),
@@ -329,7 +335,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             );
         }
     }
-    let report = analyze(args, fs, x, &name, &lines, &families)?;
+    let report = analyze(args, fs, x, &name, &lines, &families, &extras)?;
     let text = match args.format {
         Format::Table => table_text(&report),
         Format::Ron => output::ron_pretty(&report)?,
@@ -387,6 +393,7 @@ fn analyze(
     column: &str,
     lines: &[Named],
     families: &[(String, f64, f64)],
+    extras: &[f64],
 ) -> Result<AnalyzeReport> {
     let st = bearing_signal::statistics(x).context("statistics")?;
     let n = x.len();
@@ -446,10 +453,18 @@ fn analyze(
             uniq.push(l.hz);
         }
     }
-    // Known lines. The characteristic lines are read against each other; a sideband family
-    // against every known line (the characteristic lines and all families' members). A peak
-    // search window never reaches past half the distance to the nearest other known line.
-    let mut known: Vec<f64> = uniq.clone();
+    // Known lines. The characteristic lines are read against each other and the cage/shaft
+    // harmonics; a sideband family against every known line (also all families' members). A
+    // peak search window never reaches past half the distance to the nearest other known line;
+    // the least-squares model includes the known lines the record can separate.
+    let mut line_set: Vec<f64> = uniq.clone();
+    for &f in extras {
+        if !line_set.iter().any(|&u| same_line(u, f)) {
+            line_set.push(f);
+        }
+    }
+    let ls_gap = Estimator::LeastSquares.resolution_limit_hz(n, fs);
+    let mut known: Vec<f64> = line_set.clone();
     for (_, c, sp) in families {
         for k in -2i32..=2 {
             let f = c + f64::from(k) * sp;
@@ -475,7 +490,13 @@ fn analyze(
     let estimates: Vec<Option<LineEstimate>> = match args.estimator {
         EstimatorChoice::Ls => {
             let fit = analyzer
-                .estimate_lines(&env, fs, &uniq, &[], &Estimator::LeastSquares)
+                .estimate_lines(
+                    &env,
+                    fs,
+                    &uniq,
+                    &context_without(&known, &uniq, ls_gap),
+                    &Estimator::LeastSquares,
+                )
                 .context("least-squares line fit (try --estimator peak)")?;
             uniq.iter()
                 .map(|f| {
@@ -489,8 +510,12 @@ fn analyze(
         EstimatorChoice::Peak => uniq
             .iter()
             .map(|&f| {
-                let others: Vec<f64> = uniq.iter().copied().filter(|&o| !same_line(o, f)).collect();
-                let est = Estimator::hann_peak_search(half_width(&[f], &uniq));
+                let others: Vec<f64> = line_set
+                    .iter()
+                    .copied()
+                    .filter(|&o| !same_line(o, f))
+                    .collect();
+                let est = Estimator::hann_peak_search(half_width(&[f], &line_set));
                 analyzer
                     .estimate_lines(&env, fs, &[f], &others, &est)
                     .map(|fit| fit.lines.into_iter().next())
@@ -504,7 +529,7 @@ fn analyze(
         let Some(e) = estimates[i].clone() else {
             continue;
         };
-        let half = half_width(&[l.hz], &uniq);
+        let half = half_width(&[l.hz], &line_set);
         let peak = es
             .spectrum
             .peak_in(l.hz - half, l.hz + half)
@@ -541,7 +566,10 @@ fn analyze(
             .filter(|&g| !members.iter().any(|&m| same_line(m, g)))
             .collect();
         let (est, context) = match args.estimator {
-            EstimatorChoice::Ls => (Estimator::LeastSquares, Vec::new()),
+            EstimatorChoice::Ls => (
+                Estimator::LeastSquares,
+                context_without(&context, &members, ls_gap),
+            ),
             EstimatorChoice::Peak => (
                 Estimator::hann_peak_search(half_width(&members, &known)),
                 context,

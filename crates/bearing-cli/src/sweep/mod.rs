@@ -26,7 +26,7 @@ use crate::cli::{SweepAction, SweepArgs};
 use crate::io;
 pub use grid::{Case, Grid, SweepFile};
 pub use runner::estimator_name as runner_estimator_name;
-pub use runner::CaseRunner;
+pub use runner::{context_without, CaseRunner};
 
 /// Runs `bearing sweep` or `bearing sweep merge`.
 pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {

@@ -98,7 +98,7 @@ fn same_line(a: f64, b: f64) -> bool {
 /// `context` without the lines that lie within `min_gap_hz` of one of `lines` or of a context
 /// line kept before them (a duplicate or an unresolvable neighbour makes the least-squares model
 /// singular; such a neighbour still shows up as the estimate's unresolved flag when it is a target).
-fn context_without(context: &[f64], lines: &[f64], min_gap_hz: f64) -> Vec<f64> {
+pub fn context_without(context: &[f64], lines: &[f64], min_gap_hz: f64) -> Vec<f64> {
     let mut out: Vec<f64> = Vec::new();
     for &c in context {
         let clear = |l: &f64| !same_line(*l, c) && (l - c).abs() >= min_gap_hz;
