@@ -8,10 +8,10 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 #[derive(Debug, Parser)]
 #[command(name = "bearing", version, about, propagate_version = true)]
 #[command(after_help = "Examples:
-  bearing freqs tests/data/cwru_6205.ron --speed 1797
-  bearing simulate fixtures/scenarios/light_load.ron -o out.npy --duration 0.5
-  bearing analyze rec.npy --fs 12000 --bearing tests/data/cwru_6205.ron --speed 1797
-  bearing sweep tests/data/sweep_example.ron -o sweep-out")]
+  bearing freqs crates/bearing-cli/tests/data/cwru_6205.ron --speed 1797
+  bearing simulate fixtures/scenarios/light_load_fce_100.ron -o out.npy --duration 0.5
+  bearing analyze rec.npy --fs 12000 --bearing crates/bearing-cli/tests/data/cwru_6205.ron --speed 1797
+  bearing sweep crates/bearing-cli/tests/data/sweep_example.ron -o sweep-out")]
 pub struct Cli {
     /// More log output on stderr (-v info, -vv debug, -vvv trace). RUST_LOG overrides.
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
@@ -71,7 +71,7 @@ pub enum IntegratorChoice {
 /// `bearing simulate`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
-  bearing simulate fixtures/scenarios/light_load.ron -o light.npy
+  bearing simulate fixtures/scenarios/light_load_fce_100.ron -o light.npy
   bearing simulate scen.ron -o short.csv --channels t,ax,ay --duration 0.05 --integrator rk45
 
 Channels: t (s), x, y (m), vx, vy (m/s), ax, ay (m/s^2) and whatever else the scenario's
@@ -110,7 +110,7 @@ pub enum EstimatorChoice {
 /// `bearing analyze`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
-  bearing analyze cwru_105_ir007_12k_de.npy --fs 12000 --bearing tests/data/cwru_6205.ron --speed 1797
+  bearing analyze cwru_105_ir007_12k_de.npy --fs 12000 --bearing crates/bearing-cli/tests/data/cwru_6205.ron --speed 1797
   bearing analyze sim.npy --fs 1e6 --column 1 --lines fb=142.506,fc=36.058 --band 2000:20000
   bearing analyze rec.csv --fs 48000 --column ax --format json --plot env.svg
 
@@ -177,8 +177,8 @@ pub struct AnalyzeArgs {
 /// `bearing freqs`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
-  bearing freqs tests/data/cwru_6205.ron --speed 1797
-  bearing freqs tests/data/paper_flywheel.ron --speed 3600 --rotating outer --format ron
+  bearing freqs crates/bearing-cli/tests/data/cwru_6205.ron --speed 1797
+  bearing freqs crates/bearing-cli/tests/data/paper_mb_er_16k.ron --speed 3600 --rotating outer --format ron
 
 GEOMETRY.ron: (n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.04e-3,
 contact_angle_deg: 0.0), optionally with name: \"...\". The manifest of the measured
@@ -203,14 +203,14 @@ pub struct FreqsArgs {
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true,
     after_help = "Examples:
-  bearing sweep tests/data/sweep_example.ron -o out
+  bearing sweep crates/bearing-cli/tests/data/sweep_example.ron -o out
   bearing sweep sweep.ron -o out --shard 0/3      # cases 0, 3, 6, ... (0-based K)
   bearing sweep merge out                          # join out/results.shard-*-of-3.csv
   sbatch --array=0-15 --wrap 'bearing sweep sweep.ron -o out'   # K/N from SLURM_ARRAY_*
 
 A rerun with the same output directory skips every case already in OUT/cases/; a killed sweep
 loses at most the cases that were running. Cases are numbered in grid order, the first
-parameter varying slowest. See tests/data/sweep_example.ron for the SWEEP.ron format."
+parameter varying slowest. See crates/bearing-cli/tests/data/sweep_example.ron for the SWEEP.ron format."
 )]
 pub struct SweepArgs {
     /// `merge` joins shard tables.
