@@ -591,3 +591,35 @@ fn usage_errors_exit_2_and_help_has_examples() {
         );
     }
 }
+
+#[test]
+fn verbosity_flags_control_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let npy = dir.path().join("v.npy");
+    let scen = data("short_light_load.ron");
+    let (_, _, loud) = run(&[
+        "simulate",
+        s(&scen),
+        "-o",
+        s(&npy),
+        "--duration",
+        "0.002",
+        "-v",
+    ]);
+    assert!(
+        loud.contains("INFO") && loud.contains("simulate done"),
+        "{loud}"
+    );
+    let (_, _, quiet) = run(&[
+        "simulate",
+        s(&scen),
+        "-o",
+        s(&npy),
+        "--duration",
+        "0.002",
+        "-q",
+    ]);
+    assert!(quiet.is_empty(), "{quiet}");
+    let (_, _, dbg) = run(&["freqs", s(&data("cwru_6205.ron")), "--speed", "1797", "-vv"]);
+    assert!(!dbg.contains("ERROR"), "{dbg}");
+}

@@ -327,3 +327,60 @@ impl Grid {
         super::digest(&parts)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sweep edits scenarios through [`Node`]: every scenario the project ships must survive
+    /// capture and re-printing unchanged.
+    #[test]
+    fn every_fixture_scenario_round_trips_through_the_node_tree() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("../../fixtures/scenarios"))
+            .map(|rd| rd.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+            .unwrap_or_default();
+        files.push(root.join("tests/data/short_light_load.ron"));
+        let mut n = 0;
+        for f in files
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        {
+            let s = Scenario::from_ron_file(f).unwrap();
+            let text = to_node(&s).unwrap().to_ron_unwrapped();
+            let back = Scenario::from_ron_str(&text)
+                .unwrap_or_else(|e| panic!("{}: {e}\n{text}", f.display()));
+            assert_eq!(back, s, "{}", f.display());
+            n += 1;
+        }
+        assert!(n >= 1);
+    }
+
+    #[test]
+    fn linspace_and_logspace_hit_their_ends_exactly() {
+        let p = |lin: bool| Param {
+            name: "a".into(),
+            path: "mass_kg".into(),
+            values: vec![],
+            linspace: lin.then_some(Spacing {
+                start: 0.1,
+                stop: 0.3,
+                n: 3,
+            }),
+            logspace: (!lin).then_some(Spacing {
+                start: 1.0,
+                stop: 100.0,
+                n: 3,
+            }),
+        };
+        assert_eq!(
+            p(true).leaves().unwrap(),
+            vec![Leaf::Number(0.1), Leaf::Number(0.2), Leaf::Number(0.3)]
+        );
+        let log = p(false).leaves().unwrap();
+        assert_eq!(log[0], Leaf::Number(1.0));
+        assert_eq!(log[2], Leaf::Number(100.0));
+        let Leaf::Number(mid) = log[1] else { panic!() };
+        assert!((mid - 10.0).abs() < 1e-12);
+    }
+}

@@ -276,6 +276,13 @@ fn execute(
         })
         .collect();
     bar.finish_and_clear();
+    let bad = runner.failed_estimates();
+    if bad > 0 {
+        tracing::warn!(
+            "{bad} case(s) have line or sideband estimates the record cannot separate (nan in \
+             the table; -vv shows why): record longer (duration_s) or use a PeakSearch estimator"
+        );
+    }
     if !failures.is_empty() {
         let mut failures = failures;
         failures.sort_by_key(|(id, _)| *id);

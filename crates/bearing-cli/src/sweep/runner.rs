@@ -52,6 +52,8 @@ pub struct SimRunner {
     analysis: AnalysisSpec,
     save_signals: bool,
     signal_channels: Vec<String>,
+    /// Cases in which an estimate failed (written as `nan`).
+    failed_estimates: std::sync::atomic::AtomicUsize,
 }
 
 /// Short name of an estimator for the table.
@@ -82,7 +84,14 @@ impl SimRunner {
             analysis: a.clone(),
             save_signals,
             signal_channels: file.signal_channels.clone(),
+            failed_estimates: std::sync::atomic::AtomicUsize::new(0),
         })
+    }
+
+    /// Number of cases in which a line or sideband estimate failed (its cells are `nan`).
+    pub fn failed_estimates(&self) -> usize {
+        self.failed_estimates
+            .load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Does it write signals?
@@ -209,6 +218,7 @@ impl CaseRunner for SimRunner {
         }
         known.retain(|f| *f > 0.0 && *f < nyq);
         let est = &self.analysis.estimator;
+        let mut failed = false;
         let gap = match est {
             Estimator::LeastSquares => est.resolution_limit_hz(env.len(), fs),
             Estimator::PeakSearch { .. } => 0.0,
@@ -233,7 +243,8 @@ impl CaseRunner for SimRunner {
                 out.push(fit.all_resolved.to_string());
             }
             Err(e) => {
-                tracing::warn!(case = case.id, error = %e, "line estimation failed");
+                failed = true;
+                tracing::debug!(case = case.id, error = %e, "line estimation failed");
                 out.extend(std::iter::repeat_n("nan".to_owned(), 4));
                 out.push("false".into());
             }
@@ -259,13 +270,18 @@ impl CaseRunner for SimRunner {
                     out.push(r.resolved.to_string());
                 }
                 Err(e) => {
-                    tracing::warn!(case = case.id, carrier, error = %e, "sideband estimation failed");
+                    failed = true;
+                    tracing::debug!(case = case.id, carrier, error = %e, "sideband estimation failed");
                     out.extend(std::iter::repeat_n("nan".to_owned(), 6));
                     out.push("false".into());
                 }
             }
         }
         out.push(estimator_name(est));
+        if failed {
+            self.failed_estimates
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
         Ok(out)
     }
 }
