@@ -176,9 +176,12 @@ fn pick_column(table: &io::Table, column: Option<&str>, path: &Path) -> Result<u
 }
 
 fn parse_band(s: &str, fs: f64) -> Result<Band> {
+    if s.trim().eq_ignore_ascii_case("full") {
+        return Ok(Band::new(0.0, 0.5 * fs)?);
+    }
     let (lo, hi) = s
         .split_once(':')
-        .with_context(|| format!("--band {s:?}: expected LO:HI in Hz, e.g. 2000:5000"))?;
+        .with_context(|| format!("--band {s:?}: expected LO:HI in Hz (e.g. 2000:5000) or full"))?;
     let lo: f64 = lo
         .trim()
         .parse()
@@ -263,6 +266,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         }
     }
     let fs = match (args.fs, &meta) {
+        (Some(fs), Some(m)) if fs != m.sample_rate_hz => {
+            tracing::warn!(
+                fs,
+                sidecar_hz = m.sample_rate_hz,
+                "--fs differs from the sample rate in the .meta.ron sidecar; using --fs"
+            );
+            fs
+        }
         (Some(fs), _) => fs,
         (None, Some(m)) => m.sample_rate_hz,
         (None, None) => bail!(
@@ -403,7 +414,11 @@ fn analyze(
         Some(b) => BandReport {
             low_hz: parse_band(b, fs)?.low_hz,
             high_hz: parse_band(b, fs)?.high_hz,
-            chosen_by: "--band".into(),
+            chosen_by: if b.trim().eq_ignore_ascii_case("full") {
+                "--band full".into()
+            } else {
+                "--band".into()
+            },
             kurtogram_level: None,
             kurtogram_kurtosis: None,
         },

@@ -145,7 +145,8 @@ pub struct AnalyzeArgs {
     /// Explicit lines instead of a bearing: NAME=HZ,NAME=HZ,...
     #[arg(long, value_delimiter = ',', value_name = "NAME=HZ")]
     pub lines: Vec<String>,
-    /// Demodulation band LO:HI in Hz (default: chosen by the fast kurtogram).
+    /// Demodulation band LO:HI in Hz, or `full` (the whole band, model.md §7); default: the band
+    /// chosen by the fast kurtogram.
     #[arg(long, value_name = "LO:HI")]
     pub band: Option<String>,
     /// Column of a 2-D .npy (0-based index) or of a CSV (index or header name).

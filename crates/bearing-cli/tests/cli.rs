@@ -373,6 +373,20 @@ fn analyze_reads_a_simulate_output_with_its_sidecar() {
     assert!(out.contains("[ax]") && out.contains("100000 Hz"), "{out}");
     // 20 ms cannot resolve f_c from f_b ± ... : lines 36 Hz apart need > 3·1.5·50 Hz.
     assert!(out.contains("NO"), "{out}");
+    let full = ok(&[
+        "analyze",
+        s(&npy),
+        "--lines",
+        "fb=142.506",
+        "--band",
+        "full",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        full.contains("\"chosen_by\": \"--band full\"") && full.contains("\"high_hz\": 50000.0"),
+        "{full}"
+    );
 }
 
 // ---------------------------------------------------------------- errors
