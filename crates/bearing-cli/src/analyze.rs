@@ -354,7 +354,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         Format::Csv => csv_text(&report),
     };
     if let Some(p) = &args.plot {
-        let es = report_spectrum(args, fs, x, &report)?;
+        let es = report_spectrum(fs, x, &report)?;
         let svg = crate::plot::envelope_svg(&report, &es, &lines, args.plot_max)?;
         io::write_atomic(p, svg.as_bytes())?;
     }
@@ -382,13 +382,7 @@ fn centred(x: &[f64]) -> Vec<f64> {
     x.iter().map(|v| v - mean).collect()
 }
 
-fn report_spectrum(
-    args: &AnalyzeArgs,
-    fs: f64,
-    x: &[f64],
-    r: &AnalyzeReport,
-) -> Result<EnvelopeSpectrum> {
-    let _ = args;
+fn report_spectrum(fs: f64, x: &[f64], r: &AnalyzeReport) -> Result<EnvelopeSpectrum> {
     let band = Band::new(r.band.low_hz, r.band.high_hz)?;
     let opts = EnvelopeOptions {
         band: Some(band),

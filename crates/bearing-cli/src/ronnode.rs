@@ -133,7 +133,7 @@ impl Node {
             Node::F64(v) => prim(out, v),
             Node::Char(c) => prim(out, c),
             Node::Str(s) => prim(out, s),
-            Node::Bytes(b) => prim(out, &serde_bytes_like(b)),
+            Node::Bytes(b) => prim(out, &b.as_slice()),
             Node::None => out.push_str("None"),
             Node::Some(x) => {
                 out.push_str("Some(");
@@ -341,10 +341,6 @@ fn struct_field(
             names.join(", ")
         )),
     }
-}
-
-fn serde_bytes_like(b: &[u8]) -> Vec<u8> {
-    b.to_vec()
 }
 
 fn sep(out: &mut String, i: usize, indent: Option<usize>, level: usize) {

@@ -48,6 +48,23 @@ fn example_sweep_runs_in_grid_order_and_resumes() {
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("0 run, 8 already done"), "{err}");
     assert_eq!(read(&out.join("results.csv")), table);
+    // The same directory with a changed definition is refused, not mixed.
+    let changed = dir.path().join("changed.ron");
+    let text = read(&example())
+        .replace(
+            "base: File(\"short_light_load.ron\")",
+            &format!("base: File({:?})", s(&data("short_light_load.ron"))),
+        )
+        .replace("carriers: [1, 2]", "carriers: [1]");
+    std::fs::write(&changed, text).unwrap();
+    let (code, _, err) = run(&["sweep", s(&changed), "-o", s(&out), "-q"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("different sweep definition"), "{err}");
+    assert_eq!(
+        read(&out.join("results.csv")),
+        table,
+        "the old table is untouched"
+    );
 }
 
 #[test]
