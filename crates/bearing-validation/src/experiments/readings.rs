@@ -1,0 +1,248 @@
+//! Readings of the paper where it is ambiguous (model.md §3, §5.2, §8): the light-load sideband
+//! claim (Figs. 8–9: R_L > 1 and R_U > 1 at f_ce = 100 N) under
+//! * a sweep of θ_0 (10° … 340° in 30° steps; includes model.md's 100° = π − μ and 280°, which is
+//!   the paper's printed δ sign at θ_0 = 100°),
+//! * the paper's printed δ sign at θ_0 = π − μ (checked to equal the outer-race sign at θ_0 + π),
+//! * φ = 5 rad instead of 5°.
+
+use super::common::fmt_ratios;
+use super::load_case::light;
+use crate::analysis::{envelope_analysis, readout, SidebandReadout, LSQ_NAME};
+use crate::claims::{num, Claim, Verdict};
+use crate::error::ValidationError;
+use crate::experiment::{Config, Experiment, ExperimentOutput};
+use crate::plot::{Figure, HeatMap, LineChart, Series};
+use crate::sim::{PhiUnit, Reading, SignConvention, SimRequest, Theta0};
+use rayon::prelude::*;
+
+/// The readings experiment.
+pub struct Readings;
+
+/// f_ce of the light-load claim (N).
+pub const F_CE: f64 = 100.0;
+
+/// θ_0 values of the sweep (deg).
+pub fn theta0_sweep_deg() -> Vec<f64> {
+    (0..12).map(|k| 10.0 + 30.0 * k as f64).collect()
+}
+
+fn req_with(cfg: &Config, reading: Reading) -> SimRequest {
+    let mut r = light(cfg, F_CE);
+    r.label = format!("light f_ce={F_CE} N, {}", reading.describe());
+    r.reading = reading;
+    r
+}
+
+fn sweep_req(cfg: &Config, deg: f64) -> SimRequest {
+    // 100° is the default θ_0 = π − μ: use the default reading so the simulation is shared.
+    if (deg - 100.0).abs() < 1e-9 {
+        light(cfg, F_CE)
+    } else {
+        req_with(
+            cfg,
+            Reading {
+                theta0: Theta0::Deg(deg),
+                ..Reading::default()
+            },
+        )
+    }
+}
+
+fn named_readings() -> Vec<(&'static str, Reading)> {
+    vec![
+        (
+            "model.md default: outer-race δ sign, θ₀ = π − μ = 100°, φ = 5°",
+            Reading::default(),
+        ),
+        (
+            "paper's printed δ sign, θ₀ = π − μ = 100°, φ = 5°",
+            Reading {
+                sign: SignConvention::AsPrinted,
+                ..Reading::default()
+            },
+        ),
+        (
+            "outer-race δ sign, θ₀ = 100°, φ = 5 rad",
+            Reading {
+                phi_unit: PhiUnit::Radians,
+                ..Reading::default()
+            },
+        ),
+    ]
+}
+
+fn named_req(cfg: &Config, r: Reading) -> SimRequest {
+    if r == Reading::default() {
+        light(cfg, F_CE)
+    } else {
+        req_with(cfg, r)
+    }
+}
+
+impl Experiment for Readings {
+    fn id(&self) -> &'static str {
+        "readings"
+    }
+    fn title(&self) -> &'static str {
+        "Readings of the paper: θ₀, the sign of δ, the unit of φ"
+    }
+    fn paper_figures(&self) -> &'static str {
+        "Figs. 8–9 under other readings"
+    }
+    fn paper_shows(&self) -> &'static str {
+        "The paper does not fix everything the light-load result depends on: it prints a contact deflection whose sign \
+         describes a moving inner race, places the out-of-balance force 'opposite the fault balls' through θ₀ without \
+         a number, and gives φ = 5 without a unit. This section shows the light-load sideband claim (second-order \
+         above first-order sidebands at f_ce = 100 N) under each reading, so the reader sees which readings reproduce it."
+    }
+    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+        let mut v: Vec<SimRequest> = theta0_sweep_deg()
+            .into_iter()
+            .map(|d| sweep_req(cfg, d))
+            .collect();
+        v.extend(named_readings().into_iter().map(|(_, r)| named_req(cfg, r)));
+        v
+    }
+    fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
+        let mut out = ExperimentOutput::default();
+        let read = |req: SimRequest| -> Result<SidebandReadout, ValidationError> {
+            let r = cfg.cache.get(&req)?;
+            let ea = envelope_analysis(&r.accel_x, r.fs_hz)?;
+            readout(&ea, r.ball_spin_hz, r.cage_hz)
+        };
+        let th = theta0_sweep_deg();
+        let sweep: Vec<SidebandReadout> = th
+            .par_iter()
+            .map(|&d| read(sweep_req(cfg, d)))
+            .collect::<Result<_, _>>()?;
+        let rl: Vec<f64> = sweep.iter().map(|s| s.lsq.r_l).collect();
+        let ru: Vec<f64> = sweep.iter().map(|s| s.lsq.r_u).collect();
+        out.figures.push(Figure::line(
+            "theta0_sweep_ratios",
+            "Sideband ratios R_L, R_U at f_ce = 100 N vs θ₀ (outer-race δ sign; printed sign = θ₀ + 180°)",
+            LineChart::new("θ₀ (deg)", "sideband ratio (-)")
+                .with(Series::line_markers("R_L (least squares)", th.clone(), rl.clone()))
+                .with(Series::line_markers("R_U (least squares)", th.clone(), ru.clone()))
+                .with(Series::line("ratio = 1", vec![0.0, 360.0], vec![1.0, 1.0]))
+                .with_vlines(vec![
+                    crate::plot::VLine::new(100.0, "model.md θ₀ = π − μ"),
+                    crate::plot::VLine::new(280.0, "printed δ sign at π − μ"),
+                ])
+                .log_y(true)
+                .x_range(0.0, 360.0),
+        ));
+        let names = ["f_b−2f_c", "f_b−f_c", "f_b", "f_b+f_c", "f_b+2f_c"];
+        out.figures.push(Figure::heat(
+            "theta0_sweep_family",
+            "1× f_b sideband family amplitudes (log10, m/s²) vs θ₀ at f_ce = 100 N; rows: f_b−2f_c … f_b+2f_c",
+            HeatMap {
+                x_label: "θ₀ (deg)".into(),
+                y_label: "line: −2, −1, 0, +1, +2 (k in f_b + k f_c)".into(),
+                z_label: "amplitude (m/s², log)".into(),
+                x: th.clone(),
+                y: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
+                z: (0..5)
+                    .map(|k| {
+                        sweep
+                            .iter()
+                            .map(|s| [s.lsq.lower[1], s.lsq.lower[0], s.lsq.carrier, s.lsq.upper[0], s.lsq.upper[1]][k])
+                            .collect()
+                    })
+                    .collect(),
+                log_z: true,
+            },
+        ));
+        let _ = names;
+        let holds_at: Vec<f64> = th
+            .iter()
+            .zip(&sweep)
+            .filter(|(_, s)| s.lsq.r_l > 1.0 && s.lsq.r_u > 1.0)
+            .map(|(d, _)| *d)
+            .collect();
+        let resolved = sweep.iter().all(|s| s.lsq.resolved);
+        out.claims.push(Claim::new(
+            "readings.theta0_all",
+            "Light load (f_ce = 100 N): 2nd-order sidebands above 1st for every θ₀",
+            "θ₀ swept 10°…340° (outer-race δ sign, φ = 5°)",
+            "R_L > 1 and R_U > 1 at all 12 θ₀",
+            LSQ_NAME,
+            format!(
+                "holds at θ₀ = {:?}° ({} of {})",
+                holds_at,
+                holds_at.len(),
+                th.len()
+            ),
+            if resolved {
+                Verdict::from_bool(holds_at.len() == th.len())
+            } else {
+                Verdict::NotEvaluated("not resolved".into())
+            },
+        ));
+        let mut table = crate::table::Table::new(
+            "readings",
+            "Light-load sideband claim under each reading (f_ce = 100 N, least squares)",
+            &["reading", "R_L", "R_U", "2nd-order above 1st"],
+        );
+        let mut per_reading = Vec::new();
+        for (name, rd) in named_readings() {
+            let s = read(named_req(cfg, rd))?;
+            let ok = s.lsq.r_l > 1.0 && s.lsq.r_u > 1.0;
+            table.push(vec![
+                name.into(),
+                num(s.lsq.r_l),
+                num(s.lsq.r_u),
+                if ok { "yes" } else { "no" }.into(),
+            ]);
+            out.claims.push(Claim::new(
+                format!(
+                    "readings.{}",
+                    match (rd.sign, rd.phi_unit) {
+                        (SignConvention::AsPrinted, _) => "printed_sign",
+                        (_, PhiUnit::Radians) => "phi_radians",
+                        _ => "default",
+                    }
+                ),
+                "Light load (f_ce = 100 N): 2nd-order sidebands above 1st",
+                name,
+                "R_L > 1 and R_U > 1",
+                LSQ_NAME,
+                fmt_ratios(&s.lsq),
+                if s.lsq.resolved {
+                    Verdict::from_bool(ok)
+                } else {
+                    Verdict::NotEvaluated("not resolved".into())
+                },
+            ));
+            per_reading.push((rd, s));
+            out.golden.scalar(format!("{name}: R_L"), s.lsq.r_l);
+            out.golden.scalar(format!("{name}: R_U"), s.lsq.r_u);
+        }
+        out.tables.push(table);
+        // Consistency: the printed sign at θ₀ = 100° is the outer-race sign at θ₀ = 280°.
+        if let (Some(p), Some(i)) = (
+            per_reading
+                .iter()
+                .find(|(r, _)| r.sign == SignConvention::AsPrinted),
+            th.iter().position(|d| (*d - 280.0).abs() < 1e-9),
+        ) {
+            let o = &sweep[i];
+            let rel = ((p.1.lsq.r_l - o.lsq.r_l) / o.lsq.r_l)
+                .abs()
+                .max(((p.1.lsq.r_u - o.lsq.r_u) / o.lsq.r_u).abs());
+            out.claims.push(Claim::new(
+                "readings.printed_equals_shift",
+                "Consistency: the printed δ sign equals the outer-race sign with θ₀ shifted by 180° (model.md §3)",
+                "printed sign at 100° vs outer-race sign at 280°",
+                "R_L and R_U agree to 1e-6 relative",
+                LSQ_NAME,
+                format!("printed: R_L = {}, R_U = {}; shifted: R_L = {}, R_U = {}; max rel. diff {:.1e}", num(p.1.lsq.r_l), num(p.1.lsq.r_u), num(o.lsq.r_l), num(o.lsq.r_u), rel),
+                Verdict::from_bool(rel <= 1e-6),
+            ));
+        }
+        for (d, s) in th.iter().zip(&sweep) {
+            out.golden.scalar(format!("θ0={d} R_L"), s.lsq.r_l);
+            out.golden.scalar(format!("θ0={d} R_U"), s.lsq.r_u);
+        }
+        Ok(out)
+    }
+}
