@@ -121,27 +121,33 @@ pub struct EnvelopeSpectrum {
 }
 
 impl SpectrumAnalyzer {
-    /// Computes `Re z` into `self.real_buf2` and `Im z` into `self.real_buf` (both length n) from
-    /// the signal `x` (mean `mean` subtracted), optionally band-limited.
+    /// Computes `Im z` into `self.real_buf` and, when band-limited or `need_real`, `Re z` into
+    /// `self.real_buf2` (both length n) from the signal `x`. With `remove_mean` the DC bin is
+    /// zeroed, which is the same as subtracting the mean first. Without a band and without
+    /// `need_real`, `Re z` is `x` (minus its mean) and is left to the caller.
     fn analytic_parts(
         &mut self,
         x: &[f64],
-        mean: f64,
+        remove_mean: bool,
         band_bins: Option<(usize, usize)>,
+        need_real: bool,
     ) -> Result<()> {
         let n = x.len();
         self.real_buf.clear();
-        self.real_buf.extend(x.iter().map(|v| v - mean));
+        self.real_buf.extend_from_slice(x);
         self.forward_in_place(n)?;
+        let zero = Complex64::new(0.0, 0.0);
+        if remove_mean {
+            self.spec_buf[0] = zero;
+        }
         let nb = n / 2 + 1;
         let inv_n = 1.0 / n as f64;
-        let zero = Complex64::new(0.0, 0.0);
         let (lo, hi) = band_bins.unwrap_or((0, nb - 1));
         let in_band = |k: usize| k >= lo && k <= hi;
         // Real part.
         let mut re = std::mem::take(&mut self.real_buf2);
-        re.resize(n, 0.0);
         if band_bins.is_some() {
+            re.resize(n, 0.0);
             self.spec_buf2.clear();
             self.spec_buf2
                 .extend(self.spec_buf[..nb].iter().enumerate().map(|(k, &c)| {
@@ -152,10 +158,14 @@ impl SpectrumAnalyzer {
                     }
                 }));
             self.inverse_from_buf2(n, &mut re)?;
-        } else {
-            for (r, v) in re.iter_mut().zip(x) {
-                *r = v - mean;
-            }
+        } else if need_real {
+            let mean = if remove_mean {
+                x.iter().sum::<f64>() / n as f64
+            } else {
+                0.0
+            };
+            re.clear();
+            re.extend(x.iter().map(|v| v - mean));
         }
         // Imaginary part: spectrum −j X_k for 0 < k < n/2, 0 at DC and Nyquist.
         self.spec_buf2.clear();
@@ -197,7 +207,7 @@ impl SpectrumAnalyzer {
     /// Analytic signal `z = x + j H{x}` of any length (no mean removal; full band).
     pub fn analytic_signal(&mut self, x: &[f64]) -> Result<Vec<Complex64>> {
         check_signal("signal", x, 1)?;
-        self.analytic_parts(x, 0.0, None)?;
+        self.analytic_parts(x, false, None, true)?;
         Ok(self
             .real_buf2
             .iter()
@@ -216,7 +226,7 @@ impl SpectrumAnalyzer {
         check_signal("signal", x, 1)?;
         check_sample_rate(sample_rate_hz)?;
         let bins = self.band_bins(x.len(), sample_rate_hz, band)?;
-        self.analytic_parts(x, 0.0, Some(bins))?;
+        self.analytic_parts(x, false, Some(bins), true)?;
         Ok(self
             .real_buf2
             .iter()
@@ -238,7 +248,7 @@ impl SpectrumAnalyzer {
             Some(b) => Some(self.band_bins(x.len(), sample_rate_hz, b)?),
             None => None,
         };
-        self.analytic_parts(x, 0.0, bins)?;
+        self.analytic_parts(x, false, bins, true)?;
         Ok(self
             .real_buf2
             .iter()
@@ -269,14 +279,24 @@ impl SpectrumAnalyzer {
             Some(b) => Some(self.band_bins(n, sample_rate_hz, b)?),
             None => None,
         };
-        let mean = x.iter().sum::<f64>() / n as f64;
-        self.analytic_parts(x, mean, bins)?;
+        let banded = bins.is_some();
+        self.analytic_parts(x, true, bins, false)?;
         // Envelope into real_buf (overwriting Im z), then its mean.
         let squared = options.squared;
         let mut env = std::mem::take(&mut self.real_buf);
-        for (e, &r) in env.iter_mut().zip(&self.real_buf2) {
+        let finish = |e: &mut f64, r: f64| {
             let p = r * r + *e * *e;
             *e = if squared { p } else { p.sqrt() };
+        };
+        if banded {
+            for (e, &r) in env.iter_mut().zip(&self.real_buf2) {
+                finish(e, r);
+            }
+        } else {
+            let mean = x.iter().sum::<f64>() / n as f64;
+            for (e, &v) in env.iter_mut().zip(x) {
+                finish(e, v - mean);
+            }
         }
         let env_mean = env.iter().sum::<f64>() / n as f64;
         let w = self.take_window(options.window, n);

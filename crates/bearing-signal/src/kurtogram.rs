@@ -188,14 +188,26 @@ fn fir_decimate(
 ) {
     out.clear();
     let n = x.len();
+    let l = h.len();
     let mut p = phase;
-    while p < n {
+    // Start-up: fewer samples than taps.
+    while p < n && p + 1 < l {
         let mut acc = Complex64::new(0.0, 0.0);
-        let taps = h.len().min(p + 1);
-        for (i, hi) in h[..taps].iter().enumerate() {
+        for (i, hi) in h[..=p].iter().enumerate() {
             acc += hi * x[p - i];
         }
         out.push(acc);
+        p += step;
+    }
+    // Steady state: y[p] = Σ_i h[i] x[p − i] over the window x[p+1−l ..= p].
+    while p < n {
+        let win = &x[p + 1 - l..=p];
+        let (mut re, mut im) = (0.0, 0.0);
+        for (hi, xi) in h.iter().zip(win.iter().rev()) {
+            re += hi.re * xi.re - hi.im * xi.im;
+            im += hi.re * xi.im + hi.im * xi.re;
+        }
+        out.push(Complex64::new(re, im));
         p += step;
     }
 }
