@@ -47,7 +47,7 @@ fn sinc(x: f64) -> f64 {
 }
 
 impl Window {
-    /// The cosine-sum coefficients `a_m` (w[n] = Σ_m (−1)^m a_m cos(2π m n / N)).
+    /// The cosine-sum coefficients `a_m` (`w[n] = Σ_m (−1)^m a_m cos(2π m n / N)`).
     pub fn cosine_coefficients(self) -> &'static [f64] {
         match self {
             Window::Rectangular => &RECT,

@@ -185,6 +185,26 @@ fn envelope_in_kurtogram_band_shows_the_fault_lines() {
             ri,
             kg.best.kurtosis,
         );
+        // For information only (no pass rule): the same with level 0 (the whole band) excluded.
+        let mut o1 = KurtogramOptions::new(max_level);
+        o1.min_level = 1.0;
+        let kg1 = fast_kurtogram(&x, fs, &o1).expect("kurtogram");
+        let es1 = analyzer
+            .envelope_spectrum(
+                &x,
+                fs,
+                &EnvelopeOptions {
+                    band: Some(kg1.best.band()),
+                    ..EnvelopeOptions::default()
+                },
+            )
+            .expect("envelope spectrum");
+        let (fo1, ro1) = line_check(&es1.spectrum, f.bpfo_hz);
+        let (fi1, ri1) = line_check(&es1.spectrum, f.bpfi_hz);
+        eprintln!(
+            "    (info) level >= 1: level {:.3} fc {:.1} bw {:.1} K {:.2}: BPFO {fo1:.3} x{ro1:.1}, BPFI {fi1:.3} x{ri1:.1}",
+            kg1.best.level, kg1.best.centre_hz, kg1.best.bandwidth_hz, kg1.best.kurtosis
+        );
         match r.fault {
             Fault::InnerRace if ri < 10.0 => {
                 failures.push(format!("{}: BPFI peak/median {ri:.2} < 10", r.id))
