@@ -300,8 +300,93 @@ fn naive_analytic(x: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Naive envelope spectrum: DFT (O(n²)) of x − mean, ideal band mask on bins lo..=hi, analytic
+/// signal, |z|, mean removed, Hann window, DFT, amplitude scaling 2|X|/Σw (1× at DC, Nyquist).
+fn naive_envelope_spectrum(x: &[f64], lo: usize, hi: usize) -> Vec<f64> {
+    let n = x.len();
+    let nf = n as f64;
+    let mean = x.iter().sum::<f64>() / nf;
+    let dft = |v: &[f64], k: usize| -> (f64, f64) {
+        v.iter().enumerate().fold((0.0, 0.0), |(re, im), (i, vi)| {
+            let ph = -2.0 * PI * (k * i) as f64 / nf;
+            (re + vi * ph.cos(), im + vi * ph.sin())
+        })
+    };
+    let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let spec: Vec<(f64, f64)> = (0..n).map(|k| dft(&xc, k)).collect();
+    let weight = |k: usize| -> f64 {
+        let kk = k.min(n - k); // frequency index of bin k
+        let positive = k <= n / 2;
+        if kk < lo || kk > hi {
+            return if positive && k == 0 && lo == 0 {
+                1.0
+            } else {
+                0.0
+            };
+        }
+        if k == 0 || (n % 2 == 0 && k == n / 2) {
+            1.0
+        } else if positive {
+            2.0
+        } else {
+            0.0
+        }
+    };
+    let env: Vec<f64> = (0..n)
+        .map(|i| {
+            let (mut re, mut im) = (0.0, 0.0);
+            for (k, xk) in spec.iter().enumerate() {
+                let w = weight(k);
+                if w == 0.0 {
+                    continue;
+                }
+                let ph = 2.0 * PI * (k * i) as f64 / nf;
+                re += w * (xk.0 * ph.cos() - xk.1 * ph.sin());
+                im += w * (xk.0 * ph.sin() + xk.1 * ph.cos());
+            }
+            (re / nf).hypot(im / nf)
+        })
+        .collect();
+    let em = env.iter().sum::<f64>() / nf;
+    let w = Window::Hann.coefficients(n);
+    let ws: f64 = w.iter().sum();
+    let ew: Vec<f64> = env.iter().zip(&w).map(|(e, wi)| (e - em) * wi).collect();
+    (0..=n / 2)
+        .map(|k| {
+            let (re, im) = dft(&ew, k);
+            let edge = k == 0 || (n % 2 == 0 && k == n / 2);
+            re.hypot(im) / ws * if edge { 1.0 } else { 2.0 }
+        })
+        .collect()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn envelope_spectrum_matches_naive_reference(
+        x in proptest::collection::vec(-5.0f64..5.0, 4..40),
+        lo_frac in 0.0f64..0.5,
+        width_frac in 0.05f64..0.5,
+        banded in proptest::bool::ANY,
+    ) {
+        let n = x.len();
+        let fs = n as f64; // 1 Hz bins
+        let (band, lo, hi) = if banded {
+            let lo = (lo_frac * fs * 0.5).ceil();
+            let hi = (lo + (width_frac * fs * 0.5).max(1.0)).min(fs / 2.0).floor();
+            prop_assume!(hi > lo);
+            (Some(Band::new(lo, hi).unwrap()), lo as usize, hi as usize)
+        } else {
+            (None, 0, n / 2)
+        };
+        let got = envelope_spectrum(&x, fs, &EnvelopeOptions { band, ..Default::default() }).unwrap();
+        let want = naive_envelope_spectrum(&x, lo, hi);
+        prop_assert_eq!(got.spectrum.amplitude.len(), want.len());
+        for (g, w) in got.spectrum.amplitude.iter().zip(&want) {
+            prop_assert!((g - w).abs() < 1e-9, "{} vs {}", g, w);
+        }
+    }
+
     #[test]
     fn analytic_signal_matches_naive_dft(x in proptest::collection::vec(-10.0f64..10.0, 1..48)) {
         let z = analytic_signal(&x).unwrap();
@@ -776,4 +861,28 @@ fn bad_input_gives_typed_errors_naming_the_field() {
     // Display names the field.
     let e = envelope_spectrum(&x, 1000.0, &opts).unwrap_err();
     assert!(e.to_string().contains("signal"));
+}
+
+#[test]
+fn decimation_by_large_factors_from_1_mhz() {
+    // The validation pipeline decimates 1 MHz records by 20 and more: the pass band must stay
+    // exact to 1e-4 and the filter stable at low normalised cutoffs.
+    let fs = 1.0e6;
+    let n = 400_000;
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            (2.0 * PI * 142.5 * t).cos() + 0.5 * (2.0 * PI * 150_000.0 * t).sin()
+        })
+        .collect();
+    for q in [20usize, 100, 500] {
+        let d = decimate(&x, fs, q).unwrap();
+        let m = d.signal.len();
+        let mut worst: f64 = 0.0;
+        for (j, v) in d.signal.iter().enumerate().skip(m / 10).take(8 * m / 10) {
+            let t = (j * q) as f64 / fs;
+            worst = worst.max((v - (2.0 * PI * 142.5 * t).cos()).abs());
+        }
+        assert!(worst < 1e-4, "factor {q}: {worst}");
+    }
 }
