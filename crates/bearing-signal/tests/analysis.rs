@@ -503,6 +503,45 @@ fn hann_resolution_factor_is_honest() {
     }
     eprintln!("worst peak-search error just beyond the Hann guard: {worst:.4}");
     assert!(worst < 0.01, "{worst}");
+    // The same for the flat-top window (k = 2 → 7.54 bins).
+    let ft = Estimator::PeakSearch {
+        window: Window::FlatTop,
+        search_half_width_hz: 0.5,
+        resolution_factor: Window::FlatTop.default_resolution_factor(),
+    };
+    let limit = ft.resolution_limit_hz(n, fs);
+    let mut worst: f64 = 0.0;
+    for step in 0..10 {
+        let f1 = 100.0 + 0.05 * step as f64;
+        let f2 = f1 + limit * 1.01;
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let t = i as f64 / fs;
+                (2.0 * PI * f1 * t).cos() + 0.6 * (2.0 * PI * f2 * t + 0.7).cos()
+            })
+            .collect();
+        let fit = estimate_lines(&x, fs, &[f1, f2], &[], &ft).unwrap();
+        assert!(fit.all_resolved);
+        worst = worst
+            .max(rel(fit.lines[0].amplitude, 1.0))
+            .max(rel(fit.lines[1].amplitude, 0.6));
+    }
+    eprintln!("worst flat-top peak-search error just beyond its guard: {worst:.4}");
+    assert!(worst < 0.01, "{worst}");
+}
+
+#[test]
+fn kurtogram_and_line_fit_serialise() {
+    let fs = 8000.0;
+    let x: Vec<f64> = (0..8192)
+        .map(|i| (0.37 * i as f64).sin() + if i % 500 == 0 { 5.0 } else { 0.0 })
+        .collect();
+    let kg = fast_kurtogram(&x, fs, &KurtogramOptions::new(4)).unwrap();
+    let back: Kurtogram = ron::from_str(&ron::to_string(&kg).unwrap()).unwrap();
+    assert_eq!(back, kg);
+    let fit = estimate_lines(&x, fs, &[470.0], &[], &Estimator::LeastSquares).unwrap();
+    let back: LineFit = ron::from_str(&ron::to_string(&fit).unwrap()).unwrap();
+    assert_eq!(back, fit);
 }
 
 #[test]
