@@ -1,7 +1,141 @@
-//! Benchmarks: dynamics (placeholder until its issue lands).
+//! Benchmarks: wall time per simulated second of the paper's f_ce = 100 N fault case
+//! (`fixtures/scenarios/light_load_fce_100.ron`), with Newmark at dt = 1 µs and with RK45 at
+//! rtol 1e-8 (atol 1e-16) plus dense output at 1 MHz, the sample's acceleration either evaluated
+//! from the model (`DenseDerivative::Evaluate`, one extra evaluation per sample) or taken from
+//! the derivative of the continuous extension (`Interpolate`; agrees with Newmark to the same
+//! 7e-4 of rms(ẍ), see the dynamics tests).
+//!
+//! Targets on one core: Newmark ≤ 60 ms and RK45 ≤ 25 ms per simulated second. Each iteration
+//! simulates 0.05 s (no transient, started at the static equilibrium) and streams the samples to
+//! a sink that only folds ẍ (so the figure is the model + integrator, not storage); the full
+//! `simulate` (seven stored channels) is measured too.
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use bearing_dynamics::{simulate, simulate_with_sink, Integrator, Sample, Scenario};
+use bearing_integrators::{DenseDerivative, NewmarkSettings, Rk45Settings};
 use criterion::{criterion_group, criterion_main, Criterion};
 
-fn placeholder(_c: &mut Criterion) {}
+const SIMULATED_S: f64 = 0.05;
 
-criterion_group!(benches, placeholder);
+fn scenario(integrator: Integrator) -> Scenario {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/scenarios/light_load_fce_100.ron"
+    );
+    let mut s = match Scenario::from_ron_file(path) {
+        Ok(s) => s,
+        Err(e) => panic!("fixture: {e}"),
+    };
+    s.transient_s = 0.0;
+    s.duration_s = SIMULATED_S;
+    s.output_rate_hz = 1e6;
+    s.integrator = integrator;
+    s
+}
+
+fn newmark() -> Integrator {
+    Integrator::Newmark(NewmarkSettings {
+        dt: 1e-6,
+        ..Default::default()
+    })
+}
+
+fn rk45(derivative: DenseDerivative) -> Integrator {
+    Integrator::Rk45(Rk45Settings {
+        rtol: 1e-8,
+        atol: 1e-16,
+        derivative,
+        ..Default::default()
+    })
+}
+
+fn run_sink(s: &Scenario) -> f64 {
+    let mut acc = 0.0;
+    let mut sink = |x: &Sample<'_>| acc += x.a_m_s2[0];
+    match simulate_with_sink(s, &mut sink) {
+        Ok(_) => acc,
+        Err(e) => panic!("simulate: {e}"),
+    }
+}
+
+/// On-CPU time of this thread, s (Linux `/proc/thread-self/schedstat`, first field in ns), so
+/// the figure is not inflated by time spent descheduled on a shared machine. None elsewhere.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Best of `reps` runs: (wall ms, on-CPU ms) per simulated second.
+fn ms_per_simulated_second(reps: usize, f: impl Fn() -> f64) -> (f64, f64) {
+    let mut best = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..reps {
+        let c0 = thread_cpu_s();
+        let t = Instant::now();
+        black_box(f());
+        let wall = t.elapsed().as_secs_f64();
+        let cpu = match (c0, thread_cpu_s()) {
+            (Some(a), Some(b)) => b - a,
+            _ => wall,
+        };
+        best = (best.0.min(wall), best.1.min(cpu));
+    }
+    (best.0 * 1e3 / SIMULATED_S, best.1 * 1e3 / SIMULATED_S)
+}
+
+fn report(name: &str, s: &Scenario, target_ms: f64) {
+    let sink = ms_per_simulated_second(5, || run_sink(s));
+    let full = ms_per_simulated_second(3, || match simulate(s) {
+        Ok(r) => r.ax_m_s2[r.ax_m_s2.len() - 1],
+        Err(e) => panic!("simulate: {e}"),
+    });
+    let stats = match simulate(s) {
+        Ok(r) => r.stats,
+        Err(e) => panic!("simulate: {e}"),
+    };
+    println!(
+        "{name}: {:.1} ms wall ({:.1} ms on-CPU) per simulated second streamed \
+         ({:.1} simulated s per wall s); {:.1} ms wall ({:.1} on-CPU) with simulate() storing \
+         7 channels; target <= {target_ms} ms; {} steps, {} evaluations per {SIMULATED_S} s",
+        sink.0,
+        sink.1,
+        1e3 / sink.0,
+        full.0,
+        full.1,
+        stats.steps,
+        stats.evaluations
+    );
+}
+
+fn bench_dynamics(c: &mut Criterion) {
+    let nm = scenario(newmark());
+    let rk = scenario(rk45(DenseDerivative::Evaluate));
+    let rki = scenario(rk45(DenseDerivative::Interpolate));
+    report("newmark dt=1us, f_ce=100 N", &nm, 60.0);
+    report(
+        "rk45 rtol=1e-8 dense 1 MHz (acceleration evaluated per sample), f_ce=100 N",
+        &rk,
+        25.0,
+    );
+    report(
+        "rk45 rtol=1e-8 dense 1 MHz (acceleration from the interpolant), f_ce=100 N",
+        &rki,
+        25.0,
+    );
+    let mut g = c.benchmark_group("dynamics_fce100_0.05s");
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(3));
+    g.bench_function("newmark_1us", |b| b.iter(|| run_sink(black_box(&nm))));
+    g.bench_function("rk45_rtol1e-8_dense_1MHz", |b| {
+        b.iter(|| run_sink(black_box(&rk)))
+    });
+    g.bench_function("rk45_rtol1e-8_dense_1MHz_interpolated_derivative", |b| {
+        b.iter(|| run_sink(black_box(&rki)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_dynamics);
 criterion_main!(benches);

@@ -55,6 +55,7 @@ pub mod error;
 pub mod model;
 pub mod scenario;
 pub mod simulate;
+mod trig;
 
 pub use bearing_faults;
 pub use equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};

@@ -6,6 +6,8 @@ use bearing_faults::{FaultModel, SegmentState};
 use bearing_integrators::{FirstOrderSystem, SecondOrderSystem};
 use serde::{Deserialize, Serialize};
 
+use crate::trig::FastRotation;
+
 /// Sign convention of the contact compression (`model.md` §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum SignConvention {
@@ -64,6 +66,7 @@ pub struct BearingModel {
     gap_seg: Vec<f64>,
     /// (t, cos(ω_c t), sin(ω_c t)) of the last evaluation.
     trig: Cell<(f64, f64, f64)>,
+    fast: FastRotation,
 }
 
 /// Parameters of [`BearingModel::new`] (all SI, validated by the scenario).
@@ -119,6 +122,7 @@ impl BearingModel {
             k_seg: vec![p.load_deflection_factor; n],
             gap_seg: vec![p.clearance_m; n],
             trig: Cell::new((0.0, 1.0, 0.0)),
+            fast: FastRotation::new(),
         };
         m.set_segment_from(0.0);
         m
@@ -181,7 +185,7 @@ impl BearingModel {
         if tc.to_bits() == t.to_bits() {
             return (c, s);
         }
-        let (s, c) = (self.cage_rad_s * t).sin_cos();
+        let (c, s) = self.fast.cos_sin(self.cage_rad_s * t);
         self.trig.set((t, c, s));
         (c, s)
     }
@@ -246,31 +250,24 @@ impl BearingModel {
         let n = self.n_balls;
         let (bc, bs) = (&self.base_cos[..n], &self.base_sin[..n]);
         let (ks, gs) = (&self.k_seg[..n], &self.gap_seg[..n]);
+        let (xs, ys) = (s * x, s * y);
         if self.ball_law {
-            for j in 0..n {
-                let c = bc[j] * c0 - bs[j] * s0;
-                let sn = bs[j] * c0 + bc[j] * s0;
-                let d = s * (x * c + y * sn) - gs[j];
-                if d > 0.0 {
-                    let r = d.sqrt();
-                    let kr = ks[j] * r;
-                    let q = kr * d;
-                    fx += q * c;
-                    fy += q * sn;
-                    if with_tangent {
-                        let dq = 1.5 * kr;
-                        kxx += dq * c * c;
-                        kxy += dq * c * sn;
-                        kyy += dq * sn * sn;
-                    }
-                }
-            }
+            let (f, k) = if with_tangent {
+                ball_loop::<true>(bc, bs, ks, gs, c0, s0, xs, ys)
+            } else {
+                ball_loop::<false>(bc, bs, ks, gs, c0, s0, xs, ys)
+            };
+            fx = f[0];
+            fy = f[1];
+            kxx = k[0];
+            kxy = k[1];
+            kyy = k[2];
         } else {
             let e = self.exponent;
             for j in 0..n {
                 let c = bc[j] * c0 - bs[j] * s0;
                 let sn = bs[j] * c0 + bc[j] * s0;
-                let d = s * (x * c + y * sn) - gs[j];
+                let d = xs * c + ys * sn - gs[j];
                 if d > 0.0 {
                     let p = d.powf(e - 1.0);
                     let q = ks[j] * p * d;
@@ -292,7 +289,8 @@ impl BearingModel {
     #[inline]
     #[must_use]
     pub fn eval_external(&self, t: f64) -> [f64; 2] {
-        let f = self.faults.external_force(t);
+        let (c, s) = self.rotation(t);
+        let f = self.faults.external_force_rotated(c, s);
         [self.mass_kg * self.gravity + f[0], f[1]]
     }
 
@@ -324,6 +322,46 @@ impl BearingModel {
         }
         e
     }
+}
+
+/// Σ Q_j (cos θ_j, sin θ_j) and Σ dQ_j/dδ [c², cs, s²] for Q = K_j δ^{3/2} (δ √δ, one square root
+/// per loaded ball), the rotation applied by angle addition to the precomputed base angles.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn ball_loop<const TANGENT: bool>(
+    bc: &[f64],
+    bs: &[f64],
+    ks: &[f64],
+    gs: &[f64],
+    c0: f64,
+    s0: f64,
+    xs: f64,
+    ys: f64,
+) -> ([f64; 2], [f64; 3]) {
+    let n = bc.len();
+    let (bs, ks, gs) = (&bs[..n], &ks[..n], &gs[..n]);
+    let (mut fx, mut fy) = (0.0, 0.0);
+    let (mut kxx, mut kxy, mut kyy) = (0.0, 0.0, 0.0);
+    for j in 0..n {
+        let c = bc[j] * c0 - bs[j] * s0;
+        let sn = bs[j] * c0 + bc[j] * s0;
+        let d = xs * c + ys * sn - gs[j];
+        if d > 0.0 {
+            let r = d.sqrt();
+            let kr = ks[j] * r;
+            let q = kr * d;
+            fx += q * c;
+            fy += q * sn;
+            if TANGENT {
+                let dq = 1.5 * kr;
+                let dqc = dq * c;
+                kxx += dqc * c;
+                kxy += dqc * sn;
+                kyy += dq * sn * sn;
+            }
+        }
+    }
+    ([fx, fy], [kxx, kxy, kyy])
 }
 
 impl SecondOrderSystem for BearingModel {

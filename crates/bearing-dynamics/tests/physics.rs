@@ -52,6 +52,23 @@ fn newmark_and_rk45_agree_on_the_fault_case() {
         rk.stats
     );
     assert!(rel <= 2e-3, "max|dax|/rms = {rel:e}");
+    // ẍ from the derivative of the continuous extension (no extra evaluation per sample) agrees
+    // as well: the difference is Newmark's own error.
+    s.integrator = Integrator::Rk45(Rk45Settings {
+        rtol: 1e-8,
+        atol: 1e-16,
+        derivative: bearing_integrators::DenseDerivative::Interpolate,
+        ..Default::default()
+    });
+    let rki = simulate(&s).unwrap();
+    let rel_i = max_abs_diff(&nm.ax_m_s2, &rki.ax_m_s2) / common::rms(&rki.ax_m_s2);
+    let rel_rk = max_abs_diff(&rk.ax_m_s2, &rki.ax_m_s2) / common::rms(&rk.ax_m_s2);
+    eprintln!(
+        "RK45 interpolated derivative: vs Newmark {rel_i:.3e}, vs evaluated {rel_rk:.3e}, \
+         {} evaluations",
+        rki.stats.evaluations
+    );
+    assert!(rel_i <= 2e-3 && rel_rk <= 1e-4);
     // Breakpoints honoured: one per pulse edge in (0, t_end).
     let t0 = 1.0 / nm.frequencies.ball_spin_hz;
     // Pulse n spans [n T_0, n T_0 + τ]; count its edges inside (0, t_end).
@@ -418,3 +435,4 @@ fn recorded_ball_forces_close_the_equation_of_motion() {
     assert!(worst <= 1e-9 * scale, "{worst:e} N");
     assert!(lr.contacts(0).count() >= 1);
 }
+

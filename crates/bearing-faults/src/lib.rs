@@ -587,6 +587,8 @@ pub struct FaultModel {
     defects: Vec<ResolvedDefect>,
     cage_rad_s: f64,
     theta0_rad: f64,
+    /// Σ f_ce cos φ and Σ f_ce sin φ over the out-of-balance forces.
+    oob_cos_sin: [f64; 2],
 }
 
 impl FaultModel {
@@ -606,6 +608,7 @@ impl FaultModel {
             defects: Vec::new(),
             cage_rad_s: rates.cage_rad_s,
             theta0_rad,
+            oob_cos_sin: [0.0; 2],
         };
         for (i, f) in faults.iter().enumerate() {
             let prefix = format!("faults[{i}]");
@@ -645,7 +648,12 @@ impl FaultModel {
                         },
                     });
                 }
-                Fault::OutOfBalance(o) => m.out_of_balance.push(o.clone()),
+                Fault::OutOfBalance(o) => {
+                    let (sp, cp) = o.phase.to_rad().sin_cos();
+                    m.oob_cos_sin[0] += o.amplitude_n * cp;
+                    m.oob_cos_sin[1] += o.amplitude_n * sp;
+                    m.out_of_balance.push(o.clone());
+                }
                 Fault::ConstantLoad(l) => {
                     m.constant_force_n[0] += l.fx_n;
                     m.constant_force_n[1] += l.fy_n;
@@ -796,6 +804,25 @@ impl FaultModel {
             f[1] += g[1];
         }
         f
+    }
+
+    /// [`external_force`](Self::external_force) from a precomputed rotation (cos ω_c t, sin ω_c t)
+    /// instead of t, by angle addition: F_x = Σ f_ce (cos ω_c t cos φ − sin ω_c t sin φ),
+    /// F_y = Σ f_ce (sin ω_c t cos φ − cos ω_c t sin φ). No trigonometric call.
+    #[inline]
+    #[must_use]
+    pub fn external_force_rotated(&self, cos_wt: f64, sin_wt: f64) -> [f64; 2] {
+        let [a, b] = self.oob_cos_sin;
+        [
+            self.constant_force_n[0] + cos_wt * a - sin_wt * b,
+            self.constant_force_n[1] + sin_wt * a - cos_wt * b,
+        ]
+    }
+
+    /// Cage angular rate ω_c the out-of-balance forces rotate at, rad/s.
+    #[must_use]
+    pub fn cage_rad_s(&self) -> f64 {
+        self.cage_rad_s
     }
 
     /// The ball-set origin θ_0 the model was resolved with, rad.

@@ -134,6 +134,12 @@ fn out_of_balance_force_is_the_printed_form() {
     .unwrap();
     let g = m.external_force(t);
     assert!((g[0] - f[0] - 100.0).abs() < 1e-12 && (g[1] - f[1] - 100.0).abs() < 1e-12);
+    let (s, c) = (wc * t).sin_cos();
+    let h = m.external_force_rotated(c, s);
+    assert!(
+        (h[0] - g[0]).abs() < 1e-12 && (h[1] - g[1]).abs() < 1e-12,
+        "{h:?} vs {g:?}"
+    );
     assert!(m.next_breakpoint(0.0).is_none());
 }
 
