@@ -471,6 +471,16 @@ struct Core<'a, L: LinearSolve> {
     lin: &'a mut L,
 }
 
+/// max without NaN handling (compiles to one `maxsd`); NaNs are caught separately.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 #[inline(always)]
 fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
@@ -538,6 +548,7 @@ impl<L: LinearSolve> Core<'_, L> {
             let partial_end = t_end - t_grid_last > tol;
             let k_total = k_last + usize::from(partial_end);
 
+            let mut until_observe = stride;
             for k in 1..=k_total {
                 let on_grid = k <= k_last;
                 let t_target = if on_grid { t0 + k as f64 * dt } else { t_end };
@@ -572,8 +583,12 @@ impl<L: LinearSolve> Core<'_, L> {
                         break;
                     }
                 }
-                if on_grid && k % stride == 0 {
-                    observer.observe(t, self.b.x, self.b.v, self.b.a);
+                if on_grid {
+                    until_observe -= 1;
+                    if until_observe == 0 {
+                        until_observe = stride;
+                        observer.observe(t, self.b.x, self.b.v, self.b.a);
+                    }
                 }
                 if pending_restart {
                     system.enter_segment(t, bp.unwrap_or(t_end));
@@ -653,37 +668,47 @@ impl<L: LinearSolve> Core<'_, L> {
             } else {
                 system.internal_force(t_new, b.xi, b.fint, Some(&mut *b.kt));
             }
-            // Residual, force scale and round-off floor.
+            // Residual and force scale.
             let mut scale = 0.0f64;
-            let mut floor = 0.0f64;
+            let mut nan_check = 0.0f64;
             rnorm = 0.0;
             for i in 0..n {
                 let mut ma = 0.0;
                 let mut cv = 0.0;
-                let mut fl = 0.0;
                 for j in 0..n {
                     let aj = b.fp[j];
-                    let vj = b.vt[j] + gh * aj;
-                    let (mij, cij) = (b.m[i * n + j], b.c[i * n + j]);
-                    ma += mij * aj;
-                    cv += cij * vj;
-                    fl += (mij * aj).abs() + (cij * vj).abs() + (b.kt[i * n + j] * b.xi[j]).abs();
+                    ma += b.m[i * n + j] * aj;
+                    cv += b.c[i * n + j] * (b.vt[j] + gh * aj);
                 }
-                floor = floor.max(fl);
                 let ri = ma + cv + b.fint[i] - b.fext[i];
                 b.r[i] = -ri;
-                scale = scale
-                    .max(ma.abs())
-                    .max(cv.abs())
-                    .max(b.fint[i].abs())
-                    .max(b.fext[i].abs());
-                rnorm = rnorm.max(ri.abs());
+                scale = fmax(
+                    fmax(scale, ma.abs()),
+                    fmax(fmax(cv.abs(), b.fint[i].abs()), b.fext[i].abs()),
+                );
+                rnorm = fmax(rnorm, ri.abs());
+                nan_check += ri;
             }
-            if !rnorm.is_finite() {
+            if !nan_check.is_finite() {
                 return Err(IntegrationError::NonFinite { t: t_new });
             }
-            let res_ok =
-                rnorm <= self.s.residual_tol * scale + self.s.residual_atol + ROUNDOFF * floor;
+            let mut res_ok = rnorm <= self.s.residual_tol * scale + self.s.residual_atol;
+            if !res_ok && iter > 1 {
+                // Round-off floor, only needed when forces nearly cancel.
+                let mut floor = 0.0f64;
+                for i in 0..n {
+                    let mut fl = 0.0;
+                    for j in 0..n {
+                        let aj = b.fp[j];
+                        fl += (b.m[i * n + j] * aj).abs()
+                            + (b.c[i * n + j] * (b.vt[j] + gh * aj)).abs()
+                            + (b.kt[i * n + j] * b.xi[j]).abs();
+                    }
+                    floor = fmax(floor, fl);
+                }
+                res_ok =
+                    rnorm <= self.s.residual_tol * scale + self.s.residual_atol + ROUNDOFF * floor;
+            }
             // Newton matrix M + γh C + βh² K_t.
             if grid_step {
                 for ((e, l), k) in b.keff.iter_mut().zip(b.klin.iter()).zip(b.kt.iter()) {
@@ -712,9 +737,9 @@ impl<L: LinearSolve> Core<'_, L> {
             for i in 0..n {
                 b.fp[i] += b.r[i];
                 let xn = b.xt[i] + bh2 * b.fp[i];
-                dnorm = dnorm.max((bh2 * b.r[i]).abs());
-                xnorm = xnorm.max(xn.abs());
-                stepnorm = stepnorm.max((xn - b.x[i]).abs());
+                dnorm = fmax(dnorm, (bh2 * b.r[i]).abs());
+                xnorm = fmax(xnorm, xn.abs());
+                stepnorm = fmax(stepnorm, (xn - b.x[i]).abs());
             }
             let inc_ok =
                 dnorm <= self.s.increment_tol * xnorm.max(stepnorm) + self.s.increment_atol;

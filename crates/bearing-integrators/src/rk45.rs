@@ -380,6 +380,9 @@ fn atol_i(atol: f64, per: Option<&[f64]>, i: usize) -> f64 {
     }
 }
 
+/// ln(1e-4): Hairer's lower bound on the previous error in the PI controller.
+const LN_1E_4: f64 = -9.210_340_371_976_184;
+
 /// Position of the `y` buffer in the scratch: [k1..k7, y, y1, ytmp, r2..r5, ys, dys, spare].
 const Y_SLOT: usize = 7;
 
@@ -517,7 +520,7 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
     }
 
     let inv_n = 1.0 / n as f64;
-    let mut facold: f64 = 1e-4;
+    let mut ln_facold: f64 = LN_1E_4;
     let mut last_rejected = false;
     let mut last_nonfinite = false;
     let expo1 = st.pi_alpha;
@@ -616,12 +619,13 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
             continue;
         }
         last_nonfinite = false;
-        let fac11 = err.powf(expo1);
+        // PI controller (Hairer: fac = err^α / err_old^β), in logarithms: one ln and one exp
+        // per accepted step.
+        let ln_err = err.ln();
         if err <= 1.0 {
-            // PI controller (Hairer: fac = err^α / errold^β).
-            let fac = (fac11 / facold.powf(beta) / safe).clamp(facc2, facc1);
+            let fac = ((expo1 * ln_err - beta * ln_facold).exp() / safe).clamp(facc2, facc1);
             let mut h_new = h_try / fac;
-            facold = err.max(1e-4);
+            ln_facold = ln_err.max(LN_1E_4);
             if last_rejected {
                 h_new = h_new.min(h_try);
             }
@@ -700,6 +704,7 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
             }
             *last_t = t;
         } else {
+            let fac11 = (expo1 * ln_err).exp();
             h = h_try / facc1.min(fac11 / safe);
             last_rejected = true;
             stats.rejected += 1;

@@ -1,5 +1,6 @@
 //! Newmark-β against analytic solutions, measured convergence order (also across stiffness jumps),
 //! energy conservation, solver-path equivalence and input validation.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

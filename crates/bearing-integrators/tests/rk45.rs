@@ -1,5 +1,6 @@
 //! Dormand–Prince 5(4): analytic solutions, measured order, dense output, Arenstorf orbit,
 //! breakpoints and input validation.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -123,7 +124,9 @@ fn tolerance_sweep_error_follows_tolerance() {
 /// §II.0, with the initial values of their Fig. 0.1.
 struct Arenstorf;
 const MU: f64 = 0.012277471;
+#[allow(clippy::excessive_precision)] // digits as published by Hairer et al.
 const ARENSTORF_T: f64 = 17.065_216_560_157_962_558_891_720_624_9;
+#[allow(clippy::excessive_precision)]
 const ARENSTORF_Y0: [f64; 4] = [0.994, 0.0, 0.0, -2.001_585_106_379_082_522_405_378_622_24];
 
 impl FirstOrderSystem for Arenstorf {

@@ -1,5 +1,5 @@
 //! Shared test models and independent exact solutions.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use bearing_integrators::{FirstOrderSystem, SecondOrderSystem};
 

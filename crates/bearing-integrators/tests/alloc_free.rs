@@ -1,0 +1,180 @@
+//! Proof that `integrate` allocates nothing after set-up: a counting global allocator (per
+//! thread, so parallel tests do not interfere) around warmed-up runs of both integrators, on the
+//! small-dimension path, the faer path, breakpoints and dense output.
+#![allow(clippy::needless_range_loop)]
+#![allow(unsafe_code)]
+
+mod common;
+
+use bearing_integrators::{
+    FirstOrderRecorder, LinearSolver, Newmark, NewmarkSettings, NullObserver, OutputGrid, Rk45,
+    Rk45Settings, SecondOrderRecorder, SecondOrderSystem,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
+// `Cell` that never allocates.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let before = ALLOCATIONS.with(Cell::get);
+    let r = f();
+    (r, ALLOCATIONS.with(Cell::get) - before)
+}
+
+/// 2-DOF oscillator with a Hertzian δ^{3/2} contact and stiffness-modulating breakpoints.
+struct Hertz {
+    factor: f64,
+}
+
+impl SecondOrderSystem for Hertz {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn mass(&self, m: &mut [f64]) {
+        m.copy_from_slice(&[1.0, 0.0, 0.0, 0.5]);
+    }
+    fn damping(&self, c: &mut [f64]) {
+        c.copy_from_slice(&[20.0, -5.0, -5.0, 10.0]);
+    }
+    fn internal_force(&self, _t: f64, x: &[f64], f: &mut [f64], k: Option<&mut [f64]>) {
+        let kh = 1e6 * self.factor;
+        let d = (x[0] - x[1] + 1e-3).max(0.0);
+        let fc = kh * d * d.sqrt();
+        let dk = 1.5 * kh * d.sqrt();
+        f[0] = fc;
+        f[1] = -fc + 1e4 * x[1];
+        if let Some(k) = k {
+            k.copy_from_slice(&[dk, -dk, -dk, dk + 1e4]);
+        }
+    }
+    fn external_force(&self, t: f64, f: &mut [f64]) {
+        f[0] = 30.0 + 5.0 * (300.0 * t).sin();
+        f[1] = 0.0;
+    }
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        let period = 0.013_713;
+        Some(((t / period).floor() + 1.0) * period)
+    }
+    fn enter_segment(&mut self, t_start: f64, t_end: f64) {
+        let mid = 0.5 * (t_start + t_end);
+        self.factor = if (mid / 0.013_713).floor() as i64 % 2 == 0 {
+            1.0
+        } else {
+            0.8
+        };
+    }
+}
+
+#[test]
+fn newmark_integrate_allocates_nothing_after_warm_up() {
+    for solver in [LinearSolver::Auto, LinearSolver::Faer] {
+        let mut nm = Newmark::new(NewmarkSettings {
+            dt: 1e-5,
+            linear_solver: solver,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut sys = Hertz { factor: 1.0 };
+        let mut rec = SecondOrderRecorder::with_capacity(2, 20_001);
+        nm.integrate(&mut sys, 0.0, &[0.0, 0.0], &[0.0, 0.0], 0.01, &mut rec)
+            .unwrap();
+        rec.clear();
+        let (stats, allocs) = count(|| {
+            nm.integrate(&mut sys, 0.0, &[0.0, 0.0], &[0.0, 0.0], 0.2, &mut rec)
+                .unwrap()
+        });
+        eprintln!("newmark {solver:?}: {allocs} allocations over {stats:?}");
+        assert_eq!(rec.len(), 20_001);
+        assert!(stats.breakpoints_crossed > 10);
+        assert_eq!(allocs, 0, "{solver:?}");
+        let (_, allocs) = count(|| {
+            nm.integrate(
+                &mut sys,
+                0.0,
+                &[0.0, 0.0],
+                &[0.0, 0.0],
+                0.05,
+                &mut NullObserver,
+            )
+            .unwrap()
+        });
+        assert_eq!(allocs, 0);
+    }
+    // The counter works: a fresh integrator allocates its scratch on first use (faer path).
+    let mut nm = Newmark::new(NewmarkSettings {
+        linear_solver: LinearSolver::Faer,
+        dt: 1e-4,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut sys = Hertz { factor: 1.0 };
+    let (_, allocs) = count(|| {
+        nm.integrate(
+            &mut sys,
+            0.0,
+            &[0.0, 0.0],
+            &[0.0, 0.0],
+            0.01,
+            &mut NullObserver,
+        )
+        .unwrap()
+    });
+    assert!(allocs > 0);
+}
+
+#[test]
+fn rk45_integrate_allocates_nothing_after_warm_up() {
+    let mut sys = common::Sdof::new(20.0, 0.05, 1.0, 13.0);
+    for output in [
+        OutputGrid::Steps,
+        OutputGrid::Uniform {
+            start_s: 0.0,
+            interval_s: 1e-3,
+        },
+    ] {
+        let mut rk = Rk45::new(Rk45Settings {
+            rtol: 1e-9,
+            atol: 1e-12,
+            output,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut rec = FirstOrderRecorder::with_capacity(2, 20_000);
+        rk.integrate(&mut sys, 0.0, &[1.0, 0.0], 0.1, &mut rec)
+            .unwrap();
+        rec.clear();
+        let (stats, allocs) = count(|| {
+            rk.integrate(&mut sys, 0.0, &[1.0, 0.0], 10.0, &mut rec)
+                .unwrap()
+        });
+        eprintln!("rk45 {output:?}: {allocs} allocations over {stats:?}");
+        assert!(stats.accepted > 1000);
+        assert_eq!(allocs, 0, "{output:?}");
+    }
+}
