@@ -160,13 +160,23 @@ proptest! {
             w2 = w2.max((0..n).map(|j| (a[(n + i) * 2 * n + j]).abs()).sum());
         }
         let w = w2.sqrt();
+        let newmark_error = |dt: f64| {
+            let mut nm = Newmark::new(NewmarkSettings { dt, ..Default::default() }).unwrap();
+            let mut s2 = sys.clone();
+            nm.integrate(&mut s2, 0.0, &x0, &v0, t_end, &mut NullObserver).unwrap();
+            let e_x = nm.last_x().iter().zip(&exact[..n]).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            let e_v = nm.last_v().iter().zip(&exact[n..]).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            e_x.max(e_v / w)
+        };
         let dt = 0.01 / w;
-        let mut nm = Newmark::new(NewmarkSettings { dt, ..Default::default() }).unwrap();
-        let mut s2 = sys.clone();
-        nm.integrate(&mut s2, 0.0, &x0, &v0, t_end, &mut NullObserver).unwrap();
-        let bound = 1e-4 / 12.0 * w * t_end * 4.0 * scale * w.max(1.0);
-        let e_x = nm.last_x().iter().zip(&exact[..n]).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
-        let e_v = nm.last_v().iter().zip(&exact[n..]).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
-        prop_assert!(e_x < bound && e_v < bound * w, "newmark errors x {} v {} bound {}", e_x, e_v, bound);
+        let (e1, e2) = (newmark_error(dt), newmark_error(dt / 2.0));
+        // Phase error of average acceleration ≈ (ω h)²/12 per radian (Hughes 2000, §9.3):
+        // over ω_max·t radians at ω_max h = 0.01 that is < 1e-4/12 · ω_max t of the amplitude;
+        // the amplitude in the x-or-v/ω norm is at most ~2·scale.
+        let bound = 1e-4 / 12.0 * w * t_end * 2.0 * scale;
+        prop_assert!(e1 < bound, "newmark error {} bound {}", e1, bound);
+        // and it is second order on every random system: halving dt quarters the error.
+        let ratio = e1 / e2;
+        prop_assert!((3.6..4.4).contains(&ratio), "error ratio {} (errors {} {})", ratio, e1, e2);
     }
 }
