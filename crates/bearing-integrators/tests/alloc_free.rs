@@ -148,6 +148,51 @@ fn newmark_integrate_allocates_nothing_after_warm_up() {
     assert!(allocs > 0);
 }
 
+/// y' = −k y + sin t with k switching at periodic breakpoints.
+struct Switching {
+    k: f64,
+}
+
+impl bearing_integrators::FirstOrderSystem for Switching {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+        d[0] = -self.k * y[0] + t.sin();
+    }
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        Some(((t / 0.37).floor() + 1.0) * 0.37)
+    }
+    fn enter_segment(&mut self, a: f64, b: f64) {
+        self.k = if ((0.5 * (a + b)) / 0.37).floor() as i64 % 2 == 0 {
+            1.0
+        } else {
+            5.0
+        };
+    }
+}
+
+#[test]
+fn rk45_with_breakpoints_allocates_nothing_after_warm_up() {
+    let mut sys = Switching { k: 1.0 };
+    let mut rk = Rk45::new(Rk45Settings {
+        output: OutputGrid::Uniform {
+            start_s: 0.0,
+            interval_s: 0.01,
+        },
+        ..Default::default()
+    })
+    .unwrap();
+    let mut rec = FirstOrderRecorder::with_capacity(1, 1001);
+    rk.integrate(&mut sys, 0.0, &[1.0], 1.0, &mut rec).unwrap();
+    rec.clear();
+    let (stats, allocs) = count(|| rk.integrate(&mut sys, 0.0, &[1.0], 10.0, &mut rec).unwrap());
+    eprintln!("rk45 with breakpoints: {allocs} allocations over {stats:?}");
+    assert_eq!(stats.breakpoints_crossed, 27);
+    assert_eq!(rec.len(), 1001);
+    assert_eq!(allocs, 0);
+}
+
 #[test]
 fn rk45_integrate_allocates_nothing_after_warm_up() {
     let mut sys = common::Sdof::new(20.0, 0.05, 1.0, 13.0);

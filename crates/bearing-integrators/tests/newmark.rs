@@ -616,11 +616,17 @@ fn bad_settings_and_inputs_are_errors() {
 }
 
 #[test]
-fn settings_serde_defaults_and_unknown_fields() {
-    // serde via the `serde` test-free path: round-trip through the derived impls using a
-    // hand-written minimal format is overkill; check Default documentation values instead.
+fn defaults_are_the_documented_values() {
     let d = NewmarkSettings::default();
     assert_eq!((d.beta, d.gamma, d.dt, d.stride), (0.25, 0.5, 1e-6, 1));
+    assert_eq!(
+        (d.increment_tol, d.residual_tol, d.max_iterations),
+        (1e-10, 1e-10, 20)
+    );
+    assert_eq!(
+        (d.tangent, d.linear_solver),
+        (Tangent::Analytic, LinearSolver::Auto)
+    );
     assert!(d.validate().is_ok());
 }
 
