@@ -151,7 +151,7 @@ pub fn num(v: f64) -> String {
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
         format!("{v:.3e}")
     } else {
-        format!("{}", crate::claims::sig4(v))
+        sig4(v)
     }
 }
 

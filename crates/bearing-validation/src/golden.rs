@@ -175,7 +175,7 @@ impl GoldenFile {
     }
     /// Serialises to pretty RON with a header comment.
     pub fn to_ron(&self) -> Result<String, ValidationError> {
-        let body = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::new().depth_limit(4))
+        let body = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::new().depth_limit(5))
             .map_err(|e| ValidationError::Serialize {
             what: format!("golden {}", self.experiment),
             message: e.to_string(),

@@ -126,3 +126,62 @@ pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
         wall_s: t0.elapsed().as_secs_f64(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiments::load_case::{heavy, light};
+    use crate::sim::SimRequest;
+    use crate::{Config, Profile};
+    use std::path::Path;
+
+    fn root() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    /// Our scenarios equal the project's RON fixtures of the same cases (independently written
+    /// by the bearing-dynamics side), apart from name and timing.
+    #[test]
+    fn requests_match_the_scenario_fixtures() {
+        let mut cfg = Config::new(Profile::Full, &root());
+        cfg.record_s = 4.0;
+        cfg.transient_s = 0.2;
+        let cases: Vec<(&str, SimRequest)> = vec![
+            ("healthy.ron", SimRequest::healthy("h", &cfg)),
+            ("heavy_load.ron", heavy(&cfg)),
+            ("light_load_fce_100.ron", light(&cfg, 100.0)),
+            ("light_load_fce_8.ron", light(&cfg, 8.0)),
+        ];
+        for (file, req) in cases {
+            let path = root().join("fixtures/scenarios").join(file);
+            let Ok(mut fixture) = Scenario::from_ron_file(&path) else {
+                eprintln!("{} not readable: skipped", path.display());
+                continue;
+            };
+            let mut ours = scenario(&req);
+            ours.name = fixture.name.clone();
+            fixture.record = ours.record;
+            assert_eq!(ours, fixture, "{file}");
+        }
+    }
+
+    #[test]
+    fn mass_factor_and_readings_reach_the_scenario() {
+        let cfg = Config::new(Profile::Quick, &root());
+        let mut r = light(&cfg, 8.0);
+        r.mass_factor = 1.01;
+        r.reading.sign = crate::sim::SignConvention::AsPrinted;
+        r.reading.phi_unit = crate::sim::PhiUnit::Radians;
+        let sc = scenario(&r);
+        assert!((sc.mass_kg - 0.505).abs() < 1e-12);
+        assert_eq!(
+            sc.sign_convention,
+            bearing_dynamics::SignConvention::Printed
+        );
+        assert!(sc
+            .faults
+            .iter()
+            .any(|f| matches!(f, Fault::OutOfBalance(o) if o.phase == Angle::Rad(5.0))));
+        assert!((sc.duration_s - 0.5).abs() < 1e-12);
+    }
+}
