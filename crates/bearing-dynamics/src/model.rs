@@ -235,7 +235,7 @@ impl BearingModel {
     }
 
     /// f_int (and optionally its tangent, row-major 2×2) at (t, x, y). One pass, no allocation.
-    #[inline]
+    #[inline(always)]
     pub fn eval_internal(
         &self,
         t: f64,
@@ -340,8 +340,8 @@ fn ball_loop<const TANGENT: bool>(
 ) -> ([f64; 2], [f64; 3]) {
     let n = bc.len();
     let (bs, ks, gs) = (&bs[..n], &ks[..n], &gs[..n]);
-    let (mut fx, mut fy) = (0.0, 0.0);
-    let (mut kxx, mut kxy, mut kyy) = (0.0, 0.0, 0.0);
+    // Two interleaved accumulators (even / odd balls) halve the add dependency chains.
+    let mut f = [[0.0f64; 5]; 2];
     for j in 0..n {
         let c = bc[j] * c0 - bs[j] * s0;
         let sn = bs[j] * c0 + bc[j] * s0;
@@ -350,18 +350,20 @@ fn ball_loop<const TANGENT: bool>(
             let r = d.sqrt();
             let kr = ks[j] * r;
             let q = kr * d;
-            fx += q * c;
-            fy += q * sn;
+            let acc = &mut f[j & 1];
+            acc[0] += q * c;
+            acc[1] += q * sn;
             if TANGENT {
                 let dq = 1.5 * kr;
                 let dqc = dq * c;
-                kxx += dqc * c;
-                kxy += dqc * sn;
-                kyy += dq * sn * sn;
+                acc[2] += dqc * c;
+                acc[3] += dqc * sn;
+                acc[4] += dq * sn * sn;
             }
         }
     }
-    ([fx, fy], [kxx, kxy, kyy])
+    let s = |i: usize| f[0][i] + f[1][i];
+    ([s(0), s(1)], [s(2), s(3), s(4)])
 }
 
 impl SecondOrderSystem for BearingModel {

@@ -45,7 +45,9 @@ impl FastRotation {
             let (s, c) = a.sin_cos();
             return (c, s);
         }
-        let kf = (a * INV_STEP).round();
+        // Round to nearest (ties to even) by the 1.5·2^52 shift: no libm call on baseline x86-64.
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        let kf = (a * INV_STEP + SHIFT) - SHIFT;
         let r = (a - kf * self.c1) - kf * self.c2;
         let k = (kf as i64).rem_euclid(N as i64) as usize;
         let (ck, sk) = self.table[k];
