@@ -534,7 +534,13 @@ where
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
             .label_font(("sans-serif", 12))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if c.log_y && !c.vlines.is_empty() {
+                SeriesLabelPosition::LowerRight
+            } else if c.vlines.is_empty() {
+                SeriesLabelPosition::UpperLeft
+            } else {
+                SeriesLabelPosition::MiddleRight
+            })
             .draw()
             .map_err(draw_err)?;
     }

@@ -60,13 +60,16 @@ fn run_case(
         format!("{}_waveform", figs.0),
         format!(
             "Fig. {} — vertical acceleration ẍ, fault ξ = 0.1 on balls 2, 4, {case} (first 0.1 s)",
-            &figs.0[3..]
+            figs.0[3..].trim_start_matches('0')
         ),
         analysis::waveform_chart(&r.accel_x, r.fs_hz, 0.1, "ẍ (m/s²)", "ẍ"),
     ));
     out.figures.push(Figure::line(
         format!("{}_envelope", figs.1),
-        format!("Fig. {} — envelope spectrum of ẍ, {case}", &figs.1[3..]),
+        format!(
+            "Fig. {} — envelope spectrum of ẍ, {case}",
+            figs.1[3..].trim_start_matches('0')
+        ),
         analysis::envelope_chart(
             &ea,
             analysis::PLOT_MAX_HZ,
@@ -78,7 +81,7 @@ fn run_case(
         &format!("{}_zoom", figs.1),
         &format!(
             "Fig. {} (zoom) — sideband family f_b ± k f_c, {case}",
-            &figs.1[3..]
+            figs.1[3..].trim_start_matches('0')
         ),
         &ea,
         fb,

@@ -3,7 +3,8 @@
 //! * a sweep of θ_0 (10° … 340° in 30° steps; includes model.md's 100° = π − μ and 280°, which is
 //!   the paper's printed δ sign at θ_0 = 100°),
 //! * the paper's printed δ sign at θ_0 = π − μ (checked to equal the outer-race sign at θ_0 + π),
-//! * φ = 5 rad instead of 5°.
+//! * φ = 5 rad instead of 5°,
+//! * the horizontal channel ÿ instead of the paper's vertical ẍ.
 
 use super::common::fmt_ratios;
 use super::load_case::light;
@@ -214,6 +215,35 @@ impl Experiment for Readings {
                 },
             ));
             per_reading.push((rd, s));
+            out.golden.scalar(format!("{name}: R_L"), s.lsq.r_l);
+            out.golden.scalar(format!("{name}: R_U"), s.lsq.r_u);
+        }
+        // Channel reading: the horizontal acceleration ÿ of the default simulation (no new run).
+        {
+            let r = cfg.cache.get(&light(cfg, F_CE))?;
+            let ea = envelope_analysis(&r.accel_y, r.fs_hz)?;
+            let s = readout(&ea, r.ball_spin_hz, r.cage_hz)?;
+            let ok = s.lsq.r_l > 1.0 && s.lsq.r_u > 1.0;
+            let name = "model.md default, but the horizontal channel ÿ instead of ẍ";
+            table.push(vec![
+                name.into(),
+                num(s.lsq.r_l),
+                num(s.lsq.r_u),
+                if ok { "yes" } else { "no" }.into(),
+            ]);
+            out.claims.push(Claim::new(
+                "readings.channel_y",
+                "Light load (f_ce = 100 N): 2nd-order sidebands above 1st",
+                name,
+                "R_L > 1 and R_U > 1",
+                LSQ_NAME,
+                fmt_ratios(&s.lsq),
+                if s.lsq.resolved {
+                    Verdict::from_bool(ok)
+                } else {
+                    Verdict::NotEvaluated("not resolved".into())
+                },
+            ));
             out.golden.scalar(format!("{name}: R_L"), s.lsq.r_l);
             out.golden.scalar(format!("{name}: R_U"), s.lsq.r_u);
         }
