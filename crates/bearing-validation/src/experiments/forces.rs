@@ -77,32 +77,29 @@ pub fn smooth(x: &[f64], w: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Peak values by a hysteresis detector with threshold `h` (absolute).
+/// Peak values by a hysteresis detector with threshold `h` (absolute): a peak is a maximum that
+/// rose more than `h` above the preceding trough and then fell more than `h` below it. A partial
+/// peak at the start (no trough before it) or at the end (no fall after it) is not counted.
 pub fn hysteresis_peaks(x: &[f64], h: f64) -> Vec<f64> {
     let mut peaks = Vec::new();
-    let mut rising = true;
-    let mut ext = f64::INFINITY; // running min when rising... set below
-    let mut cand = f64::NEG_INFINITY;
-    if let Some(&first) = x.first() {
-        ext = first;
-    }
+    let Some(&first) = x.first() else {
+        return peaks;
+    };
+    let mut seeking_peak = false;
+    let (mut lo, mut hi) = (first, first);
     for &v in x {
-        if rising {
-            if v > cand {
-                cand = v;
-            }
-            if cand - ext > h && cand - v > h {
-                peaks.push(cand);
-                rising = false;
-                ext = v;
+        if seeking_peak {
+            hi = hi.max(v);
+            if hi - v > h {
+                peaks.push(hi);
+                seeking_peak = false;
+                lo = v;
             }
         } else {
-            if v < ext {
-                ext = v;
-            }
-            if v - ext > h {
-                rising = true;
-                cand = v;
+            lo = lo.min(v);
+            if v - lo > h {
+                seeking_peak = true;
+                hi = v;
             }
         }
     }
@@ -114,7 +111,7 @@ pub fn hysteresis_peaks(x: &[f64], h: f64) -> Vec<f64> {
 pub struct PeakStats {
     /// Largest force (raw) (N).
     pub max_n: f64,
-    /// (largest − smallest peak)/largest of the smoothed force.
+    /// (largest − smallest peak)/largest of the smoothed force; NaN with fewer than 2 peaks.
     pub fluctuation: f64,
     /// Peaks per cage revolution.
     pub per_revolution: f64,
@@ -218,11 +215,16 @@ impl Experiment for Fig16_21 {
             format!("peak fluctuation of Q_2 (1 ms smoothed) ≤ {CONSTANT_FLUCT}"),
             "hysteresis peak detector on the smoothed force",
             format!("fluctuation {}", num(h.fluctuation)),
-            Verdict::from_bool(h.fluctuation <= CONSTANT_FLUCT),
+            if h.fluctuation.is_nan() {
+                Verdict::NotEvaluated("fewer than 2 force peaks in the record".into())
+            } else {
+                Verdict::from_bool(h.fluctuation <= CONSTANT_FLUCT)
+            },
         ));
         let light_fluct = stats[1..]
             .iter()
             .all(|(_, s)| s.fluctuation > CONSTANT_FLUCT);
+        let light_nan = stats[1..].iter().any(|(_, s)| s.fluctuation.is_nan());
         out.claims.push(Claim::new(
             "fig17_19.light_peaks_fluctuate",
             "Light load: the force peaks fluctuate (f_ce = 1.2, 8, 100 N)",
@@ -230,7 +232,11 @@ impl Experiment for Fig16_21 {
             format!("peak fluctuation of Q_2 > {CONSTANT_FLUCT} at 1.2, 8 and 100 N"),
             "hysteresis peak detector on the smoothed force",
             fl.join("; "),
-            Verdict::from_bool(light_fluct),
+            if light_nan {
+                Verdict::NotEvaluated("fewer than 2 force peaks in a record".into())
+            } else {
+                Verdict::from_bool(light_fluct)
+            },
         ));
         let (p12, p100) = (stats[1].1.per_revolution, stats[3].1.per_revolution);
         out.claims.push(Claim::new(
@@ -553,8 +559,16 @@ mod tests {
             .collect();
         // |sin| at 2 cycles per 1000 samples: 4 humps per 1000 samples, 8 in total.
         let p = hysteresis_peaks(&x, 0.05);
-        assert!((7..=8).contains(&p.len()), "{}", p.len());
+        // Starts at a trough and ends near one: all 8 humps are complete.
+        assert_eq!(p.len(), 8, "{p:?}");
         assert!(p.iter().all(|v| (v - 1.0).abs() < 1e-3));
+        // Starting at a peak: the partial first hump is not counted.
+        let c: Vec<f64> = (0..2000)
+            .map(|i| (i as f64 * TAU / 1000.0 * 2.0).cos().abs())
+            .collect();
+        let q = hysteresis_peaks(&c, 0.05);
+        assert_eq!(q.len(), 7, "{q:?}");
+        assert!(hysteresis_peaks(&[1.0; 10], 0.05).is_empty());
     }
 
     #[test]
