@@ -75,6 +75,16 @@ doi:10.3390/s22218346, with the model and conventions of `model.md`. Every claim
 predicate over numbers measured on our simulation; a claim that does not hold is a result, reported \
 with its numbers. The model is never tuned to make a claim hold.";
 
+/// How the numbers are made (shown after the summary).
+const METHOD: &[&str] = &[
+    "Model and protocol: model.md (2-DOF Hertzian model of the MB-ER-16K with the outer race turning at 3600 rpm; Table 1 parameters; Newmark-β average acceleration, dt = 1 µs, Newton iterations, steps cut at the pulse edges; start at the static equilibrium). Full configuration: 0.2 s transient discarded, 4 s recorded (1 s for the contact-force and load-region figures). Quick configuration (goldens, tests): 0.05 s and 0.5 s (0.25 s).",
+    "Signals: the simulator's ẍ at 1 MHz is decimated to 50 kHz with a zero-phase order-10 Butterworth anti-alias filter (cut-off 20 kHz). Envelope spectrum: ẍ minus its mean, |Hilbert| over the full band, envelope mean removed, Hann window, single-sided amplitude spectrum.",
+    "Line amplitudes — primary estimator: a joint least-squares fit of every line of the lattice m·f_b + n·f_c (|m| ≤ 4, 0 < f ≤ 800 Hz) to the envelope (decimated to 5 kHz). Every line f_b ± k f_c has a neighbour 1.73 Hz away (e.g. f_b − 2f_c = 70.39 Hz and 2f_c = 72.12 Hz); the fit has both in its model. A line is resolved when its nearest known neighbour is farther than 1/T (T the record length): all sideband lines are resolved in the 4 s records and none in the 0.5 s quick records, where claims that need them are reported as not evaluated.",
+    "Contrast estimator: the largest Hann-spectrum bin within ±2 Hz of the nominal frequency (interpolated). Its ±2 Hz window contains the 1.73 Hz neighbour, so it reads 2f_c instead of f_b − 2f_c where 2f_c is stronger; both numbers are shown where they matter.",
+    "Trend claims use Spearman's rank correlation over the sweep, with the count of rises and falls printed. Every threshold is stated in the claim's predicate; thresholds were fixed before the runs and never adjusted to the outcome.",
+    "Readings: the default reading is model.md's (outer-race sign of δ, θ₀ = π − μ = 100° for fault balls 2 and 4, φ = 5°, vertical channel ẍ). The readings section shows the light-load sideband claim under the printed sign, φ in radians, the horizontal channel and a θ₀ sweep.",
+];
+
 /// Report as Markdown; figures are linked as `<experiment>/<figure>.svg`.
 pub fn markdown(s: &RunSummary) -> String {
     let mut m = String::new();
@@ -94,6 +104,11 @@ pub fn markdown(s: &RunSummary) -> String {
         "## Summary of claims\n\n{h} hold, {n} do not hold, {e} not evaluated.\n"
     );
     m.push_str(&claims_table(s).to_markdown());
+    m.push('\n');
+    let _ = writeln!(m, "## Method\n");
+    for p in METHOD {
+        let _ = writeln!(m, "- {p}");
+    }
     m.push('\n');
     for r in &s.runs {
         let _ = writeln!(m, "## {} — {} (`{}`)\n", r.paper_figures, r.title, r.id);
@@ -188,6 +203,11 @@ pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String
         "<h2>Summary of claims</h2><p>{h} hold, {n} do not hold, {e} not evaluated.</p>"
     );
     m.push_str(&claims_table(s).to_html());
+    m.push_str("<h2>Method</h2><ul>");
+    for p in METHOD {
+        let _ = write!(m, "<li>{}</li>", html_escape(p));
+    }
+    m.push_str("</ul>\n");
     for r in &s.runs {
         let _ = writeln!(
             m,

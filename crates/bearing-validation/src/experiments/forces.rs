@@ -175,6 +175,12 @@ impl Experiment for Fig16_21 {
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
+        out.notes.push(
+            "Definitions (ours; the paper gives none): the force is smoothed by a 1 ms moving average, which removes the \
+             0.1 ms stiffness pulses; a peak is a maximum that rose and then fell by 5 % of the largest force; \
+             fluctuation = (largest − smallest peak) / largest peak; peaks per revolution = peaks / cage revolutions."
+                .into(),
+        );
         let hv = get(cfg, None)?;
         let figs: [(u32, Option<f64>); 4] = [
             (16, None),
@@ -424,6 +430,14 @@ impl Experiment for Fig22_26 {
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
+        out.notes.push(
+            "Definitions (ours): at each sample the load region is the set of angles within ±20° (half the ball spacing) \
+             of a ball with Q > 0; instantaneous extent = its size; swept extent = the angles covered at some time of the \
+             record; centre = the Q-weighted circular mean of the loaded balls' angles. With zero clearance a static \
+             radial load always loads about half the balls, so the instantaneous extent stays near 180°; the region \
+             widens towards 360° only by moving, which the swept extent measures."
+                .into(),
+        );
         let hv = get(cfg, None)?;
         let hs = load_region(&hv);
         let figs: [(u32, Option<f64>); 4] = [

@@ -88,6 +88,12 @@ fn run_case(
         fc,
         &ro,
     ));
+    out.notes.push(
+        "Estimators: the least-squares lattice fit is the primary reading; the ±2 Hz peak search is shown as the contrast. \
+         At f_b − 2f_c the peak search can read the 2f_c line 1.73 Hz away (see the zoom figure: the two marker sets differ \
+         where a stronger neighbour sits inside the search window)."
+            .into(),
+    );
     let reading = req.reading.describe();
     if light_case {
         out.claims.extend(sideband_order_claims(

@@ -248,6 +248,13 @@ impl Experiment for Readings {
             out.golden.scalar(format!("{name}: R_U"), s.lsq.r_u);
         }
         out.tables.push(table);
+        out.notes.push(
+            "The printed δ sign is the outer-race sign with every ball angle shifted by 180°: with θ₀ = π − μ it places the \
+             fault balls on the unloaded side of the rotating out-of-balance force, so their stiffness pulses barely reach \
+             the response (sideband amplitudes ~1e-4 m/s² instead of ~0.1–1 m/s²). The θ₀ sweep shows how the light-load \
+             claim depends on where the force points relative to the fault balls."
+                .into(),
+        );
         // Consistency: the printed sign at θ₀ = 100° is the outer-race sign at θ₀ = 280°.
         if let (Some(p), Some(i)) = (
             per_reading

@@ -214,6 +214,13 @@ impl Experiment for Recordings {
                 return Ok(out);
             }
         };
+        out.notes.push(format!(
+            "Detection: largest envelope-spectrum bin within −{:.0} %…+{:.0} % of the kinematic line, divided by the median of the \
+             envelope spectrum from 0.5 to 1.5 times the line (prominence). The healthy record's prominence at BPFO is the \
+             reference for noise: with ~50 bins in the window the largest noise bin is typically 2–3 times the median.",
+            100.0 * SEARCH_BELOW,
+            100.0 * SEARCH_ABOVE
+        ));
         let res: Vec<RecordResult> = entries
             .par_iter()
             .map(|e| analyse(cfg, e))
