@@ -11,7 +11,8 @@
 //!   [`ENVELOPE_RATE_HZ`] (zero-phase anti-alias filter, flat to < 1e-4 below 1.25 kHz).
 //! * Contrast: interpolated Hann peak search within ±[`PEAK_SEARCH_HALF_WIDTH_HZ`] in the
 //!   envelope spectrum (the naive reading model.md §7 warns about).
-//! * Both report whether every line is resolved from its nearest known neighbour.
+//! * Both report whether every line is resolved from its nearest known neighbour; the peak search
+//!   is also flagged when its ±2 Hz window contains another known line.
 
 use crate::error::ValidationError;
 use crate::golden::{DecimatedSpectrum, GoldenLine, GoldenSpectrum};
@@ -135,7 +136,20 @@ pub fn sideband_family(
                 *resolution_factor,
             )
             .map_err(err("peak-search sideband family"))?;
-            let mut it = fit.lines.into_iter();
+            // Guard of our own on top of bearing-signal's resolution criterion: a search window
+            // that contains another known line can return that line's peak, so such a line is
+            // flagged as not resolved as well.
+            let mut est = fit.lines;
+            for l in est.iter_mut() {
+                let crowded = context.iter().chain(&lines).any(|&g| {
+                    (g - l.nominal_hz).abs() > 1e-9
+                        && (g - l.nominal_hz).abs() <= *search_half_width_hz
+                });
+                if crowded {
+                    l.resolved = false;
+                }
+            }
+            let mut it = est.into_iter();
             let c = it
                 .next()
                 .ok_or_else(|| ValidationError::analysis("peak search", "no carrier line"))?;
@@ -364,5 +378,7 @@ mod tests {
         assert!((r.lsq.r_l - 2.0).abs() < 0.1);
         // The ±2 Hz peak search reads the 0.30 neighbour instead of the 0.10 sideband.
         assert!(r.peak.lower[1] > 0.2, "{:?}", r.peak);
+        // ... and is flagged: its ±2 Hz window contains the 2f_c line.
+        assert!(!r.peak.resolved);
     }
 }
