@@ -18,7 +18,8 @@
 //! ```
 //!
 //! * `lines`: envelope-spectrum line amplitudes read by the experiment's estimator at the named
-//!   frequencies; compared with relative tolerance `line_rel` (|a − e| ≤ line_rel·|e| + abs_floor).
+//!   frequencies; compared with relative tolerance `line_rel`:
+//!   |a − e| ≤ line_rel·max(|e|, largest line of the spectrum) + abs_floor.
 //! * `decimated`: the envelope spectrum reduced to blocks of width `df_hz` (maximum of each block,
 //!   so peaks survive); compared with `|a − e| ≤ spectrum_rel_of_max · max|e| + abs_floor`.
 //! * `scalars`: other numbers (RMS, sideband ratios …), relative tolerance `scalar_rel`.
@@ -292,6 +293,9 @@ pub fn compare(golden: &GoldenFile, actual: &GoldenData) -> Vec<Difference> {
             out.push(Difference::Missing(format!("spectra[\"{}\"]", g.name)));
             continue;
         };
+        // Line amplitudes: relative to the line, with a floor relative to the spectrum's largest
+        // line (tiny lines carry round-off of the large ones).
+        let line_max = g.lines.iter().fold(0.0f64, |m, l| m.max(l.amplitude.abs()));
         for gl in &g.lines {
             let p = format!("spectra[\"{}\"].lines[\"{}\"]", g.name, gl.label);
             match a.lines.iter().find(|l| l.label == gl.label) {
@@ -309,7 +313,7 @@ pub fn compare(golden: &GoldenFile, actual: &GoldenData) -> Vec<Difference> {
                         format!("{p}.amplitude"),
                         gl.amplitude,
                         al.amplitude,
-                        t.line_rel * gl.amplitude.abs() + t.abs_floor,
+                        t.line_rel * gl.amplitude.abs().max(line_max) + t.abs_floor,
                     );
                 }
             }
