@@ -101,6 +101,9 @@ pub struct LineChart {
     pub vlines: Vec<VLine>,
     /// Logarithmic y axis (values ≤ 0 are dropped from the drawing, kept in the CSV).
     pub log_y: bool,
+    /// Logarithmic x axis (values ≤ 0 are dropped from the drawing, kept in the CSV).
+    #[serde(default)]
+    pub log_x: bool,
     /// Fixed x range; `None` = data range.
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range; `None` = data range (in data units, also for log-y).
@@ -116,6 +119,7 @@ impl LineChart {
             series: Vec::new(),
             vlines: Vec::new(),
             log_y: false,
+            log_x: false,
             x_range: None,
             y_range: None,
         }
@@ -133,6 +137,11 @@ impl LineChart {
     /// Sets log-y (builder style).
     pub fn log_y(mut self, on: bool) -> Self {
         self.log_y = on;
+        self
+    }
+    /// Sets log-x (builder style).
+    pub fn log_x(mut self, on: bool) -> Self {
+        self.log_x = on;
         self
     }
     /// Sets the x range (builder style).
@@ -384,11 +393,37 @@ where
             y
         }
     };
-    let xr = c
-        .x_range
-        .or_else(|| finite_range(c.series.iter().flat_map(|s| s.x.iter().copied())))
-        .unwrap_or((0.0, 1.0));
-    let in_x = |x: f64| x >= xr.0 && x <= xr.1;
+    let tx = |x: f64| -> f64 {
+        if c.log_x {
+            if x > 0.0 {
+                x.log10()
+            } else {
+                f64::NAN
+            }
+        } else {
+            x
+        }
+    };
+    let xr = match c.x_range {
+        Some((a, b)) => (tx(a), tx(b)),
+        None => finite_range(c.series.iter().flat_map(|s| s.x.iter().map(|&x| tx(x))))
+            .unwrap_or((0.0, 1.0)),
+    };
+    let xr = if c.log_x {
+        let pad = 0.03 * (xr.1 - xr.0);
+        (xr.0 - pad, xr.1 + pad)
+    } else {
+        xr
+    };
+    let xr = if xr.0.is_finite() && xr.1.is_finite() && xr.1 > xr.0 {
+        xr
+    } else {
+        (0.0, 1.0)
+    };
+    let in_x = |x: f64| {
+        let x = tx(x);
+        x >= xr.0 && x <= xr.1
+    };
     let yr = match c.y_range {
         Some((a, b)) => (tr(a), tr(b)),
         None => {
@@ -428,7 +463,19 @@ where
             fmt_tick(*v)
         }
     };
-    let xfmt = |v: &f64| fmt_tick(*v);
+    let xfmt = |v: &f64| {
+        if c.log_x {
+            let x = 10f64.powf(*v);
+            let t = if x >= 10.0 {
+                format!("{x:.0}")
+            } else {
+                format!("{x:.1}")
+            };
+            t.trim_end_matches(".0").to_string()
+        } else {
+            fmt_tick(*v)
+        }
+    };
     chart
         .configure_mesh()
         .x_desc(c.x_label.as_str())
@@ -449,7 +496,7 @@ where
         let col = RGBColor(120, 120, 120);
         chart
             .draw_series(DashedLineSeries::new(
-                vec![(v.x, yr.0), (v.x, yr.1)],
+                vec![(tx(v.x), yr.0), (tx(v.x), yr.1)],
                 4,
                 3,
                 ShapeStyle::from(&col).stroke_width(1),
@@ -461,7 +508,7 @@ where
         chart
             .draw_series(std::iter::once(Text::new(
                 v.label.clone(),
-                (v.x, ylab),
+                (tx(v.x), ylab),
                 ("sans-serif", 11).into_font().color(&RGBColor(80, 80, 80)),
             )))
             .map_err(draw_err)?;
@@ -473,8 +520,8 @@ where
             s.x.iter()
                 .zip(&s.y)
                 .filter(|(x, _)| in_x(**x))
-                .map(|(&x, &y)| (x, tr(y)))
-                .filter(|(_, y)| y.is_finite())
+                .map(|(&x, &y)| (tx(x), tr(y)))
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
                 .collect();
         let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
         let name = s.name.clone();

@@ -160,23 +160,28 @@ impl Experiment for Fig33_34 {
             out.figures.push(Figure::line(
                 format!("fig{fig}_ratio_{side}"),
                 format!("Fig. {fig} — {sym} = A(f_b{sgn}2f_c)/A(f_b{sgn}f_c) vs f_ce"),
-                LineChart::new("out-of-balance amplitude f_ce (N)", format!("{sym} (-)"))
-                    .with(Series::line_markers(
-                        "least squares",
-                        x.clone(),
-                        lsq.clone(),
-                    ))
-                    .with(Series::line_markers(
-                        "peak search ±2 Hz",
-                        x.clone(),
-                        pk.clone(),
-                    ))
-                    .log_y(true),
+                LineChart::new(
+                    "out-of-balance amplitude f_ce (N, log scale)",
+                    format!("{sym} (-)"),
+                )
+                .log_x(true)
+                .with(Series::line_markers(
+                    "least squares",
+                    x.clone(),
+                    lsq.clone(),
+                ))
+                .with(Series::line_markers(
+                    "peak search ±2 Hz",
+                    x.clone(),
+                    pk.clone(),
+                ))
+                .log_y(true),
             ));
             out.figures.push(Figure::line(
                 format!("fig{fig}_amplitudes_{side}"),
                 format!("Fig. {fig} (amplitudes) — sidebands f_b{sgn}f_c and f_b{sgn}2f_c vs f_ce (least squares)"),
-                LineChart::new("out-of-balance amplitude f_ce (N)", "envelope line amplitude (m/s²)")
+                LineChart::new("out-of-balance amplitude f_ce (N, log scale)", "envelope line amplitude (m/s²)")
+                    .log_x(true)
                     .with(Series::line_markers(format!("A(f_b{sgn}f_c)"), x.clone(), res.iter().map(|r| amp(&r.lsq, 0)).collect()))
                     .with(Series::line_markers(format!("A(f_b{sgn}2f_c)"), x.clone(), res.iter().map(|r| amp(&r.lsq, 1)).collect()))
                     .log_y(true),

@@ -289,9 +289,13 @@ impl Experiment for Fig16_21 {
             out.figures.push(Figure::line(
                 format!("fig{fig}_max_force_ball{ball}"),
                 format!("Fig. {fig} (summary) — largest contact force of ball #{ball} vs f_ce"),
-                LineChart::new("out-of-balance amplitude f_ce (N)", "max Q (N)").with(
-                    Series::line_markers(format!("ball #{ball}"), FCE.to_vec(), maxes.clone()),
-                ),
+                LineChart::new("out-of-balance amplitude f_ce (N, log scale)", "max Q (N)")
+                    .log_x(true)
+                    .with(Series::line_markers(
+                        format!("ball #{ball}"),
+                        FCE.to_vec(),
+                        maxes.clone(),
+                    )),
             ));
             let rho = spearman(&FCE, &maxes).unwrap_or(f64::NAN);
             out.claims.push(Claim::new(
@@ -486,18 +490,22 @@ impl Experiment for Fig22_26 {
         out.figures.push(Figure::line(
             "fig26_extent",
             "Fig. 26 (summary) — extent of the load region vs f_ce",
-            LineChart::new("out-of-balance amplitude f_ce (N)", "extent (deg)")
-                .with(Series::line_markers(
-                    "swept over the record",
-                    FCE.to_vec(),
-                    swept.clone(),
-                ))
-                .with(Series::line_markers(
-                    "instantaneous, time mean",
-                    FCE.to_vec(),
-                    mean_ext.clone(),
-                ))
-                .y_range(0.0, 380.0),
+            LineChart::new(
+                "out-of-balance amplitude f_ce (N, log scale)",
+                "extent (deg)",
+            )
+            .log_x(true)
+            .with(Series::line_markers(
+                "swept over the record",
+                FCE.to_vec(),
+                swept.clone(),
+            ))
+            .with(Series::line_markers(
+                "instantaneous, time mean",
+                FCE.to_vec(),
+                mean_ext.clone(),
+            ))
+            .y_range(0.0, 380.0),
         ));
         let cs: Vec<String> = centre
             .iter()
