@@ -20,6 +20,13 @@
 //! * [`runner::check`] compares a run with `fixtures/golden/<id>.ron` and returns a readable diff;
 //!   [`runner::bless`] rewrites the goldens. `cargo xtask reproduce [--check]` and
 //!   `cargo xtask bless` drive all of this.
+//! * Experiments (ids): `table2` (Table 2 + CWRU multipliers), `fig06_07` (healthy),
+//!   `fig08_09` (light load), `fig10_11` (heavy load), `fig12_15` (ξ sweep), `fig16_21` (contact
+//!   forces), `fig22_26` (load region), `fig27_32` (waveforms at three f_ce), `fig33_34` (R_L, R_U
+//!   vs f_ce), `readings` (θ₀ sweep, δ sign, unit of φ, channel), `recordings` (measured data).
+//! * The analysis ([`analysis`]) reads sideband amplitudes by a least-squares fit of the whole
+//!   line lattice m f_b + n f_c (primary) and by a ±2 Hz peak search (contrast), each with its
+//!   resolution flag; claims that need unresolved lines are reported as not evaluated.
 //! * A claim is a predicate over measured numbers: [`claims::Verdict::Holds`] or
 //!   [`claims::Verdict::DoesNotHold`] with the numbers. Trend claims use Spearman's ρ
 //!   ([`claims::spearman`]) and monotonicity counts. A claim that does not hold is a result.

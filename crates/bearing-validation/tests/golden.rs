@@ -21,10 +21,21 @@ const SUBSET: [&str; 4] = ["table2", "fig06_07", "fig08_09", "fig10_11"];
 
 fn ids() -> Vec<String> {
     if std::env::var_os("BEARING_GOLDEN_SUBSET").is_some_and(|v| v != "0") {
-        SUBSET.iter().map(|s| s.to_string()).collect()
-    } else {
-        Vec::new()
+        return SUBSET.iter().map(|s| s.to_string()).collect();
     }
+    let cfg = Config::new(Profile::Quick, &root());
+    let have_records = cfg.recordings_dir.join("manifest.ron").exists();
+    if !have_records {
+        eprintln!(
+            "recordings not found at {}: `recordings` not checked",
+            cfg.recordings_dir.display()
+        );
+    }
+    bearing_validation::experiment::experiment_ids()
+        .into_iter()
+        .filter(|id| have_records || !matches!(*id, "recordings" | "table2"))
+        .map(String::from)
+        .collect()
 }
 
 #[test]
