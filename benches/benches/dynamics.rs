@@ -59,33 +59,20 @@ fn run_sink(s: &Scenario) -> f64 {
     }
 }
 
-/// On-CPU time of this thread, s (Linux `/proc/thread-self/schedstat`, first field in ns), so
-/// the figure is not inflated by time spent descheduled on a shared machine. None elsewhere.
-fn thread_cpu_s() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
-}
-
-/// Best of `reps` runs: (wall ms, on-CPU ms) per simulated second.
-fn ms_per_simulated_second(reps: usize, f: impl Fn() -> f64) -> (f64, f64) {
-    let mut best = (f64::INFINITY, f64::INFINITY);
+/// Best of `reps` wall times, in ms per simulated second (best-of, because the machine is
+/// shared and noisy).
+fn ms_per_simulated_second(reps: usize, f: impl Fn() -> f64) -> f64 {
+    let mut best = f64::INFINITY;
     for _ in 0..reps {
-        let c0 = thread_cpu_s();
         let t = Instant::now();
         black_box(f());
-        let wall = t.elapsed().as_secs_f64();
-        let cpu = match (c0, thread_cpu_s()) {
-            (Some(a), Some(b)) => b - a,
-            _ => wall,
-        };
-        best = (best.0.min(wall), best.1.min(cpu));
+        best = best.min(t.elapsed().as_secs_f64());
     }
-    (best.0 * 1e3 / SIMULATED_S, best.1 * 1e3 / SIMULATED_S)
+    best * 1e3 / SIMULATED_S
 }
 
 fn report(name: &str, s: &Scenario, target_ms: f64) {
-    let sink = ms_per_simulated_second(5, || run_sink(s));
+    let sink = ms_per_simulated_second(7, || run_sink(s));
     let full = ms_per_simulated_second(3, || match simulate(s) {
         Ok(r) => r.ax_m_s2[r.ax_m_s2.len() - 1],
         Err(e) => panic!("simulate: {e}"),
@@ -95,14 +82,10 @@ fn report(name: &str, s: &Scenario, target_ms: f64) {
         Err(e) => panic!("simulate: {e}"),
     };
     println!(
-        "{name}: {:.1} ms wall ({:.1} ms on-CPU) per simulated second streamed \
-         ({:.1} simulated s per wall s); {:.1} ms wall ({:.1} on-CPU) with simulate() storing \
-         7 channels; target <= {target_ms} ms; {} steps, {} evaluations per {SIMULATED_S} s",
-        sink.0,
-        sink.1,
-        1e3 / sink.0,
-        full.0,
-        full.1,
+        "{name}: {sink:.1} ms per simulated second streamed ({:.1} simulated s per wall s); \
+         {full:.1} ms with simulate() storing 7 channels; target <= {target_ms} ms; \
+         {} steps, {} evaluations per {SIMULATED_S} s",
+        1e3 / sink,
         stats.steps,
         stats.evaluations
     );

@@ -324,6 +324,38 @@ impl BearingModel {
     }
 }
 
+/// Contribution of one ball: [Q c, Q s, dQ c², dQ c s, dQ s²] (zeros when not in contact).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn ball_contribution<const TANGENT: bool>(
+    bc: f64,
+    bs: f64,
+    k: f64,
+    gap: f64,
+    c0: f64,
+    s0: f64,
+    xs: f64,
+    ys: f64,
+) -> [f64; 5] {
+    let c = bc * c0 - bs * s0;
+    let sn = bs * c0 + bc * s0;
+    let d = xs * c + ys * sn - gap;
+    if d > 0.0 {
+        let r = d.sqrt();
+        let kr = k * r;
+        let q = kr * d;
+        if TANGENT {
+            let dq = 1.5 * kr;
+            let dqc = dq * c;
+            [q * c, q * sn, dqc * c, dqc * sn, dq * sn * sn]
+        } else {
+            [q * c, q * sn, 0.0, 0.0, 0.0]
+        }
+    } else {
+        [0.0; 5]
+    }
+}
+
 /// Σ Q_j (cos θ_j, sin θ_j) and Σ dQ_j/dδ [c², cs, s²] for Q = K_j δ^{3/2} (δ √δ, one square root
 /// per loaded ball), the rotation applied by angle addition to the precomputed base angles.
 #[allow(clippy::too_many_arguments)]
@@ -340,30 +372,28 @@ fn ball_loop<const TANGENT: bool>(
 ) -> ([f64; 2], [f64; 3]) {
     let n = bc.len();
     let (bs, ks, gs) = (&bs[..n], &ks[..n], &gs[..n]);
-    // Two interleaved accumulators (even / odd balls) halve the add dependency chains.
-    let mut f = [[0.0f64; 5]; 2];
-    for j in 0..n {
-        let c = bc[j] * c0 - bs[j] * s0;
-        let sn = bs[j] * c0 + bc[j] * s0;
-        let d = xs * c + ys * sn - gs[j];
-        if d > 0.0 {
-            let r = d.sqrt();
-            let kr = ks[j] * r;
-            let q = kr * d;
-            let acc = &mut f[j & 1];
-            acc[0] += q * c;
-            acc[1] += q * sn;
-            if TANGENT {
-                let dq = 1.5 * kr;
-                let dqc = dq * c;
-                acc[2] += dqc * c;
-                acc[3] += dqc * sn;
-                acc[4] += dq * sn * sn;
-            }
+    let ball = |j: usize| ball_contribution::<TANGENT>(bc[j], bs[j], ks[j], gs[j], c0, s0, xs, ys);
+    // Two interleaved accumulators (even / odd balls) in registers halve the add chains.
+    let (mut a, mut b) = ([0.0f64; 5], [0.0f64; 5]);
+    let mut j = 0;
+    while j + 1 < n {
+        let (p, q) = (ball(j), ball(j + 1));
+        for i in 0..5 {
+            a[i] += p[i];
+            b[i] += q[i];
+        }
+        j += 2;
+    }
+    if j < n {
+        let p = ball(j);
+        for i in 0..5 {
+            a[i] += p[i];
         }
     }
-    let s = |i: usize| f[0][i] + f[1][i];
-    ([s(0), s(1)], [s(2), s(3), s(4)])
+    (
+        [a[0] + b[0], a[1] + b[1]],
+        [a[2] + b[2], a[3] + b[3], a[4] + b[4]],
+    )
 }
 
 impl SecondOrderSystem for BearingModel {
