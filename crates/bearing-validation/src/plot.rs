@@ -459,6 +459,8 @@ where
     let yfmt = |v: &f64| -> String {
         if c.log_y {
             format!("{:.0e}", 10f64.powf(*v))
+        } else if v.abs() < 1e-9 * (yr.1 - yr.0) {
+            "0".into()
         } else {
             fmt_tick(*v)
         }
@@ -472,6 +474,8 @@ where
                 format!("{x:.1}")
             };
             t.trim_end_matches(".0").to_string()
+        } else if v.abs() < 1e-9 * (xr.1 - xr.0) {
+            "0".into()
         } else {
             fmt_tick(*v)
         }

@@ -278,11 +278,11 @@ impl Experiment for Fig16_21 {
                 HeatMap {
                     x_label: "time since start of record (s)".into(),
                     y_label: "log10 of f_ce in N".into(),
-                    z_label: format!("Q_{ball} (N)"),
+                    z_label: format!("Q_{ball} (N, log scale; 0 = lowest colour)"),
                     x,
                     y,
                     z,
-                    log_z: false,
+                    log_z: true,
                 },
             ));
             let maxes: Vec<f64> = sweep.iter().map(|r| peak_stats(r, j).max_n).collect();
