@@ -114,6 +114,8 @@ pub struct SimRequest {
     pub record_s: f64,
     /// Also record the contact forces of every ball (memory: N channels).
     pub record_forces: bool,
+    /// Also keep the horizontal acceleration ÿ (its anti-alias decimation costs as much as ẍ's).
+    pub record_accel_y: bool,
     /// Outer-race mass factor (1.0 = paper).
     pub mass_factor: f64,
 }
@@ -130,6 +132,7 @@ impl SimRequest {
             transient_s: cfg.transient_s,
             record_s: cfg.record_s,
             record_forces: false,
+            record_accel_y: false,
             mass_factor: cfg.mass_factor,
         }
     }
@@ -144,7 +147,7 @@ impl SimRequest {
     /// Cache key: every field that changes the result (not the label).
     pub fn key(&self) -> String {
         format!(
-            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
             self.load,
             self.xi,
             self.fault_balls,
@@ -152,6 +155,7 @@ impl SimRequest {
             self.transient_s.to_bits(),
             self.record_s.to_bits(),
             self.record_forces,
+            self.record_accel_y,
             self.mass_factor.to_bits()
         )
     }
@@ -164,7 +168,7 @@ pub struct SimResult {
     pub fs_hz: f64,
     /// Vertical acceleration ẍ (m/s²), after the transient.
     pub accel_x: Vec<f64>,
-    /// Horizontal acceleration ÿ (m/s²).
+    /// Horizontal acceleration ÿ (m/s²), when requested (else empty).
     pub accel_y: Vec<f64>,
     /// Contact force of each ball (N), `forces[j-1][k]`, when requested (else empty).
     pub forces: Vec<Vec<f64>>,

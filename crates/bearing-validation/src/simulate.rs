@@ -82,7 +82,8 @@ pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
     let n = plan.samples;
     let nb = sc.geometry.n_balls();
     let mut ax = Vec::with_capacity(n);
-    let mut ay = Vec::with_capacity(n);
+    let want_y = req.record_accel_y;
+    let mut ay = Vec::with_capacity(if want_y { n } else { 0 });
     let nf = if req.record_forces {
         n / FORCE_STRIDE + 1
     } else {
@@ -95,7 +96,9 @@ pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
     let record_forces = req.record_forces;
     let mut sink = |s: &Sample<'_>| {
         ax.push(s.a_m_s2[0]);
-        ay.push(s.a_m_s2[1]);
+        if want_y {
+            ay.push(s.a_m_s2[1]);
+        }
         if record_forces && s.index % FORCE_STRIDE == 0 {
             for j in 0..nb {
                 forces[j].push(s.ball_forces_n.get(j).copied().unwrap_or(0.0));
@@ -109,14 +112,19 @@ pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
     let dx = bearing_signal::decimate(&ax, SIM_RATE_HZ, factor)
         .map_err(|e| ValidationError::analysis("decimate ẍ", e))?;
     drop(ax);
-    let dy = bearing_signal::decimate(&ay, SIM_RATE_HZ, factor)
-        .map_err(|e| ValidationError::analysis("decimate ÿ", e))?;
+    let accel_y = if want_y {
+        bearing_signal::decimate(&ay, SIM_RATE_HZ, factor)
+            .map_err(|e| ValidationError::analysis("decimate ÿ", e))?
+            .signal
+    } else {
+        Vec::new()
+    };
     let f = summary.frequencies;
     tracing::info!(label = %req.label, wall_s = t0.elapsed().as_secs_f64(), "simulated");
     Ok(SimResult {
         fs_hz: dx.sample_rate_hz,
         accel_x: dx.signal,
-        accel_y: dy.signal,
+        accel_y,
         forces,
         forces_fs_hz: SIM_RATE_HZ / FORCE_STRIDE as f64,
         ball_angles: angles,

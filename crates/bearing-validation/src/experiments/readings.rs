@@ -7,8 +7,10 @@
 //! * the horizontal channel ÿ instead of the paper's vertical ẍ.
 
 use super::common::fmt_ratios;
+use super::fce_sweep::{CORR_RHO, SWEEP_FCE};
 use super::load_case::light;
 use crate::analysis::{envelope_analysis, readout, SidebandReadout, LSQ_NAME};
+use crate::claims::{monotonicity, nums, spearman};
 use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
@@ -47,6 +49,26 @@ fn sweep_req(cfg: &Config, deg: f64) -> SimRequest {
             },
         )
     }
+}
+
+/// The default light-load case at f_ce = 100 N, keeping ÿ as well.
+fn channel_y_req(cfg: &Config) -> SimRequest {
+    let mut r = light(cfg, F_CE);
+    r.record_accel_y = true;
+    r.label = format!("{} (with ÿ)", r.label);
+    r
+}
+
+/// The light-load case at `f_ce` under the printed δ sign.
+fn printed_fce(cfg: &Config, f_ce: f64) -> SimRequest {
+    let reading = Reading {
+        sign: SignConvention::AsPrinted,
+        ..Reading::default()
+    };
+    let mut r = light(cfg, f_ce);
+    r.label = format!("light f_ce={f_ce} N, {}", reading.describe());
+    r.reading = reading;
+    r
 }
 
 fn named_readings() -> Vec<(&'static str, Reading)> {
@@ -102,6 +124,8 @@ impl Experiment for Readings {
             .map(|d| sweep_req(cfg, d))
             .collect();
         v.extend(named_readings().into_iter().map(|(_, r)| named_req(cfg, r)));
+        v.extend(SWEEP_FCE.iter().map(|&f| printed_fce(cfg, f)));
+        v.push(channel_y_req(cfg));
         v
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
@@ -220,7 +244,7 @@ impl Experiment for Readings {
         }
         // Channel reading: the horizontal acceleration ÿ of the default simulation (no new run).
         {
-            let r = cfg.cache.get(&light(cfg, F_CE))?;
+            let r = cfg.cache.get(&channel_y_req(cfg))?;
             let ea = envelope_analysis(&r.accel_y, r.fs_hz)?;
             let s = readout(&ea, r.ball_spin_hz, r.cage_hz)?;
             let ok = s.lsq.r_l > 1.0 && s.lsq.r_u > 1.0;
@@ -275,6 +299,60 @@ impl Experiment for Readings {
                 format!("printed: R_L = {}, R_U = {}; shifted: R_L = {}, R_U = {}; max rel. diff {:.1e}", num(p.1.lsq.r_l), num(p.1.lsq.r_u), num(o.lsq.r_l), num(o.lsq.r_u), rel),
                 Verdict::from_bool(rel <= 1e-6),
             ));
+        }
+        // The f_ce sweep of Figs. 33–34 under the printed sign, beside the default reading.
+        let printed: Vec<SidebandReadout> = SWEEP_FCE
+            .par_iter()
+            .map(|&f| read(printed_fce(cfg, f)))
+            .collect::<Result<_, _>>()?;
+        let default: Vec<SidebandReadout> = SWEEP_FCE
+            .par_iter()
+            .map(|&f| read(light(cfg, f)))
+            .collect::<Result<_, _>>()?;
+        let x = SWEEP_FCE.to_vec();
+        let col = |v: &[SidebandReadout], lower: bool| -> Vec<f64> {
+            v.iter()
+                .map(|s| if lower { s.lsq.r_l } else { s.lsq.r_u })
+                .collect()
+        };
+        out.figures.push(Figure::line(
+            "fce_sweep_by_sign",
+            "R_L and R_U vs f_ce under model.md's δ sign and the paper's printed sign (θ₀ = π − μ, least squares)",
+            LineChart::new("out-of-balance amplitude f_ce (N, log scale)", "sideband ratio (-)")
+                .log_x(true)
+                .log_y(true)
+                .with(Series::line_markers("R_L, outer-race sign", x.clone(), col(&default, true)))
+                .with(Series::line_markers("R_U, outer-race sign", x.clone(), col(&default, false)))
+                .with(Series::line_markers("R_L, printed sign", x.clone(), col(&printed, true)))
+                .with(Series::line_markers("R_U, printed sign", x.clone(), col(&printed, false)))
+                .with(Series::line("ratio = 1", vec![1.0, 100.0], vec![1.0, 1.0])),
+        ));
+        let resolved = printed.iter().all(|s| s.lsq.resolved);
+        for (lower, sym) in [(true, "R_L"), (false, "R_U")] {
+            let v = col(&printed, lower);
+            let rho = spearman(&x, &v).unwrap_or(f64::NAN);
+            let (up, down) = monotonicity(&v);
+            out.claims.push(Claim::new(
+                format!("readings.printed_sign.{sym}_rises"),
+                format!("{sym} rises with f_ce (Figs. 33–34)"),
+                "paper's printed δ sign, θ₀ = π − μ = 100°, φ = 5°",
+                format!("Spearman ρ(f_ce, {sym}) ≥ {CORR_RHO}"),
+                LSQ_NAME,
+                format!(
+                    "ρ = {rho:.3}; {up} rises / {down} falls; {sym} = {} at f_ce = {} N",
+                    nums(&v),
+                    nums(&x)
+                ),
+                if resolved {
+                    Verdict::from_bool(rho >= CORR_RHO)
+                } else {
+                    Verdict::NotEvaluated("not resolved".into())
+                },
+            ));
+            for (f, r) in x.iter().zip(&v) {
+                out.golden
+                    .scalar(format!("printed sign f_ce={f} {sym}"), *r);
+            }
         }
         for (d, s) in th.iter().zip(&sweep) {
             out.golden.scalar(format!("θ0={d} R_L"), s.lsq.r_l);
