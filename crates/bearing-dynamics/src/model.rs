@@ -372,12 +372,17 @@ fn ball_loop<const TANGENT: bool>(
 ) -> ([f64; 2], [f64; 3]) {
     let n = bc.len();
     let (bs, ks, gs) = (&bs[..n], &ks[..n], &gs[..n]);
-    let ball = |j: usize| ball_contribution::<TANGENT>(bc[j], bs[j], ks[j], gs[j], c0, s0, xs, ys);
+    // A macro, not a closure: closures are not always inlined, and this is the hot loop.
+    macro_rules! ball {
+        ($j:expr) => {
+            ball_contribution::<TANGENT>(bc[$j], bs[$j], ks[$j], gs[$j], c0, s0, xs, ys)
+        };
+    }
     // Two interleaved accumulators (even / odd balls) in registers halve the add chains.
     let (mut a, mut b) = ([0.0f64; 5], [0.0f64; 5]);
     let mut j = 0;
     while j + 1 < n {
-        let (p, q) = (ball(j), ball(j + 1));
+        let (p, q) = (ball!(j), ball!(j + 1));
         for i in 0..5 {
             a[i] += p[i];
             b[i] += q[i];
@@ -385,7 +390,7 @@ fn ball_loop<const TANGENT: bool>(
         j += 2;
     }
     if j < n {
-        let p = ball(j);
+        let p = ball!(j);
         for i in 0..5 {
             a[i] += p[i];
         }
