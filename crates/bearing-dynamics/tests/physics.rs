@@ -435,4 +435,3 @@ fn recorded_ball_forces_close_the_equation_of_motion() {
     assert!(worst <= 1e-9 * scale, "{worst:e} N");
     assert!(lr.contacts(0).count() >= 1);
 }
-
