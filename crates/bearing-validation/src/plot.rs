@@ -357,6 +357,25 @@ fn finite_range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     }
 }
 
+/// Label of a tick on a log axis at log10 value `lv`: the tick sits at 10^lv, which plotters
+/// chooses as a round number of log10 units (e.g. 10^0.5 = 3.16), so three significant digits
+/// are printed to label the position truthfully.
+fn log_tick(lv: f64) -> String {
+    let v = 10f64.powf(lv);
+    let a = v.abs();
+    if (1e-3..1e4).contains(&a) {
+        let d = (2 - a.log10().floor() as i32).clamp(0, 6) as usize;
+        let t = format!("{v:.d$}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
 fn fmt_tick(v: f64) -> String {
     let a = v.abs();
     if a == 0.0 {
@@ -458,7 +477,7 @@ where
         .map_err(draw_err)?;
     let yfmt = |v: &f64| -> String {
         if c.log_y {
-            format!("{:.0e}", 10f64.powf(*v))
+            log_tick(*v)
         } else if v.abs() < 1e-9 * (yr.1 - yr.0) {
             "0".into()
         } else {
@@ -467,13 +486,7 @@ where
     };
     let xfmt = |v: &f64| {
         if c.log_x {
-            let x = 10f64.powf(*v);
-            let t = if x >= 10.0 {
-                format!("{x:.0}")
-            } else {
-                format!("{x:.1}")
-            };
-            t.trim_end_matches(".0").to_string()
+            log_tick(*v)
         } else if v.abs() < 1e-9 * (xr.1 - xr.0) {
             "0".into()
         } else {
@@ -712,7 +725,7 @@ where
         .map_err(draw_err)?;
     let zfmt = |v: &f64| {
         if h.log_z {
-            format!("{:.0e}", 10f64.powf(*v))
+            log_tick(*v)
         } else {
             fmt_tick(*v)
         }
@@ -792,6 +805,10 @@ mod tests {
         let svg = Figure::heat("h", "map", HeatMap { ..h }).to_svg().unwrap();
         assert!(svg.contains("angle (deg)"));
         assert!(colormap(0.0) == RGBColor(68, 1, 84));
+        assert_eq!(log_tick(0.5), "3.16");
+        assert_eq!(log_tick(2.0), "100");
+        assert_eq!(log_tick(-1.0), "0.1");
+        assert_eq!(log_tick(-5.0), "1.00e-5");
         assert!(colormap(1.0) == RGBColor(253, 231, 37));
     }
 }
