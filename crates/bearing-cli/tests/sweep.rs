@@ -178,7 +178,7 @@ fn three_shards_merged_equal_the_unsharded_table_byte_for_byte() {
 }
 
 fn slow_sweep(dir: &Path) -> PathBuf {
-    // 12 cases of 0.1 s each (Inline base), one thread: about a second in all.
+    // 12 cases of 0.2 s each (Inline base), one thread: about a second in all (dev profile).
     let p = dir.join("slow.ron");
     std::fs::write(
         &p,
@@ -187,7 +187,7 @@ fn slow_sweep(dir: &Path) -> PathBuf {
         name: "slow",
         faults: [CageFriction(balls: [2, 4]), OutOfBalance(amplitude_n: 10.0)],
         transient_s: 0.002,
-        duration_s: 0.1,
+        duration_s: 0.2,
         output_rate_hz: 1e5,
     ),
     grid: [
