@@ -54,6 +54,7 @@
 
 mod breakpoints;
 pub mod error;
+mod inputs;
 mod linalg;
 pub mod newmark;
 pub mod observer;

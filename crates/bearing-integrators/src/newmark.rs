@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::breakpoints::{next_breakpoint_after, snap_tol};
 use crate::error::IntegrationError;
+use crate::inputs::{check_dim, check_len, check_span, check_state};
 use crate::linalg::{Dense, LinearSolve, Small};
 use crate::observer::SecondOrderObserver;
 use crate::problem::SecondOrderSystem;
@@ -293,51 +294,12 @@ fn check_inputs(
     v0: &[f64],
     t_end: f64,
 ) -> Result<(), IntegrationError> {
-    if n == 0 {
-        return Err(IntegrationError::InvalidInput {
-            field: "system",
-            reason: "dim() is 0".into(),
-        });
-    }
-    if x0.len() != n {
-        return Err(IntegrationError::DimensionMismatch {
-            field: "x0",
-            expected: n,
-            actual: x0.len(),
-        });
-    }
-    if v0.len() != n {
-        return Err(IntegrationError::DimensionMismatch {
-            field: "v0",
-            expected: n,
-            actual: v0.len(),
-        });
-    }
-    if !t0.is_finite() {
-        return Err(IntegrationError::InvalidInput {
-            field: "t0",
-            reason: format!("must be finite, got {t0}"),
-        });
-    }
-    if !(t_end.is_finite() && t_end >= t0) {
-        return Err(IntegrationError::InvalidInput {
-            field: "t_end",
-            reason: format!("must be finite and >= t0 = {t0}, got {t_end}"),
-        });
-    }
-    if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
-        return Err(IntegrationError::InvalidInput {
-            field: "x0",
-            reason: format!("component {i} is {}", x0[i]),
-        });
-    }
-    if let Some(i) = v0.iter().position(|v| !v.is_finite()) {
-        return Err(IntegrationError::InvalidInput {
-            field: "v0",
-            reason: format!("component {i} is {}", v0[i]),
-        });
-    }
-    Ok(())
+    check_dim(n)?;
+    check_len("x0", x0.len(), n)?;
+    check_len("v0", v0.len(), n)?;
+    check_span(t0, t_end)?;
+    check_state("x0", x0, n)?;
+    check_state("v0", v0, n)
 }
 
 #[derive(Clone, Copy)]

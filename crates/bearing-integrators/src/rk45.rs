@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::breakpoints::{next_breakpoint_after, snap_tol};
 use crate::error::IntegrationError;
+use crate::inputs::{check_dim, check_len, check_span, check_state};
 use crate::observer::FirstOrderObserver;
 use crate::problem::FirstOrderSystem;
 
@@ -308,46 +309,13 @@ impl Rk45 {
         observer: &mut O,
     ) -> Result<Rk45Stats, IntegrationError> {
         let n = system.dim();
-        if n == 0 {
-            return Err(IntegrationError::InvalidInput {
-                field: "system",
-                reason: "dim() is 0".into(),
-            });
-        }
-        if y0.len() != n {
-            return Err(IntegrationError::DimensionMismatch {
-                field: "y0",
-                expected: n,
-                actual: y0.len(),
-            });
-        }
+        check_dim(n)?;
+        check_len("y0", y0.len(), n)?;
         if let Some(a) = &self.settings.atol_per_component {
-            if a.len() != n {
-                return Err(IntegrationError::DimensionMismatch {
-                    field: "atol_per_component",
-                    expected: n,
-                    actual: a.len(),
-                });
-            }
+            check_len("atol_per_component", a.len(), n)?;
         }
-        if !t0.is_finite() {
-            return Err(IntegrationError::InvalidInput {
-                field: "t0",
-                reason: format!("must be finite, got {t0}"),
-            });
-        }
-        if !(t_end.is_finite() && t_end >= t0) {
-            return Err(IntegrationError::InvalidInput {
-                field: "t_end",
-                reason: format!("must be finite and >= t0 = {t0}, got {t_end}"),
-            });
-        }
-        if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::InvalidInput {
-                field: "y0",
-                reason: format!("component {i} is {}", y0[i]),
-            });
-        }
+        check_span(t0, t_end)?;
+        check_state("y0", y0, n)?;
         if self.scratch.len() != NBUF * n {
             self.scratch.clear();
             self.scratch.resize(NBUF * n, 0.0);
