@@ -19,7 +19,9 @@
 //! `(1 + m cos 2πf_m t) cos 2πf_c t` the envelope spectrum shows `m` at f_m; the squared-envelope
 //! spectrum shows `2m` at f_m and `m²/2` at 2f_m.
 
-use crate::error::{check_frequency, check_sample_rate, check_signal, Result, SignalError};
+use crate::error::{
+    check_frequency, check_sample_rate, check_signal, dft_length, Result, SignalError,
+};
 use crate::spectrum::{scale_amplitude, AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
 use crate::window::Window;
 use realfft::num_complex::Complex64;
@@ -267,14 +269,7 @@ impl SpectrumAnalyzer {
         check_signal("signal", x, 2)?;
         check_sample_rate(sample_rate_hz)?;
         let n = x.len();
-        let n_fft = options.n_fft.unwrap_or(n);
-        if n_fft < n {
-            return Err(SignalError::InvalidParameter {
-                field: "n_fft",
-                value: n_fft as f64,
-                reason: "the DFT length must be >= the signal length",
-            });
-        }
+        let n_fft = dft_length(options.n_fft, n)?;
         let bins = match &options.band {
             Some(b) => Some(self.band_bins(n, sample_rate_hz, b)?),
             None => None,

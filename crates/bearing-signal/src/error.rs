@@ -112,6 +112,19 @@ pub(crate) fn check_sample_rate(sample_rate_hz: f64) -> Result<()> {
     check_positive("sample_rate_hz", sample_rate_hz)
 }
 
+/// The DFT length for a signal of `n` samples: `n_fft` if given (it must be ≥ `n`), else `n`.
+pub(crate) fn dft_length(n_fft: Option<usize>, n: usize) -> Result<usize> {
+    let n_fft = n_fft.unwrap_or(n);
+    if n_fft < n {
+        return Err(SignalError::InvalidParameter {
+            field: "n_fft",
+            value: n_fft as f64,
+            reason: "the DFT length must be >= the signal length",
+        });
+    }
+    Ok(n_fft)
+}
+
 /// Checks that a frequency is finite, ≥ 0 and ≤ Nyquist.
 pub(crate) fn check_frequency(field: &'static str, f_hz: f64, sample_rate_hz: f64) -> Result<()> {
     if !f_hz.is_finite() {

@@ -12,7 +12,7 @@
 //! `P_k = c_k |X_k|² / (fs Σ w_i²)` averaged over segments, `c_k = 2` except DC and Nyquist (1),
 //! so `Σ_k P_k Δf` equals the mean square of the (detrended) segment — Parseval.
 
-use crate::error::{check_sample_rate, check_signal, Result, SignalError};
+use crate::error::{check_sample_rate, check_signal, dft_length, Result, SignalError};
 use crate::window::Window;
 use realfft::num_complex::Complex64;
 use realfft::RealFftPlanner;
@@ -315,14 +315,7 @@ impl SpectrumAnalyzer {
         check_signal("signal", x, 1)?;
         check_sample_rate(sample_rate_hz)?;
         let n = x.len();
-        let n_fft = options.n_fft.unwrap_or(n);
-        if n_fft < n {
-            return Err(SignalError::InvalidParameter {
-                field: "n_fft",
-                value: n_fft as f64,
-                reason: "the DFT length must be >= the signal length",
-            });
-        }
+        let n_fft = dft_length(options.n_fft, n)?;
         let mean = if options.remove_mean {
             x.iter().sum::<f64>() / n as f64
         } else {
