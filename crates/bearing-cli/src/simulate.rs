@@ -141,7 +141,7 @@ pub fn run_channels(
             col.push(ch.value(s));
         }
         if let Some(pb) = progress {
-            if s.index % 1024 == 0 {
+            if s.index.is_multiple_of(1024) {
                 pb.set_position(s.index as u64);
             }
         }

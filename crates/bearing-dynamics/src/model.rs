@@ -45,7 +45,7 @@ impl SignConvention {
 #[derive(Debug, Clone)]
 pub struct BearingModel {
     pub(crate) n_balls: usize,
-    /// cos/sin of 2π (j−1)/N + θ_0.
+    /// cos/sin of 2π (j−1)/N + θ_0 (padded to a multiple of [`LANES`] with zeros).
     base_cos: Vec<f64>,
     base_sin: Vec<f64>,
     pub(crate) k: f64,
@@ -60,10 +60,12 @@ pub struct BearingModel {
     pub(crate) sign: SignConvention,
     pub(crate) faults: FaultModel,
     seg: SegmentState,
-    /// K_j on the current segment.
+    /// K_j on the current segment (padded to a multiple of [`LANES`] with K = 0).
     k_seg: Vec<f64>,
-    /// ε + extra clearance on the current segment.
+    /// ε + extra clearance on the current segment (padding: 1 m, never in contact).
     gap_seg: Vec<f64>,
+    /// Whether the ball sums take the AVX2 path (same bits as the portable one).
+    simd: bool,
     /// (t, cos(ω_c t), sin(ω_c t)) of the last evaluation.
     trig: Cell<(f64, f64, f64)>,
     fast: FastRotation,
@@ -100,9 +102,21 @@ impl BearingModel {
     #[must_use]
     pub fn new(p: &ModelParams, faults: FaultModel) -> Self {
         let n = p.n_balls;
-        let (base_sin, base_cos): (Vec<f64>, Vec<f64>) = (0..n)
-            .map(|j| (std::f64::consts::TAU * j as f64 / n as f64 + p.theta0_rad).sin_cos())
+        // Padded to a multiple of LANES with inert balls: no base direction, K = 0, gap 1 m.
+        let slots = padded_len(n);
+        let (base_sin, base_cos): (Vec<f64>, Vec<f64>) = (0..slots)
+            .map(|j| {
+                if j < n {
+                    (std::f64::consts::TAU * j as f64 / n as f64 + p.theta0_rad).sin_cos()
+                } else {
+                    (0.0, 0.0)
+                }
+            })
             .unzip();
+        let mut k_seg = vec![0.0; slots];
+        let mut gap_seg = vec![1.0; slots];
+        k_seg[..n].fill(p.load_deflection_factor);
+        gap_seg[..n].fill(p.clearance_m);
         let mut m = BearingModel {
             n_balls: n,
             base_cos,
@@ -119,8 +133,9 @@ impl BearingModel {
             sign: p.sign,
             faults,
             seg: SegmentState::new(n),
-            k_seg: vec![p.load_deflection_factor; n],
-            gap_seg: vec![p.clearance_m; n],
+            k_seg,
+            gap_seg,
+            simd: simd_available(),
             trig: Cell::new((0.0, 1.0, 0.0)),
             fast: FastRotation::new(),
         };
@@ -252,16 +267,18 @@ impl BearingModel {
         let (ks, gs) = (&self.k_seg[..n], &self.gap_seg[..n]);
         let (xs, ys) = (s * x, s * y);
         if self.ball_law {
-            let (f, k) = if with_tangent {
-                ball_loop::<true>(bc, bs, ks, gs, c0, s0, xs, ys)
+            let (bc, bs) = (&self.base_cos[..], &self.base_sin[..]);
+            let (ks, gs) = (&self.k_seg[..], &self.gap_seg[..]);
+            let o = if with_tangent {
+                ball_sums::<true>(self.simd, bc, bs, ks, gs, c0, s0, xs, ys)
             } else {
-                ball_loop::<false>(bc, bs, ks, gs, c0, s0, xs, ys)
+                ball_sums::<false>(self.simd, bc, bs, ks, gs, c0, s0, xs, ys)
             };
-            fx = f[0];
-            fy = f[1];
-            kxx = k[0];
-            kxy = k[1];
-            kyy = k[2];
+            fx = o[0];
+            fy = o[1];
+            kxx = o[2];
+            kxy = o[3];
+            kyy = o[4];
         } else {
             let e = self.exponent;
             for j in 0..n {
@@ -324,43 +341,24 @@ impl BearingModel {
     }
 }
 
-/// Contribution of one ball: [Q c, Q s, dQ c², dQ c s, dQ s²] (zeros when not in contact).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn ball_contribution<const TANGENT: bool>(
-    bc: f64,
-    bs: f64,
-    k: f64,
-    gap: f64,
-    c0: f64,
-    s0: f64,
-    xs: f64,
-    ys: f64,
-) -> [f64; 5] {
-    let c = bc * c0 - bs * s0;
-    let sn = bs * c0 + bc * s0;
-    let d = xs * c + ys * sn - gap;
-    if d > 0.0 {
-        let r = d.sqrt();
-        let kr = k * r;
-        let q = kr * d;
-        if TANGENT {
-            let dq = 1.5 * kr;
-            let dqc = dq * c;
-            [q * c, q * sn, dqc * c, dqc * sn, dq * sn * sn]
-        } else {
-            [q * c, q * sn, 0.0, 0.0, 0.0]
-        }
-    } else {
-        [0.0; 5]
-    }
+/// Lanes of the ball sums: the per-ball arrays are padded to a multiple of this with inert balls
+/// (K = 0, no base direction, positive gap), and ball j adds into accumulator lane j % LANES.
+pub(crate) const LANES: usize = 4;
+
+/// Number of ball slots after padding `n` balls to a multiple of [`LANES`].
+pub(crate) fn padded_len(n: usize) -> usize {
+    n.div_ceil(LANES) * LANES
 }
 
-/// Σ Q_j (cos θ_j, sin θ_j) and Σ dQ_j/dδ [c², cs, s²] for Q = K_j δ^{3/2} (δ √δ, one square root
-/// per loaded ball), the rotation applied by angle addition to the precomputed base angles.
+/// Σ Q_j (cos θ_j, sin θ_j) and Σ dQ_j/dδ [c², cs, s²] for Q = K_j δ^{3/2} (δ √δ, no branch: the
+/// compression is clamped at 0), the rotation applied by angle addition to the precomputed base
+/// angles. Ball j accumulates into lane j % [`LANES`]; the lanes are summed as
+/// (l0 + l1) + (l2 + l3). Every operation is an IEEE-754 add, multiply, max or square root in a
+/// fixed order, so the result has the same bits whether or not the compiler vectorises the lanes
+/// (see [`ball_sums`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn ball_loop<const TANGENT: bool>(
+fn ball_sums_lanes<const TANGENT: bool>(
     bc: &[f64],
     bs: &[f64],
     ks: &[f64],
@@ -369,36 +367,148 @@ fn ball_loop<const TANGENT: bool>(
     s0: f64,
     xs: f64,
     ys: f64,
-) -> ([f64; 2], [f64; 3]) {
-    let n = bc.len();
-    let (bs, ks, gs) = (&bs[..n], &ks[..n], &gs[..n]);
-    // A macro, not a closure: closures are not always inlined, and this is the hot loop.
-    macro_rules! ball {
-        ($j:expr) => {
-            ball_contribution::<TANGENT>(bc[$j], bs[$j], ks[$j], gs[$j], c0, s0, xs, ys)
+) -> [f64; 5] {
+    let mut acc = [[0.0f64; LANES]; 5];
+    let chunks = bc
+        .chunks_exact(LANES)
+        .zip(bs.chunks_exact(LANES))
+        .zip(ks.chunks_exact(LANES).zip(gs.chunks_exact(LANES)));
+    for ((bc, bs), (ks, gs)) in chunks {
+        for l in 0..LANES {
+            let c = bc[l] * c0 - bs[l] * s0;
+            let sn = bs[l] * c0 + bc[l] * s0;
+            let d = (xs * c + ys * sn) - gs[l];
+            // max(δ, 0): a NaN δ gives 0, like `maxpd` and the Heaviside H(δ) of model.md §3.
+            let d = if d > 0.0 { d } else { 0.0 };
+            let kr = ks[l] * d.sqrt();
+            let q = kr * d;
+            acc[0][l] += q * c;
+            acc[1][l] += q * sn;
+            if TANGENT {
+                let dq = 1.5 * kr;
+                let dqc = dq * c;
+                acc[2][l] += dqc * c;
+                acc[3][l] += dqc * sn;
+                acc[4][l] += (dq * sn) * sn;
+            }
+        }
+    }
+    let mut out = [0.0; 5];
+    for (o, a) in out.iter_mut().zip(&acc) {
+        *o = (a[0] + a[1]) + (a[2] + a[3]);
+    }
+    out
+}
+
+/// [`ball_sums_lanes`] with AVX2 intrinsics, the four lanes in one register: the same
+/// operations in the same order (separate multiplies and adds, no FMA), so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn ball_sums_avx2<const TANGENT: bool>(
+    bc: &[f64],
+    bs: &[f64],
+    ks: &[f64],
+    gs: &[f64],
+    c0: f64,
+    s0: f64,
+    xs: f64,
+    ys: f64,
+) -> [f64; 5] {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_max_pd, _mm256_mul_pd,
+        _mm256_set1_pd, _mm256_set_pd, _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_sub_pd,
+        _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
+    };
+    // Macros, not helper functions: a nested function would not inherit the target feature.
+    macro_rules! load {
+        // Lane l = ch[l] (set_pd takes the highest lane first); compiles to one `vmovupd`.
+        ($ch:expr) => {
+            _mm256_set_pd($ch[3], $ch[2], $ch[1], $ch[0])
         };
     }
-    // Two interleaved accumulators (even / odd balls) in registers halve the add chains.
-    let (mut a, mut b) = ([0.0f64; 5], [0.0f64; 5]);
-    let mut j = 0;
-    while j + 1 < n {
-        let (p, q) = (ball!(j), ball!(j + 1));
-        for i in 0..5 {
-            a[i] += p[i];
-            b[i] += q[i];
-        }
-        j += 2;
+    macro_rules! hsum {
+        // (l0 + l1) + (l2 + l3), as in the portable path.
+        ($v:expr) => {{
+            let lo = _mm256_castpd256_pd128($v);
+            let hi = _mm256_extractf128_pd::<1>($v);
+            let s01 = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
+            let s23 = _mm_add_sd(hi, _mm_unpackhi_pd(hi, hi));
+            _mm_cvtsd_f64(_mm_add_pd(s01, s23))
+        }};
     }
-    if j < n {
-        let p = ball!(j);
-        for i in 0..5 {
-            a[i] += p[i];
+    let (c0v, s0v) = (_mm256_set1_pd(c0), _mm256_set1_pd(s0));
+    let (xsv, ysv) = (_mm256_set1_pd(xs), _mm256_set1_pd(ys));
+    let (zero, three_halves) = (_mm256_setzero_pd(), _mm256_set1_pd(1.5));
+    let mut acc = [zero; 5];
+    let chunks = bc
+        .chunks_exact(LANES)
+        .zip(bs.chunks_exact(LANES))
+        .zip(ks.chunks_exact(LANES).zip(gs.chunks_exact(LANES)));
+    for ((bc, bs), (ks, gs)) in chunks {
+        let (bc, bs, ks, gs) = (load!(bc), load!(bs), load!(ks), load!(gs));
+        let c = _mm256_sub_pd(_mm256_mul_pd(bc, c0v), _mm256_mul_pd(bs, s0v));
+        let sn = _mm256_add_pd(_mm256_mul_pd(bs, c0v), _mm256_mul_pd(bc, s0v));
+        let p = _mm256_add_pd(_mm256_mul_pd(xsv, c), _mm256_mul_pd(ysv, sn));
+        let d = _mm256_max_pd(_mm256_sub_pd(p, gs), zero);
+        let kr = _mm256_mul_pd(ks, _mm256_sqrt_pd(d));
+        let q = _mm256_mul_pd(kr, d);
+        acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(q, c));
+        acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(q, sn));
+        if TANGENT {
+            let dq = _mm256_mul_pd(three_halves, kr);
+            let dqc = _mm256_mul_pd(dq, c);
+            acc[2] = _mm256_add_pd(acc[2], _mm256_mul_pd(dqc, c));
+            acc[3] = _mm256_add_pd(acc[3], _mm256_mul_pd(dqc, sn));
+            acc[4] = _mm256_add_pd(acc[4], _mm256_mul_pd(_mm256_mul_pd(dq, sn), sn));
         }
     }
-    (
-        [a[0] + b[0], a[1] + b[1]],
-        [a[2] + b[2], a[3] + b[3], a[4] + b[4]],
-    )
+    [
+        hsum!(acc[0]),
+        hsum!(acc[1]),
+        hsum!(acc[2]),
+        hsum!(acc[3]),
+        hsum!(acc[4]),
+    ]
+}
+
+/// Whether [`ball_sums`] may take the AVX2 path on this CPU.
+pub(crate) fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The ball sums of [`ball_sums_lanes`], on the AVX2 path when `simd` (checked by
+/// [`simd_available`]); both paths give the same bits.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn ball_sums<const TANGENT: bool>(
+    simd: bool,
+    bc: &[f64],
+    bs: &[f64],
+    ks: &[f64],
+    gs: &[f64],
+    c0: f64,
+    s0: f64,
+    xs: f64,
+    ys: f64,
+) -> [f64; 5] {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: `simd` is true only when `is_x86_feature_detected!("avx2")` said so for this
+        // CPU (set once in `BearingModel::new`), which is the precondition of calling a function
+        // compiled with `target_feature(enable = "avx2")`.
+        #[allow(unsafe_code)]
+        return unsafe { ball_sums_avx2::<TANGENT>(bc, bs, ks, gs, c0, s0, xs, ys) };
+    }
+    let _ = simd;
+    ball_sums_lanes::<TANGENT>(bc, bs, ks, gs, c0, s0, xs, ys)
 }
 
 impl SecondOrderSystem for BearingModel {
@@ -464,5 +574,77 @@ impl FirstOrderSystem for BearingModel {
 
     fn enter_segment(&mut self, t_start: f64, t_end: f64) {
         self.set_segment(t_start, t_end);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Padded per-ball arrays for `n` balls at base angles 2π j/n + θ_0, K_j and gaps from `kf`
+    /// and `gap`; the padding as in `BearingModel::new`.
+    #[allow(clippy::type_complexity)]
+    fn arrays(n: usize, th0: f64, kf: &[f64], gap: &[f64]) -> [Vec<f64>; 4] {
+        let slots = padded_len(n);
+        let mut out = [
+            vec![0.0; slots],
+            vec![0.0; slots],
+            vec![0.0; slots],
+            vec![1.0; slots],
+        ];
+        for j in 0..n {
+            let (s, c) = (std::f64::consts::TAU * j as f64 / n as f64 + th0).sin_cos();
+            out[0][j] = c;
+            out[1][j] = s;
+            out[2][j] = 9.39e9 * kf[j % kf.len()];
+            out[3][j] = gap[j % gap.len()];
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// The AVX2 path gives the same bits as the portable lanes, and both equal a branchy
+        /// ball-by-ball sum (any order) to round-off; padding balls contribute nothing.
+        #[test]
+        fn simd_and_portable_ball_sums_agree(
+            n in 3usize..20, th0 in 0.0f64..6.3, wt in -60.0f64..60.0,
+            x in -4e-6f64..4e-6, y in -4e-6f64..4e-6,
+            kf in proptest::collection::vec(0.5f64..1.2, 1..4),
+            gap in proptest::collection::vec(-2e-6f64..2e-6, 1..4),
+        ) {
+            let [bc, bs, ks, gs] = arrays(n, th0, &kf, &gap);
+            let (s0, c0) = wt.sin_cos();
+            let lanes = ball_sums_lanes::<true>(&bc, &bs, &ks, &gs, c0, s0, x, y);
+            if simd_available() {
+                let simd = ball_sums::<true>(true, &bc, &bs, &ks, &gs, c0, s0, x, y);
+                prop_assert_eq!(lanes.map(f64::to_bits), simd.map(f64::to_bits));
+                let f = ball_sums::<false>(true, &bc, &bs, &ks, &gs, c0, s0, x, y);
+                prop_assert_eq!(f[0].to_bits(), lanes[0].to_bits());
+                prop_assert_eq!(f[1].to_bits(), lanes[1].to_bits());
+            }
+            let mut naive = [0.0f64; 5];
+            let mut mag = [0.0f64; 5];
+            for j in 0..n {
+                let (s, c) = (std::f64::consts::TAU * j as f64 / n as f64 + th0 + wt).sin_cos();
+                let d = x * c + y * s - gs[j];
+                if d > 0.0 {
+                    let q = ks[j] * d.powf(1.5);
+                    let dq = 1.5 * ks[j] * d.sqrt();
+                    let terms = [q * c, q * s, dq * c * c, dq * c * s, dq * s * s];
+                    for i in 0..5 {
+                        naive[i] += terms[i];
+                        mag[i] += terms[i].abs();
+                    }
+                }
+            }
+            for i in 0..5 {
+                // The rotation by angle addition and the sum order differ: a few ulp of the
+                // magnitudes summed.
+                prop_assert!((lanes[i] - naive[i]).abs() <= 1e-13 * mag[i] + 1e-300,
+                    "component {i}: {} vs {}", lanes[i], naive[i]);
+            }
+        }
     }
 }

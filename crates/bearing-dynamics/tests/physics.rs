@@ -81,13 +81,40 @@ fn newmark_and_rk45_agree_on_the_fault_case() {
         .sum();
     assert_eq!(nm.stats.breakpoints, edges, "breakpoints vs pulse edges");
     assert_eq!(nm.stats.breakpoints, rk.stats.breakpoints);
-    // Newton iterations per step.
+    // Newton iterations per step: with the extrapolating predictor nearly every step converges
+    // in one iteration (one force + tangent evaluation); the rest need two.
     let per_step = nm.stats.newton_iterations as f64 / nm.stats.steps as f64;
     eprintln!(
-        "Newton iterations per step: {per_step:.3} (max {})",
+        "Newton iterations per step: {per_step:.4} (max {})",
         nm.stats.max_newton_iterations
     );
-    assert!(per_step < 3.0);
+    assert!(per_step <= 1.01 && nm.stats.max_newton_iterations <= 2);
+}
+
+/// Accepting a step on the Newton increment alone (the default, mostly one iteration) gives the
+/// response of the strict test (increment and residual both below 1e-13, at least two
+/// iterations) to round-off.
+#[test]
+fn one_newton_iteration_gives_the_converged_response() {
+    let mut s = common::short("light_load_fce_100.ron", 0.0, 0.02, 1e6);
+    let fast = simulate(&s).unwrap();
+    s.integrator = Integrator::Newmark(NewmarkSettings {
+        dt: 1e-6,
+        convergence: bearing_integrators::Convergence::IncrementAndResidual,
+        increment_tol: 1e-13,
+        residual_tol: 1e-13,
+        ..Default::default()
+    });
+    let strict = simulate(&s).unwrap();
+    let rel = max_abs_diff(&fast.ax_m_s2, &strict.ax_m_s2) / common::rms(&strict.ax_m_s2);
+    let it = |r: &Response| r.stats.newton_iterations as f64 / r.stats.steps as f64;
+    eprintln!(
+        "increment test: {:.4} iterations per step; strict: {:.4}; max|dax|/rms = {rel:.2e}",
+        it(&fast),
+        it(&strict)
+    );
+    assert!(it(&strict) >= 2.0);
+    assert!(rel <= 1e-11, "max|dax|/rms = {rel:e}");
 }
 
 /// Breakpoints keep Newmark second order across the pulse edges: halving dt quarters the error

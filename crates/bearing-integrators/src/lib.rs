@@ -62,7 +62,7 @@ pub mod problem;
 pub mod rk45;
 
 pub use error::IntegrationError;
-pub use newmark::{LinearSolver, Newmark, NewmarkSettings, NewmarkStats, Tangent};
+pub use newmark::{Convergence, LinearSolver, Newmark, NewmarkSettings, NewmarkStats, Tangent};
 pub use observer::{
     Channel, FirstOrderObserver, FirstOrderRecorder, NullObserver, SecondOrderObserver,
     SecondOrderRecorder, SliceRecorder,

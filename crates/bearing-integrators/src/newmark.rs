@@ -46,6 +46,23 @@ pub enum LinearSolver {
     Faer,
 }
 
+/// When a Newton iteration counts as converged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Convergence {
+    /// The increment test alone (the default): the iterate after an update whose increment
+    /// passes the test is accepted. Newton converges quadratically, so the error left after that
+    /// update is of the order of the squared increment (times the relative curvature of the
+    /// residual), far below the increment tolerance itself. With a good predictor (see
+    /// [`NewmarkSettings::predictor_order`]) most steps of a smooth problem need one iteration,
+    /// that is one force and tangent evaluation.
+    #[default]
+    Increment,
+    /// The increment test and the residual test, both on the same iteration: the residual is
+    /// that at the start of the iteration, so a step needs at least two iterations unless the
+    /// predictor already satisfies the equation of motion.
+    IncrementAndResidual,
+}
+
 /// Settings of [`Newmark`]. Every field has a default (see [`Default`]); unknown fields are
 /// rejected when deserialising.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -64,7 +81,16 @@ pub struct NewmarkSettings {
     pub increment_tol: f64,
     /// Absolute increment tolerance in units of `x` (default 0).
     pub increment_atol: f64,
-    /// Relative residual tolerance (default 1e-10): converged when
+    /// Convergence test (default [`Convergence::Increment`]).
+    pub convergence: Convergence,
+    /// Order of the polynomial extrapolation of the accelerations at the previous grid points
+    /// that gives the first Newton iterate of a_{n+1}: 0 takes a_n, 1 takes 2a_n − a_{n−1}, 2
+    /// (the default) takes 3a_n − 3a_{n−1} + a_{n−2} (Newton–Gregory backward differences). The
+    /// order drops to what the history since the last restart (t0, a breakpoint) or partial step
+    /// allows. Only the starting point of Newton changes, not the converged solution.
+    pub predictor_order: usize,
+    /// Relative residual tolerance (default 1e-10), used by
+    /// [`Convergence::IncrementAndResidual`]: converged when
     /// ‖r‖∞ ≤ `residual_tol`·max(‖M a‖∞, ‖C v‖∞, ‖f_int‖∞, ‖f_ext‖∞) + `residual_atol`.
     /// `r` is the residual at the start of the final iteration; Newton's quadratic convergence
     /// makes the residual after the final update smaller still. A residual below the round-off
@@ -92,6 +118,8 @@ impl Default for NewmarkSettings {
             increment_atol: 0.0,
             residual_tol: 1e-10,
             residual_atol: 0.0,
+            convergence: Convergence::Increment,
+            predictor_order: 2,
             tangent: Tangent::Analytic,
             stride: 1,
             linear_solver: LinearSolver::Auto,
@@ -142,6 +170,12 @@ impl NewmarkSettings {
         if self.stride == 0 {
             return bad("stride", "must be at least 1".into());
         }
+        if self.predictor_order > 2 {
+            return bad(
+                "predictor_order",
+                format!("must be 0, 1 or 2, got {}", self.predictor_order),
+            );
+        }
         Ok(())
     }
 }
@@ -175,7 +209,7 @@ pub struct Newmark {
     last: Vec<f64>,
 }
 
-const NVEC: usize = 12;
+const NVEC: usize = 14;
 /// Multiple of ε·max_i Σ_j (|M_ij a_j| + |C_ij v_j| + |K_ij x_j|) accepted as the residual's
 /// round-off floor.
 const ROUNDOFF: f64 = 64.0 * f64::EPSILON;
@@ -276,11 +310,12 @@ impl Newmark {
                 unreachable!("dense solver was just created")
             };
             let bufs = Bufs::split(&mut self.scratch, n);
-            let mut core = Core {
+            let mut core = Core::<_, 0> {
                 s: &settings,
                 n,
                 b: bufs,
                 lin: dense,
+                hist: 0,
             };
             core.run(system, args, observer, last)
         }
@@ -331,6 +366,9 @@ struct Bufs<'a> {
     dx: &'a mut [f64],
     xp: &'a mut [f64],
     fp: &'a mut [f64],
+    /// Accelerations at the previous two grid points (predictor history).
+    a1: &'a mut [f64],
+    a2: &'a mut [f64],
     m: &'a mut [f64],
     c: &'a mut [f64],
     klin: &'a mut [f64],
@@ -345,7 +383,9 @@ impl<'a> Bufs<'a> {
         let mut v = vecs.chunks_exact_mut(n);
         let mut m = mats.chunks_exact_mut(n * n);
         let mut nv = || v.next().unwrap_or_default();
-        let (x, vv, a, xt, vt, xi, fint, fext, r, dx, xp, fp) = (
+        let (x, vv, a, xt, vt, xi, fint, fext, r, dx, xp, fp, a1, a2) = (
+            nv(),
+            nv(),
             nv(),
             nv(),
             nv(),
@@ -374,6 +414,8 @@ impl<'a> Bufs<'a> {
             dx,
             xp,
             fp,
+            a1,
+            a2,
             m: mm,
             c,
             klin,
@@ -384,7 +426,7 @@ impl<'a> Bufs<'a> {
     }
 }
 
-#[inline(always)]
+#[inline(never)]
 fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
     settings: &NewmarkSettings,
     system: &mut S,
@@ -394,7 +436,7 @@ fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
 ) -> Result<NewmarkStats, IntegrationError> {
     let mut vecs = [[0.0f64; N]; NVEC];
     let mut mats = [[[0.0f64; N]; N]; NMAT];
-    let [x, v, a, xt, vt, xi, fint, fext, r, dx, xp, fp] = &mut vecs;
+    let [x, v, a, xt, vt, xi, fint, fext, r, dx, xp, fp, a1, a2] = &mut vecs;
     let [m, c, klin, kt, keff, mfac] = &mut mats;
     let b = Bufs {
         x,
@@ -409,6 +451,8 @@ fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
         dx,
         xp,
         fp,
+        a1,
+        a2,
         m: m.as_flattened_mut(),
         c: c.as_flattened_mut(),
         klin: klin.as_flattened_mut(),
@@ -417,20 +461,25 @@ fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
         mfac: mfac.as_flattened_mut(),
     };
     let mut lin = Small::<N>;
-    let mut core = Core {
+    let mut core = Core::<_, N> {
         s: settings,
         n: N,
         b,
         lin: &mut lin,
+        hist: 0,
     };
     core.run(system, args, observer, last)
 }
 
-struct Core<'a, L: LinearSolve> {
+/// The Newmark loop over scratch buffers; `N > 0` fixes the dimension at compile time (the
+/// stack path), `N = 0` takes it from `n` (the faer path).
+struct Core<'a, L: LinearSolve, const N: usize> {
     s: &'a NewmarkSettings,
     n: usize,
     b: Bufs<'a>,
     lin: &'a mut L,
+    /// Consecutive full grid steps since the last restart or partial step (predictor history).
+    hist: usize,
 }
 
 /// max without NaN handling (compiles to one `maxsd`); NaNs are caught separately.
@@ -448,7 +497,17 @@ fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-impl<L: LinearSolve> Core<'_, L> {
+impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
+    /// The dimension (a compile-time constant on the stack path).
+    #[inline(always)]
+    fn dim(&self) -> usize {
+        if N > 0 {
+            N
+        } else {
+            self.n
+        }
+    }
+
     #[inline(always)]
     fn run<S: SecondOrderSystem, O: SecondOrderObserver>(
         &mut self,
@@ -458,7 +517,7 @@ impl<L: LinearSolve> Core<'_, L> {
         last: Last<'_>,
     ) -> Result<NewmarkStats, IntegrationError> {
         let Args { t0, x0, v0, t_end } = args;
-        let n = self.n;
+        let n = self.dim();
         let dt = self.s.dt;
         let stride = self.s.stride;
         let mut stats = NewmarkStats::default();
@@ -572,7 +631,8 @@ impl<L: LinearSolve> Core<'_, L> {
         system: &S,
         t: f64,
     ) -> Result<(), IntegrationError> {
-        let n = self.n;
+        let n = self.dim();
+        self.hist = 0;
         let b = &mut self.b;
         system.external_force(t, b.fext);
         system.internal_force(t, b.x, b.fint, None);
@@ -603,34 +663,54 @@ impl<L: LinearSolve> Core<'_, L> {
         h: f64,
         grid_step: bool,
     ) -> Result<usize, IntegrationError> {
-        let n = self.n;
-        let beta = self.s.beta;
-        let gamma = self.s.gamma;
-        let bh2 = beta * h * h;
-        let gh = gamma * h;
+        let n = self.dim();
+        let nn = n * n;
+        let st = self.s;
+        let bh2 = st.beta * h * h;
+        let gh = st.gamma * h;
+        let p1 = h * h * (0.5 - st.beta);
+        let p2 = h * (1.0 - st.gamma);
+        // Predictor: extrapolation through the accelerations of the last grid points (only
+        // over equal steps of the current segment).
+        let order = if grid_step {
+            self.hist.min(st.predictor_order)
+        } else {
+            0
+        };
+        let residual_test = st.convergence == Convergence::IncrementAndResidual;
+        let fd = st.tangent == Tangent::FiniteDifference;
         let b = &mut self.b;
-        let p1 = h * h * (0.5 - beta);
-        let p2 = h * (1.0 - gamma);
+        // Views of length n (a constant on the small path: no bounds checks, unrolled loops).
+        let (x, v, a) = (&mut b.x[..n], &mut b.v[..n], &mut b.a[..n]);
+        let (a1, a2) = (&mut b.a1[..n], &mut b.a2[..n]);
+        let (xt, vt, xi) = (&mut b.xt[..n], &mut b.vt[..n], &mut b.xi[..n]);
+        // `ai`: the Newton iterate of a_{n+1}; `r`: the residual, then the increment.
+        let (ai, r) = (&mut b.fp[..n], &mut b.r[..n]);
+        let (fint, fext) = (&mut b.fint[..n], &mut b.fext[..n]);
+        let (m, c, klin) = (&b.m[..nn], &b.c[..nn], &b.klin[..nn]);
+        let (kt, keff) = (&mut b.kt[..nn], &mut b.keff[..nn]);
         for i in 0..n {
-            b.xt[i] = b.x[i] + h * b.v[i] + p1 * b.a[i];
-            b.vt[i] = b.v[i] + p2 * b.a[i];
-            // Predictor a_{n+1} = a_n; the iterate is kept in `fp`.
-            b.fp[i] = b.a[i];
+            xt[i] = x[i] + h * v[i] + p1 * a[i];
+            vt[i] = v[i] + p2 * a[i];
+            ai[i] = match order {
+                0 => a[i],
+                1 => 2.0 * a[i] - a1[i],
+                _ => 3.0 * (a[i] - a1[i]) + a2[i],
+            };
         }
-        system.external_force(t_new, b.fext);
-        let fd = self.s.tangent == Tangent::FiniteDifference;
+        system.external_force(t_new, fext);
         let mut rnorm = f64::NAN;
-        for iter in 1..=self.s.max_iterations {
+        for iter in 1..=st.max_iterations {
             for i in 0..n {
-                b.xi[i] = b.xt[i] + bh2 * b.fp[i];
+                xi[i] = xt[i] + bh2 * ai[i];
             }
             if fd {
-                system.internal_force(t_new, b.xi, b.fint, None);
-                fd_tangent(system, t_new, n, b.xi, b.fint, b.xp, b.dx, b.kt);
+                system.internal_force(t_new, xi, fint, None);
+                fd_tangent(system, t_new, n, xi, fint, b.xp, b.dx, kt);
             } else {
-                system.internal_force(t_new, b.xi, b.fint, Some(&mut *b.kt));
+                system.internal_force(t_new, xi, fint, Some(&mut *kt));
             }
-            // Residual and force scale.
+            // Residual M a + C v + f_int − f_ext, and the force scale of the residual test.
             let mut scale = 0.0f64;
             let mut nan_check = 0.0f64;
             rnorm = 0.0;
@@ -638,56 +718,49 @@ impl<L: LinearSolve> Core<'_, L> {
                 let mut ma = 0.0;
                 let mut cv = 0.0;
                 for j in 0..n {
-                    let aj = b.fp[j];
-                    ma += b.m[i * n + j] * aj;
-                    cv += b.c[i * n + j] * (b.vt[j] + gh * aj);
+                    ma += m[i * n + j] * ai[j];
+                    cv += c[i * n + j] * (vt[j] + gh * ai[j]);
                 }
-                let ri = ma + cv + b.fint[i] - b.fext[i];
-                b.r[i] = -ri;
-                scale = fmax(
-                    fmax(scale, ma.abs()),
-                    fmax(fmax(cv.abs(), b.fint[i].abs()), b.fext[i].abs()),
-                );
+                let ri = ma + cv + fint[i] - fext[i];
+                r[i] = -ri;
+                if residual_test {
+                    scale = fmax(
+                        fmax(scale, ma.abs()),
+                        fmax(fmax(cv.abs(), fint[i].abs()), fext[i].abs()),
+                    );
+                }
                 rnorm = fmax(rnorm, ri.abs());
                 nan_check += ri;
             }
             if !nan_check.is_finite() {
                 return Err(IntegrationError::NonFinite { t: t_new });
             }
-            let mut res_ok = rnorm <= self.s.residual_tol * scale + self.s.residual_atol;
+            let mut res_ok = !residual_test || rnorm <= st.residual_tol * scale + st.residual_atol;
             if !res_ok && iter > 1 {
                 // Round-off floor, only needed when forces nearly cancel.
                 let mut floor = 0.0f64;
                 for i in 0..n {
                     let mut fl = 0.0;
                     for j in 0..n {
-                        let aj = b.fp[j];
-                        fl += (b.m[i * n + j] * aj).abs()
-                            + (b.c[i * n + j] * (b.vt[j] + gh * aj)).abs()
-                            + (b.kt[i * n + j] * b.xi[j]).abs();
+                        fl += (m[i * n + j] * ai[j]).abs()
+                            + (c[i * n + j] * (vt[j] + gh * ai[j])).abs()
+                            + (kt[i * n + j] * xi[j]).abs();
                     }
                     floor = fmax(floor, fl);
                 }
-                res_ok =
-                    rnorm <= self.s.residual_tol * scale + self.s.residual_atol + ROUNDOFF * floor;
+                res_ok = rnorm <= st.residual_tol * scale + st.residual_atol + ROUNDOFF * floor;
             }
             // Newton matrix M + γh C + βh² K_t.
             if grid_step {
-                for ((e, l), k) in b.keff.iter_mut().zip(b.klin.iter()).zip(b.kt.iter()) {
-                    *e = l + bh2 * k;
+                for k in 0..nn {
+                    keff[k] = klin[k] + bh2 * kt[k];
                 }
             } else {
-                for (((e, m), c), k) in b
-                    .keff
-                    .iter_mut()
-                    .zip(b.m.iter())
-                    .zip(b.c.iter())
-                    .zip(b.kt.iter())
-                {
-                    *e = m + gh * c + bh2 * k;
+                for k in 0..nn {
+                    keff[k] = m[k] + gh * c[k] + bh2 * kt[k];
                 }
             }
-            if !self.lin.solve(n, b.keff, b.r) {
+            if !self.lin.solve(n, keff, r) {
                 return Err(IntegrationError::SingularMatrix {
                     matrix: "effective stiffness",
                     t: t_new,
@@ -697,27 +770,28 @@ impl<L: LinearSolve> Core<'_, L> {
             let mut xnorm = 0.0f64;
             let mut stepnorm = 0.0f64;
             for i in 0..n {
-                b.fp[i] += b.r[i];
-                let xn = b.xt[i] + bh2 * b.fp[i];
-                dnorm = fmax(dnorm, (bh2 * b.r[i]).abs());
+                ai[i] += r[i];
+                let xn = xt[i] + bh2 * ai[i];
+                dnorm = fmax(dnorm, (bh2 * r[i]).abs());
                 xnorm = fmax(xnorm, xn.abs());
-                stepnorm = fmax(stepnorm, (xn - b.x[i]).abs());
+                stepnorm = fmax(stepnorm, (xn - x[i]).abs());
             }
-            let inc_ok =
-                dnorm <= self.s.increment_tol * xnorm.max(stepnorm) + self.s.increment_atol;
+            let inc_ok = dnorm <= st.increment_tol * fmax(xnorm, stepnorm) + st.increment_atol;
             if inc_ok && res_ok {
+                self.hist = if grid_step { self.hist + 1 } else { 0 };
                 for i in 0..n {
-                    let ai = b.fp[i];
-                    b.a[i] = ai;
-                    b.v[i] = b.vt[i] + gh * ai;
-                    b.x[i] = b.xt[i] + bh2 * ai;
+                    a2[i] = a1[i];
+                    a1[i] = a[i];
+                    a[i] = ai[i];
+                    v[i] = vt[i] + gh * ai[i];
+                    x[i] = xt[i] + bh2 * ai[i];
                 }
                 return Ok(iter);
             }
         }
         Err(IntegrationError::NewtonDiverged {
             t: t_new,
-            iterations: self.s.max_iterations,
+            iterations: st.max_iterations,
             residual: rnorm,
         })
     }

@@ -5,8 +5,8 @@
 mod common;
 
 use bearing_integrators::{
-    IntegrationError, LinearSolver, Newmark, NewmarkSettings, NullObserver, SecondOrderObserver,
-    SecondOrderRecorder, SecondOrderSystem, Tangent,
+    Convergence, IntegrationError, LinearSolver, Newmark, NewmarkSettings, NullObserver,
+    SecondOrderObserver, SecondOrderRecorder, SecondOrderSystem, Tangent,
 };
 use common::{order, sdof_exact, Linear, Sdof};
 use std::f64::consts::PI;
@@ -534,6 +534,13 @@ fn bad_settings_and_inputs_are_errors() {
         }),
         "residual_tol"
     );
+    assert_eq!(
+        field(NewmarkSettings {
+            predictor_order: 3,
+            ..d.clone()
+        }),
+        "predictor_order"
+    );
 
     let mut sys = Sdof::new(1.0, 0.0, 0.0, 0.0);
     let mut nm = newmark(1e-3);
@@ -627,6 +634,10 @@ fn defaults_are_the_documented_values() {
         (d.tangent, d.linear_solver),
         (Tangent::Analytic, LinearSolver::Auto)
     );
+    assert_eq!(
+        (d.convergence, d.predictor_order),
+        (Convergence::Increment, 2)
+    );
     assert!(d.validate().is_ok());
 }
 
@@ -659,4 +670,75 @@ fn initial_acceleration_solves_equation_of_motion() {
         .unwrap();
     let expected = 2.0 - sys.c * 1.0 - sys.k * 0.5;
     assert!((first_a - expected).abs() < 1e-14);
+}
+
+/// Newton iterations per step of the cubic chain (dim 3) under `settings`, and its record.
+fn chain_iterations(settings: NewmarkSettings) -> (f64, usize, SecondOrderRecorder) {
+    let n = 3;
+    let mut sys = CubicChain { n };
+    let x0: Vec<f64> = (0..n).map(|i| 0.1 * (i as f64 + 1.0).sin()).collect();
+    let v0: Vec<f64> = (0..n).map(|i| 0.2 * (i as f64 * 0.7).cos()).collect();
+    let mut rec = SecondOrderRecorder::with_capacity(n, 2001);
+    let st = Newmark::new(settings)
+        .unwrap()
+        .integrate(&mut sys, 0.0, &x0, &v0, 2.0, &mut rec)
+        .unwrap();
+    (
+        st.newton_iterations as f64 / st.steps as f64,
+        st.max_newton_iterations,
+        rec,
+    )
+}
+
+/// The convergence test and the predictor change how many Newton iterations a step takes, not
+/// where it converges: every combination lands on the same solution of the nonlinear chain to
+/// far below the 1e-10 increment tolerance, and the extrapolating predictor with the increment
+/// test needs one iteration on most steps.
+#[test]
+fn convergence_test_and_predictor_change_iterations_not_the_solution() {
+    let base = NewmarkSettings {
+        dt: 1e-3,
+        ..Default::default()
+    };
+    let reference = NewmarkSettings {
+        convergence: Convergence::IncrementAndResidual,
+        predictor_order: 0,
+        increment_tol: 1e-14,
+        residual_tol: 1e-14,
+        ..base.clone()
+    };
+    let (it_ref, _, rec_ref) = chain_iterations(reference);
+    let scale = rec_ref.x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut per_step = Vec::new();
+    for convergence in [Convergence::Increment, Convergence::IncrementAndResidual] {
+        for predictor_order in 0..=2 {
+            let (it, max_it, rec) = chain_iterations(NewmarkSettings {
+                convergence,
+                predictor_order,
+                ..base.clone()
+            });
+            let d = rec
+                .x
+                .iter()
+                .zip(&rec_ref.x)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            eprintln!(
+                "{convergence:?}, predictor order {predictor_order}: {it:.3} iterations per step \
+                 (max {max_it}), max |x - reference| = {d:.2e} (scale {scale:.2e})"
+            );
+            assert!(
+                d <= 1e-14 * scale,
+                "{convergence:?} {predictor_order}: {d:e}"
+            );
+            per_step.push((convergence, predictor_order, it));
+        }
+    }
+    eprintln!("reference (both tests at 1e-14, order 0): {it_ref:.3} iterations per step");
+    let get = |c, p| per_step.iter().find(|x| x.0 == c && x.1 == p).map(|x| x.2);
+    let one = get(Convergence::Increment, 2).unwrap();
+    // Mostly one iteration with the default; the residual test forces at least two.
+    assert!(one <= 1.15, "default: {one} iterations per step");
+    assert!(get(Convergence::IncrementAndResidual, 2).unwrap() >= 2.0);
+    // Extrapolation helps: order 2 needs fewer iterations than taking a_n.
+    assert!(one < get(Convergence::Increment, 0).unwrap());
 }

@@ -173,7 +173,7 @@ impl SpectrumAnalyzer {
         self.spec_buf2.clear();
         self.spec_buf2
             .extend(self.spec_buf[..nb].iter().enumerate().map(|(k, &c)| {
-                let nyq = n % 2 == 0 && k == n / 2;
+                let nyq = n.is_multiple_of(2) && k == n / 2;
                 if k == 0 || nyq || !in_band(k) {
                     zero
                 } else {

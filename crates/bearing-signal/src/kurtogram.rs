@@ -451,7 +451,7 @@ impl SpectrumAnalyzer {
             .map(|(k, (&a, &b))| {
                 let a = a / ns;
                 // DC and Nyquist bins are real: Gaussian reference 3 instead of 2.
-                let real_bin = k == 0 || (segment_len % 2 == 0 && k == segment_len / 2);
+                let real_bin = k == 0 || (segment_len.is_multiple_of(2) && k == segment_len / 2);
                 if a <= 0.0 {
                     0.0
                 } else {

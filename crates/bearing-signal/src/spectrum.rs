@@ -279,7 +279,7 @@ impl SpectrumAnalyzer {
     pub(crate) fn inverse_from_buf2(&mut self, n: usize, out: &mut [f64]) -> Result<()> {
         let plan = self.planner.plan_fft_inverse(n);
         self.spec_buf2[0].im = 0.0;
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             self.spec_buf2[n / 2].im = 0.0;
         }
         let need = plan.get_scratch_len();
@@ -389,7 +389,7 @@ impl SpectrumAnalyzer {
         self.put_window(options.window, m, w);
         let scale = 1.0 / (sample_rate_hz * w2 * n_segments as f64);
         for (k, a) in acc.iter_mut().enumerate() {
-            let edge = k == 0 || (m % 2 == 0 && k == m / 2);
+            let edge = k == 0 || (m.is_multiple_of(2) && k == m / 2);
             *a *= if edge { scale } else { 2.0 * scale };
         }
         Ok(PowerSpectralDensity {
@@ -410,7 +410,7 @@ pub(crate) fn scale_amplitude(spec: &[Complex64], n_fft: usize, win_sum: f64) ->
     spec.iter()
         .enumerate()
         .map(|(k, c)| {
-            let edge = k == 0 || (n_fft % 2 == 0 && k == n_fft / 2);
+            let edge = k == 0 || (n_fft.is_multiple_of(2) && k == n_fft / 2);
             c.norm() * if edge { inv } else { 2.0 * inv }
         })
         .collect()

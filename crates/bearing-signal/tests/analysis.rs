@@ -278,7 +278,7 @@ fn naive_analytic(x: &[f64]) -> Vec<(f64, f64)> {
         }
     }
     let h = |k: usize| -> f64 {
-        if k == 0 || (n % 2 == 0 && k == n / 2) {
+        if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
             1.0
         } else if k < n.div_ceil(2) {
             2.0
@@ -324,7 +324,7 @@ fn naive_envelope_spectrum(x: &[f64], lo: usize, hi: usize) -> Vec<f64> {
                 0.0
             };
         }
-        if k == 0 || (n % 2 == 0 && k == n / 2) {
+        if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
             1.0
         } else if positive {
             2.0
@@ -354,7 +354,7 @@ fn naive_envelope_spectrum(x: &[f64], lo: usize, hi: usize) -> Vec<f64> {
     (0..=n / 2)
         .map(|k| {
             let (re, im) = dft(&ew, k);
-            let edge = k == 0 || (n % 2 == 0 && k == n / 2);
+            let edge = k == 0 || (n.is_multiple_of(2) && k == n / 2);
             re.hypot(im) / ws * if edge { 1.0 } else { 2.0 }
         })
         .collect()

@@ -99,7 +99,7 @@ pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
         if want_y {
             ay.push(s.a_m_s2[1]);
         }
-        if record_forces && s.index % FORCE_STRIDE == 0 {
+        if record_forces && s.index.is_multiple_of(FORCE_STRIDE) {
             for j in 0..nb {
                 forces[j].push(s.ball_forces_n.get(j).copied().unwrap_or(0.0));
                 angles[j].push(s.model.ball_angle_rad(j, s.t_s));

@@ -55,7 +55,7 @@ pub fn hilbert_envelope(x: &[f64]) -> Vec<f64> {
     fwd.process(&mut buf.clone(), &mut spec).expect("fft");
     let last = spec.len() - 1;
     for (k, c) in spec.iter_mut().enumerate() {
-        if k == 0 || (n % 2 == 0 && k == last) {
+        if k == 0 || (n.is_multiple_of(2) && k == last) {
             *c = Complex::new(0.0, 0.0);
         } else {
             *c = Complex::new(c.im, -c.re); // × (−i)
