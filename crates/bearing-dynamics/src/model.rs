@@ -194,7 +194,7 @@ impl BearingModel {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn rotation(&self, t: f64) -> (f64, f64) {
         let (tc, c, s) = self.trig.get();
         if tc.to_bits() == t.to_bits() {
@@ -303,7 +303,7 @@ impl BearingModel {
     }
 
     /// External force m g e_x + F(t), N.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn eval_external(&self, t: f64) -> [f64; 2] {
         let (c, s) = self.rotation(t);
@@ -312,7 +312,7 @@ impl BearingModel {
     }
 
     /// Acceleration (ẍ, ÿ) at (t, x, y, ẋ, ẏ), m/s².
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn acceleration(&self, t: f64, x: f64, y: f64, vx: f64, vy: f64) -> [f64; 2] {
         let (fi, _) = self.eval_internal(t, x, y, false);
@@ -405,6 +405,7 @@ fn ball_sums_lanes<const TANGENT: bool>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
+#[inline]
 fn ball_sums_avx2<const TANGENT: bool>(
     bc: &[f64],
     bs: &[f64],
@@ -422,9 +423,9 @@ fn ball_sums_avx2<const TANGENT: bool>(
     };
     // Macros, not helper functions: a nested function would not inherit the target feature.
     macro_rules! load {
-        // Lane l = ch[l] (set_pd takes the highest lane first); compiles to one `vmovupd`.
-        ($ch:expr) => {
-            _mm256_set_pd($ch[3], $ch[2], $ch[1], $ch[0])
+        // Lane l = v[j + l] (set_pd takes the highest lane first); compiles to one `vmovupd`.
+        ($v:expr, $j:expr) => {
+            _mm256_set_pd($v[$j + 3], $v[$j + 2], $v[$j + 1], $v[$j])
         };
     }
     macro_rules! hsum {
@@ -441,12 +442,10 @@ fn ball_sums_avx2<const TANGENT: bool>(
     let (xsv, ysv) = (_mm256_set1_pd(xs), _mm256_set1_pd(ys));
     let (zero, three_halves) = (_mm256_setzero_pd(), _mm256_set1_pd(1.5));
     let mut acc = [zero; 5];
-    let chunks = bc
-        .chunks_exact(LANES)
-        .zip(bs.chunks_exact(LANES))
-        .zip(ks.chunks_exact(LANES).zip(gs.chunks_exact(LANES)));
-    for ((bc, bs), (ks, gs)) in chunks {
-        let (bc, bs, ks, gs) = (load!(bc), load!(bs), load!(ks), load!(gs));
+    let n = bc.len() / LANES * LANES;
+    let (bc, bs, ks, gs) = (&bc[..n], &bs[..n], &ks[..n], &gs[..n]);
+    for j in (0..n).step_by(LANES) {
+        let (bc, bs, ks, gs) = (load!(bc, j), load!(bs, j), load!(ks, j), load!(gs, j));
         let c = _mm256_sub_pd(_mm256_mul_pd(bc, c0v), _mm256_mul_pd(bs, s0v));
         let sn = _mm256_add_pd(_mm256_mul_pd(bs, c0v), _mm256_mul_pd(bc, s0v));
         let p = _mm256_add_pd(_mm256_mul_pd(xsv, c), _mm256_mul_pd(ysv, sn));
@@ -524,7 +523,7 @@ impl SecondOrderSystem for BearingModel {
         c.copy_from_slice(&[self.damping, 0.0, 0.0, self.damping]);
     }
 
-    #[inline]
+    #[inline(always)]
     fn internal_force(&self, t: f64, x: &[f64], force: &mut [f64], tangent: Option<&mut [f64]>) {
         let want = tangent.is_some();
         let (f, k) = self.eval_internal(t, x[0], x[1], want);
@@ -538,7 +537,7 @@ impl SecondOrderSystem for BearingModel {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn external_force(&self, t: f64, force: &mut [f64]) {
         let f = self.eval_external(t);
         force[0] = f[0];
@@ -559,7 +558,7 @@ impl FirstOrderSystem for BearingModel {
         4
     }
 
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let a = self.acceleration(t, y[0], y[1], y[2], y[3]);
         dydt[0] = y[2];
@@ -606,7 +605,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
         /// The AVX2 path gives the same bits as the portable lanes, and both equal a branchy
-        /// ball-by-ball sum (any order) to round-off; padding balls contribute nothing.
+        /// ball-by-ball sum (another order) to round-off; padding balls contribute nothing.
         #[test]
         fn simd_and_portable_ball_sums_agree(
             n in 3usize..20, th0 in 0.0f64..6.3, wt in -60.0f64..60.0,
@@ -627,7 +626,10 @@ mod tests {
             let mut naive = [0.0f64; 5];
             let mut mag = [0.0f64; 5];
             for j in 0..n {
-                let (s, c) = (std::f64::consts::TAU * j as f64 / n as f64 + th0 + wt).sin_cos();
+                // The same directions (angle addition); what differs is the sum order, the
+                // branch and δ^{3/2} by `powf`.
+                let c = bc[j] * c0 - bs[j] * s0;
+                let s = bs[j] * c0 + bc[j] * s0;
                 let d = x * c + y * s - gs[j];
                 if d > 0.0 {
                     let q = ks[j] * d.powf(1.5);
@@ -640,8 +642,7 @@ mod tests {
                 }
             }
             for i in 0..5 {
-                // The rotation by angle addition and the sum order differ: a few ulp of the
-                // magnitudes summed.
+                // A few ulp of the magnitudes summed.
                 prop_assert!((lanes[i] - naive[i]).abs() <= 1e-13 * mag[i] + 1e-300,
                     "component {i}: {} vs {}", lanes[i], naive[i]);
             }

@@ -39,7 +39,7 @@ impl FastRotation {
     }
 
     /// (cos a, sin a).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn cos_sin(&self, a: f64) -> (f64, f64) {
         if a.is_nan() || a.abs() >= LIMIT {
             let (s, c) = a.sin_cos();

@@ -60,6 +60,7 @@ pub mod newmark;
 pub mod observer;
 pub mod problem;
 pub mod rk45;
+mod simd;
 
 pub use error::IntegrationError;
 pub use newmark::{Convergence, LinearSolver, Newmark, NewmarkSettings, NewmarkStats, Tangent};

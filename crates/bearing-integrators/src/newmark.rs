@@ -293,6 +293,15 @@ impl Newmark {
         if use_small {
             match n {
                 1 => run_small::<1, S, O>(&settings, system, args, observer, last),
+                #[cfg(target_arch = "x86_64")]
+                2 if crate::simd::avx2_available() => {
+                    // SAFETY: `avx2_available` checked the CPU, the precondition of calling a
+                    // function compiled with `target_feature(enable = "avx2")`.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        run_small_avx2::<2, S, O>(&settings, system, args, observer, last)
+                    }
+                }
                 2 => run_small::<2, S, O>(&settings, system, args, observer, last),
                 3 => run_small::<3, S, O>(&settings, system, args, observer, last),
                 _ => run_small::<4, S, O>(&settings, system, args, observer, last),
@@ -338,16 +347,16 @@ fn check_inputs(
 }
 
 #[derive(Clone, Copy)]
-struct Args<'a> {
-    t0: f64,
-    x0: &'a [f64],
-    v0: &'a [f64],
-    t_end: f64,
+pub(crate) struct Args<'a> {
+    pub(crate) t0: f64,
+    pub(crate) x0: &'a [f64],
+    pub(crate) v0: &'a [f64],
+    pub(crate) t_end: f64,
 }
 
-struct Last<'a> {
-    t: &'a mut f64,
-    state: &'a mut Vec<f64>,
+pub(crate) struct Last<'a> {
+    pub(crate) t: &'a mut f64,
+    pub(crate) state: &'a mut Vec<f64>,
 }
 
 struct Bufs<'a> {
@@ -426,18 +435,54 @@ impl<'a> Bufs<'a> {
     }
 }
 
+/// The stack path for dimension N (its own function per N).
 #[inline(never)]
-fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
+pub(crate) fn run_small<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
     settings: &NewmarkSettings,
     system: &mut S,
     args: Args<'_>,
     observer: &mut O,
     last: Last<'_>,
 ) -> Result<NewmarkStats, IntegrationError> {
-    let mut vecs = [[0.0f64; N]; NVEC];
-    let mut mats = [[[0.0f64; N]; N]; NMAT];
-    let [x, v, a, xt, vt, xi, fint, fext, r, dx, xp, fp, a1, a2] = &mut vecs;
-    let [m, c, klin, kt, keff, mfac] = &mut mats;
+    run_small_impl::<N, S, O>(settings, system, args, observer, last)
+}
+
+/// [`run_small`] compiled with AVX2 enabled, for the system's force evaluation inlined into it.
+/// Separate multiplies and adds (no FMA): the same bits as [`run_small`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+pub(crate) fn run_small_avx2<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
+    settings: &NewmarkSettings,
+    system: &mut S,
+    args: Args<'_>,
+    observer: &mut O,
+    last: Last<'_>,
+) -> Result<NewmarkStats, IntegrationError> {
+    run_small_impl::<N, S, O>(settings, system, args, observer, last)
+}
+
+#[inline(always)]
+fn run_small_impl<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
+    settings: &NewmarkSettings,
+    system: &mut S,
+    args: Args<'_>,
+    observer: &mut O,
+    last: Last<'_>,
+) -> Result<NewmarkStats, IntegrationError> {
+    // One local array per buffer (not one block), so that once everything is inlined the
+    // compiler can keep them in registers; the observer gets copies (see `observe`).
+    let z = [0.0f64; N];
+    let (mut x, mut v, mut a, mut xt, mut vt, mut xi, mut fint) = (z, z, z, z, z, z, z);
+    let (mut fext, mut r, mut dx, mut xp, mut fp, mut a1, mut a2) = (z, z, z, z, z, z, z);
+    let zm = [[0.0f64; N]; N];
+    let (mut m, mut c, mut klin, mut kt, mut keff, mut mfac) = (zm, zm, zm, zm, zm, zm);
+    let (x, v, a, xt, vt, xi, fint) =
+        (&mut x, &mut v, &mut a, &mut xt, &mut vt, &mut xi, &mut fint);
+    let (fext, r, dx, xp, fp, a1, a2) = (
+        &mut fext, &mut r, &mut dx, &mut xp, &mut fp, &mut a1, &mut a2,
+    );
+    let (m, c, klin, kt, keff, mfac) = (&mut m, &mut c, &mut klin, &mut kt, &mut keff, &mut mfac);
     let b = Bufs {
         x,
         v,
@@ -516,13 +561,31 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         observer: &mut O,
         last: Last<'_>,
     ) -> Result<NewmarkStats, IntegrationError> {
-        let Args { t0, x0, v0, t_end } = args;
         let n = self.dim();
+        let mut stats = NewmarkStats::default();
+        let mut t = args.t0;
+        let result = self.run_steps(system, args, observer, &mut t, &mut stats);
+        *last.t = t;
+        last.state[..n].copy_from_slice(self.b.x);
+        last.state[n..2 * n].copy_from_slice(self.b.v);
+        last.state[2 * n..3 * n].copy_from_slice(self.b.a);
+        result.map(|()| stats)
+    }
+
+    /// The loop of [`run`](Self::run); `t` and `stats` stay valid after an error.
+    #[inline(always)]
+    fn run_steps<S: SecondOrderSystem, O: SecondOrderObserver>(
+        &mut self,
+        system: &mut S,
+        args: Args<'_>,
+        observer: &mut O,
+        t: &mut f64,
+        stats: &mut NewmarkStats,
+    ) -> Result<(), IntegrationError> {
+        let Args { t0, x0, v0, t_end } = args;
         let dt = self.s.dt;
         let stride = self.s.stride;
-        let mut stats = NewmarkStats::default();
-        let mut t = t0;
-        let result = (|| {
+        {
             self.b.x.copy_from_slice(x0);
             self.b.v.copy_from_slice(v0);
             system.mass(self.b.m);
@@ -554,7 +617,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             let mut bp = next(system, t0)?;
             system.enter_segment(t0, bp.unwrap_or(t_end));
             self.solve_acceleration(system, t0)?;
-            observer.observe(t0, self.b.x, self.b.v, self.b.a);
+            self.observe(observer, t0);
 
             // Grid: last k with t0 + k dt ≤ t_end (within tolerance).
             let span = t_end - t0;
@@ -582,13 +645,13 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
                         _ => (t_target, false),
                     };
                     let full = at_grid_start && on_grid && stop == t_target;
-                    let h = if full { dt } else { stop - t };
+                    let h = if full { dt } else { stop - *t };
                     let iters = self.step(system, stop, h, full)?;
                     stats.steps += 1;
                     stats.substeps += usize::from(!full);
                     stats.newton_iterations += iters;
                     stats.max_newton_iterations = stats.max_newton_iterations.max(iters);
-                    t = stop;
+                    *t = stop;
                     at_grid_start = false;
                     if hits_bp {
                         stats.breakpoints_crossed += 1;
@@ -608,24 +671,35 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
                     until_observe -= 1;
                     if until_observe == 0 {
                         until_observe = stride;
-                        observer.observe(t, self.b.x, self.b.v, self.b.a);
+                        self.observe(observer, *t);
                     }
                 }
                 if pending_restart {
-                    system.enter_segment(t, bp.unwrap_or(t_end));
-                    self.solve_acceleration(system, t)?;
+                    system.enter_segment(*t, bp.unwrap_or(t_end));
+                    self.solve_acceleration(system, *t)?;
                 }
             }
             Ok(())
-        })();
-        *last.t = t;
-        last.state[..n].copy_from_slice(self.b.x);
-        last.state[n..2 * n].copy_from_slice(self.b.v);
-        last.state[2 * n..3 * n].copy_from_slice(self.b.a);
-        result.map(|()| stats)
+        }
+    }
+
+    /// Hands (t, x, v, a) to the observer; on the stack path as copies, so the state itself
+    /// never escapes into the (not inlined) observer and can stay in registers.
+    #[inline(always)]
+    fn observe<O: SecondOrderObserver>(&self, observer: &mut O, t: f64) {
+        if N > 0 {
+            let mut s = [[0.0f64; N]; 3];
+            s[0].copy_from_slice(&self.b.x[..N]);
+            s[1].copy_from_slice(&self.b.v[..N]);
+            s[2].copy_from_slice(&self.b.a[..N]);
+            observer.observe(t, &s[0], &s[1], &s[2]);
+        } else {
+            observer.observe(t, self.b.x, self.b.v, self.b.a);
+        }
     }
 
     /// a = M⁻¹ (f_ext(t) − C v − f_int(t, x)).
+    #[inline(always)]
     fn solve_acceleration<S: SecondOrderSystem>(
         &mut self,
         system: &S,
@@ -799,6 +873,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
 
 /// Forward-difference tangent K[i][j] ≈ (f_i(x + h_j e_j) − f_i(x)) / h_j.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn fd_tangent<S: SecondOrderSystem>(
     system: &S,
     t: f64,

@@ -322,18 +322,27 @@ impl Rk45 {
         }
         let mut last_t = t0;
         let mut last_h = f64::NAN;
-        let result = run(
-            &self.settings,
-            &mut self.scratch,
-            n,
-            system,
-            t0,
-            y0,
-            t_end,
-            observer,
-            &mut last_t,
-            &mut last_h,
-        );
+        let (st, scratch) = (&self.settings, &mut self.scratch[..]);
+        let (lt, lh) = (&mut last_t, &mut last_h);
+        // Small dimensions get their own copy with the dimension a constant (unrolled loops,
+        // no bounds checks); the arithmetic is the same, so are the results.
+        let simd = crate::simd::avx2_available();
+        let result = match (n, simd) {
+            (1, _) => run::<1, S, O>(st, scratch, n, system, t0, y0, t_end, observer, lt, lh),
+            (2, _) => run::<2, S, O>(st, scratch, n, system, t0, y0, t_end, observer, lt, lh),
+            (3, _) => run::<3, S, O>(st, scratch, n, system, t0, y0, t_end, observer, lt, lh),
+            #[cfg(target_arch = "x86_64")]
+            (4, true) => {
+                // SAFETY: `avx2_available` checked the CPU, the precondition of calling a
+                // function compiled with `target_feature(enable = "avx2")`.
+                #[allow(unsafe_code)]
+                unsafe {
+                    run_avx2::<4, S, O>(st, scratch, n, system, t0, y0, t_end, observer, lt, lh)
+                }
+            }
+            (4, _) => run::<4, S, O>(st, scratch, n, system, t0, y0, t_end, observer, lt, lh),
+            _ => run::<0, S, O>(st, scratch, n, system, t0, y0, t_end, observer, lt, lh),
+        };
         self.last_t = last_t;
         self.last_h = last_h;
         result
@@ -354,12 +363,13 @@ const LN_1E_4: f64 = -9.210_340_371_976_184;
 /// Position of the `y` buffer in the scratch: [k1..k7, y, y1, ytmp, r2..r5, ys, dys, spare].
 const Y_SLOT: usize = 7;
 
+/// [`run_impl`] as its own function (one copy per dimension).
+#[inline(never)]
 #[allow(clippy::too_many_arguments)]
-#[allow(clippy::too_many_lines)]
-fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
+pub(crate) fn run<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
     st: &Rk45Settings,
     scratch: &mut [f64],
-    n: usize,
+    n_runtime: usize,
     system: &mut S,
     t0: f64,
     y0: &[f64],
@@ -368,6 +378,52 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
     last_t: &mut f64,
     last_h: &mut f64,
 ) -> Result<Rk45Stats, IntegrationError> {
+    run_impl::<N, S, O>(
+        st, scratch, n_runtime, system, t0, y0, t_end, observer, last_t, last_h,
+    )
+}
+
+/// [`run_impl`] compiled with AVX2 enabled: the state loops (4 components) become single
+/// vector operations, and whatever the system inlines into them too. Separate multiplies and
+/// adds (no FMA), so the results are bit-identical to [`run`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_avx2<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
+    st: &Rk45Settings,
+    scratch: &mut [f64],
+    n_runtime: usize,
+    system: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    observer: &mut O,
+    last_t: &mut f64,
+    last_h: &mut f64,
+) -> Result<Rk45Stats, IntegrationError> {
+    run_impl::<N, S, O>(
+        st, scratch, n_runtime, system, t0, y0, t_end, observer, last_t, last_h,
+    )
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_lines)]
+fn run_impl<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
+    st: &Rk45Settings,
+    scratch: &mut [f64],
+    n_runtime: usize,
+    system: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    observer: &mut O,
+    last_t: &mut f64,
+    last_h: &mut f64,
+) -> Result<Rk45Stats, IntegrationError> {
+    // N > 0: the dimension is the constant N (== n_runtime); N = 0: taken at run time.
+    let n = if N > 0 { N } else { n_runtime };
     let mut stats = Rk45Stats::default();
     let mut bufs = scratch.chunks_exact_mut(n);
     let mut next_buf = || bufs.next().unwrap_or_default();
@@ -390,6 +446,10 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
     let dys = next_buf();
     let _spare = next_buf();
     debug_assert_eq!(Y_SLOT, 7);
+    // Length-n views (a compile-time length when N > 0).
+    let (y, y1, yt) = (&mut y[..n], &mut y1[..n], &mut yt[..n]);
+    let (r2, r3, r4, r5) = (&mut r2[..n], &mut r3[..n], &mut r4[..n], &mut r5[..n]);
+    let (ys, dys) = (&mut ys[..n], &mut dys[..n]);
 
     let per = st.atol_per_component.as_deref();
     let atol = st.atol;
@@ -603,6 +663,7 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
             // Dense output onto the uniform grid.
             if grid {
                 let mut have_coeffs = false;
+                let inv_h = 1.0 / h_try;
                 loop {
                     let s = start_s + ks * interval_s;
                     if s > t_new + tol || s > t_end + tol {
@@ -617,7 +678,7 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
                             );
                             have_coeffs = true;
                         }
-                        let theta = (s - t) / h_try;
+                        let theta = (s - t) * inv_h;
                         let th1 = 1.0 - theta;
                         for i in 0..n {
                             ys[i] = yy[i]
@@ -629,7 +690,6 @@ fn run<S: FirstOrderSystem, O: FirstOrderObserver>(
                                 stats.evaluations += 1;
                             }
                             DenseDerivative::Interpolate => {
-                                let inv_h = 1.0 / h_try;
                                 let c3 = 1.0 - 2.0 * theta;
                                 let c4 = theta * (2.0 - 3.0 * theta);
                                 let c5 = 2.0 * theta * th1 * (1.0 - 2.0 * theta);
