@@ -402,11 +402,16 @@ fn ball_sums_lanes<const TANGENT: bool>(
 
 /// [`ball_sums_lanes`] with AVX2 intrinsics, the four lanes in one register: the same
 /// operations in the same order (separate multiplies and adds, no FMA), so the same bits.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`simd_available`]). The function is not itself compiled with
+/// the target feature, so that it can be inlined (`inline(always)`) into the integrators' AVX2
+/// loops, where the intrinsics become single instructions; called from anywhere else it is
+/// still correct, only slower.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn ball_sums_avx2<const TANGENT: bool>(
+#[allow(clippy::too_many_arguments, unsafe_code)]
+#[inline(always)]
+unsafe fn ball_sums_avx2<const TANGENT: bool>(
     bc: &[f64],
     bs: &[f64],
     ks: &[f64],
@@ -416,59 +421,64 @@ fn ball_sums_avx2<const TANGENT: bool>(
     xs: f64,
     ys: f64,
 ) -> [f64; 5] {
-    use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_max_pd, _mm256_mul_pd,
-        _mm256_set1_pd, _mm256_set_pd, _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_sub_pd,
-        _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
-    };
-    // Macros, not helper functions: a nested function would not inherit the target feature.
-    macro_rules! load {
-        // Lane l = v[j + l] (set_pd takes the highest lane first); compiles to one `vmovupd`.
-        ($v:expr, $j:expr) => {
-            _mm256_set_pd($v[$j + 3], $v[$j + 2], $v[$j + 1], $v[$j])
+    // SAFETY: the caller guarantees AVX2 (see above).
+    unsafe {
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_max_pd,
+            _mm256_mul_pd, _mm256_set1_pd, _mm256_set_pd, _mm256_setzero_pd, _mm256_sqrt_pd,
+            _mm256_sub_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
         };
-    }
-    macro_rules! hsum {
-        // (l0 + l1) + (l2 + l3), as in the portable path.
-        ($v:expr) => {{
-            let lo = _mm256_castpd256_pd128($v);
-            let hi = _mm256_extractf128_pd::<1>($v);
-            let s01 = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
-            let s23 = _mm_add_sd(hi, _mm_unpackhi_pd(hi, hi));
-            _mm_cvtsd_f64(_mm_add_pd(s01, s23))
-        }};
-    }
-    let (c0v, s0v) = (_mm256_set1_pd(c0), _mm256_set1_pd(s0));
-    let (xsv, ysv) = (_mm256_set1_pd(xs), _mm256_set1_pd(ys));
-    let (zero, three_halves) = (_mm256_setzero_pd(), _mm256_set1_pd(1.5));
-    let mut acc = [zero; 5];
-    let n = bc.len() / LANES * LANES;
-    let (bc, bs, ks, gs) = (&bc[..n], &bs[..n], &ks[..n], &gs[..n]);
-    for j in (0..n).step_by(LANES) {
-        let (bc, bs, ks, gs) = (load!(bc, j), load!(bs, j), load!(ks, j), load!(gs, j));
-        let c = _mm256_sub_pd(_mm256_mul_pd(bc, c0v), _mm256_mul_pd(bs, s0v));
-        let sn = _mm256_add_pd(_mm256_mul_pd(bs, c0v), _mm256_mul_pd(bc, s0v));
-        let p = _mm256_add_pd(_mm256_mul_pd(xsv, c), _mm256_mul_pd(ysv, sn));
-        let d = _mm256_max_pd(_mm256_sub_pd(p, gs), zero);
-        let kr = _mm256_mul_pd(ks, _mm256_sqrt_pd(d));
-        let q = _mm256_mul_pd(kr, d);
-        acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(q, c));
-        acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(q, sn));
-        if TANGENT {
-            let dq = _mm256_mul_pd(three_halves, kr);
-            let dqc = _mm256_mul_pd(dq, c);
-            acc[2] = _mm256_add_pd(acc[2], _mm256_mul_pd(dqc, c));
-            acc[3] = _mm256_add_pd(acc[3], _mm256_mul_pd(dqc, sn));
-            acc[4] = _mm256_add_pd(acc[4], _mm256_mul_pd(_mm256_mul_pd(dq, sn), sn));
+        // Macros, not helper functions: they expand inside this unsafe block.
+        macro_rules! load {
+            // Lane l = v[j + l] (set_pd takes the highest lane first); compiles to one `vmovupd`.
+            ($v:expr, $j:expr) => {
+                _mm256_set_pd($v[$j + 3], $v[$j + 2], $v[$j + 1], $v[$j])
+            };
         }
+        macro_rules! hsum {
+            // (l0 + l1) + (l2 + l3), as in the portable path.
+            ($v:expr) => {{
+                let lo = _mm256_castpd256_pd128($v);
+                let hi = _mm256_extractf128_pd::<1>($v);
+                let s01 = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
+                let s23 = _mm_add_sd(hi, _mm_unpackhi_pd(hi, hi));
+                _mm_cvtsd_f64(_mm_add_pd(s01, s23))
+            }};
+        }
+        let (c0v, s0v) = (_mm256_set1_pd(c0), _mm256_set1_pd(s0));
+        let (xsv, ysv) = (_mm256_set1_pd(xs), _mm256_set1_pd(ys));
+        let (zero, three_halves) = (_mm256_setzero_pd(), _mm256_set1_pd(1.5));
+        let mut acc = [zero; 5];
+        let n = bc.len() / LANES * LANES;
+        let (bc, bs, ks, gs) = (&bc[..n], &bs[..n], &ks[..n], &gs[..n]);
+        let mut j = 0;
+        while j < n {
+            let (bc, bs, ks, gs) = (load!(bc, j), load!(bs, j), load!(ks, j), load!(gs, j));
+            let c = _mm256_sub_pd(_mm256_mul_pd(bc, c0v), _mm256_mul_pd(bs, s0v));
+            let sn = _mm256_add_pd(_mm256_mul_pd(bs, c0v), _mm256_mul_pd(bc, s0v));
+            let p = _mm256_add_pd(_mm256_mul_pd(xsv, c), _mm256_mul_pd(ysv, sn));
+            let d = _mm256_max_pd(_mm256_sub_pd(p, gs), zero);
+            let kr = _mm256_mul_pd(ks, _mm256_sqrt_pd(d));
+            let q = _mm256_mul_pd(kr, d);
+            acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(q, c));
+            acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(q, sn));
+            if TANGENT {
+                let dq = _mm256_mul_pd(three_halves, kr);
+                let dqc = _mm256_mul_pd(dq, c);
+                acc[2] = _mm256_add_pd(acc[2], _mm256_mul_pd(dqc, c));
+                acc[3] = _mm256_add_pd(acc[3], _mm256_mul_pd(dqc, sn));
+                acc[4] = _mm256_add_pd(acc[4], _mm256_mul_pd(_mm256_mul_pd(dq, sn), sn));
+            }
+            j += LANES;
+        }
+        [
+            hsum!(acc[0]),
+            hsum!(acc[1]),
+            hsum!(acc[2]),
+            hsum!(acc[3]),
+            hsum!(acc[4]),
+        ]
     }
-    [
-        hsum!(acc[0]),
-        hsum!(acc[1]),
-        hsum!(acc[2]),
-        hsum!(acc[3]),
-        hsum!(acc[4]),
-    ]
 }
 
 /// Whether [`ball_sums`] may take the AVX2 path on this CPU.
@@ -501,8 +511,7 @@ fn ball_sums<const TANGENT: bool>(
     #[cfg(target_arch = "x86_64")]
     if simd {
         // SAFETY: `simd` is true only when `is_x86_feature_detected!("avx2")` said so for this
-        // CPU (set once in `BearingModel::new`), which is the precondition of calling a function
-        // compiled with `target_feature(enable = "avx2")`.
+        // CPU (set once in `BearingModel::new`), the precondition of `ball_sums_avx2`.
         #[allow(unsafe_code)]
         return unsafe { ball_sums_avx2::<TANGENT>(bc, bs, ks, gs, c0, s0, xs, ys) };
     }

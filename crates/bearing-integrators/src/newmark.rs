@@ -633,7 +633,8 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             let k_total = k_last + usize::from(partial_end);
 
             let mut until_observe = stride;
-            for k in 1..=k_total {
+            // Half-open ranges: `RangeInclusive` iteration costs more in this hot loop.
+            for k in 1..k_total + 1 {
                 let on_grid = k <= k_last;
                 let t_target = if on_grid { t0 + k as f64 * dt } else { t_end };
                 let mut at_grid_start = true;
