@@ -368,28 +368,34 @@ fn ball_sums_lanes<const TANGENT: bool>(
     xs: f64,
     ys: f64,
 ) -> [f64; 5] {
+    // The terms of ball j: [Q c, Q s, dQ c², dQ c s, dQ s²] with Q = (K δ) √δ, dQ = 1.5 (K √δ).
+    let terms = |j: usize| -> [f64; 5] {
+        let c = bc[j] * c0 - bs[j] * s0;
+        let sn = bs[j] * c0 + bc[j] * s0;
+        let d = (xs * c + ys * sn) - gs[j];
+        // max(δ, 0): a NaN δ gives 0, like `maxpd` and the Heaviside H(δ) of model.md §3.
+        let d = if d > 0.0 { d } else { 0.0 };
+        let r = d.sqrt();
+        let q = (ks[j] * d) * r;
+        if TANGENT {
+            let dq = 1.5 * (ks[j] * r);
+            let dqc = dq * c;
+            [q * c, q * sn, dqc * c, dqc * sn, (dq * sn) * sn]
+        } else {
+            [q * c, q * sn, 0.0, 0.0, 0.0]
+        }
+    };
+    // Lane l of the first chunk starts the accumulator (no add to zero: one add less on the
+    // critical path); the later chunks add to it.
+    let n = bc.len() / LANES * LANES;
     let mut acc = [[0.0f64; LANES]; 5];
-    let chunks = bc
-        .chunks_exact(LANES)
-        .zip(bs.chunks_exact(LANES))
-        .zip(ks.chunks_exact(LANES).zip(gs.chunks_exact(LANES)));
-    for ((bc, bs), (ks, gs)) in chunks {
-        for l in 0..LANES {
-            let c = bc[l] * c0 - bs[l] * s0;
-            let sn = bs[l] * c0 + bc[l] * s0;
-            let d = (xs * c + ys * sn) - gs[l];
-            // max(δ, 0): a NaN δ gives 0, like `maxpd` and the Heaviside H(δ) of model.md §3.
-            let d = if d > 0.0 { d } else { 0.0 };
-            let kr = ks[l] * d.sqrt();
-            let q = kr * d;
-            acc[0][l] += q * c;
-            acc[1][l] += q * sn;
-            if TANGENT {
-                let dq = 1.5 * kr;
-                let dqc = dq * c;
-                acc[2][l] += dqc * c;
-                acc[3][l] += dqc * sn;
-                acc[4][l] += (dq * sn) * sn;
+    for j in 0..n {
+        let t = terms(j);
+        for (a, t) in acc.iter_mut().zip(t) {
+            if j < LANES {
+                a[j] = t;
+            } else {
+                a[j % LANES] += t;
             }
         }
     }
@@ -448,26 +454,40 @@ unsafe fn ball_sums_avx2<const TANGENT: bool>(
         let (c0v, s0v) = (_mm256_set1_pd(c0), _mm256_set1_pd(s0));
         let (xsv, ysv) = (_mm256_set1_pd(xs), _mm256_set1_pd(ys));
         let (zero, three_halves) = (_mm256_setzero_pd(), _mm256_set1_pd(1.5));
-        let mut acc = [zero; 5];
         let n = bc.len() / LANES * LANES;
         let (bc, bs, ks, gs) = (&bc[..n], &bs[..n], &ks[..n], &gs[..n]);
-        let mut j = 0;
+        // The terms of the four balls from j, as in the portable path.
+        macro_rules! terms {
+            ($j:expr) => {{
+                let j = $j;
+                let (bc, bs, ks, gs) = (load!(bc, j), load!(bs, j), load!(ks, j), load!(gs, j));
+                let c = _mm256_sub_pd(_mm256_mul_pd(bc, c0v), _mm256_mul_pd(bs, s0v));
+                let sn = _mm256_add_pd(_mm256_mul_pd(bs, c0v), _mm256_mul_pd(bc, s0v));
+                let p = _mm256_add_pd(_mm256_mul_pd(xsv, c), _mm256_mul_pd(ysv, sn));
+                let d = _mm256_max_pd(_mm256_sub_pd(p, gs), zero);
+                let r = _mm256_sqrt_pd(d);
+                let q = _mm256_mul_pd(_mm256_mul_pd(ks, d), r);
+                if TANGENT {
+                    let dq = _mm256_mul_pd(three_halves, _mm256_mul_pd(ks, r));
+                    let dqc = _mm256_mul_pd(dq, c);
+                    [
+                        _mm256_mul_pd(q, c),
+                        _mm256_mul_pd(q, sn),
+                        _mm256_mul_pd(dqc, c),
+                        _mm256_mul_pd(dqc, sn),
+                        _mm256_mul_pd(_mm256_mul_pd(dq, sn), sn),
+                    ]
+                } else {
+                    [_mm256_mul_pd(q, c), _mm256_mul_pd(q, sn), zero, zero, zero]
+                }
+            }};
+        }
+        let mut acc = if n > 0 { terms!(0) } else { [zero; 5] };
+        let mut j = LANES;
         while j < n {
-            let (bc, bs, ks, gs) = (load!(bc, j), load!(bs, j), load!(ks, j), load!(gs, j));
-            let c = _mm256_sub_pd(_mm256_mul_pd(bc, c0v), _mm256_mul_pd(bs, s0v));
-            let sn = _mm256_add_pd(_mm256_mul_pd(bs, c0v), _mm256_mul_pd(bc, s0v));
-            let p = _mm256_add_pd(_mm256_mul_pd(xsv, c), _mm256_mul_pd(ysv, sn));
-            let d = _mm256_max_pd(_mm256_sub_pd(p, gs), zero);
-            let kr = _mm256_mul_pd(ks, _mm256_sqrt_pd(d));
-            let q = _mm256_mul_pd(kr, d);
-            acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(q, c));
-            acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(q, sn));
-            if TANGENT {
-                let dq = _mm256_mul_pd(three_halves, kr);
-                let dqc = _mm256_mul_pd(dq, c);
-                acc[2] = _mm256_add_pd(acc[2], _mm256_mul_pd(dqc, c));
-                acc[3] = _mm256_add_pd(acc[3], _mm256_mul_pd(dqc, sn));
-                acc[4] = _mm256_add_pd(acc[4], _mm256_mul_pd(_mm256_mul_pd(dq, sn), sn));
+            let t = terms!(j);
+            for i in 0..5 {
+                acc[i] = _mm256_add_pd(acc[i], t[i]);
             }
             j += LANES;
         }

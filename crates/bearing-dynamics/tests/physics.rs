@@ -91,9 +91,9 @@ fn newmark_and_rk45_agree_on_the_fault_case() {
     assert!(per_step <= 1.01 && nm.stats.max_newton_iterations <= 2);
 }
 
-/// Accepting a step on the Newton increment alone (the default, mostly one iteration) gives the
-/// response of the strict test (increment and residual both below 1e-13, at least two
-/// iterations) to round-off.
+/// Accepting a step on the Newton increment alone with the lagged tangent (the defaults, mostly
+/// one iteration) gives the response of full Newton with the strict test (increment and residual
+/// both below 1e-13, at least two iterations) to round-off.
 #[test]
 fn one_newton_iteration_gives_the_converged_response() {
     let mut s = common::short("light_load_fce_100.ron", 0.0, 0.02, 1e6);
@@ -101,6 +101,7 @@ fn one_newton_iteration_gives_the_converged_response() {
     s.integrator = Integrator::Newmark(NewmarkSettings {
         dt: 1e-6,
         convergence: bearing_integrators::Convergence::IncrementAndResidual,
+        newton_matrix: bearing_integrators::NewtonMatrix::Current,
         increment_tol: 1e-13,
         residual_tol: 1e-13,
         ..Default::default()

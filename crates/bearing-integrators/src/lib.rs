@@ -63,7 +63,9 @@ pub mod rk45;
 mod simd;
 
 pub use error::IntegrationError;
-pub use newmark::{Convergence, LinearSolver, Newmark, NewmarkSettings, NewmarkStats, Tangent};
+pub use newmark::{
+    Convergence, LinearSolver, Newmark, NewmarkSettings, NewmarkStats, NewtonMatrix, Tangent,
+};
 pub use observer::{
     Channel, FirstOrderObserver, FirstOrderRecorder, NullObserver, SecondOrderObserver,
     SecondOrderRecorder, SliceRecorder,

@@ -63,6 +63,22 @@ pub enum Convergence {
     IncrementAndResidual,
 }
 
+/// Which tangent stiffness enters the Newton matrix M + γh C + βh² K_t.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum NewtonMatrix {
+    /// The tangent of the previous force evaluation (the previous iteration, or the end of the
+    /// previous step), the default: "modified Newton" (the chord method). It converges linearly
+    /// with the rate ‖(M + γhC + βh²K_t)⁻¹ βh² ΔK_t‖, where ΔK_t is the change of the tangent
+    /// since that evaluation; when βh²K_t is small against M, as for small steps, that rate is
+    /// tiny and one iteration is as good as Newton's. The factorisation no longer waits for the
+    /// current evaluation, which shortens each step. After a restart (t0, a breakpoint) the first
+    /// iteration uses the current tangent.
+    #[default]
+    Lagged,
+    /// The tangent at the current iterate: Newton–Raphson with quadratic convergence.
+    Current,
+}
+
 /// Settings of [`Newmark`]. Every field has a default (see [`Default`]); unknown fields are
 /// rejected when deserialising.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -83,6 +99,8 @@ pub struct NewmarkSettings {
     pub increment_atol: f64,
     /// Convergence test (default [`Convergence::Increment`]).
     pub convergence: Convergence,
+    /// Tangent in the Newton matrix (default [`NewtonMatrix::Lagged`]).
+    pub newton_matrix: NewtonMatrix,
     /// Order of the polynomial extrapolation of the accelerations at the previous grid points
     /// that gives the first Newton iterate of a_{n+1}: 0 takes a_n, 1 takes 2a_n − a_{n−1}, 2
     /// (the default) takes 3a_n − 3a_{n−1} + a_{n−2} (Newton–Gregory backward differences). The
@@ -119,6 +137,7 @@ impl Default for NewmarkSettings {
             residual_tol: 1e-10,
             residual_atol: 0.0,
             convergence: Convergence::Increment,
+            newton_matrix: NewtonMatrix::Lagged,
             predictor_order: 2,
             tangent: Tangent::Analytic,
             stride: 1,
@@ -213,7 +232,7 @@ const NVEC: usize = 14;
 /// Multiple of ε·max_i Σ_j (|M_ij a_j| + |C_ij v_j| + |K_ij x_j|) accepted as the residual's
 /// round-off floor.
 const ROUNDOFF: f64 = 64.0 * f64::EPSILON;
-const NMAT: usize = 6;
+const NMAT: usize = 7;
 
 impl Newmark {
     /// Validates `settings` (errors name the offending field).
@@ -325,6 +344,7 @@ impl Newmark {
                 b: bufs,
                 lin: dense,
                 hist: 0,
+                have_kp: false,
             };
             core.run(system, args, observer, last)
         }
@@ -383,6 +403,8 @@ struct Bufs<'a> {
     klin: &'a mut [f64],
     kt: &'a mut [f64],
     keff: &'a mut [f64],
+    /// Tangent of the previous force evaluation ([`NewtonMatrix::Lagged`]).
+    kp: &'a mut [f64],
     mfac: &'a mut [f64],
 }
 
@@ -409,7 +431,7 @@ impl<'a> Bufs<'a> {
             nv(),
         );
         let mut nm = || m.next().unwrap_or_default();
-        let (mm, c, klin, kt, keff, mfac) = (nm(), nm(), nm(), nm(), nm(), nm());
+        let (mm, c, klin, kt, keff, kp, mfac) = (nm(), nm(), nm(), nm(), nm(), nm(), nm());
         Self {
             x,
             v: vv,
@@ -430,6 +452,7 @@ impl<'a> Bufs<'a> {
             klin,
             kt,
             keff,
+            kp,
             mfac,
         }
     }
@@ -476,13 +499,15 @@ fn run_small_impl<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
     let (mut x, mut v, mut a, mut xt, mut vt, mut xi, mut fint) = (z, z, z, z, z, z, z);
     let (mut fext, mut r, mut dx, mut xp, mut fp, mut a1, mut a2) = (z, z, z, z, z, z, z);
     let zm = [[0.0f64; N]; N];
-    let (mut m, mut c, mut klin, mut kt, mut keff, mut mfac) = (zm, zm, zm, zm, zm, zm);
+    let (mut m, mut c, mut klin, mut kt) = (zm, zm, zm, zm);
+    let (mut keff, mut kp, mut mfac) = (zm, zm, zm);
     let (x, v, a, xt, vt, xi, fint) =
         (&mut x, &mut v, &mut a, &mut xt, &mut vt, &mut xi, &mut fint);
     let (fext, r, dx, xp, fp, a1, a2) = (
         &mut fext, &mut r, &mut dx, &mut xp, &mut fp, &mut a1, &mut a2,
     );
-    let (m, c, klin, kt, keff, mfac) = (&mut m, &mut c, &mut klin, &mut kt, &mut keff, &mut mfac);
+    let (m, c, klin, kt) = (&mut m, &mut c, &mut klin, &mut kt);
+    let (keff, kp, mfac) = (&mut keff, &mut kp, &mut mfac);
     let b = Bufs {
         x,
         v,
@@ -503,6 +528,7 @@ fn run_small_impl<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
         klin: klin.as_flattened_mut(),
         kt: kt.as_flattened_mut(),
         keff: keff.as_flattened_mut(),
+        kp: kp.as_flattened_mut(),
         mfac: mfac.as_flattened_mut(),
     };
     let mut lin = Small::<N>;
@@ -512,6 +538,7 @@ fn run_small_impl<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
         b,
         lin: &mut lin,
         hist: 0,
+        have_kp: false,
     };
     core.run(system, args, observer, last)
 }
@@ -525,6 +552,8 @@ struct Core<'a, L: LinearSolve, const N: usize> {
     lin: &'a mut L,
     /// Consecutive full grid steps since the last restart or partial step (predictor history).
     hist: usize,
+    /// Whether `b.kp` holds a tangent of the current segment.
+    have_kp: bool,
 }
 
 /// max without NaN handling (compiles to one `maxsd`); NaNs are caught separately.
@@ -708,6 +737,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
     ) -> Result<(), IntegrationError> {
         let n = self.dim();
         self.hist = 0;
+        self.have_kp = false;
         let b = &mut self.b;
         system.external_force(t, b.fext);
         system.internal_force(t, b.x, b.fint, None);
@@ -763,7 +793,8 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         let (ai, r) = (&mut b.fp[..n], &mut b.r[..n]);
         let (fint, fext) = (&mut b.fint[..n], &mut b.fext[..n]);
         let (m, c, klin) = (&b.m[..nn], &b.c[..nn], &b.klin[..nn]);
-        let (kt, keff) = (&mut b.kt[..nn], &mut b.keff[..nn]);
+        let (kt, keff, kp) = (&mut b.kt[..nn], &mut b.keff[..nn], &mut b.kp[..nn]);
+        let lagged = st.newton_matrix == NewtonMatrix::Lagged;
         for i in 0..n {
             xt[i] = x[i] + h * v[i] + p1 * a[i];
             vt[i] = v[i] + p2 * a[i];
@@ -776,6 +807,12 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         system.external_force(t_new, fext);
         let mut rnorm = f64::NAN;
         for iter in 1..=st.max_iterations {
+            // Newton matrix M + γh C + βh² K_t; with the lagged tangent it is known before the
+            // evaluation, so its factorisation overlaps with it.
+            let early = lagged && self.have_kp;
+            if early {
+                newton_matrix(grid_step, bh2, gh, m, c, klin, kp, keff);
+            }
             for i in 0..n {
                 xi[i] = xt[i] + bh2 * ai[i];
             }
@@ -825,15 +862,12 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
                 }
                 res_ok = rnorm <= st.residual_tol * scale + st.residual_atol + ROUNDOFF * floor;
             }
-            // Newton matrix M + γh C + βh² K_t.
-            if grid_step {
-                for k in 0..nn {
-                    keff[k] = klin[k] + bh2 * kt[k];
-                }
-            } else {
-                for k in 0..nn {
-                    keff[k] = m[k] + gh * c[k] + bh2 * kt[k];
-                }
+            if !early {
+                newton_matrix(grid_step, bh2, gh, m, c, klin, kt, keff);
+            }
+            if lagged {
+                kp.copy_from_slice(kt);
+                self.have_kp = true;
             }
             if !self.lin.solve(n, keff, r) {
                 return Err(IntegrationError::SingularMatrix {
@@ -869,6 +903,32 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             iterations: st.max_iterations,
             residual: rnorm,
         })
+    }
+}
+
+/// The Newton matrix M + γh C + βh² K into `keff` (`klin` = M + γ dt C for grid steps).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn newton_matrix(
+    grid_step: bool,
+    bh2: f64,
+    gh: f64,
+    m: &[f64],
+    c: &[f64],
+    klin: &[f64],
+    k: &[f64],
+    keff: &mut [f64],
+) {
+    let nn = keff.len();
+    let (m, c, klin, k) = (&m[..nn], &c[..nn], &klin[..nn], &k[..nn]);
+    if grid_step {
+        for i in 0..nn {
+            keff[i] = klin[i] + bh2 * k[i];
+        }
+    } else {
+        for i in 0..nn {
+            keff[i] = m[i] + gh * c[i] + bh2 * k[i];
+        }
     }
 }
 

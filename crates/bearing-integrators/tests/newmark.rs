@@ -5,8 +5,8 @@
 mod common;
 
 use bearing_integrators::{
-    Convergence, IntegrationError, LinearSolver, Newmark, NewmarkSettings, NullObserver,
-    SecondOrderObserver, SecondOrderRecorder, SecondOrderSystem, Tangent,
+    Convergence, IntegrationError, LinearSolver, Newmark, NewmarkSettings, NewtonMatrix,
+    NullObserver, SecondOrderObserver, SecondOrderRecorder, SecondOrderSystem, Tangent,
 };
 use common::{order, sdof_exact, Linear, Sdof};
 use std::f64::consts::PI;
@@ -635,8 +635,8 @@ fn defaults_are_the_documented_values() {
         (Tangent::Analytic, LinearSolver::Auto)
     );
     assert_eq!(
-        (d.convergence, d.predictor_order),
-        (Convergence::Increment, 2)
+        (d.convergence, d.predictor_order, d.newton_matrix),
+        (Convergence::Increment, 2, NewtonMatrix::Lagged)
     );
     assert!(d.validate().is_ok());
 }
@@ -702,6 +702,7 @@ fn convergence_test_and_predictor_change_iterations_not_the_solution() {
     };
     let reference = NewmarkSettings {
         convergence: Convergence::IncrementAndResidual,
+        newton_matrix: NewtonMatrix::Current,
         predictor_order: 0,
         increment_tol: 1e-14,
         residual_tol: 1e-14,
@@ -710,27 +711,40 @@ fn convergence_test_and_predictor_change_iterations_not_the_solution() {
     let (it_ref, _, rec_ref) = chain_iterations(reference);
     let scale = rec_ref.x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut per_step = Vec::new();
-    for convergence in [Convergence::Increment, Convergence::IncrementAndResidual] {
-        for predictor_order in 0..=2 {
-            let (it, max_it, rec) = chain_iterations(NewmarkSettings {
-                convergence,
-                predictor_order,
-                ..base.clone()
-            });
-            let d = rec
-                .x
-                .iter()
-                .zip(&rec_ref.x)
-                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            eprintln!(
-                "{convergence:?}, predictor order {predictor_order}: {it:.3} iterations per step \
-                 (max {max_it}), max |x - reference| = {d:.2e} (scale {scale:.2e})"
-            );
-            assert!(
-                d <= 1e-14 * scale,
-                "{convergence:?} {predictor_order}: {d:e}"
-            );
-            per_step.push((convergence, predictor_order, it));
+    for newton_matrix in [NewtonMatrix::Current, NewtonMatrix::Lagged] {
+        for convergence in [Convergence::Increment, Convergence::IncrementAndResidual] {
+            for predictor_order in 0..=2 {
+                let (it, max_it, rec) = chain_iterations(NewmarkSettings {
+                    convergence,
+                    predictor_order,
+                    newton_matrix,
+                    ..base.clone()
+                });
+                let d = rec
+                    .x
+                    .iter()
+                    .zip(&rec_ref.x)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                eprintln!(
+                    "{newton_matrix:?}, {convergence:?}, predictor order {predictor_order}: \
+                     {it:.3} iterations per step (max {max_it}), max |x - reference| = {d:.2e} \
+                     (scale {scale:.2e})"
+                );
+                // Newton with the current tangent converges quadratically: round-off. The
+                // lagged tangent converges linearly; what it leaves is bounded by the
+                // increment tolerance (1e-10 relative).
+                let bound = match newton_matrix {
+                    NewtonMatrix::Current => 1e-14,
+                    NewtonMatrix::Lagged => 1e-10,
+                };
+                assert!(
+                    d <= bound * scale,
+                    "{newton_matrix:?} {convergence:?} {predictor_order}: {d:e}"
+                );
+                if newton_matrix == NewtonMatrix::Current {
+                    per_step.push((convergence, predictor_order, it));
+                }
+            }
         }
     }
     eprintln!("reference (both tests at 1e-14, order 0): {it_ref:.3} iterations per step");
