@@ -35,6 +35,7 @@ pub trait SampleSink {
 }
 
 impl<F: FnMut(&Sample<'_>)> SampleSink for F {
+    #[inline(always)]
     fn sample(&mut self, s: &Sample<'_>) {
         self(s);
     }
@@ -248,7 +249,7 @@ struct Tap<'s, K: SampleSink> {
 }
 
 impl<K: SampleSink> Tap<'_, K> {
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, t: f64, x: [f64; 2], v: [f64; 2], a: [f64; 2]) {
         let idx = self.next;
         self.next += 1;
@@ -274,14 +275,14 @@ impl<K: SampleSink> Tap<'_, K> {
 }
 
 impl<K: SampleSink> SecondOrderObserver for Tap<'_, K> {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, t: f64, x: &[f64], v: &[f64], a: &[f64]) {
         self.push(t, [x[0], x[1]], [v[0], v[1]], [a[0], a[1]]);
     }
 }
 
 impl<K: SampleSink> FirstOrderObserver for Tap<'_, K> {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, t: f64, y: &[f64], dydt: &[f64]) {
         self.push(t, [y[0], y[1]], [y[2], y[3]], [dydt[2], dydt[3]]);
     }

@@ -378,7 +378,7 @@ pub(crate) fn run<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
     last_t: &mut f64,
     last_h: &mut f64,
 ) -> Result<Rk45Stats, IntegrationError> {
-    run_impl::<N, S, O>(
+    run_impl::<N, false, S, O>(
         st, scratch, n_runtime, system, t0, y0, t_end, observer, last_t, last_h,
     )
 }
@@ -402,7 +402,7 @@ pub(crate) fn run_avx2<const N: usize, S: FirstOrderSystem, O: FirstOrderObserve
     last_t: &mut f64,
     last_h: &mut f64,
 ) -> Result<Rk45Stats, IntegrationError> {
-    run_impl::<N, S, O>(
+    run_impl::<N, true, S, O>(
         st, scratch, n_runtime, system, t0, y0, t_end, observer, last_t, last_h,
     )
 }
@@ -410,7 +410,7 @@ pub(crate) fn run_avx2<const N: usize, S: FirstOrderSystem, O: FirstOrderObserve
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::too_many_lines)]
-fn run_impl<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
+fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrderObserver>(
     st: &Rk45Settings,
     scratch: &mut [f64],
     n_runtime: usize,
@@ -679,24 +679,31 @@ fn run_impl<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
                             have_coeffs = true;
                         }
                         let theta = (s - t) * inv_h;
-                        let th1 = 1.0 - theta;
-                        for i in 0..n {
-                            ys[i] = yy[i]
-                                + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])));
+                        let interpolate = st.derivative == DenseDerivative::Interpolate;
+                        let r = [&*r2, &*r3, &*r4, &*r5];
+                        #[cfg(target_arch = "x86_64")]
+                        if AVX2 && N == 4 {
+                            // SAFETY: AVX2 is enabled in this copy (`run_avx2`, called only
+                            // after `avx2_available`), and every slice has length N = 4.
+                            #[allow(unsafe_code)]
+                            unsafe {
+                                dense_sample_avx2(
+                                    theta,
+                                    inv_h,
+                                    yy,
+                                    r,
+                                    ys,
+                                    interpolate.then_some(&mut *dys),
+                                );
+                            }
+                        } else {
+                            dense_sample(theta, inv_h, yy, r, ys, interpolate.then_some(&mut *dys));
                         }
-                        match st.derivative {
-                            DenseDerivative::Evaluate => {
-                                system.rhs(s, ys, dys);
-                                stats.evaluations += 1;
-                            }
-                            DenseDerivative::Interpolate => {
-                                let c3 = 1.0 - 2.0 * theta;
-                                let c4 = theta * (2.0 - 3.0 * theta);
-                                let c5 = 2.0 * theta * th1 * (1.0 - 2.0 * theta);
-                                for i in 0..n {
-                                    dys[i] = (r2[i] + c3 * r3[i] + c4 * r4[i] + c5 * r5[i]) * inv_h;
-                                }
-                            }
+                        #[cfg(not(target_arch = "x86_64"))]
+                        dense_sample(theta, inv_h, yy, r, ys, interpolate.then_some(&mut *dys));
+                        if !interpolate {
+                            system.rhs(s, ys, dys);
+                            stats.evaluations += 1;
                         }
                         observer.observe(s, ys, dys);
                     }
@@ -736,6 +743,78 @@ fn run_impl<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
             h = h_try / facc1.min(fac11 / safe);
             last_rejected = true;
             stats.rejected += 1;
+        }
+    }
+}
+
+/// The continuous extension at θ: y(t + θh) = y + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5))) into `ys`
+/// and, if given, its time derivative (r2 + (1−2θ) r3 + θ(2−3θ) r4 + 2θ(1−θ)(1−2θ) r5)/h into
+/// `dys` (DOPRI5 `CONTD5` and its derivative).
+#[inline(always)]
+fn dense_sample(
+    theta: f64,
+    inv_h: f64,
+    y: &[f64],
+    r: [&[f64]; 4],
+    ys: &mut [f64],
+    dys: Option<&mut [f64]>,
+) {
+    let n = ys.len();
+    let (y, [r2, r3, r4, r5]) = (&y[..n], r.map(|v| &v[..n]));
+    let th1 = 1.0 - theta;
+    for i in 0..n {
+        ys[i] = y[i] + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])));
+    }
+    if let Some(dys) = dys {
+        let dys = &mut dys[..n];
+        let c3 = 1.0 - 2.0 * theta;
+        let c4 = theta * (2.0 - 3.0 * theta);
+        let c5 = 2.0 * theta * th1 * (1.0 - 2.0 * theta);
+        for i in 0..n {
+            dys[i] = (r2[i] + c3 * r3[i] + c4 * r4[i] + c5 * r5[i]) * inv_h;
+        }
+    }
+}
+
+/// [`dense_sample`] for 4 components in one AVX2 register each: the same operations in the same
+/// order, so the same bits.
+///
+/// # Safety
+/// The CPU must support AVX2 and every slice must have at least 4 elements.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+#[inline(always)]
+unsafe fn dense_sample_avx2(
+    theta: f64,
+    inv_h: f64,
+    y: &[f64],
+    r: [&[f64]; 4],
+    ys: &mut [f64],
+    dys: Option<&mut [f64]>,
+) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+    };
+    debug_assert!(y.len() >= 4 && ys.len() >= 4 && r.iter().all(|v| v.len() >= 4));
+    // SAFETY: the caller guarantees AVX2 and 4 elements in every slice.
+    unsafe {
+        let [r2, r3, r4, r5] = r.map(|v| _mm256_loadu_pd(v.as_ptr()));
+        let th = _mm256_set1_pd(theta);
+        let th1 = _mm256_set1_pd(1.0 - theta);
+        let inner = _mm256_add_pd(r4, _mm256_mul_pd(th1, r5));
+        let inner = _mm256_add_pd(r3, _mm256_mul_pd(th, inner));
+        let inner = _mm256_add_pd(r2, _mm256_mul_pd(th1, inner));
+        let out = _mm256_add_pd(_mm256_loadu_pd(y.as_ptr()), _mm256_mul_pd(th, inner));
+        _mm256_storeu_pd(ys.as_mut_ptr(), out);
+        if let Some(dys) = dys {
+            let th1s = 1.0 - theta;
+            let c3 = _mm256_set1_pd(1.0 - 2.0 * theta);
+            let c4 = _mm256_set1_pd(theta * (2.0 - 3.0 * theta));
+            let c5 = _mm256_set1_pd(2.0 * theta * th1s * (1.0 - 2.0 * theta));
+            let d = _mm256_add_pd(r2, _mm256_mul_pd(c3, r3));
+            let d = _mm256_add_pd(d, _mm256_mul_pd(c4, r4));
+            let d = _mm256_add_pd(d, _mm256_mul_pd(c5, r5));
+            _mm256_storeu_pd(dys.as_mut_ptr(), _mm256_mul_pd(d, _mm256_set1_pd(inv_h)));
         }
     }
 }

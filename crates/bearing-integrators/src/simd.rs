@@ -22,8 +22,8 @@ mod tests {
     //! The AVX2 copies of the loops against the portable ones, bit for bit, on nonlinear
     //! problems with a square root in the force (the operations the copies vectorise).
     use crate::{
-        FirstOrderRecorder, FirstOrderSystem, Newmark, NewmarkSettings, OutputGrid, Rk45,
-        Rk45Settings, SecondOrderRecorder, SecondOrderSystem,
+        DenseDerivative, FirstOrderRecorder, FirstOrderSystem, Newmark, NewmarkSettings,
+        OutputGrid, Rk45, Rk45Settings, SecondOrderRecorder, SecondOrderSystem,
     };
 
     /// A 2-DOF oscillator with a one-sided δ^{3/2} contact along a rotating direction.
@@ -149,15 +149,21 @@ mod tests {
         if !super::avx2_available() {
             return;
         }
-        let settings = Rk45Settings {
-            rtol: 1e-9,
-            atol: 1e-14,
-            output: OutputGrid::Uniform {
-                start_s: 0.0,
-                interval_s: 1e-3,
-            },
-            ..Default::default()
-        };
+        for derivative in [DenseDerivative::Evaluate, DenseDerivative::Interpolate] {
+            rk45_copies_agree(Rk45Settings {
+                rtol: 1e-9,
+                atol: 1e-14,
+                output: OutputGrid::Uniform {
+                    start_s: 0.0,
+                    interval_s: 1e-3,
+                },
+                derivative,
+                ..Default::default()
+            });
+        }
+    }
+
+    fn rk45_copies_agree(settings: Rk45Settings) {
         let y0 = [1e-4, -2e-4, 0.01, 0.0];
         let run = |avx2: bool| {
             let mut rec = FirstOrderRecorder::with_capacity(4, 2001);
