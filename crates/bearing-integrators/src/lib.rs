@@ -1,6 +1,6 @@
-//! Time integrators for smooth-by-segments ODEs: Newmark-β with full Newton–Raphson for
-//! second-order systems and adaptive Dormand–Prince 5(4) with dense output for first-order
-//! systems. The crate knows nothing of bearings.
+//! Time integrators for smooth-by-segments ODEs: Newmark-β with Newton iterations (full or
+//! modified Newton) for second-order systems and adaptive Dormand–Prince 5(4) with dense output
+//! for first-order systems. The crate knows nothing of bearings.
 //!
 //! # Guide
 //!
@@ -16,6 +16,10 @@
 //! * Settings structs are serde-(de)serialisable with defaults for every field; constructors
 //!   validate them and every failure is an [`IntegrationError`] naming the field or time.
 //! * After set-up (the first call per dimension) `integrate` does not allocate.
+//! * Small dimensions (Newmark ≤ 4, RK45 ≤ 4) run in copies with the dimension fixed at compile
+//!   time; on x86-64 CPUs with AVX2, Newmark in dimension 2 and RK45 in dimension 4 run in copies
+//!   compiled for AVX2, chosen at run time. Every copy performs the same IEEE-754 operations in
+//!   the same order (no fused multiply-add), so the results are bit-identical whichever runs.
 //!
 //! # Example
 //!

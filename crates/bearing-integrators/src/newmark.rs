@@ -1,4 +1,4 @@
-//! Newmark-β for M a + C v + f_int(t, x) = f_ext(t) with full Newton–Raphson.
+//! Newmark-β for M a + C v + f_int(t, x) = f_ext(t) with Newton iterations.
 //!
 //! The scheme (Newmark 1959, "A method of computation for structural dynamics", J. Eng. Mech.
 //! Div. ASCE 85; notation of Hughes, *The Finite Element Method*, 2000, §9.1):
@@ -14,6 +14,13 @@
 //! the usual effective stiffness K_eff = M/(β h²) + γ C/(β h) + ∂f_int/∂x).
 //! With β = ¼, γ = ½ (average acceleration, the default) the scheme is second order,
 //! unconditionally stable and conserves the energy of undamped linear systems.
+//!
+//! Each step starts Newton from a polynomial extrapolation of the last accelerations
+//! ([`NewmarkSettings::predictor_order`]), takes the tangent of the previous evaluation in the
+//! Newton matrix ([`NewtonMatrix::Lagged`], or the current one: [`NewtonMatrix::Current`]) and
+//! stops when the increment is below its tolerance ([`Convergence`]). For small steps, where
+//! βh²K_t ≪ M, nearly every step then costs one force and tangent evaluation and lands on the
+//! Newton solution to round-off; the tests measure both claims.
 
 use serde::{Deserialize, Serialize};
 
@@ -50,9 +57,10 @@ pub enum LinearSolver {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Convergence {
     /// The increment test alone (the default): the iterate after an update whose increment
-    /// passes the test is accepted. Newton converges quadratically, so the error left after that
-    /// update is of the order of the squared increment (times the relative curvature of the
-    /// residual), far below the increment tolerance itself. With a good predictor (see
+    /// passes the test is accepted. The error left after that update is the next increment:
+    /// of the order of the squared increment for Newton ([`NewtonMatrix::Current`]), and the
+    /// increment times the contraction rate for modified Newton ([`NewtonMatrix::Lagged`]);
+    /// either way below the increment tolerance. With a good predictor (see
     /// [`NewmarkSettings::predictor_order`]) most steps of a smooth problem need one iteration,
     /// that is one force and tangent evaluation.
     #[default]
