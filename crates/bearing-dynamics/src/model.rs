@@ -410,14 +410,13 @@ fn ball_sums_lanes<const TANGENT: bool>(
 /// operations in the same order (separate multiplies and adds, no FMA), so the same bits.
 ///
 /// # Safety
-/// The CPU must support AVX2 ([`simd_available`]). The function is not itself compiled with
-/// the target feature, so that it can be inlined (`inline(always)`) into the integrators' AVX2
-/// loops, where the intrinsics become single instructions; called from anywhere else it is
-/// still correct, only slower.
+/// The CPU must support AVX2 ([`simd_available`]), and the function should only be inlined
+/// into code compiled for AVX2 (as [`ball_sums_avx2`] is), where the intrinsics become single
+/// instructions.
 #[cfg(target_arch = "x86_64")]
 #[allow(clippy::too_many_arguments, unsafe_code)]
 #[inline(always)]
-unsafe fn ball_sums_avx2<const TANGENT: bool>(
+unsafe fn ball_sums_avx2_body<const TANGENT: bool>(
     bc: &[f64],
     bs: &[f64],
     ks: &[f64],
@@ -499,6 +498,30 @@ unsafe fn ball_sums_avx2<const TANGENT: bool>(
             hsum!(acc[4]),
         ]
     }
+}
+
+/// [`ball_sums_avx2_body`] compiled for AVX2. Inlined into callers compiled for AVX2 (the
+/// integrators' AVX2 loops); from any other caller it is one call to code where the intrinsics
+/// are single instructions.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`simd_available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments, unsafe_code)]
+#[inline]
+unsafe fn ball_sums_avx2<const TANGENT: bool>(
+    bc: &[f64],
+    bs: &[f64],
+    ks: &[f64],
+    gs: &[f64],
+    c0: f64,
+    s0: f64,
+    xs: f64,
+    ys: f64,
+) -> [f64; 5] {
+    // SAFETY: the caller guarantees AVX2; this function is compiled with it.
+    unsafe { ball_sums_avx2_body::<TANGENT>(bc, bs, ks, gs, c0, s0, xs, ys) }
 }
 
 /// Whether [`ball_sums`] may take the AVX2 path on this CPU.
