@@ -53,6 +53,8 @@ pub struct BearingModel {
     ball_law: bool,
     pub(crate) clearance_m: f64,
     pub(crate) mass_kg: f64,
+    /// 1 / mass (a multiplication instead of a division per evaluation; same bits as before).
+    inv_mass: f64,
     pub(crate) damping: f64,
     pub(crate) gravity: f64,
     pub(crate) cage_rad_s: f64,
@@ -126,6 +128,7 @@ impl BearingModel {
             ball_law: p.exponent == 1.5,
             clearance_m: p.clearance_m,
             mass_kg: p.mass_kg,
+            inv_mass: 1.0 / p.mass_kg,
             damping: p.damping_n_s_per_m,
             gravity: p.gravity_m_s2,
             cage_rad_s: p.cage_rad_s,
@@ -317,7 +320,7 @@ impl BearingModel {
     pub fn acceleration(&self, t: f64, x: f64, y: f64, vx: f64, vy: f64) -> [f64; 2] {
         let (fi, _) = self.eval_internal(t, x, y, false);
         let fe = self.eval_external(t);
-        let inv_m = 1.0 / self.mass_kg;
+        let inv_m = self.inv_mass;
         [
             (fe[0] - self.damping * vx - fi[0]) * inv_m,
             (fe[1] - self.damping * vy - fi[1]) * inv_m,
