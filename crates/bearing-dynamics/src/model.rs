@@ -48,6 +48,9 @@ pub struct BearingModel {
     /// cos/sin of 2π (j−1)/N + θ_0 (padded to a multiple of [`LANES`] with zeros).
     base_cos: Vec<f64>,
     base_sin: Vec<f64>,
+    /// s·`base_cos`, s·`base_sin`, with s the [`SignConvention`] sign.
+    dir_cos: Vec<f64>,
+    dir_sin: Vec<f64>,
     pub(crate) k: f64,
     pub(crate) exponent: f64,
     ball_law: bool,
@@ -119,8 +122,11 @@ impl BearingModel {
         let mut gap_seg = vec![1.0; slots];
         k_seg[..n].fill(p.load_deflection_factor);
         gap_seg[..n].fill(p.clearance_m);
+        let sg = p.sign.sign();
         let mut m = BearingModel {
             n_balls: n,
+            dir_cos: base_cos.iter().map(|c| sg * c).collect(),
+            dir_sin: base_sin.iter().map(|s| sg * s).collect(),
             base_cos,
             base_sin,
             k: p.load_deflection_factor,
@@ -270,18 +276,16 @@ impl BearingModel {
         let (ks, gs) = (&self.k_seg[..n], &self.gap_seg[..n]);
         let (xs, ys) = (s * x, s * y);
         if self.ball_law {
-            let (bc, bs) = (&self.base_cos[..], &self.base_sin[..]);
+            // The sign is folded into the directions: s (x c + y s) = x (s c) + y (s s) and
+            // s Σ Q c = Σ Q (s c) hold bit for bit (negation is exact), two multiplies fewer.
+            let (dc, ds) = (&self.dir_cos[..], &self.dir_sin[..]);
             let (ks, gs) = (&self.k_seg[..], &self.gap_seg[..]);
             let o = if with_tangent {
-                ball_sums::<true>(self.simd, bc, bs, ks, gs, c0, s0, xs, ys)
+                ball_sums::<true>(self.simd, dc, ds, ks, gs, c0, s0, x, y)
             } else {
-                ball_sums::<false>(self.simd, bc, bs, ks, gs, c0, s0, xs, ys)
+                ball_sums::<false>(self.simd, dc, ds, ks, gs, c0, s0, x, y)
             };
-            fx = o[0];
-            fy = o[1];
-            kxx = o[2];
-            kxy = o[3];
-            kyy = o[4];
+            return ([o[0], o[1]], [o[2], o[3], o[4]]);
         } else {
             let e = self.exponent;
             for j in 0..n {

@@ -580,7 +580,8 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
         }
         let t_new = if lands { seg_end } else { t + h_try };
 
-        // Stages (FSAL: k1 = f(t, y) is known).
+        // Stages (FSAL: k1 = f(t, y) is known). The newest stage enters each combination last,
+        // as (h a_ij) k_j, so the sum of the older terms is ready while it is evaluated.
         let (kk1, kk2, kk3, kk4, kk5, kk6) = (
             &k1[..n],
             &mut k2[..n],
@@ -592,32 +593,31 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
         let yy = &y[..n];
         let yt = &mut yt[..n];
         for i in 0..n {
-            yt[i] = yy[i] + h_try * (A21 * kk1[i]);
+            yt[i] = yy[i] + (h_try * A21) * kk1[i];
         }
         system.rhs(t + C2 * h_try, yt, kk2);
         for i in 0..n {
-            yt[i] = yy[i] + h_try * (A31 * kk1[i] + A32 * kk2[i]);
+            yt[i] = (yy[i] + h_try * (A31 * kk1[i])) + (h_try * A32) * kk2[i];
         }
         system.rhs(t + C3 * h_try, yt, kk3);
         for i in 0..n {
-            yt[i] = yy[i] + h_try * (A41 * kk1[i] + A42 * kk2[i] + A43 * kk3[i]);
+            yt[i] = (yy[i] + h_try * (A41 * kk1[i] + A42 * kk2[i])) + (h_try * A43) * kk3[i];
         }
         system.rhs(t + C4 * h_try, yt, kk4);
         for i in 0..n {
-            yt[i] = yy[i] + h_try * (A51 * kk1[i] + A52 * kk2[i] + A53 * kk3[i] + A54 * kk4[i]);
+            yt[i] = (yy[i] + h_try * (A51 * kk1[i] + A52 * kk2[i] + A53 * kk3[i]))
+                + (h_try * A54) * kk4[i];
         }
         system.rhs(t + C5 * h_try, yt, kk5);
         for i in 0..n {
-            yt[i] = yy[i]
-                + h_try
-                    * (A61 * kk1[i] + A62 * kk2[i] + A63 * kk3[i] + A64 * kk4[i] + A65 * kk5[i]);
+            yt[i] = (yy[i] + h_try * (A61 * kk1[i] + A62 * kk2[i] + A63 * kk3[i] + A64 * kk4[i]))
+                + (h_try * A65) * kk5[i];
         }
         system.rhs(t_new, yt, kk6);
         let yy1 = &mut y1[..n];
         for i in 0..n {
-            yy1[i] = yy[i]
-                + h_try
-                    * (A71 * kk1[i] + A73 * kk3[i] + A74 * kk4[i] + A75 * kk5[i] + A76 * kk6[i]);
+            yy1[i] = (yy[i] + h_try * (A71 * kk1[i] + A73 * kk3[i] + A74 * kk4[i] + A75 * kk5[i]))
+                + (h_try * A76) * kk6[i];
         }
         let kk7 = &mut k7[..n];
         system.rhs(t_new, yy1, kk7);
