@@ -553,8 +553,7 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
     let mut last_nonfinite = false;
     let expo1 = st.pi_alpha;
     let beta = st.pi_beta;
-    let facc1 = 1.0 / st.factor_min;
-    let facc2 = 1.0 / st.factor_max;
+    let (factor_min, factor_max) = (st.factor_min, st.factor_max);
     let safe = st.safety;
 
     loop {
@@ -637,8 +636,9 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             let q = e / sk.max(f64::MIN_POSITIVE);
             err += q * q;
         }
-        let err = (err * inv_n).sqrt();
-        if !err.is_finite() {
+        // The squared norm: ln err = ½ ln err², no square root on the way to the next step.
+        let err2 = err * inv_n;
+        if !err2.is_finite() {
             // NaN/inf in a stage: shrink hard and retry.
             last_nonfinite = true;
             last_rejected = true;
@@ -649,10 +649,12 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
         last_nonfinite = false;
         // PI controller (Hairer: fac = err^α / err_old^β), in logarithms: one ln and one exp
         // per accepted step.
-        let ln_err = err.ln();
-        if err <= 1.0 {
-            let fac = ((expo1 * ln_err - beta * ln_facold).exp() / safe).clamp(facc2, facc1);
-            let mut h_new = h_try / fac;
+        let ln_err = 0.5 * err2.ln();
+        if err2 <= 1.0 {
+            // h_new / h = safe / fac, formed without a division (the next step waits for it).
+            let ratio =
+                (safe * (beta * ln_facold - expo1 * ln_err).exp()).clamp(factor_min, factor_max);
+            let mut h_new = h_try * ratio;
             ln_facold = ln_err.max(LN_1E_4);
             if last_rejected {
                 h_new = h_new.min(h_try);
@@ -739,8 +741,7 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             }
             *last_t = t;
         } else {
-            let fac11 = (expo1 * ln_err).exp();
-            h = h_try / facc1.min(fac11 / safe);
+            h = h_try * (safe * (-expo1 * ln_err).exp()).max(factor_min);
             last_rejected = true;
             stats.rejected += 1;
         }
