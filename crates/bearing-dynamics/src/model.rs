@@ -73,6 +73,8 @@ pub struct BearingModel {
     simd: bool,
     /// (t, cos(ω_c t), sin(ω_c t)) of the last evaluation.
     trig: Cell<(f64, f64, f64)>,
+    /// The same for the time announced by `prepare` (computed ahead, off the critical path).
+    trig_next: Cell<(f64, f64, f64)>,
     fast: FastRotation,
 }
 
@@ -146,6 +148,7 @@ impl BearingModel {
             gap_seg,
             simd: simd_available(),
             trig: Cell::new((0.0, 1.0, 0.0)),
+            trig_next: Cell::new((0.0, 1.0, 0.0)),
             fast: FastRotation::new(),
         };
         m.set_segment_from(0.0);
@@ -203,11 +206,19 @@ impl BearingModel {
         }
     }
 
+    /// (cos ω_c t, sin ω_c t) from the cache (the last time evaluated, or the one announced by
+    /// [`prepare`](SecondOrderSystem::prepare)), else computed. A pure function of t: the cache
+    /// changes the speed, not the bits.
     #[inline(always)]
     fn rotation(&self, t: f64) -> (f64, f64) {
         let (tc, c, s) = self.trig.get();
         if tc.to_bits() == t.to_bits() {
             return (c, s);
+        }
+        let (tn, cn, sn) = self.trig_next.get();
+        if tn.to_bits() == t.to_bits() {
+            self.trig.set((tn, cn, sn));
+            return (cn, sn);
         }
         let (c, s) = self.fast.cos_sin(self.cage_rad_s * t);
         self.trig.set((t, c, s));
@@ -609,6 +620,13 @@ impl SecondOrderSystem for BearingModel {
 
     fn enter_segment(&mut self, t_start: f64, t_end: f64) {
         self.set_segment(t_start, t_end);
+    }
+
+    /// Computes the ball-set rotation at `t` ahead of its use.
+    #[inline(always)]
+    fn prepare(&self, t: f64) {
+        let (c, s) = self.fast.cos_sin(self.cage_rad_s * t);
+        self.trig_next.set((t, c, s));
     }
 }
 

@@ -684,7 +684,9 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
                     };
                     let full = at_grid_start && on_grid && stop == t_target;
                     let h = if full { dt } else { stop - *t };
-                    let iters = self.step(system, stop, h, full)?;
+                    // The next grid time, announced to the system during this step.
+                    let t_next = (full && k < k_last).then(|| t0 + (k + 1) as f64 * dt);
+                    let iters = self.step(system, stop, h, full, t_next)?;
                     stats.steps += 1;
                     stats.substeps += usize::from(!full);
                     stats.newton_iterations += iters;
@@ -764,6 +766,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
     }
 
     /// One Newmark step of size `h` ending at `t_new`; returns the Newton iteration count.
+    /// `t_next` (the next grid time) is passed to the system's `prepare`.
     ///
     /// The unknown is a_{n+1} (x_{n+1} = x̃ + βh² a_{n+1}, v_{n+1} = ṽ + γh a_{n+1}), so no
     /// digits are lost forming a_{n+1} from nearly equal displacements when h is small; the
@@ -775,6 +778,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         t_new: f64,
         h: f64,
         grid_step: bool,
+        t_next: Option<f64>,
     ) -> Result<usize, IntegrationError> {
         let n = self.dim();
         let nn = n * n;
@@ -813,6 +817,9 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             };
         }
         system.external_force(t_new, fext);
+        if let Some(tn) = t_next {
+            system.prepare(tn);
+        }
         let mut rnorm = f64::NAN;
         for iter in 1..=st.max_iterations {
             // Newton matrix M + γh C + βh² K_t; with the lagged tangent it is known before the
