@@ -635,6 +635,12 @@ impl FirstOrderSystem for BearingModel {
         4
     }
 
+    /// Computes the ball-set rotation at `t` ahead of its use.
+    #[inline(always)]
+    fn prepare(&self, t: f64) {
+        SecondOrderSystem::prepare(self, t);
+    }
+
     #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let a = self.acceleration(t, y[0], y[1], y[2], y[3]);

@@ -595,19 +595,23 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             yt[i] = yy[i] + (h_try * A21) * kk1[i];
         }
         system.rhs(t + C2 * h_try, yt, kk2);
+        system.prepare(t + C3 * h_try);
         for i in 0..n {
             yt[i] = (yy[i] + h_try * (A31 * kk1[i])) + (h_try * A32) * kk2[i];
         }
         system.rhs(t + C3 * h_try, yt, kk3);
+        system.prepare(t + C4 * h_try);
         for i in 0..n {
             yt[i] = (yy[i] + h_try * (A41 * kk1[i] + A42 * kk2[i])) + (h_try * A43) * kk3[i];
         }
         system.rhs(t + C4 * h_try, yt, kk4);
+        system.prepare(t + C5 * h_try);
         for i in 0..n {
             yt[i] = (yy[i] + h_try * (A51 * kk1[i] + A52 * kk2[i] + A53 * kk3[i]))
                 + (h_try * A54) * kk4[i];
         }
         system.rhs(t + C5 * h_try, yt, kk5);
+        system.prepare(t_new);
         for i in 0..n {
             yt[i] = (yy[i] + h_try * (A61 * kk1[i] + A62 * kk2[i] + A63 * kk3[i] + A64 * kk4[i]))
                 + (h_try * A65) * kk5[i];
@@ -705,6 +709,7 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
                         dense_sample(theta, inv_h, yy, r, ys, interpolate.then_some(&mut *dys));
                         if !interpolate {
                             system.rhs(s, ys, dys);
+                            system.prepare(start_s + (ks + 1.0) * interval_s);
                             stats.evaluations += 1;
                         }
                         observer.observe(s, ys, dys);
