@@ -626,18 +626,15 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
         system.rhs(t_new, yy1, kk7);
         stats.evaluations += 6;
 
-        // Error estimate (Hairer's RMS norm).
+        // Error estimate (Hairer's RMS norm). k7 (the FSAL evaluation) arrives last: it enters
+        // last, and the weights 1/sk are formed before it.
         let mut err = 0.0;
         for i in 0..n {
-            let e = h_try
-                * (E1 * kk1[i]
-                    + E3 * kk3[i]
-                    + E4 * kk4[i]
-                    + E5 * kk5[i]
-                    + E6 * kk6[i]
-                    + E7 * kk7[i]);
             let sk = atol_i(atol, per, i) + rtol * yy[i].abs().max(yy1[i].abs());
-            let q = e / sk.max(f64::MIN_POSITIVE);
+            let inv_sk = 1.0 / sk.max(f64::MIN_POSITIVE);
+            let e = h_try * (E1 * kk1[i] + E3 * kk3[i] + E4 * kk4[i] + E5 * kk5[i] + E6 * kk6[i])
+                + (h_try * E7) * kk7[i];
+            let q = e * inv_sk;
             err += q * q;
         }
         // The squared norm: ln err = ½ ln err², no square root on the way to the next step.
