@@ -169,25 +169,28 @@ mod tests {
             let mut rec = FirstOrderRecorder::with_capacity(4, 2001);
             let mut scratch = vec![0.0; 17 * 4];
             let (mut lt, mut lh) = (0.0, 0.0);
-            let st = if avx2 {
-                // SAFETY: AVX2 was detected above.
-                #[allow(unsafe_code)]
-                unsafe {
-                    crate::rk45::run_avx2::<4, _, _>(
-                        &settings,
-                        &mut scratch,
-                        4,
-                        &mut Contact,
-                        0.0,
-                        &y0,
-                        2.0,
-                        &mut rec,
-                        &mut lt,
-                        &mut lh,
-                    )
-                }
+            // A safe function coerces to an `unsafe fn` pointer: one call for both copies.
+            type Run = unsafe fn(
+                &Rk45Settings,
+                &mut [f64],
+                usize,
+                &mut Contact,
+                f64,
+                &[f64],
+                f64,
+                &mut FirstOrderRecorder,
+                &mut f64,
+                &mut f64,
+            ) -> Result<crate::Rk45Stats, crate::IntegrationError>;
+            let f: Run = if avx2 {
+                crate::rk45::run_avx2::<4, _, _>
             } else {
-                crate::rk45::run::<4, _, _>(
+                crate::rk45::run::<4, _, _>
+            };
+            // SAFETY: the AVX2 copy is chosen only after AVX2 was detected above.
+            #[allow(unsafe_code)]
+            let st = unsafe {
+                f(
                     &settings,
                     &mut scratch,
                     4,
