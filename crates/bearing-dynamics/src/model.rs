@@ -279,45 +279,39 @@ impl BearingModel {
         with_tangent: bool,
     ) -> ([f64; 2], [f64; 3]) {
         let (c0, s0) = self.rotation(t);
-        let s = self.sign.sign();
-        let (mut fx, mut fy) = (0.0, 0.0);
-        let (mut kxx, mut kxy, mut kyy) = (0.0, 0.0, 0.0);
-        let n = self.n_balls;
-        let (bc, bs) = (&self.base_cos[..n], &self.base_sin[..n]);
-        let (ks, gs) = (&self.k_seg[..n], &self.gap_seg[..n]);
-        let (xs, ys) = (s * x, s * y);
+        // The sign convention is folded into the directions: s (x c + y s) = x (s c) + y (s s)
+        // and s Σ Q c = Σ Q (s c) hold bit for bit (negation is exact).
+        let (dc, ds) = (&self.dir_cos[..], &self.dir_sin[..]);
+        let (ks, gs) = (&self.k_seg[..], &self.gap_seg[..]);
         if self.ball_law {
-            // The sign is folded into the directions: s (x c + y s) = x (s c) + y (s s) and
-            // s Σ Q c = Σ Q (s c) hold bit for bit (negation is exact), two multiplies fewer.
-            let (dc, ds) = (&self.dir_cos[..], &self.dir_sin[..]);
-            let (ks, gs) = (&self.k_seg[..], &self.gap_seg[..]);
             let o = if with_tangent {
                 ball_sums::<true>(self.simd, dc, ds, ks, gs, c0, s0, x, y)
             } else {
                 ball_sums::<false>(self.simd, dc, ds, ks, gs, c0, s0, x, y)
             };
             return ([o[0], o[1]], [o[2], o[3], o[4]]);
-        } else {
-            let e = self.exponent;
-            for j in 0..n {
-                let c = bc[j] * c0 - bs[j] * s0;
-                let sn = bs[j] * c0 + bc[j] * s0;
-                let d = xs * c + ys * sn - gs[j];
-                if d > 0.0 {
-                    let p = d.powf(e - 1.0);
-                    let q = ks[j] * p * d;
-                    fx += q * c;
-                    fy += q * sn;
-                    if with_tangent {
-                        let dq = e * ks[j] * p;
-                        kxx += dq * c * c;
-                        kxy += dq * c * sn;
-                        kyy += dq * sn * sn;
-                    }
+        }
+        let e = self.exponent;
+        let (mut fx, mut fy) = (0.0, 0.0);
+        let (mut kxx, mut kxy, mut kyy) = (0.0, 0.0, 0.0);
+        for j in 0..self.n_balls {
+            let c = dc[j] * c0 - ds[j] * s0;
+            let sn = ds[j] * c0 + dc[j] * s0;
+            let d = x * c + y * sn - gs[j];
+            if d > 0.0 {
+                let p = d.powf(e - 1.0);
+                let q = ks[j] * p * d;
+                fx += q * c;
+                fy += q * sn;
+                if with_tangent {
+                    let dq = e * ks[j] * p;
+                    kxx += dq * c * c;
+                    kxy += dq * c * sn;
+                    kyy += dq * sn * sn;
                 }
             }
         }
-        ([s * fx, s * fy], [kxx, kxy, kyy])
+        ([fx, fy], [kxx, kxy, kyy])
     }
 
     /// External force m g e_x + F(t), N.
@@ -368,9 +362,9 @@ pub(crate) fn padded_len(n: usize) -> usize {
     n.div_ceil(LANES) * LANES
 }
 
-/// Σ Q_j (cos θ_j, sin θ_j) and Σ dQ_j/dδ [c², cs, s²] for Q = K_j δ^{3/2} (δ √δ, no branch: the
-/// compression is clamped at 0), the rotation applied by angle addition to the precomputed base
-/// angles. Ball j accumulates into lane j % [`LANES`]; the lanes are summed as
+/// Σ Q_j (cos θ_j, sin θ_j) and Σ dQ_j/dδ [c², cs, s²] for Q = K_j δ^{3/2}, formed as (K_j δ) √δ
+/// with no branch (the compression is clamped at 0), the rotation applied by angle addition to
+/// the precomputed base directions. Ball j accumulates into lane j % [`LANES`]; the lanes are summed as
 /// (l0 + l1) + (l2 + l3). Every operation is an IEEE-754 add, multiply, max or square root in a
 /// fixed order, so the result has the same bits whether or not the compiler vectorises the lanes
 /// (see [`ball_sums`]).

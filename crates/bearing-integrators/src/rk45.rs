@@ -684,26 +684,8 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
                         let theta = (s - t) * inv_h;
                         let interpolate = st.derivative == DenseDerivative::Interpolate;
                         let r = [&*r2, &*r3, &*r4, &*r5];
-                        #[cfg(target_arch = "x86_64")]
-                        if AVX2 && N == 4 {
-                            // SAFETY: AVX2 is enabled in this copy (`run_avx2`, called only
-                            // after `avx2_available`), and every slice has length N = 4.
-                            #[allow(unsafe_code)]
-                            unsafe {
-                                dense_sample_avx2(
-                                    theta,
-                                    inv_h,
-                                    yy,
-                                    r,
-                                    ys,
-                                    interpolate.then_some(&mut *dys),
-                                );
-                            }
-                        } else {
-                            dense_sample(theta, inv_h, yy, r, ys, interpolate.then_some(&mut *dys));
-                        }
-                        #[cfg(not(target_arch = "x86_64"))]
-                        dense_sample(theta, inv_h, yy, r, ys, interpolate.then_some(&mut *dys));
+                        let dys_out = interpolate.then_some(&mut *dys);
+                        dense_sample_at::<N, AVX2>(theta, inv_h, yy, r, ys, dys_out);
                         if !interpolate {
                             system.rhs(s, ys, dys);
                             system.prepare(start_s + (ks + 1.0) * interval_s);
@@ -777,6 +759,30 @@ fn dense_sample(
             dys[i] = (r2[i] + c3 * r3[i] + c4 * r4[i] + c5 * r5[i]) * inv_h;
         }
     }
+}
+
+/// [`dense_sample`], or [`dense_sample_avx2`] in the AVX2 copy of the loop (`AVX2`, which
+/// [`run_avx2`] sets after `avx2_available`) for 4 components.
+#[inline(always)]
+fn dense_sample_at<const N: usize, const AVX2: bool>(
+    theta: f64,
+    inv_h: f64,
+    y: &[f64],
+    r: [&[f64]; 4],
+    ys: &mut [f64],
+    dys: Option<&mut [f64]>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 && N == 4 {
+        // SAFETY: AVX2 was detected before the AVX2 copy was entered, and every slice of the
+        // loop has length N = 4.
+        #[allow(unsafe_code)]
+        unsafe {
+            dense_sample_avx2(theta, inv_h, y, r, ys, dys);
+        }
+        return;
+    }
+    dense_sample(theta, inv_h, y, r, ys, dys);
 }
 
 /// [`dense_sample`] for 4 components in one AVX2 register each: the same operations in the same
