@@ -195,9 +195,7 @@ impl Experiment for Fig16_21 {
             } else {
                 get(cfg, f)?
             };
-            let label = f
-                .map(|v| format!("f_ce = {v} N"))
-                .unwrap_or_else(|| "heavy load".into());
+            let label = case_label(f);
             out.figures.push(Figure::line(
                 format!("fig{fig}_force_ball2"),
                 format!("Fig. {fig} — contact force of ball #2, {label} (three cage revolutions)"),
@@ -457,9 +455,7 @@ impl Experiment for Fig22_26 {
             } else {
                 get(cfg, f)?
             };
-            let label = f
-                .map(|v| format!("f_ce = {v} N"))
-                .unwrap_or_else(|| "heavy load".into());
+            let label = case_label(f);
             out.figures.push(Figure::line(
                 format!("fig{fig}_load_region"),
                 format!("Fig. {fig} — load region over time (angles of balls with Q > 0), {label}"),
@@ -568,6 +564,11 @@ impl Experiment for Fig22_26 {
         }
         Ok(out)
     }
+}
+
+/// "f_ce = … N" for a light-load case, "heavy load" for the heavy-load one (`None`).
+fn case_label(f_ce_n: Option<f64>) -> String {
+    f_ce_n.map_or_else(|| "heavy load".into(), |v| format!("f_ce = {v} N"))
 }
 
 #[cfg(test)]
