@@ -401,9 +401,11 @@ fn ball_sums_lanes<const TANGENT: bool>(
     // critical path); the later chunks add to it.
     let n = bc.len() / LANES * LANES;
     let mut acc = [[0.0f64; LANES]; 5];
+    // Without the tangent only the two force sums are formed (the other three stay 0).
+    let sums = if TANGENT { 5 } else { 2 };
     for j in 0..n {
         let t = terms(j);
-        for (a, t) in acc.iter_mut().zip(t) {
+        for (a, t) in acc.iter_mut().zip(t).take(sums) {
             if j < LANES {
                 a[j] = t;
             } else {
@@ -412,7 +414,7 @@ fn ball_sums_lanes<const TANGENT: bool>(
         }
     }
     let mut out = [0.0; 5];
-    for (o, a) in out.iter_mut().zip(&acc) {
+    for (o, a) in out.iter_mut().zip(&acc).take(sums) {
         *o = (a[0] + a[1]) + (a[2] + a[3]);
     }
     out
@@ -441,15 +443,15 @@ unsafe fn ball_sums_avx2_body<const TANGENT: bool>(
     // SAFETY: the caller guarantees AVX2 (see above).
     unsafe {
         use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_max_pd,
-            _mm256_mul_pd, _mm256_set1_pd, _mm256_set_pd, _mm256_setzero_pd, _mm256_sqrt_pd,
+            _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd,
+            _mm256_max_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_sqrt_pd,
             _mm256_sub_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
         };
         // Macros, not helper functions: they expand inside this unsafe block.
         macro_rules! load {
-            // Lane l = v[j + l] (set_pd takes the highest lane first); compiles to one `vmovupd`.
+            // Lane l = v[j + l]: one `vmovupd` from a bounds-checked sub-slice of 4.
             ($v:expr, $j:expr) => {
-                _mm256_set_pd($v[$j + 3], $v[$j + 2], $v[$j + 1], $v[$j])
+                _mm256_loadu_pd($v[$j..$j + LANES].as_ptr())
             };
         }
         macro_rules! hsum {
@@ -493,22 +495,28 @@ unsafe fn ball_sums_avx2_body<const TANGENT: bool>(
                 }
             }};
         }
+        // Without the tangent only the two force sums are formed (the other three stay 0).
+        let sums = if TANGENT { 5 } else { 2 };
         let mut acc = if n > 0 { terms!(0) } else { [zero; 5] };
         let mut j = LANES;
         while j < n {
             let t = terms!(j);
-            for i in 0..5 {
+            for i in 0..sums {
                 acc[i] = _mm256_add_pd(acc[i], t[i]);
             }
             j += LANES;
         }
-        [
-            hsum!(acc[0]),
-            hsum!(acc[1]),
-            hsum!(acc[2]),
-            hsum!(acc[3]),
-            hsum!(acc[4]),
-        ]
+        if TANGENT {
+            [
+                hsum!(acc[0]),
+                hsum!(acc[1]),
+                hsum!(acc[2]),
+                hsum!(acc[3]),
+                hsum!(acc[4]),
+            ]
+        } else {
+            [hsum!(acc[0]), hsum!(acc[1]), 0.0, 0.0, 0.0]
+        }
     }
 }
 
