@@ -7,7 +7,9 @@
 //! valgrind --tool=callgrind target/release/examples/profile_case newmark 0.02
 //! ```
 //!
-//! Arguments: `newmark` | `rk45` | `rk45-interpolated`, then the simulated seconds (default 0.05).
+//! Arguments: `newmark` | `rk45` | `rk45-interpolated`, then the simulated seconds (default 0.05),
+//! then the output rate in Hz (default 1e6, the bench's; a low rate shows the cost of the steps
+//! alone).
 use bearing_dynamics::{simulate_with_sink, Integrator, Sample, Scenario};
 use bearing_integrators::{DenseDerivative, NewmarkSettings, Rk45Settings};
 
@@ -15,6 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let which = args.next().unwrap_or_else(|| "newmark".into());
     let seconds: f64 = args.next().map_or(Ok(0.05), |s| s.parse())?;
+    let rate_hz: f64 = args.next().map_or(Ok(1e6), |s| s.parse())?;
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../fixtures/scenarios/light_load_fce_100.ron"
@@ -22,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut s = Scenario::from_ron_file(path)?;
     s.transient_s = 0.0;
     s.duration_s = seconds;
-    s.output_rate_hz = 1e6;
+    s.output_rate_hz = rate_hz;
     let rk45 = |derivative| {
         Integrator::Rk45(Rk45Settings {
             rtol: 1e-8,

@@ -256,7 +256,7 @@ pub struct Rk45 {
     last_h: f64,
 }
 
-const NBUF: usize = 17;
+pub(crate) const NBUF: usize = 19;
 
 impl Rk45 {
     /// Validates `settings` (errors name the offending field).
@@ -360,7 +360,7 @@ fn atol_i(atol: f64, per: Option<&[f64]>, i: usize) -> f64 {
 /// ln(1e-4): Hairer's lower bound on the previous error in the PI controller.
 const LN_1E_4: f64 = -9.210_340_371_976_184;
 
-/// Position of the `y` buffer in the scratch: [k1..k7, y, y1, ytmp, r2..r5, ys, dys, spare].
+/// Position of the `y` buffer in the scratch: [k1..k7, y, y1, ytmp, b1..b4, ys, dys, d2..d4].
 const Y_SLOT: usize = 7;
 
 /// [`run_impl`] as its own function (one copy per dimension).
@@ -438,17 +438,20 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
     let y = next_buf();
     let y1 = next_buf();
     let yt = next_buf();
-    let r2 = next_buf();
-    let r3 = next_buf();
-    let r4 = next_buf();
-    let r5 = next_buf();
+    let b1 = next_buf();
+    let b2 = next_buf();
+    let b3 = next_buf();
+    let b4 = next_buf();
     let ys = next_buf();
     let dys = next_buf();
-    let _spare = next_buf();
+    let d2 = next_buf();
+    let d3 = next_buf();
+    let d4 = next_buf();
     debug_assert_eq!(Y_SLOT, 7);
     // Length-n views (a compile-time length when N > 0).
     let (y, y1, yt) = (&mut y[..n], &mut y1[..n], &mut yt[..n]);
-    let (r2, r3, r4, r5) = (&mut r2[..n], &mut r3[..n], &mut r4[..n], &mut r5[..n]);
+    let (b1, b2, b3, b4) = (&mut b1[..n], &mut b2[..n], &mut b3[..n], &mut b4[..n]);
+    let (d2, d3, d4) = (&mut d2[..n], &mut d3[..n], &mut d4[..n]);
     let (ys, dys) = (&mut ys[..n], &mut dys[..n]);
 
     let per = st.atol_per_component.as_deref();
@@ -667,26 +670,39 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             if grid {
                 let mut have_coeffs = false;
                 let inv_h = 1.0 / h_try;
+                // s > t_new + tol || s > t_end + tol, as one comparison.
+                let s_stop = (t_new + tol).min(t_end + tol);
+                let s_snap = t_new - tol;
+                let interpolate = st.derivative == DenseDerivative::Interpolate;
                 loop {
                     let s = start_s + ks * interval_s;
-                    if s > t_new + tol || s > t_end + tol {
+                    if s > s_stop {
                         break;
                     }
-                    if s >= t_new - tol {
+                    if s >= s_snap {
                         observer.observe(s, yy1, kk7);
                     } else {
                         if !have_coeffs {
+                            let b = [&mut *b1, &mut *b2, &mut *b3, &mut *b4];
+                            let d = [&mut *d2, &mut *d3, &mut *d4];
                             dense_coefficients(
-                                h_try, yy, yy1, kk1, kk3, kk4, kk5, kk6, kk7, r2, r3, r4, r5,
+                                h_try,
+                                inv_h,
+                                yy,
+                                yy1,
+                                [kk1, kk3, kk4, kk5, kk6, kk7],
+                                b,
+                                d,
                             );
                             have_coeffs = true;
                         }
                         let theta = (s - t) * inv_h;
-                        let interpolate = st.derivative == DenseDerivative::Interpolate;
-                        let r = [&*r2, &*r3, &*r4, &*r5];
-                        let dys_out = interpolate.then_some(&mut *dys);
-                        dense_sample_at::<N, AVX2>(theta, inv_h, yy, r, ys, dys_out);
-                        if !interpolate {
+                        let b = [&*b1, &*b2, &*b3, &*b4];
+                        if interpolate {
+                            let d = Some(([&*kk1, &*d2, &*d3, &*d4], &mut *dys));
+                            dense_sample_at::<N, AVX2>(theta, yy, b, ys, d);
+                        } else {
+                            dense_sample_at::<N, AVX2>(theta, yy, b, ys, None);
                             system.rhs(s, ys, dys);
                             system.prepare(start_s + (ks + 1.0) * interval_s);
                             stats.evaluations += 1;
@@ -732,45 +748,37 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
     }
 }
 
-/// The continuous extension at θ: y(t + θh) = y + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5))) into `ys`
-/// and, if given, its time derivative (r2 + (1−2θ) r3 + θ(2−3θ) r4 + 2θ(1−θ)(1−2θ) r5)/h into
-/// `dys` (DOPRI5 `CONTD5` and its derivative).
+/// The continuous extension at θ in the power basis, y(t + θh) = y + θ(b1 + θ(b2 + θ(b3 + θ b4)))
+/// into `ys`, and, if given, its time derivative d1 + θ(d2 + θ(d3 + θ d4)) into the slice paired
+/// with the d coefficients (see [`dense_coefficients`]).
 #[inline(always)]
-fn dense_sample(
-    theta: f64,
-    inv_h: f64,
-    y: &[f64],
-    r: [&[f64]; 4],
-    ys: &mut [f64],
-    dys: Option<&mut [f64]>,
-) {
+fn dense_sample(theta: f64, y: &[f64], b: [&[f64]; 4], ys: &mut [f64], d: Derivative<'_>) {
     let n = ys.len();
-    let (y, [r2, r3, r4, r5]) = (&y[..n], r.map(|v| &v[..n]));
-    let th1 = 1.0 - theta;
+    let (y, [b1, b2, b3, b4]) = (&y[..n], b.map(|v| &v[..n]));
     for i in 0..n {
-        ys[i] = y[i] + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])));
+        ys[i] = y[i] + theta * (b1[i] + theta * (b2[i] + theta * (b3[i] + theta * b4[i])));
     }
-    if let Some(dys) = dys {
-        let dys = &mut dys[..n];
-        let c3 = 1.0 - 2.0 * theta;
-        let c4 = theta * (2.0 - 3.0 * theta);
-        let c5 = 2.0 * theta * th1 * (1.0 - 2.0 * theta);
+    if let Some(([d1, d2, d3, d4], dys)) = d {
+        let (d1, d2, d3, d4, dys) = (&d1[..n], &d2[..n], &d3[..n], &d4[..n], &mut dys[..n]);
         for i in 0..n {
-            dys[i] = (r2[i] + c3 * r3[i] + c4 * r4[i] + c5 * r5[i]) * inv_h;
+            dys[i] = d1[i] + theta * (d2[i] + theta * (d3[i] + theta * d4[i]));
         }
     }
 }
+
+/// The derivative coefficients d1..d4 of the continuous extension and the slice its value goes
+/// to, if it is wanted.
+type Derivative<'a> = Option<([&'a [f64]; 4], &'a mut [f64])>;
 
 /// [`dense_sample`], or [`dense_sample_avx2`] in the AVX2 copy of the loop (`AVX2`, which
 /// [`run_avx2`] sets after `avx2_available`) for 4 components.
 #[inline(always)]
 fn dense_sample_at<const N: usize, const AVX2: bool>(
     theta: f64,
-    inv_h: f64,
     y: &[f64],
-    r: [&[f64]; 4],
+    b: [&[f64]; 4],
     ys: &mut [f64],
-    dys: Option<&mut [f64]>,
+    d: Derivative<'_>,
 ) {
     #[cfg(target_arch = "x86_64")]
     if AVX2 && N == 4 {
@@ -778,11 +786,11 @@ fn dense_sample_at<const N: usize, const AVX2: bool>(
         // loop has length N = 4.
         #[allow(unsafe_code)]
         unsafe {
-            dense_sample_avx2(theta, inv_h, y, r, ys, dys);
+            dense_sample_avx2(theta, y, b, ys, d);
         }
         return;
     }
-    dense_sample(theta, inv_h, y, r, ys, dys);
+    dense_sample(theta, y, b, ys, d);
 }
 
 /// [`dense_sample`] for 4 components in one AVX2 register each: the same operations in the same
@@ -795,64 +803,62 @@ fn dense_sample_at<const N: usize, const AVX2: bool>(
 #[inline(always)]
 unsafe fn dense_sample_avx2(
     theta: f64,
-    inv_h: f64,
     y: &[f64],
-    r: [&[f64]; 4],
+    b: [&[f64]; 4],
     ys: &mut [f64],
-    dys: Option<&mut [f64]>,
+    d: Derivative<'_>,
 ) {
     use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
     };
-    debug_assert!(y.len() >= 4 && ys.len() >= 4 && r.iter().all(|v| v.len() >= 4));
+    debug_assert!(y.len() >= 4 && ys.len() >= 4 && b.iter().all(|v| v.len() >= 4));
     // SAFETY: the caller guarantees AVX2 and 4 elements in every slice.
     unsafe {
-        let [r2, r3, r4, r5] = r.map(|v| _mm256_loadu_pd(v.as_ptr()));
         let th = _mm256_set1_pd(theta);
-        let th1 = _mm256_set1_pd(1.0 - theta);
-        let inner = _mm256_add_pd(r4, _mm256_mul_pd(th1, r5));
-        let inner = _mm256_add_pd(r3, _mm256_mul_pd(th, inner));
-        let inner = _mm256_add_pd(r2, _mm256_mul_pd(th1, inner));
+        // c1 + θ(c2 + θ(c3 + θ c4)), innermost first as in the portable path.
+        let horner = |[c1, c2, c3, c4]: [__m256d; 4]| {
+            let v = _mm256_add_pd(c3, _mm256_mul_pd(th, c4));
+            let v = _mm256_add_pd(c2, _mm256_mul_pd(th, v));
+            _mm256_add_pd(c1, _mm256_mul_pd(th, v))
+        };
+        let inner = horner(b.map(|v| _mm256_loadu_pd(v.as_ptr())));
         let out = _mm256_add_pd(_mm256_loadu_pd(y.as_ptr()), _mm256_mul_pd(th, inner));
         _mm256_storeu_pd(ys.as_mut_ptr(), out);
-        if let Some(dys) = dys {
-            let th1s = 1.0 - theta;
-            let c3 = _mm256_set1_pd(1.0 - 2.0 * theta);
-            let c4 = _mm256_set1_pd(theta * (2.0 - 3.0 * theta));
-            let c5 = _mm256_set1_pd(2.0 * theta * th1s * (1.0 - 2.0 * theta));
-            let d = _mm256_add_pd(r2, _mm256_mul_pd(c3, r3));
-            let d = _mm256_add_pd(d, _mm256_mul_pd(c4, r4));
-            let d = _mm256_add_pd(d, _mm256_mul_pd(c5, r5));
-            _mm256_storeu_pd(dys.as_mut_ptr(), _mm256_mul_pd(d, _mm256_set1_pd(inv_h)));
+        if let Some((dc, dys)) = d {
+            debug_assert!(dys.len() >= 4 && dc.iter().all(|v| v.len() >= 4));
+            let dv = horner(dc.map(|v| _mm256_loadu_pd(v.as_ptr())));
+            _mm256_storeu_pd(dys.as_mut_ptr(), dv);
         }
     }
 }
 
-/// Coefficients of the continuous extension y(t + θh) = y + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))
-/// (DOPRI5 `CONTD5`).
+/// Coefficients of the continuous extension of DOPRI5 (`CONTD5`), Hairer's
+/// y + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5))) with r2 = Δy, r3 = h k1 − Δy,
+/// r4 = Δy − h k7 − r3, r5 = h Σ d_j k_j, rewritten in powers of θ:
+/// b1 = h k1, b2 = r4 + r5 − r3, b3 = −(r4 + 2 r5), b4 = r5. The derivative with respect to t
+/// is d1 + θ(d2 + θ(d3 + θ d4)) with d1 = k1 (not stored), d2 = 2 b2/h, d3 = 3 b3/h, d4 = 4 b4/h.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn dense_coefficients(
     h: f64,
+    inv_h: f64,
     y: &[f64],
     y1: &[f64],
-    k1: &[f64],
-    k3: &[f64],
-    k4: &[f64],
-    k5: &[f64],
-    k6: &[f64],
-    k7: &[f64],
-    r2: &mut [f64],
-    r3: &mut [f64],
-    r4: &mut [f64],
-    r5: &mut [f64],
+    [k1, k3, k4, k5, k6, k7]: [&[f64]; 6],
+    [b1, b2, b3, b4]: [&mut [f64]; 4],
+    [d2, d3, d4]: [&mut [f64]; 3],
 ) {
     for i in 0..y.len() {
         let ydiff = y1[i] - y[i];
-        let bspl = h * k1[i] - ydiff;
-        r2[i] = ydiff;
-        r3[i] = bspl;
-        r4[i] = ydiff - h * k7[i] - bspl;
-        r5[i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        let r3 = h * k1[i] - ydiff;
+        let r4 = ydiff - h * k7[i] - r3;
+        let r5 = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        b1[i] = h * k1[i];
+        b2[i] = (r4 + r5) - r3;
+        b3[i] = -(r4 + 2.0 * r5);
+        b4[i] = r5;
+        d2[i] = (2.0 * b2[i]) * inv_h;
+        d3[i] = (3.0 * b3[i]) * inv_h;
+        d4[i] = (4.0 * b4[i]) * inv_h;
     }
 }

@@ -167,7 +167,7 @@ mod tests {
         let y0 = [1e-4, -2e-4, 0.01, 0.0];
         let run = |avx2: bool| {
             let mut rec = FirstOrderRecorder::with_capacity(4, 2001);
-            let mut scratch = vec![0.0; 17 * 4];
+            let mut scratch = vec![0.0; crate::rk45::NBUF * 4];
             let (mut lt, mut lh) = (0.0, 0.0);
             // A safe function coerces to an `unsafe fn` pointer: one call for both copies.
             type Run = unsafe fn(
