@@ -699,7 +699,7 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
                         let theta = (s - t) * inv_h;
                         let b = [&*b1, &*b2, &*b3, &*b4];
                         if interpolate {
-                            let d = Some(([&*kk1, &*d2, &*d3, &*d4], &mut *dys));
+                            let d = Some(([kk1, &*d2, &*d3, &*d4], &mut *dys));
                             dense_sample_at::<N, AVX2>(theta, yy, b, ys, d);
                         } else {
                             dense_sample_at::<N, AVX2>(theta, yy, b, ys, None);
