@@ -646,10 +646,10 @@ impl FirstOrderSystem for BearingModel {
     #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let a = self.acceleration(t, y[0], y[1], y[2], y[3]);
-        dydt[0] = y[2];
-        dydt[1] = y[3];
-        dydt[2] = a[0];
-        dydt[3] = a[1];
+        // Pairwise copies (one 128-bit store each), which the integrator's 128-bit loads of the
+        // position and velocity halves can take straight from the store buffer.
+        dydt[..2].copy_from_slice(&y[2..4]);
+        dydt[2..4].copy_from_slice(&a);
     }
 
     fn next_breakpoint(&self, t: f64) -> Option<f64> {

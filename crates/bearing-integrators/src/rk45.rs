@@ -594,37 +594,25 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
         );
         let yy = &y[..n];
         let yt = &mut yt[..n];
-        for i in 0..n {
-            yt[i] = yy[i] + (h_try * A21) * kk1[i];
-        }
+        stage::<N, AVX2, 0>(yy, h_try, [], [], A21, kk1, yt);
         system.rhs(t + C2 * h_try, yt, kk2);
         system.prepare(t + C3 * h_try);
-        for i in 0..n {
-            yt[i] = (yy[i] + h_try * (A31 * kk1[i])) + (h_try * A32) * kk2[i];
-        }
+        stage::<N, AVX2, 1>(yy, h_try, [A31], [kk1], A32, kk2, yt);
         system.rhs(t + C3 * h_try, yt, kk3);
         system.prepare(t + C4 * h_try);
-        for i in 0..n {
-            yt[i] = (yy[i] + h_try * (A41 * kk1[i] + A42 * kk2[i])) + (h_try * A43) * kk3[i];
-        }
+        stage::<N, AVX2, 2>(yy, h_try, [A41, A42], [kk1, kk2], A43, kk3, yt);
         system.rhs(t + C4 * h_try, yt, kk4);
         system.prepare(t + C5 * h_try);
-        for i in 0..n {
-            yt[i] = (yy[i] + h_try * (A51 * kk1[i] + A52 * kk2[i] + A53 * kk3[i]))
-                + (h_try * A54) * kk4[i];
-        }
+        let (a5, k5s) = ([A51, A52, A53], [kk1, &*kk2, &*kk3]);
+        stage::<N, AVX2, 3>(yy, h_try, a5, k5s, A54, kk4, yt);
         system.rhs(t + C5 * h_try, yt, kk5);
         system.prepare(t_new);
-        for i in 0..n {
-            yt[i] = (yy[i] + h_try * (A61 * kk1[i] + A62 * kk2[i] + A63 * kk3[i] + A64 * kk4[i]))
-                + (h_try * A65) * kk5[i];
-        }
+        let (a6, k6s) = ([A61, A62, A63, A64], [kk1, &*kk2, &*kk3, &*kk4]);
+        stage::<N, AVX2, 4>(yy, h_try, a6, k6s, A65, kk5, yt);
         system.rhs(t_new, yt, kk6);
         let yy1 = &mut y1[..n];
-        for i in 0..n {
-            yy1[i] = (yy[i] + h_try * (A71 * kk1[i] + A73 * kk3[i] + A74 * kk4[i] + A75 * kk5[i]))
-                + (h_try * A76) * kk6[i];
-        }
+        let (a7, k7s) = ([A71, A73, A74, A75], [kk1, &*kk3, &*kk4, &*kk5]);
+        stage::<N, AVX2, 4>(yy, h_try, a7, k7s, A76, kk6, yy1);
         let kk7 = &mut k7[..n];
         system.rhs(t_new, yy1, kk7);
         stats.evaluations += 6;
@@ -685,7 +673,7 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
                         if !have_coeffs {
                             let b = [&mut *b1, &mut *b2, &mut *b3, &mut *b4];
                             let d = [&mut *d2, &mut *d3, &mut *d4];
-                            dense_coefficients(
+                            dense_coefficients::<N, AVX2>(
                                 h_try,
                                 inv_h,
                                 yy,
@@ -744,6 +732,92 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             h = h_try * (safe * (-expo1 * ln_err).exp()).max(factor_min);
             last_rejected = true;
             stats.rejected += 1;
+        }
+    }
+}
+
+/// One stage input: `out = (y + h Σ_j a_j k_j) + (h a_last) k_last` (just `y + (h a_last) k_last`
+/// when K = 0), the sum taken left to right. The newest stage `k_last` enters last, so the rest
+/// is ready while it is evaluated.
+///
+/// In the AVX2 copy with 4 components the two halves (positions, velocities, for a second-order
+/// system written as a first-order one) are formed in separate 128-bit operations: the first
+/// half then waits only for the first half of `k_last` (the velocities, known before the
+/// evaluation finishes), not for the accelerations, so consecutive stages overlap. The same
+/// operations in the same order: the same bits.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stage<const N: usize, const AVX2: bool, const K: usize>(
+    y: &[f64],
+    h: f64,
+    a: [f64; K],
+    k: [&[f64]; K],
+    a_last: f64,
+    k_last: &[f64],
+    out: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 && N == 4 {
+        // SAFETY: AVX2 (which implies SSE2) was detected before the AVX2 copy was entered, and
+        // every slice of the loop has length N = 4.
+        #[allow(unsafe_code)]
+        unsafe {
+            stage_halves(y, h, a, k, a_last, k_last, out);
+        }
+        return;
+    }
+    let n = out.len();
+    let (y, k_last) = (&y[..n], &k_last[..n]);
+    let hl = h * a_last;
+    for i in 0..n {
+        let v = if K == 0 {
+            y[i]
+        } else {
+            let mut s = a[0] * k[0][i];
+            for j in 1..K {
+                s += a[j] * k[j][i];
+            }
+            y[i] + h * s
+        };
+        out[i] = v + hl * k_last[i];
+    }
+}
+
+/// [`stage`] for 4 components as two 128-bit halves.
+///
+/// # Safety
+/// Every slice must have at least 4 elements (SSE2 is part of x86-64).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+#[inline(always)]
+unsafe fn stage_halves<const K: usize>(
+    y: &[f64],
+    h: f64,
+    a: [f64; K],
+    k: [&[f64]; K],
+    a_last: f64,
+    k_last: &[f64],
+    out: &mut [f64],
+) {
+    use std::arch::x86_64::{_mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
+    debug_assert!(y.len() >= 4 && out.len() >= 4 && k_last.len() >= 4);
+    debug_assert!(k.iter().all(|v| v.len() >= 4));
+    // SAFETY: the caller guarantees 4 elements in every slice; offsets 0 and 2 read 2 each.
+    unsafe {
+        let hv = _mm_set1_pd(h);
+        let hl = _mm_set1_pd(h * a_last);
+        for half in [0usize, 2] {
+            let ld = |v: &[f64]| _mm_loadu_pd(v.as_ptr().add(half));
+            let mut v = ld(y);
+            if K > 0 {
+                let mut s = _mm_mul_pd(_mm_set1_pd(a[0]), ld(k[0]));
+                for j in 1..K {
+                    s = _mm_add_pd(s, _mm_mul_pd(_mm_set1_pd(a[j]), ld(k[j])));
+                }
+                v = _mm_add_pd(v, _mm_mul_pd(hv, s));
+            }
+            v = _mm_add_pd(v, _mm_mul_pd(hl, ld(k_last)));
+            _mm_storeu_pd(out.as_mut_ptr().add(half), v);
         }
     }
 }
@@ -837,9 +911,13 @@ unsafe fn dense_sample_avx2(
 /// r4 = Δy − h k7 − r3, r5 = h Σ d_j k_j, rewritten in powers of θ:
 /// b1 = h k1, b2 = r4 + r5 − r3, b3 = −(r4 + 2 r5), b4 = r5. The derivative with respect to t
 /// is d1 + θ(d2 + θ(d3 + θ d4)) with d1 = k1 (not stored), d2 = 2 b2/h, d3 = 3 b3/h, d4 = 4 b4/h.
+///
+/// In the AVX2 copy with 4 components each coefficient is one 256-bit store, so the 256-bit
+/// loads of the samples that follow are forwarded from the store buffer (four scalar stores
+/// cannot be); the same operations in the same order, so the same bits.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn dense_coefficients(
+fn dense_coefficients<const N: usize, const AVX2: bool>(
     h: f64,
     inv_h: f64,
     y: &[f64],
@@ -848,6 +926,43 @@ fn dense_coefficients(
     [b1, b2, b3, b4]: [&mut [f64]; 4],
     [d2, d3, d4]: [&mut [f64]; 3],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 && N == 4 {
+        // SAFETY: AVX2 was detected before the AVX2 copy was entered, and every slice of the
+        // loop has length N = 4.
+        #[allow(unsafe_code)]
+        unsafe {
+            use std::arch::x86_64::{
+                _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+                _mm256_sub_pd, _mm256_xor_pd,
+            };
+            let ld = |v: &[f64]| _mm256_loadu_pd(v[..4].as_ptr());
+            let c = _mm256_set1_pd;
+            let (hv, ih) = (c(h), c(inv_h));
+            let (k1, k7) = (ld(k1), ld(k7));
+            let ydiff = _mm256_sub_pd(ld(y1), ld(y));
+            let r3 = _mm256_sub_pd(_mm256_mul_pd(hv, k1), ydiff);
+            let r4 = _mm256_sub_pd(_mm256_sub_pd(ydiff, _mm256_mul_pd(hv, k7)), r3);
+            let mut sum = _mm256_mul_pd(c(D1), k1);
+            for (dj, kj) in [(D3, k3), (D4, k4), (D5, k5), (D6, k6)] {
+                sum = _mm256_add_pd(sum, _mm256_mul_pd(c(dj), ld(kj)));
+            }
+            sum = _mm256_add_pd(sum, _mm256_mul_pd(c(D7), k7));
+            let r5 = _mm256_mul_pd(hv, sum);
+            let v2 = _mm256_sub_pd(_mm256_add_pd(r4, r5), r3);
+            let v3 = _mm256_add_pd(r4, _mm256_mul_pd(c(2.0), r5));
+            let v3 = _mm256_xor_pd(v3, c(-0.0));
+            let st = |out: &mut [f64], v| _mm256_storeu_pd(out[..4].as_mut_ptr(), v);
+            st(b1, _mm256_mul_pd(hv, k1));
+            st(b2, v2);
+            st(b3, v3);
+            st(b4, r5);
+            st(d2, _mm256_mul_pd(_mm256_mul_pd(c(2.0), v2), ih));
+            st(d3, _mm256_mul_pd(_mm256_mul_pd(c(3.0), v3), ih));
+            st(d4, _mm256_mul_pd(_mm256_mul_pd(c(4.0), r5), ih));
+        }
+        return;
+    }
     for i in 0..y.len() {
         let ydiff = y1[i] - y[i];
         let r3 = h * k1[i] - ydiff;
