@@ -599,21 +599,18 @@ impl SecondOrderSystem for BearingModel {
     fn internal_force(&self, t: f64, x: &[f64], force: &mut [f64], tangent: Option<&mut [f64]>) {
         let want = tangent.is_some();
         let (f, k) = self.eval_internal(t, x[0], x[1], want);
-        force[0] = f[0];
-        force[1] = f[1];
+        // Whole-array copies (vector stores), which the integrator's vector loads can take
+        // straight from the store buffer.
+        force[..2].copy_from_slice(&f);
         if let Some(kt) = tangent {
-            kt[0] = k[0];
-            kt[1] = k[1];
-            kt[2] = k[1];
-            kt[3] = k[2];
+            kt[..4].copy_from_slice(&[k[0], k[1], k[1], k[2]]);
         }
     }
 
     #[inline(always)]
     fn external_force(&self, t: f64, force: &mut [f64]) {
         let f = self.eval_external(t);
-        force[0] = f[0];
-        force[1] = f[1];
+        force[..2].copy_from_slice(&f);
     }
 
     fn next_breakpoint(&self, t: f64) -> Option<f64> {

@@ -58,6 +58,7 @@
 
 mod breakpoints;
 pub mod error;
+pub(crate) mod fastmath;
 mod inputs;
 mod linalg;
 pub mod newmark;

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::breakpoints::{next_breakpoint_after, snap_tol};
 use crate::error::IntegrationError;
+use crate::fastmath;
 use crate::inputs::{check_dim, check_len, check_span, check_state};
 use crate::observer::FirstOrderObserver;
 use crate::problem::FirstOrderSystem;
@@ -641,11 +642,11 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
         last_nonfinite = false;
         // PI controller (Hairer: fac = err^α / err_old^β), in logarithms: one ln and one exp
         // per accepted step.
-        let ln_err = 0.5 * err2.ln();
+        let ln_err = 0.5 * fastmath::ln(err2);
         if err2 <= 1.0 {
             // h_new / h = safe / fac, formed without a division (the next step waits for it).
-            let ratio =
-                (safe * (beta * ln_facold - expo1 * ln_err).exp()).clamp(factor_min, factor_max);
+            let ratio = (safe * fastmath::exp(beta * ln_facold - expo1 * ln_err))
+                .clamp(factor_min, factor_max);
             let mut h_new = h_try * ratio;
             ln_facold = ln_err.max(LN_1E_4);
             if last_rejected {
@@ -729,7 +730,7 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             }
             *last_t = t;
         } else {
-            h = h_try * (safe * (-expo1 * ln_err).exp()).max(factor_min);
+            h = h_try * (safe * fastmath::exp(-expo1 * ln_err)).max(factor_min);
             last_rejected = true;
             stats.rejected += 1;
         }
