@@ -58,8 +58,9 @@ pub struct BearingModel {
     pub(crate) mass_kg: f64,
     /// 1 / mass (a multiplication instead of a division per evaluation; same bits as before).
     inv_mass: f64,
+    /// m g, the weight along +x, N.
+    weight_n: f64,
     pub(crate) damping: f64,
-    pub(crate) gravity: f64,
     pub(crate) cage_rad_s: f64,
     pub(crate) theta0_rad: f64,
     pub(crate) sign: SignConvention,
@@ -137,8 +138,8 @@ impl BearingModel {
             clearance_m: p.clearance_m,
             mass_kg: p.mass_kg,
             inv_mass: 1.0 / p.mass_kg,
+            weight_n: p.mass_kg * p.gravity_m_s2,
             damping: p.damping_n_s_per_m,
-            gravity: p.gravity_m_s2,
             cage_rad_s: p.cage_rad_s,
             theta0_rad: p.theta0_rad,
             sign: p.sign,
@@ -320,7 +321,7 @@ impl BearingModel {
     pub fn eval_external(&self, t: f64) -> [f64; 2] {
         let (c, s) = self.rotation(t);
         let f = self.faults.external_force_rotated(c, s);
-        [self.mass_kg * self.gravity + f[0], f[1]]
+        [self.weight_n + f[0], f[1]]
     }
 
     /// Acceleration (ẍ, ÿ) at (t, x, y, ẋ, ẏ), m/s².

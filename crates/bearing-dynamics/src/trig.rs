@@ -49,7 +49,8 @@ impl FastRotation {
         const SHIFT: f64 = 6_755_399_441_055_744.0;
         let kf = (a * INV_STEP + SHIFT) - SHIFT;
         let r = (a - kf * self.c1) - kf * self.c2;
-        let k = (kf as i64).rem_euclid(N as i64) as usize;
+        // rem_euclid(N) for N a power of two: the low bits of the two's complement.
+        let k = ((kf as i64) & (N as i64 - 1)) as usize;
         let (ck, sk) = self.table[k];
         let r2 = r * r;
         let sr = r * (1.0 - r2 * (1.0 / 6.0 - r2 * (1.0 / 120.0 - r2 * (1.0 / 5040.0))));

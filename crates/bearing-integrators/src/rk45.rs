@@ -655,51 +655,49 @@ fn run_impl<const N: usize, const AVX2: bool, S: FirstOrderSystem, O: FirstOrder
             last_rejected = false;
             stats.accepted += 1;
 
-            // Dense output onto the uniform grid.
+            // Dense output onto the uniform grid: the samples inside the step from the
+            // continuous extension, then any within `tol` of its end from the step's values.
             if grid {
-                let mut have_coeffs = false;
                 let inv_h = 1.0 / h_try;
                 // s > t_new + tol || s > t_end + tol, as one comparison.
                 let s_stop = (t_new + tol).min(t_end + tol);
                 let s_snap = t_new - tol;
-                let interpolate = st.derivative == DenseDerivative::Interpolate;
-                loop {
-                    let s = start_s + ks * interval_s;
-                    if s > s_stop {
-                        break;
-                    }
-                    if s >= s_snap {
-                        observer.observe(s, yy1, kk7);
-                    } else {
-                        if !have_coeffs {
-                            let b = [&mut *b1, &mut *b2, &mut *b3, &mut *b4];
-                            let d = [&mut *d2, &mut *d3, &mut *d4];
-                            dense_coefficients::<N, AVX2>(
-                                h_try,
-                                inv_h,
-                                yy,
-                                yy1,
-                                [kk1, kk3, kk4, kk5, kk6, kk7],
-                                b,
-                                d,
-                            );
-                            have_coeffs = true;
-                        }
+                let mut s = start_s + ks * interval_s;
+                if s <= s_stop && s < s_snap {
+                    let b = [&mut *b1, &mut *b2, &mut *b3, &mut *b4];
+                    let d = [&mut *d2, &mut *d3, &mut *d4];
+                    let k = [kk1, kk3, kk4, kk5, kk6, kk7];
+                    dense_coefficients::<N, AVX2>(h_try, inv_h, yy, yy1, k, b, d);
+                }
+                let b = [&*b1, &*b2, &*b3, &*b4];
+                if st.derivative == DenseDerivative::Interpolate {
+                    while s <= s_stop && s < s_snap {
                         let theta = (s - t) * inv_h;
-                        let b = [&*b1, &*b2, &*b3, &*b4];
-                        if interpolate {
-                            let d = Some(([kk1, &*d2, &*d3, &*d4], &mut *dys));
-                            dense_sample_at::<N, AVX2>(theta, yy, b, ys, d);
-                        } else {
-                            dense_sample_at::<N, AVX2>(theta, yy, b, ys, None);
-                            system.rhs(s, ys, dys);
-                            system.prepare(start_s + (ks + 1.0) * interval_s);
-                            stats.evaluations += 1;
-                        }
+                        let d = Some(([kk1, &*d2, &*d3, &*d4], &mut *dys));
+                        dense_sample_at::<N, AVX2>(theta, yy, b, ys, d);
                         observer.observe(s, ys, dys);
+                        stats.samples += 1;
+                        ks += 1.0;
+                        s = start_s + ks * interval_s;
                     }
+                } else {
+                    while s <= s_stop && s < s_snap {
+                        let theta = (s - t) * inv_h;
+                        dense_sample_at::<N, AVX2>(theta, yy, b, ys, None);
+                        system.rhs(s, ys, dys);
+                        system.prepare(start_s + (ks + 1.0) * interval_s);
+                        stats.evaluations += 1;
+                        observer.observe(s, ys, dys);
+                        stats.samples += 1;
+                        ks += 1.0;
+                        s = start_s + ks * interval_s;
+                    }
+                }
+                while s <= s_stop {
+                    observer.observe(s, yy1, kk7);
                     stats.samples += 1;
                     ks += 1.0;
+                    s = start_s + ks * interval_s;
                 }
             }
 
