@@ -280,6 +280,20 @@ impl BearingModel {
         with_tangent: bool,
     ) -> ([f64; 2], [f64; 3]) {
         let (c0, s0) = self.rotation(t);
+        self.internal_rotated(c0, s0, x, y, with_tangent)
+    }
+
+    /// [`eval_internal`](Self::eval_internal) with the ball-set rotation (cos ω_c t, sin ω_c t)
+    /// given.
+    #[inline(always)]
+    fn internal_rotated(
+        &self,
+        c0: f64,
+        s0: f64,
+        x: f64,
+        y: f64,
+        with_tangent: bool,
+    ) -> ([f64; 2], [f64; 3]) {
         // The sign convention is folded into the directions: s (x c + y s) = x (s c) + y (s s)
         // and s Σ Q c = Σ Q (s c) hold bit for bit (negation is exact).
         let (dc, ds) = (&self.dir_cos[..], &self.dir_sin[..]);
@@ -320,6 +334,12 @@ impl BearingModel {
     #[must_use]
     pub fn eval_external(&self, t: f64) -> [f64; 2] {
         let (c, s) = self.rotation(t);
+        self.external_rotated(c, s)
+    }
+
+    /// [`eval_external`](Self::eval_external) with the rotation given.
+    #[inline(always)]
+    fn external_rotated(&self, c: f64, s: f64) -> [f64; 2] {
         let f = self.faults.external_force_rotated(c, s);
         [self.weight_n + f[0], f[1]]
     }
@@ -328,8 +348,10 @@ impl BearingModel {
     #[inline(always)]
     #[must_use]
     pub fn acceleration(&self, t: f64, x: f64, y: f64, vx: f64, vy: f64) -> [f64; 2] {
-        let (fi, _) = self.eval_internal(t, x, y, false);
-        let fe = self.eval_external(t);
+        // One rotation for both forces.
+        let (c0, s0) = self.rotation(t);
+        let (fi, _) = self.internal_rotated(c0, s0, x, y, false);
+        let fe = self.external_rotated(c0, s0);
         let inv_m = self.inv_mass;
         [
             (fe[0] - self.damping * vx - fi[0]) * inv_m,
