@@ -821,7 +821,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             system.prepare(tn);
         }
         let mut rnorm = f64::NAN;
-        for iter in 1..=st.max_iterations {
+        for iter in 1..st.max_iterations + 1 {
             // Newton matrix M + γh C + βh² K_t; with the lagged tangent it is known before the
             // evaluation, so its factorisation overlaps with it.
             let early = lagged && self.have_kp;
