@@ -16,11 +16,12 @@
 //! unconditionally stable and conserves the energy of undamped linear systems.
 //!
 //! Each step starts Newton from a polynomial extrapolation of the last accelerations
-//! ([`NewmarkSettings::predictor_order`]), takes the tangent of the previous evaluation in the
-//! Newton matrix ([`NewtonMatrix::Lagged`], or the current one: [`NewtonMatrix::Current`]) and
-//! stops when the increment is below its tolerance ([`Convergence`]). For small steps, where
-//! βh²K_t ≪ M, nearly every step then costs one force and tangent evaluation and lands on the
-//! Newton solution to round-off; the tests measure both claims.
+//! ([`NewmarkSettings::predictor_order`]), takes a tangent of an earlier evaluation in the
+//! Newton matrix (re-formed every 20 steps by default, [`NewtonMatrix::Reused`]; or that of the
+//! previous evaluation, [`NewtonMatrix::Lagged`]; or the current one, [`NewtonMatrix::Current`])
+//! and stops when the increment is below its tolerance ([`Convergence`]). For small steps, where
+//! βh²K_t ≪ M, nearly every step then costs one force evaluation and lands on the Newton
+//! solution to round-off; the tests measure both claims.
 
 use serde::{Deserialize, Serialize};
 
@@ -59,10 +60,10 @@ pub enum Convergence {
     /// The increment test alone (the default): the iterate after an update whose increment
     /// passes the test is accepted. The error left after that update is the next increment:
     /// of the order of the squared increment for Newton ([`NewtonMatrix::Current`]), and the
-    /// increment times the contraction rate for modified Newton ([`NewtonMatrix::Lagged`]);
-    /// either way below the increment tolerance. With a good predictor (see
-    /// [`NewmarkSettings::predictor_order`]) most steps of a smooth problem need one iteration,
-    /// that is one force and tangent evaluation.
+    /// increment times the contraction rate for modified Newton ([`NewtonMatrix::Lagged`],
+    /// [`NewtonMatrix::Reused`]); either way below the increment tolerance. With a good
+    /// predictor (see [`NewmarkSettings::predictor_order`]) most steps of a smooth problem need
+    /// one iteration, that is one force evaluation.
     #[default]
     Increment,
     /// The increment test and the residual test, both on the same iteration: the residual is
@@ -72,19 +73,38 @@ pub enum Convergence {
 }
 
 /// Which tangent stiffness enters the Newton matrix M + γh C + βh² K_t.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum NewtonMatrix {
     /// The tangent of the previous force evaluation (the previous iteration, or the end of the
-    /// previous step), the default: "modified Newton" (the chord method). It converges linearly
+    /// previous step): "modified Newton" (the chord method). It converges linearly
     /// with the rate ‖(M + γhC + βh²K_t)⁻¹ βh² ΔK_t‖, where ΔK_t is the change of the tangent
     /// since that evaluation; when βh²K_t is small against M, as for small steps, that rate is
     /// tiny and one iteration is as good as Newton's. The factorisation no longer waits for the
     /// current evaluation, which shortens each step. After a restart (t0, a breakpoint) the first
     /// iteration uses the current tangent.
-    #[default]
     Lagged,
     /// The tangent at the current iterate: Newton–Raphson with quadratic convergence.
     Current,
+    /// Modified Newton with the tangent kept over several steps, as stiff solvers keep their
+    /// Jacobian (CVODE re-forms its Newton matrix at most every 20 steps: Hindmarsh et al.,
+    /// ACM TOMS 31 (2005) 363–396). The tangent is evaluated (with the force) at the first
+    /// iteration after a restart (t0, a breakpoint), at every iteration after the first of a
+    /// step (a second iteration is the sign of a stale matrix), and once `refresh_steps` steps
+    /// have passed since the last one; the other evaluations compute the force alone.
+    /// `refresh_steps = 1` is [`Lagged`](Self::Lagged). The default, with 20 steps: at
+    /// dt = 1 µs on the bearing βh²K_t/M is about 1e-5, so the age of the tangent changes no
+    /// iteration count, and most evaluations skip the tangent's five sums per ball.
+    Reused {
+        /// Steps after which the tangent is evaluated again (≥ 1).
+        refresh_steps: usize,
+    },
+}
+
+impl Default for NewtonMatrix {
+    /// [`NewtonMatrix::Reused`] with `refresh_steps = 20`.
+    fn default() -> Self {
+        NewtonMatrix::Reused { refresh_steps: 20 }
+    }
 }
 
 /// Settings of [`Newmark`]. Every field has a default (see [`Default`]); unknown fields are
@@ -107,7 +127,7 @@ pub struct NewmarkSettings {
     pub increment_atol: f64,
     /// Convergence test (default [`Convergence::Increment`]).
     pub convergence: Convergence,
-    /// Tangent in the Newton matrix (default [`NewtonMatrix::Lagged`]).
+    /// Tangent in the Newton matrix (default [`NewtonMatrix::Reused`] every 20 steps).
     pub newton_matrix: NewtonMatrix,
     /// Order of the polynomial extrapolation of the accelerations at the previous grid points
     /// that gives the first Newton iterate of a_{n+1}: 0 takes a_n, 1 takes 2a_n − a_{n−1}, 2
@@ -145,7 +165,7 @@ impl Default for NewmarkSettings {
             residual_tol: 1e-10,
             residual_atol: 0.0,
             convergence: Convergence::Increment,
-            newton_matrix: NewtonMatrix::Lagged,
+            newton_matrix: NewtonMatrix::default(),
             predictor_order: 2,
             tangent: Tangent::Analytic,
             stride: 1,
@@ -201,6 +221,12 @@ impl NewmarkSettings {
             return bad(
                 "predictor_order",
                 format!("must be 0, 1 or 2, got {}", self.predictor_order),
+            );
+        }
+        if self.newton_matrix == (NewtonMatrix::Reused { refresh_steps: 0 }) {
+            return bad(
+                "newton_matrix.refresh_steps",
+                "must be at least 1, got 0".into(),
             );
         }
         Ok(())
@@ -353,6 +379,7 @@ impl Newmark {
                 lin: dense,
                 hist: 0,
                 have_kp: false,
+                kp_age: 0,
             };
             core.run(system, args, observer, last)
         }
@@ -547,6 +574,7 @@ fn run_small_impl<const N: usize, S: SecondOrderSystem, O: SecondOrderObserver>(
         lin: &mut lin,
         hist: 0,
         have_kp: false,
+        kp_age: 0,
     };
     core.run(system, args, observer, last)
 }
@@ -562,6 +590,8 @@ struct Core<'a, L: LinearSolve, const N: usize> {
     hist: usize,
     /// Whether `b.kp` holds a tangent of the current segment.
     have_kp: bool,
+    /// Steps accepted since `b.kp` was evaluated.
+    kp_age: usize,
 }
 
 /// max without NaN handling (compiles to one `maxsd`); NaNs are caught separately.
@@ -806,7 +836,12 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         let (fint, fext) = (&mut b.fint[..n], &mut b.fext[..n]);
         let (m, c, klin) = (&b.m[..nn], &b.c[..nn], &b.klin[..nn]);
         let (kt, keff, kp) = (&mut b.kt[..nn], &mut b.keff[..nn], &mut b.kp[..nn]);
-        let lagged = st.newton_matrix == NewtonMatrix::Lagged;
+        // Reused with refresh_steps = r: a tangent at most r − 1 steps old.
+        let (lagged, max_age) = match st.newton_matrix {
+            NewtonMatrix::Current => (false, 0),
+            NewtonMatrix::Lagged => (true, 0),
+            NewtonMatrix::Reused { refresh_steps } => (true, refresh_steps.saturating_sub(1)),
+        };
         for i in 0..n {
             xt[i] = x[i] + h * v[i] + p1 * a[i];
             vt[i] = v[i] + p2 * a[i];
@@ -831,11 +866,16 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             for i in 0..n {
                 xi[i] = xt[i] + bh2 * ai[i];
             }
+            // Without a usable tangent in `kp`, past its age, or on a second iteration, this
+            // evaluation also forms the tangent.
+            let tangent_now = !early || iter > 1 || self.kp_age >= max_age;
             if fd {
                 system.internal_force(t_new, xi, fint, None);
-                fd_tangent(system, t_new, n, xi, fint, b.xp, b.dx, kt);
+                if tangent_now {
+                    fd_tangent(system, t_new, n, xi, fint, b.xp, b.dx, kt);
+                }
             } else {
-                system.internal_force(t_new, xi, fint, Some(&mut *kt));
+                system.internal_force(t_new, xi, fint, tangent_now.then_some(&mut *kt));
             }
             // Residual M a + C v + f_int − f_ext, and the force scale of the residual test.
             let mut scale = 0.0f64;
@@ -880,9 +920,10 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             if !early {
                 newton_matrix(grid_step, bh2, gh, m, c, klin, kt, keff);
             }
-            if lagged {
+            if lagged && tangent_now {
                 kp.copy_from_slice(kt);
                 self.have_kp = true;
+                self.kp_age = 0;
             }
             if !self.lin.solve(n, keff, r) {
                 return Err(IntegrationError::SingularMatrix {
@@ -903,6 +944,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             let inc_ok = dnorm <= st.increment_tol * fmax(xnorm, stepnorm) + st.increment_atol;
             if inc_ok && res_ok {
                 self.hist = if grid_step { self.hist + 1 } else { 0 };
+                self.kp_age = self.kp_age.saturating_add(1);
                 for i in 0..n {
                     a2[i] = a1[i];
                     a1[i] = a[i];

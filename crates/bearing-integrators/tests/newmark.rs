@@ -636,7 +636,11 @@ fn defaults_are_the_documented_values() {
     );
     assert_eq!(
         (d.convergence, d.predictor_order, d.newton_matrix),
-        (Convergence::Increment, 2, NewtonMatrix::Lagged)
+        (
+            Convergence::Increment,
+            2,
+            NewtonMatrix::Reused { refresh_steps: 20 }
+        )
     );
     assert!(d.validate().is_ok());
 }
@@ -711,7 +715,11 @@ fn convergence_test_and_predictor_change_iterations_not_the_solution() {
     let (it_ref, _, rec_ref) = chain_iterations(reference);
     let scale = rec_ref.x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut per_step = Vec::new();
-    for newton_matrix in [NewtonMatrix::Current, NewtonMatrix::Lagged] {
+    for newton_matrix in [
+        NewtonMatrix::Current,
+        NewtonMatrix::Lagged,
+        NewtonMatrix::Reused { refresh_steps: 20 },
+    ] {
         for convergence in [Convergence::Increment, Convergence::IncrementAndResidual] {
             for predictor_order in 0..=2 {
                 let (it, max_it, rec) = chain_iterations(NewmarkSettings {
@@ -735,7 +743,7 @@ fn convergence_test_and_predictor_change_iterations_not_the_solution() {
                 // increment tolerance (1e-10 relative).
                 let bound = match newton_matrix {
                     NewtonMatrix::Current => 1e-14,
-                    NewtonMatrix::Lagged => 1e-10,
+                    NewtonMatrix::Lagged | NewtonMatrix::Reused { .. } => 1e-10,
                 };
                 assert!(
                     d <= bound * scale,
@@ -755,4 +763,87 @@ fn convergence_test_and_predictor_change_iterations_not_the_solution() {
     assert!(get(Convergence::IncrementAndResidual, 2).unwrap() >= 2.0);
     // Extrapolation helps: order 2 needs fewer iterations than taking a_n.
     assert!(one < get(Convergence::Increment, 0).unwrap());
+}
+
+/// [`CubicChain`] counting the evaluations that form the tangent.
+struct TangentCounter {
+    inner: CubicChain,
+    forces: std::cell::Cell<usize>,
+    tangents: std::cell::Cell<usize>,
+}
+
+impl SecondOrderSystem for TangentCounter {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn mass(&self, m: &mut [f64]) {
+        self.inner.mass(m);
+    }
+    fn damping(&self, c: &mut [f64]) {
+        self.inner.damping(c);
+    }
+    fn internal_force(&self, t: f64, x: &[f64], f: &mut [f64], k: Option<&mut [f64]>) {
+        self.forces.set(self.forces.get() + 1);
+        if k.is_some() {
+            self.tangents.set(self.tangents.get() + 1);
+        }
+        self.inner.internal_force(t, x, f, k);
+    }
+    fn external_force(&self, t: f64, f: &mut [f64]) {
+        self.inner.external_force(t, f);
+    }
+}
+
+/// `Reused { refresh_steps: r }` forms the tangent on the first evaluation, every r steps and
+/// on every second iteration of a step, and no more often; `Lagged` forms it on every
+/// evaluation. Both land on the same solution (to the increment tolerance).
+#[test]
+fn reused_tangent_is_formed_every_refresh_steps() {
+    let run = |newton_matrix| {
+        let mut sys = TangentCounter {
+            inner: CubicChain { n: 3 },
+            forces: std::cell::Cell::new(0),
+            tangents: std::cell::Cell::new(0),
+        };
+        let x0 = [0.1, 0.05, -0.02];
+        let mut rec = SecondOrderRecorder::with_capacity(3, 2001);
+        let settings = NewmarkSettings {
+            dt: 1e-3,
+            newton_matrix,
+            ..Default::default()
+        };
+        let st = Newmark::new(settings)
+            .unwrap()
+            .integrate(&mut sys, 0.0, &x0, &[0.0; 3], 2.0, &mut rec)
+            .unwrap();
+        (st, sys.forces.get(), sys.tangents.get(), rec)
+    };
+    let (st_l, f_l, t_l, rec_l) = run(NewmarkSettings::default().newton_matrix);
+    let (st_lag, f_lag, t_lag, rec_lag) = run(NewtonMatrix::Lagged);
+    // The default is Reused { refresh_steps: 20 }.
+    let second_iterations = st_l.newton_iterations - st_l.steps;
+    eprintln!(
+        "reused: {} steps, {f_l} forces, {t_l} tangents ({second_iterations} second iterations); \
+         lagged: {f_lag} forces, {t_lag} tangents",
+        st_l.steps
+    );
+    // Lagged forms the tangent at every evaluation but the initial acceleration's.
+    assert_eq!(t_lag + 1, f_lag);
+    assert!(t_l >= st_l.steps / 20, "{t_l}");
+    assert!(t_l <= st_l.steps / 20 + second_iterations + 2, "{t_l}");
+    assert!(t_l * 5 < t_lag, "{t_l} vs {t_lag}");
+    assert_eq!(st_l.newton_iterations, st_lag.newton_iterations);
+    let scale = rec_lag.x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let d = rec_l
+        .x
+        .iter()
+        .zip(&rec_lag.x)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(d <= 1e-10 * scale, "{d:e}");
+    assert!(NewmarkSettings {
+        newton_matrix: NewtonMatrix::Reused { refresh_steps: 0 },
+        ..Default::default()
+    }
+    .validate()
+    .is_err_and(|e| e.to_string().contains("refresh_steps")));
 }
