@@ -1,54 +1,19 @@
 //! Proof that the step loop of `simulate_with_sink` allocates nothing: a counting global
-//! allocator (per thread, so parallel tests do not interfere) shows the same number of
+//! allocator (`bearing-integrators/tests/support/counting_alloc.rs`) shows the same number of
 //! allocations for a run of 0.01 s and one of 0.05 s (five times the steps, breakpoints,
 //! segment changes and samples); set-up (model, faults, equilibrium, integrator) is all that
 //! allocates. Both integrators, with ball forces recorded, and with a spall (its entries and
 //! exits are breakpoints too).
-#![allow(unsafe_code)]
-
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "../../bearing-integrators/tests/support/counting_alloc.rs"]
+mod counting_alloc;
 
 use bearing_dynamics::bearing_faults::{Angle, DefectLocation, Fault, LocalizedDefect};
 use bearing_dynamics::{simulate_with_sink, Integrator, Record, Sample, Scenario};
 use bearing_integrators::{DenseDerivative, Rk45Settings};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
-// `Cell` that never allocates.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
-
 /// Allocations of one streamed run of `duration_s`, and its sample count.
-fn count(s: &Scenario, duration_s: f64) -> (usize, usize) {
+fn allocations_of_run(s: &Scenario, duration_s: f64) -> (usize, usize) {
     let mut s = s.clone();
     s.duration_s = duration_s;
     let mut acc = 0.0;
@@ -57,9 +22,8 @@ fn count(s: &Scenario, duration_s: f64) -> (usize, usize) {
         acc += x.a_m_s2[0] + x.ball_forces_n.iter().sum::<f64>();
         samples += 1;
     };
-    let before = allocations();
-    let summary = simulate_with_sink(&s, &mut sink).expect("runs");
-    let n = allocations() - before;
+    let (summary, n) = counting_alloc::count(|| simulate_with_sink(&s, &mut sink));
+    let summary = summary.expect("runs");
     assert!(acc.is_finite());
     assert_eq!(summary.stats.samples, samples);
     (n, samples)
@@ -108,9 +72,9 @@ fn cases() -> Vec<(&'static str, Scenario)> {
 fn step_loop_allocates_nothing() {
     for (name, s) in cases() {
         // Warm-up: one-time lazy initialisation (thread-locals, tracing callsites).
-        count(&s, 0.01);
-        let (short, n_short) = count(&s, 0.01);
-        let (long, n_long) = count(&s, 0.05);
+        allocations_of_run(&s, 0.01);
+        let (short, n_short) = allocations_of_run(&s, 0.01);
+        let (long, n_long) = allocations_of_run(&s, 0.05);
         eprintln!("{name}: {short} allocations for {n_short} samples, {long} for {n_long}");
         assert_eq!(n_long, 5 * n_short, "{name}");
         assert!(short > 0, "{name}: the counter must see set-up");

@@ -2,51 +2,16 @@
 //! thread, so parallel tests do not interfere) around warmed-up runs of both integrators, on the
 //! small-dimension path, the faer path, breakpoints and dense output.
 #![allow(clippy::needless_range_loop)]
-#![allow(unsafe_code)]
 
 mod common;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 use bearing_integrators::{
     FirstOrderRecorder, LinearSolver, Newmark, NewmarkSettings, NullObserver, OutputGrid, Rk45,
     Rk45Settings, SecondOrderRecorder, SecondOrderSystem,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
-// `Cell` that never allocates.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let before = ALLOCATIONS.with(Cell::get);
-    let r = f();
-    (r, ALLOCATIONS.with(Cell::get) - before)
-}
-
+use counting_alloc::count;
 /// 2-DOF oscillator with a Hertzian δ^{3/2} contact and stiffness-modulating breakpoints.
 struct Hertz {
     factor: f64,
