@@ -6,8 +6,15 @@
 //!   `fixtures/golden/*.ron` and exits non-zero with a readable diff when they differ (goldens
 //!   are of the `--quick` configuration, so `--check` implies `--quick`).
 //! * `cargo xtask bless [--only <id>]...` reruns the quick configuration and rewrites the goldens.
+//! * `cargo xtask dist [--out DIR]` writes the shell completions and man pages of `bearing`
+//!   (default `target/dist/`, see [`dist`]).
 //!
-//! Claims that do not hold are results, not failures: `reproduce` exits 0 when it ran.
+//! Claims that do not hold are results, not failures: `reproduce` exits 0 when it ran. A claim
+//! whose data is missing (no `../shared`, or `BEARING_NO_SHARED=1`) is counted as not evaluated,
+//! with the reason; `--require-all` turns any claim not evaluated into exit code 3. Exit codes:
+//! 1 an experiment failed, 2 the golden check failed, 3 `--require-all` not met.
+
+mod dist;
 
 use anyhow::{bail, Context, Result};
 use bearing_validation::experiment::{experiment_ids, select};
@@ -50,6 +57,15 @@ enum Cmd {
         /// Worker threads (default: all cores). The output does not depend on it.
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
+        /// Exit with code 3 when any claim is not evaluated (missing data, unresolved lines).
+        #[arg(long)]
+        require_all: bool,
+    },
+    /// Shell completions (bash, zsh, fish) and man pages of `bearing` into target/dist/.
+    Dist {
+        /// Output directory (default: <workspace>/target/dist).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Rewrite fixtures/golden/*.ron from a quick run.
     Bless {
@@ -124,6 +140,7 @@ fn main() -> Result<()> {
             list,
             perturb_mass,
             threads,
+            require_all,
         } => {
             if list {
                 for id in experiment_ids() {
@@ -145,30 +162,24 @@ fn main() -> Result<()> {
             let out_dir = out.unwrap_or_else(|| root.join("target/reproduce"));
             let summary = run_summary(&cfg, &only)?;
             let written = runner::write_outputs(&out_dir, &summary)?;
-            let (mut holds, mut not, mut failed) = (0, 0, 0);
+            let failed = summary.runs.iter().filter(|r| r.result.is_err()).count();
             for r in &summary.runs {
-                match &r.result {
-                    Ok(o) => {
-                        for c in &o.claims {
-                            match c.verdict {
-                                bearing_validation::claims::Verdict::Holds => holds += 1,
-                                bearing_validation::claims::Verdict::DoesNotHold => not += 1,
-                                _ => {}
-                            }
-                        }
-                    }
-                    Err(e) => {
-                        failed += 1;
-                        eprintln!("experiment {} failed: {e}", r.id);
-                    }
+                if let Err(e) = &r.result {
+                    eprintln!("experiment {} failed: {e}", r.id);
                 }
             }
+            let counts = bearing_validation::report::counts(&summary);
             println!(
-                "{} experiments ({} configuration), {} simulations: {holds} claims hold, {not} do not hold{}",
+                "{} experiments ({} configuration), {} simulations: {}{}",
                 summary.runs.len(),
                 profile.name(),
                 summary.n_simulations,
-                if failed > 0 { format!(", {failed} experiment(s) failed") } else { String::new() }
+                counts.summary(),
+                if failed > 0 {
+                    format!(", {failed} experiment(s) failed")
+                } else {
+                    String::new()
+                }
             );
             println!(
                 "wrote {} files; report: {}",
@@ -176,6 +187,13 @@ fn main() -> Result<()> {
                 out_dir.join("report.html").display()
             );
             let mut exit_code = if failed > 0 { 1 } else { 0 };
+            if require_all && counts.not_evaluated > 0 && exit_code == 0 {
+                println!(
+                    "--require-all: {} claim(s) not evaluated",
+                    counts.not_evaluated
+                );
+                exit_code = 3;
+            }
             if check {
                 let rep = runner::check(&summary, &cfg.fixtures_dir.join("golden"));
                 for m in &rep.mismatches {
@@ -186,6 +204,9 @@ fn main() -> Result<()> {
                 }
                 for m in &rep.missing {
                     eprintln!("no golden: {m}");
+                }
+                for m in &rep.skipped {
+                    println!("golden check skipped for {m}");
                 }
                 if rep.ok() {
                     println!(
@@ -205,6 +226,12 @@ fn main() -> Result<()> {
             println!("took {:.1} s", t0.elapsed().as_secs_f64());
             if exit_code != 0 {
                 std::process::exit(exit_code);
+            }
+        }
+        Cmd::Dist { out } => {
+            let out_dir = out.unwrap_or_else(|| root.join("target/dist"));
+            for p in dist::write(bearing_cli::command(), &out_dir)? {
+                println!("wrote {}", p.display());
             }
         }
         Cmd::Bless { only, threads } => {

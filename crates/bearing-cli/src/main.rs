@@ -4,7 +4,6 @@
 //! turns an error into one message on stderr and a non-zero exit code.
 
 mod analyze;
-mod cli;
 mod freqs;
 mod geometry;
 mod io;
@@ -16,10 +15,12 @@ mod sweep;
 
 use std::process::ExitCode;
 
-use clap::Parser;
+use bearing_cli::cli;
+use clap::FromArgMatches;
 
 fn main() -> ExitCode {
-    let cli = cli::Cli::parse();
+    let matches = bearing_cli::command().get_matches();
+    let cli = cli::Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     init_tracing(cli.verbose, cli.quiet);
     let quiet = cli.quiet > 0;
     let result = match cli.command {

@@ -305,9 +305,9 @@ fn metadata(
         m,
         "    versions: (bearing_cli: {}, bearing_dynamics: {}, bearing_signal: {}, bearing_kinematics: {}),",
         q(v),
-        q(v),
-        q(v),
-        q(v)
+        q(bearing_dynamics::VERSION),
+        q(bearing_signal::VERSION),
+        q(bearing_kinematics::VERSION)
     );
     let text = scenario
         .to_ron_string()

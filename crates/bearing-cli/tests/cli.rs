@@ -238,41 +238,44 @@ fn analyze_reads_the_known_am_line_with_both_estimators() {
 
 #[test]
 fn analyze_finds_the_fault_line_in_measured_records() {
-    let rec = recordings();
-    let cases = [
+    // The CWRU excerpts always; the MFPT records (not excerpted: CC BY-NC-SA) where ../shared is.
+    let mut cases = vec![
         (
-            "cwru_105_ir007_12k_de.npy",
+            excerpts().join("cwru_105_ir007_12k_de.npy"),
             "12000",
             "cwru_6205.ron",
             "1797",
             "BPFI",
         ),
         (
-            "cwru_130_or007_12k_de.npy",
+            excerpts().join("cwru_130_or007_12k_de.npy"),
             "12000",
             "cwru_6205.ron",
             "1796",
             "BPFO",
         ),
-        (
-            "mfpt_outer_vload_1.npy",
+    ];
+    if let Some(rec) = shared_recordings("the MFPT cases of analyze_finds_the_fault_line") {
+        cases.push((
+            rec.join("mfpt_outer_vload_1.npy"),
             "48828",
             "mfpt_nice.ron",
             "1500",
             "BPFO",
-        ),
-        (
-            "mfpt_inner_vload_1.npy",
+        ));
+        cases.push((
+            rec.join("mfpt_inner_vload_1.npy"),
             "48828",
             "mfpt_nice.ron",
             "1500",
             "BPFI",
-        ),
-    ];
+        ));
+    }
     for (file, fs, geom, rpm, fault) in cases {
+        let file = s(&file);
         let out = ok(&[
             "analyze",
-            s(&rec.join(file)),
+            file,
             "--fs",
             fs,
             "--bearing",
@@ -309,7 +312,7 @@ fn analyze_finds_the_fault_line_in_measured_records() {
 #[test]
 fn analyze_table_json_ron_and_plot() {
     let dir = tempfile::tempdir().unwrap();
-    let rec = recordings().join("cwru_105_ir007_12k_de.npy");
+    let rec = excerpts().join("cwru_105_ir007_12k_de.npy");
     let g = data("cwru_6205.ron");
     let base = [
         "analyze",
@@ -536,7 +539,7 @@ fn bad_signals_and_geometries_give_one_clear_message() {
         &[],
     );
     // Bad band and a line above Nyquist.
-    let rec = recordings().join("cwru_105_ir007_12k_de.npy");
+    let rec = excerpts().join("cwru_105_ir007_12k_de.npy");
     assert_fails(
         &[
             "analyze",
@@ -636,4 +639,36 @@ fn verbosity_flags_control_the_log() {
     assert!(quiet.is_empty(), "{quiet}");
     let (_, _, dbg) = run(&["freqs", s(&data("cwru_6205.ron")), "--speed", "1797", "-vv"]);
     assert!(!dbg.contains("ERROR"), "{dbg}");
+}
+
+#[test]
+fn version_lists_the_crate_versions() {
+    let v = env!("CARGO_PKG_VERSION");
+    let out = ok(&["--version"]);
+    let mut lines = out.lines();
+    assert_eq!(lines.next(), Some(format!("bearing {v}").as_str()), "{out}");
+    let crates: Vec<(String, String)> = lines
+        .map(|l| {
+            let mut w = l.split_whitespace();
+            (w.next().unwrap().to_owned(), w.next().unwrap().to_owned())
+        })
+        .collect();
+    let names: Vec<&str> = crates.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "bearing-kinematics",
+            "bearing-contact",
+            "bearing-integrators",
+            "bearing-faults",
+            "bearing-dynamics",
+            "bearing-signal",
+            "bearing-cli"
+        ],
+        "{out}"
+    );
+    // The workspace shares one version today; each line is the crate's own CARGO_PKG_VERSION.
+    assert!(crates.iter().all(|(_, ver)| ver == v), "{out}");
+    // -V stays short.
+    assert_eq!(ok(&["-V"]).trim(), format!("bearing {v}"));
 }

@@ -556,3 +556,11 @@ pub fn load_deflection_factor(
         total_n_per_m15: series_load_deflection(ki, ko, ContactExponent::BALL),
     })
 }
+
+/// Version of this crate (`bearing-contact`), e.g. for provenance records and `bearing --version`.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -4,9 +4,9 @@
 //!
 //! The model is that of Chen, Deng, Wang, He, "Simulation of Friction Fault of Lightly Loaded
 //! Flywheel Bearing Cage and Its Fault Characteristics", Sensors 2022, 22, 8346, §2 (written out in
-//! `model.md`): the inner race is fixed, the outer race turns at ω_n and translates by (x, y),
-//! x vertical along gravity; ball j sits at θ_j(t) = 2π (j−1)/N + ω_c t + θ_0 and pushes with the
-//! Hertzian force Q_j = K_j δ_j^{3/2} H(δ_j):
+//! the repository's `docs/model.md`, cited as "model.md §N"): the inner race is fixed, the outer
+//! race turns at ω_n and translates by (x, y), x vertical along gravity; ball j sits at
+//! θ_j(t) = 2π (j−1)/N + ω_c t + θ_0 and pushes with the Hertzian force Q_j = K_j δ_j^{3/2} H(δ_j):
 //!
 //! ```text
 //! m ẍ + c ẋ − Σ_j Q_j cos θ_j = m g + F_x(t)
@@ -66,3 +66,22 @@ pub use simulate::{
     simulate, simulate_with_sink, IntegratorKind, LoadRegion, Response, RunStats, RunSummary,
     Sample, SampleSink,
 };
+
+/// Version of this crate (`bearing-dynamics`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Name and version of this crate and of the model crates it is built on, lowest first.
+pub fn crate_versions() -> [(&'static str, &'static str); 5] {
+    [
+        ("bearing-kinematics", bearing_kinematics::VERSION),
+        ("bearing-contact", bearing_contact::VERSION),
+        ("bearing-integrators", bearing_integrators::VERSION),
+        ("bearing-faults", bearing_faults::VERSION),
+        ("bearing-dynamics", VERSION),
+    ]
+}
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -843,3 +843,11 @@ pub fn first_cage_fault_balls(faults: &[Fault]) -> Option<&[usize]> {
 
 #[cfg(test)]
 mod tests;
+
+/// Version of this crate (`bearing-faults`), e.g. for provenance records and `bearing --version`.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

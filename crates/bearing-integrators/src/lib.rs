@@ -77,3 +77,11 @@ pub use observer::{
 };
 pub use problem::{FirstOrderSystem, SecondOrderSystem};
 pub use rk45::{DenseDerivative, OutputGrid, Rk45, Rk45Settings, Rk45Stats};
+
+/// Version of this crate (`bearing-integrators`), e.g. for provenance records and `bearing --version`.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -566,3 +566,11 @@ pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
         r
     }
 }
+
+/// Version of this crate (`bearing-kinematics`), e.g. for provenance records and `bearing --version`.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -3,17 +3,39 @@
 
 use bearing_kinematics::{Geometry, GeometrySpec, RaceSpeeds, RotatingRace};
 use serde::Deserialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-fn recordings_dir() -> PathBuf {
-    std::env::var_os("BEARING_RECORDINGS_DIR")
+/// The CWRU excerpts committed in `fixtures/recordings/` (their manifest carries the published
+/// multipliers of the SKF 6205).
+fn excerpts_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/recordings")
+}
+
+/// The one lookup of `../shared` in these tests: the full recordings' directory, or `None` (with
+/// a note) when it is absent or `BEARING_NO_SHARED` is set (to anything but "" or "0").
+fn shared_dir() -> Option<PathBuf> {
+    if std::env::var_os("BEARING_NO_SHARED").is_some_and(|v| !v.is_empty() && v != "0") {
+        eprintln!("BEARING_NO_SHARED is set: shared manifest skipped");
+        return None;
+    }
+    let dir = std::env::var_os("BEARING_RECORDINGS_DIR")
+        .filter(|p| !p.is_empty())
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(concat!(
                 env!("CARGO_MANIFEST_DIR"),
                 "/../../../shared/data/bearing-recordings"
             ))
-        })
+        });
+    if dir.join("manifest.ron").is_file() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "no manifest.ron in {}: shared manifest skipped",
+            dir.display()
+        );
+        None
+    }
 }
 
 /// The part of a manifest.ron entry this test needs (other fields are ignored).
@@ -42,8 +64,8 @@ struct PublishedMultipliers {
     bsf_twice_spin: f64,
 }
 
-fn read_manifest() -> Vec<ManifestEntry> {
-    let path = recordings_dir().join("manifest.ron");
+fn read_manifest(dir: &Path) -> Vec<ManifestEntry> {
+    let path = dir.join("manifest.ron");
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     ron::from_str(&text).unwrap_or_else(|e| panic!("cannot parse {}: {e}", path.display()))
@@ -93,7 +115,15 @@ fn paper_frequencies_at_3600_rpm() {
 
 #[test]
 fn cwru_6205_published_multipliers_from_manifest() {
-    let manifest = read_manifest();
+    // The excerpts' manifest always, the full one where ../shared is.
+    check_cwru_multipliers(&excerpts_dir());
+    if let Some(dir) = shared_dir() {
+        check_cwru_multipliers(&dir);
+    }
+}
+
+fn check_cwru_multipliers(dir: &Path) {
+    let manifest = read_manifest(dir);
     let mut checked = 0;
     for entry in manifest.iter().filter(|e| e.id.starts_with("cwru")) {
         let b = &entry.bearing;
@@ -143,10 +173,15 @@ fn cwru_6205_published_multipliers_from_manifest() {
 
 #[test]
 fn mfpt_nice_bearing_frequencies_at_25_hz() {
-    // MFPT data set documentation: shaft 25 Hz, BPFO 81.125 Hz, BPFI 118.875 Hz.
-    let manifest = read_manifest();
+    // MFPT data set documentation: shaft 25 Hz, BPFO 81.125 Hz, BPFI 118.875 Hz. The preset is
+    // compared with the shared manifest's geometry where ../shared is (MFPT is not excerpted).
+    let manifest = shared_dir().map(|d| read_manifest(&d));
     let mut checked = 0;
-    for entry in manifest.iter().filter(|e| e.id.starts_with("mfpt")) {
+    for entry in manifest
+        .iter()
+        .flatten()
+        .filter(|e| e.id.starts_with("mfpt"))
+    {
         let b = &entry.bearing;
         let g = Geometry::new(
             b.n_balls,
@@ -165,7 +200,7 @@ fn mfpt_nice_bearing_frequencies_at_25_hz() {
         assert_eq!(entry.shaft_speed_rpm, 1500.0);
         checked += 1;
     }
-    assert_eq!(checked, 2);
+    assert_eq!(checked, if manifest.is_some() { 2 } else { 0 });
     let g = Geometry::mfpt_nice();
     let f = g.frequencies(&RaceSpeeds::new(25.0, 0.0).unwrap());
     // The geometry (0.235 in / 1.245 in) gives BPFO 81.124498 Hz and BPFI 118.875502 Hz. The

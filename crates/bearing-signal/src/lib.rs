@@ -77,3 +77,11 @@ pub use spectrum::{
 };
 pub use stats::{crest_factor, kurtosis, peak, rms, skewness, statistics, Statistics};
 pub use window::Window;
+
+/// Version of this crate (`bearing-signal`), e.g. for provenance records and `bearing --version`.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -1,7 +1,8 @@
 //! Envelope analysis of measured bearing recordings (CWRU, MFPT) in the fast-kurtogram band.
 //!
-//! Records: `/work/shared/data/bearing-recordings` (env `BEARING_RECORDINGS_DIR` overrides).
-//! Missing files fail the test.
+//! Records: the CWRU excerpts committed in `fixtures/recordings/` (always), and the full records of
+//! `../shared/data/bearing-recordings` (env `BEARING_RECORDINGS_DIR` overrides), which are
+//! skipped with a note when absent or when `BEARING_NO_SHARED` is set.
 //!
 //! Rule fixed before looking at the results: the kurtogram depth is the deepest level whose
 //! bands are still at least twice as wide as the highest kinematic fault frequency
@@ -10,11 +11,14 @@
 //! removed) has its largest bin within ±2 % of the kinematic BPFI (inner-race records) or BPFO
 //! (outer-race records), and that peak is ≥ 10× the median of the bins in 0.5–1.5× that frequency.
 //! The healthy record must show neither. The ball-fault record is reported, not judged.
+//!
+//! The kinematic lines are computed here from the manifest geometry with the textbook formulas
+//! (docs/model.md §2, inner race turning, outer race fixed), independently of bearing-kinematics,
+//! which this crate does not depend on.
 
-use bearing_kinematics::{Geometry, RaceSpeeds};
 use bearing_signal::{fast_kurtogram, EnvelopeOptions, KurtogramOptions, SpectrumAnalyzer, Window};
 use serde::Deserialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Deserialize)]
 #[allow(dead_code)]
@@ -68,22 +72,78 @@ struct Record {
     samples: usize,
 }
 
-fn data_dir() -> PathBuf {
-    std::env::var_os("BEARING_RECORDINGS_DIR")
+/// Kinematic lines (Hz) of a record whose shaft turns the inner race, outer race fixed.
+struct Lines {
+    shaft_hz: f64,
+    cage_hz: f64,
+    ball_spin_hz: f64,
+    ball_spin_twice_hz: f64,
+    bpfo_hz: f64,
+    bpfi_hz: f64,
+}
+
+impl Lines {
+    /// γ = (D_b / D) cos α; FTF = f_r (1 − γ)/2; BPFO = N f_r (1 − γ)/2; BPFI = N f_r (1 + γ)/2;
+    /// f_b = (D / 2 D_b) f_r (1 − γ²).
+    fn of(r: &Record) -> Self {
+        assert!(
+            matches!(r.rotating_race, Race::Inner),
+            "{}: inner race turns",
+            r.id
+        );
+        let b = &r.bearing;
+        let fr = r.shaft_speed_rpm / 60.0;
+        let g = b.ball_diameter_m / b.pitch_diameter_m * b.contact_angle_deg.to_radians().cos();
+        let n = b.n_balls as f64;
+        let spin = b.pitch_diameter_m / (2.0 * b.ball_diameter_m) * fr * (1.0 - g * g);
+        Self {
+            shaft_hz: fr,
+            cage_hz: 0.5 * fr * (1.0 - g),
+            ball_spin_hz: spin,
+            ball_spin_twice_hz: 2.0 * spin,
+            bpfo_hz: 0.5 * n * fr * (1.0 - g),
+            bpfi_hz: 0.5 * n * fr * (1.0 + g),
+        }
+    }
+}
+
+/// The CWRU excerpts committed with the repository.
+fn excerpts_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/recordings")
+}
+
+/// The one lookup of `../shared` in these tests: the full recordings, or `None` (with a note)
+/// when they are absent or `BEARING_NO_SHARED` is set (to anything but "" or "0").
+fn shared_dir() -> Option<PathBuf> {
+    if std::env::var_os("BEARING_NO_SHARED").is_some_and(|v| !v.is_empty() && v != "0") {
+        eprintln!("BEARING_NO_SHARED is set: full recordings skipped");
+        return None;
+    }
+    let dir = std::env::var_os("BEARING_RECORDINGS_DIR")
+        .filter(|p| !p.is_empty())
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(concat!(
                 env!("CARGO_MANIFEST_DIR"),
                 "/../../../shared/data/bearing-recordings"
             ))
-        })
+        });
+    if dir.join("manifest.ron").is_file() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "no recordings at {} (set BEARING_RECORDINGS_DIR): full recordings skipped",
+            dir.display()
+        );
+        None
+    }
 }
 
-fn load(dir: &std::path::Path, r: &Record) -> Vec<f64> {
+fn load(dir: &Path, r: &Record) -> Vec<f64> {
     let path = dir.join(&r.file);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| {
         panic!(
-            "measured record {} missing at {} ({e}); set BEARING_RECORDINGS_DIR",
+            "measured record {} missing at {} ({e})",
             r.id,
             path.display()
         )
@@ -110,16 +170,27 @@ fn line_check(es: &bearing_signal::AmplitudeSpectrum, f: f64) -> (f64, f64) {
 
 #[test]
 fn envelope_in_kurtogram_band_shows_the_fault_lines() {
-    let dir = data_dir();
+    if let Some(dir) = shared_dir() {
+        check_records(&dir, 6);
+    }
+}
+
+#[test]
+fn excerpts_show_the_fault_lines() {
+    check_records(&excerpts_dir(), 4);
+}
+
+/// Applies the rule of the module documentation to every record of `dir/manifest.ron`.
+fn check_records(dir: &Path, n_records: usize) {
     let manifest_path = dir.join("manifest.ron");
     let text = std::fs::read_to_string(&manifest_path).unwrap_or_else(|e| {
         panic!(
-            "measured recordings manifest missing at {} ({e}); set BEARING_RECORDINGS_DIR",
+            "measured recordings manifest missing at {} ({e})",
             manifest_path.display()
         )
     });
     let records: Vec<Record> = ron::from_str(&text).expect("manifest.ron parses");
-    assert_eq!(records.len(), 6);
+    assert_eq!(records.len(), n_records, "{}", manifest_path.display());
     let mut analyzer = SpectrumAnalyzer::new();
     let mut failures = Vec::new();
     eprintln!(
@@ -137,17 +208,20 @@ fn envelope_in_kurtogram_band_shows_the_fault_lines() {
         "ratio"
     );
     for r in &records {
-        let x = load(&dir, r);
-        let g = Geometry::new(
-            r.bearing.n_balls,
-            r.bearing.ball_diameter_m,
-            r.bearing.pitch_diameter_m,
-            r.bearing.contact_angle_deg.to_radians(),
-            0.0,
-        )
-        .expect("geometry");
-        let speeds = RaceSpeeds::inner_rotating_rpm(r.shaft_speed_rpm).expect("speed");
-        let f = g.frequencies(&speeds);
+        let x = load(dir, r);
+        let f = Lines::of(r);
+        if let Some(p) = &r.published_multipliers {
+            // The formulas above against the data provider's published multipliers.
+            for (name, ours, published) in [
+                ("BPFI", f.bpfi_hz, p.bpfi),
+                ("BPFO", f.bpfo_hz, p.bpfo),
+                ("FTF", f.cage_hz, p.ftf),
+                ("BSF", f.ball_spin_twice_hz, p.bsf_twice_spin),
+            ] {
+                let rel = (ours / f.shaft_hz - published).abs() / published;
+                assert!(rel < 1e-4, "{}: {name} multiplier off by {rel:.1e}", r.id);
+            }
+        }
         let fs = r.sample_rate_hz;
         let f_max = f.bpfo_hz.max(f.bpfi_hz);
         let by_length = (x.len() as f64).log2().floor() as usize - 7;
@@ -221,7 +295,7 @@ fn envelope_in_kurtogram_band_shows_the_fault_lines() {
                     ("cage", f.cage_hz),
                     ("ball spin f_b", f.ball_spin_hz),
                     ("2 f_b (BSF)", f.ball_spin_twice_hz),
-                    ("shaft", speeds.relative_hz()),
+                    ("shaft", f.shaft_hz),
                 ];
                 for (name, fl) in lines {
                     let (fp, rr) = line_check(s, fl);

@@ -26,6 +26,21 @@ impl Verdict {
             Verdict::DoesNotHold
         }
     }
+    /// `holds`, `does not hold` or `not evaluated` (without the reason).
+    pub fn short(&self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::DoesNotHold => "does not hold",
+            Verdict::NotEvaluated(_) => "not evaluated",
+        }
+    }
+    /// Why the claim was not evaluated (`None` when it was).
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            Verdict::NotEvaluated(r) => Some(r),
+            _ => None,
+        }
+    }
     /// Short text for tables.
     pub fn label(&self) -> String {
         match self {

@@ -4,7 +4,8 @@
 //!
 //! This crate reproduces C. Chen, Z. Deng, H. Wang, T. He, "Simulation of Friction Fault of
 //! Lightly Loaded Flywheel Bearing Cage and Its Fault Characteristics", *Sensors* 2022, 22, 8346,
-//! figure group by figure group, with the model and protocol of `shared/paper/model.md`.
+//! figure group by figure group, with the model and protocol of the repository's `docs/model.md`
+//! (cited below as "model.md §N").
 //!
 //! * An [`Experiment`] (one module per figure group in [`experiments`]) has an id, a title, what
 //!   the paper shows, and `run(&Config) -> ExperimentOutput` with figures ([`plot::Figure`]),
@@ -64,3 +65,8 @@ pub mod table;
 
 pub use error::ValidationError;
 pub use experiment::{Config, Experiment, ExperimentOutput, Profile};
+
+/// The examples of the crate's README.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -145,25 +145,63 @@ pub fn load_samples(dir: &Path, entry: &RecordEntry) -> Result<Vec<f64>, Validat
 mod tests {
     use super::*;
 
-    fn dir() -> std::path::PathBuf {
-        crate::experiment::default_recordings_dir(
-            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."),
-        )
+    fn root() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
     }
 
     #[test]
     fn manifest_parses_and_records_load() {
-        let d = dir();
-        if !d.join("manifest.ron").exists() {
-            eprintln!("recordings not found at {}: skipped", d.display());
+        let found = crate::experiment::default_recordings_dir(&root());
+        let Some(d) = found.path() else {
+            eprintln!("full recordings absent ({found:?}): skipped");
             return;
-        }
-        let m = read_manifest(&d).unwrap();
+        };
+        let m = read_manifest(d).unwrap();
         assert_eq!(m.len(), 6);
         let e = m.iter().find(|e| e.id == "cwru_105_ir007_12k_de").unwrap();
         assert_eq!(e.fault, RecordFault::InnerRace);
-        let x = load_samples(&d, e).unwrap();
+        let x = load_samples(d, e).unwrap();
         assert_eq!(x.len(), 121_265);
         assert!(x.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn excerpts_parse_and_load() {
+        // fixtures/recordings/PROVENANCE.md: 2 s at 12 kHz of three fault records, 1 s at 48 kHz
+        // of the healthy one.
+        let d = root().join("fixtures/recordings");
+        let m = read_manifest(&d).unwrap();
+        let got: Vec<(&str, RecordFault, usize)> = m
+            .iter()
+            .map(|e| (e.id.as_str(), e.fault, e.samples))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("cwru_97_normal_48k_de", RecordFault::Healthy, 48_000),
+                ("cwru_105_ir007_12k_de", RecordFault::InnerRace, 24_000),
+                ("cwru_130_or007_12k_de", RecordFault::OuterRace, 24_000),
+                ("cwru_118_b007_12k_de", RecordFault::Ball, 24_000),
+            ]
+        );
+        for e in &m {
+            assert!(e.source.starts_with("CWRU"), "{}: CWRU only", e.id);
+            let x = load_samples(&d, e).unwrap();
+            assert!(x.iter().all(|v| v.is_finite()), "{}", e.id);
+            let secs = x.len() as f64 / e.sample_rate_hz;
+            assert!((1.0..=2.0).contains(&secs), "{}: {secs} s", e.id);
+        }
+        // The first sample of the inner-race excerpt is the first sample of CWRU record 105.
+        let ir = load_samples(&d, &m[1]).unwrap();
+        if let Some(full) = crate::experiment::default_recordings_dir(&root()).path() {
+            let entries = read_manifest(full).unwrap();
+            let src = entries.iter().find(|e| e.id == m[1].id).unwrap();
+            let y = load_samples(full, src).unwrap();
+            assert_eq!(
+                &y[..ir.len()],
+                &ir[..],
+                "excerpt is samples [0, 24000) of the source"
+            );
+        }
     }
 }

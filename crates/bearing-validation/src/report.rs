@@ -7,7 +7,8 @@ use crate::table::{html_escape, Table};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-/// The summary table of all claims of the run.
+/// The summary table of all claims of the run (also `claims.csv`): one row per claim, with the
+/// verdict and, for a claim not evaluated, the reason.
 pub fn claims_table(s: &RunSummary) -> Table {
     let mut t = Table::new(
         "claims",
@@ -20,6 +21,7 @@ pub fn claims_table(s: &RunSummary) -> Table {
             "measured",
             "estimator",
             "verdict",
+            "reason",
         ],
     );
     for r in &s.runs {
@@ -33,7 +35,8 @@ pub fn claims_table(s: &RunSummary) -> Table {
                         c.predicate.clone(),
                         c.measured.clone(),
                         c.estimator.clone(),
-                        c.verdict.label(),
+                        c.verdict.short().to_string(),
+                        c.verdict.reason().unwrap_or_default().to_string(),
                     ]);
                 }
             }
@@ -42,53 +45,96 @@ pub fn claims_table(s: &RunSummary) -> Table {
                 "(experiment failed to run)".into(),
                 String::new(),
                 String::new(),
-                e.clone(),
                 String::new(),
-                Verdict::NotEvaluated("error".into()).label(),
+                String::new(),
+                "not evaluated".into(),
+                format!("experiment failed: {e}"),
             ]),
         }
     }
     t
 }
 
-fn counts(s: &RunSummary) -> (usize, usize, usize) {
-    let (mut h, mut n, mut e) = (0, 0, 0);
+/// Claim counts of a run.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Claims that hold.
+    pub holds: usize,
+    /// Claims that do not hold.
+    pub does_not_hold: usize,
+    /// Claims not evaluated (an experiment that failed to run counts as one).
+    pub not_evaluated: usize,
+    /// The reasons of the claims not evaluated, with how many claims each.
+    pub reasons: BTreeMap<String, usize>,
+}
+
+impl Counts {
+    /// `31 hold, 0 do not hold, 7 not evaluated`, followed by the reasons when there are any.
+    pub fn summary(&self) -> String {
+        let mut m = format!(
+            "{} hold, {} do not hold, {} not evaluated",
+            self.holds, self.does_not_hold, self.not_evaluated
+        );
+        if !self.reasons.is_empty() {
+            let list: Vec<String> = self
+                .reasons
+                .iter()
+                .map(|(r, n)| format!("{n} × {r}"))
+                .collect();
+            let _ = write!(m, " (not evaluated: {})", list.join("; "));
+        }
+        m
+    }
+}
+
+/// Counts the claims of a run by verdict.
+pub fn counts(s: &RunSummary) -> Counts {
+    let mut c = Counts::default();
     for r in &s.runs {
-        if let Ok(o) = &r.result {
-            for c in &o.claims {
-                match c.verdict {
-                    Verdict::Holds => h += 1,
-                    Verdict::DoesNotHold => n += 1,
-                    Verdict::NotEvaluated(_) => e += 1,
+        match &r.result {
+            Ok(o) => {
+                for claim in &o.claims {
+                    match &claim.verdict {
+                        Verdict::Holds => c.holds += 1,
+                        Verdict::DoesNotHold => c.does_not_hold += 1,
+                        Verdict::NotEvaluated(why) => {
+                            c.not_evaluated += 1;
+                            *c.reasons.entry(why.clone()).or_default() += 1;
+                        }
+                    }
                 }
             }
-        } else {
-            e += 1;
+            Err(_) => {
+                c.not_evaluated += 1;
+                *c.reasons
+                    .entry(format!("experiment {} failed to run", r.id))
+                    .or_default() += 1;
+            }
         }
     }
-    (h, n, e)
+    c
 }
 
 const INTRO: &str = "Reproduction of C. Chen, Z. Deng, H. Wang, T. He, \"Simulation of Friction Fault of \
 Lightly Loaded Flywheel Bearing Cage and Its Fault Characteristics\", Sensors 2022, 22(21), 8346, \
-doi:10.3390/s22218346, with the model and conventions of `model.md`. Every claim of the paper is a \
+doi:10.3390/s22218346, with the model and conventions of `docs/model.md`. Every claim of the paper is a \
 predicate over numbers measured on our simulation; a claim that does not hold is a result, reported \
 with its numbers. The model is never tuned to make a claim hold.";
 
 /// How the numbers are made (shown after the summary).
 const METHOD: &[&str] = &[
-    "Model and protocol: model.md (2-DOF Hertzian model of the MB-ER-16K with the outer race turning at 3600 rpm; Table 1 parameters; Newmark-β average acceleration, dt = 1 µs, Newton iterations, steps cut at the pulse edges; start at the static equilibrium). Full configuration: 0.2 s transient discarded, 4 s recorded (1 s for the contact-force and load-region figures). Quick configuration (goldens, tests): 0.05 s and 0.5 s (0.25 s).",
+    "Model and protocol: docs/model.md (2-DOF Hertzian model of the MB-ER-16K with the outer race turning at 3600 rpm; Table 1 parameters; Newmark-β average acceleration, dt = 1 µs, Newton iterations, steps cut at the pulse edges; start at the static equilibrium). Full configuration: 0.2 s transient discarded, 4 s recorded (1 s for the contact-force and load-region figures). Quick configuration (goldens, tests): 0.05 s and 0.5 s (0.25 s).",
     "Signals: the simulator's ẍ at 1 MHz is decimated to 50 kHz with a zero-phase order-10 Butterworth anti-alias filter (cut-off 20 kHz). Envelope spectrum: ẍ minus its mean, |Hilbert| over the full band, envelope mean removed, Hann window, single-sided amplitude spectrum.",
     "Line amplitudes — primary estimator: a joint least-squares fit of every line of the lattice m·f_b + n·f_c (|m| ≤ 4, 0 < f ≤ 800 Hz) to the envelope (decimated to 5 kHz). Every line f_b ± k f_c has a neighbour 1.73 Hz away (e.g. f_b − 2f_c = 70.39 Hz and 2f_c = 72.12 Hz); the fit has both in its model. A line is resolved when its nearest known neighbour is farther than 1/T (T the record length): all sideband lines are resolved in the 4 s records and none in the 0.5 s quick records, where claims that need them are reported as not evaluated.",
     "Contrast estimator: the largest Hann-spectrum bin within ±2 Hz of the nominal frequency (interpolated). Its ±2 Hz window contains the 1.73 Hz neighbour, so it reads 2f_c instead of f_b − 2f_c where 2f_c is stronger; both numbers are shown where they matter.",
     "Trend claims use Spearman's rank correlation over the sweep, with the count of rises and falls printed. Every threshold is stated in the claim's predicate; thresholds were fixed before the runs and never adjusted to the outcome.",
-    "Readings: the default reading is model.md's (outer-race sign of δ, θ₀ = π − μ = 100° for fault balls 2 and 4, φ = 5°, vertical channel ẍ). The readings section shows the light-load sideband claim under the printed sign, φ in radians, the horizontal channel and a θ₀ sweep.",
+    "Readings: the default reading is docs/model.md's (outer-race sign of δ, θ₀ = π − μ = 100° for fault balls 2 and 4, φ = 5°, vertical channel ẍ). The readings section shows the light-load sideband claim under the printed sign, φ in radians, the horizontal channel and a θ₀ sweep.",
 ];
 
 /// Report as Markdown; figures are linked as `<experiment>/<figure>.svg`.
 pub fn markdown(s: &RunSummary) -> String {
     let mut m = String::new();
-    let (h, n, e) = counts(s);
+    let summary = counts(s).summary();
     let _ = writeln!(m, "# Reproduction report: Chen et al., Sensors 2022\n");
     let _ = writeln!(m, "{INTRO}\n");
     let _ = writeln!(
@@ -99,10 +145,7 @@ pub fn markdown(s: &RunSummary) -> String {
         s.n_simulations,
         s.wall_s
     );
-    let _ = writeln!(
-        m,
-        "## Summary of claims\n\n{h} hold, {n} do not hold, {e} not evaluated.\n"
-    );
+    let _ = writeln!(m, "## Summary of claims\n\n{summary}.\n");
     m.push_str(&claims_table(s).to_markdown());
     m.push('\n');
     let _ = writeln!(m, "## Method\n");
@@ -180,7 +223,7 @@ fn inline_svg(svg: &str) -> &str {
 /// Self-contained HTML report (SVG inline).
 pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String {
     let mut m = String::new();
-    let (h, n, e) = counts(s);
+    let summary = counts(s).summary();
     let _ = write!(
         m,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Reproduction report: Chen et al. 2022</title><style>{CSS}</style></head><body>\n"
@@ -200,7 +243,8 @@ pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String
     );
     let _ = writeln!(
         m,
-        "<h2>Summary of claims</h2><p>{h} hold, {n} do not hold, {e} not evaluated.</p>"
+        "<h2>Summary of claims</h2><p>{}.</p>",
+        html_escape(&summary)
     );
     m.push_str(&claims_table(s).to_html());
     m.push_str("<h2>Method</h2><ul>");

@@ -35,6 +35,9 @@ pub struct ExperimentRun {
     pub result: Result<ExperimentOutput, String>,
     /// Wall time (s).
     pub wall_s: f64,
+    /// Why the measured data this experiment needs is absent (`None`: present or not needed).
+    /// Such an experiment is neither compared with nor blessed into its golden file.
+    pub missing_data: Option<String>,
 }
 
 /// A whole run.
@@ -108,6 +111,11 @@ pub fn run(
                 paper_shows: e.paper_shows(),
                 result,
                 wall_s: t.elapsed().as_secs_f64(),
+                missing_data: if e.uses_recordings() {
+                    cfg.recordings_dir.found().err().map(str::to_string)
+                } else {
+                    None
+                },
             }
         })
         .collect();
@@ -174,6 +182,8 @@ pub struct CheckReport {
     pub mismatches: Vec<String>,
     /// Experiments without a golden file (or that failed to run).
     pub missing: Vec<String>,
+    /// Experiments not compared because their measured data is absent (not a failure).
+    pub skipped: Vec<String>,
 }
 
 impl CheckReport {
@@ -187,6 +197,10 @@ impl CheckReport {
 pub fn check(summary: &RunSummary, golden_dir: &Path) -> CheckReport {
     let mut rep = CheckReport::default();
     for r in &summary.runs {
+        if let Some(why) = &r.missing_data {
+            rep.skipped.push(format!("{}: {why}", r.id));
+            continue;
+        }
         let out = match &r.result {
             Ok(o) => o,
             Err(e) => {
@@ -220,7 +234,18 @@ pub fn check(summary: &RunSummary, golden_dir: &Path) -> CheckReport {
 }
 
 /// Writes every experiment's golden data to `golden_dir/<id>.ron` (the `bless` command).
+/// Refuses, before writing anything, when an experiment ran without the measured data it needs
+/// (its golden file would lose that data).
 pub fn bless(summary: &RunSummary, golden_dir: &Path) -> Result<Vec<PathBuf>, ValidationError> {
+    if let Some(r) = summary.runs.iter().find(|r| r.missing_data.is_some()) {
+        return Err(ValidationError::Config {
+            field: r.id.to_string(),
+            message: format!(
+                "golden not written: measured data absent ({}); bless the other experiments with --only",
+                r.missing_data.as_deref().unwrap_or_default()
+            ),
+        });
+    }
     let mut v = Vec::new();
     for r in &summary.runs {
         let out = r.result.as_ref().map_err(|e| ValidationError::Config {

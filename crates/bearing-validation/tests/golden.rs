@@ -24,17 +24,14 @@ fn ids() -> Vec<String> {
         return SUBSET.iter().map(|s| s.to_string()).collect();
     }
     let cfg = Config::new(Profile::Quick, &root());
-    let have_records = cfg.recordings_dir.join("manifest.ron").exists();
-    if !have_records {
-        eprintln!(
-            "recordings not found at {}: `recordings` not checked",
-            cfg.recordings_dir.display()
-        );
+    if let Err(why) = cfg.recordings_dir.found() {
+        eprintln!("recordings absent ({why}): the experiments that use them are not checked");
     }
-    bearing_validation::experiment::experiment_ids()
+    let have_records = cfg.recordings_dir.path().is_some();
+    bearing_validation::experiment::registry()
         .into_iter()
-        .filter(|id| have_records || !matches!(*id, "recordings" | "table2"))
-        .map(String::from)
+        .filter(|e| have_records || !e.uses_recordings())
+        .map(|e| e.id().to_string())
         .collect()
 }
 

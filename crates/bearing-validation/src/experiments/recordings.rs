@@ -12,6 +12,7 @@ use crate::recordings::{load_samples, read_manifest, RecordEntry, RecordFault};
 use bearing_kinematics::RaceSpeeds;
 use bearing_signal::{EnvelopeOptions, KurtogramOptions, SpectrumAnalyzer};
 use rayon::prelude::*;
+use std::path::Path;
 
 /// Measured recordings.
 pub struct Recordings;
@@ -31,8 +32,103 @@ struct RecordResult {
     golden: GoldenSpectrum,
 }
 
-fn analyse(cfg: &Config, e: &RecordEntry) -> Result<RecordResult, ValidationError> {
-    let x = load_samples(&cfg.recordings_dir, e)?;
+/// The records this experiment reports on, one claim each (the records of
+/// `../shared/data/bearing-recordings/manifest.ron`). When the data are absent their claims are
+/// listed as not evaluated, with the reason, instead of vanishing from the count.
+pub const RECORDS: [(&str, RecordFault, &str); 6] = [
+    (
+        "cwru_97_normal_48k_de",
+        RecordFault::Healthy,
+        "CWRU Bearing Data Center, 1796 rpm",
+    ),
+    (
+        "cwru_105_ir007_12k_de",
+        RecordFault::InnerRace,
+        "CWRU Bearing Data Center, 1797 rpm",
+    ),
+    (
+        "cwru_130_or007_12k_de",
+        RecordFault::OuterRace,
+        "CWRU Bearing Data Center, 1796 rpm",
+    ),
+    (
+        "cwru_118_b007_12k_de",
+        RecordFault::Ball,
+        "CWRU Bearing Data Center, 1796 rpm",
+    ),
+    (
+        "mfpt_outer_vload_1",
+        RecordFault::OuterRace,
+        "MFPT bearing fault data, 1500 rpm",
+    ),
+    (
+        "mfpt_inner_vload_1",
+        RecordFault::InnerRace,
+        "MFPT bearing fault data, 1500 rpm",
+    ),
+];
+
+/// The kinematic line searched for a record with this seeded fault.
+fn target_line(fault: RecordFault) -> &'static str {
+    match fault {
+        RecordFault::InnerRace => "BPFI",
+        RecordFault::OuterRace | RecordFault::Healthy => "BPFO",
+        RecordFault::Ball => "BSF = 2 f_b",
+    }
+}
+
+/// The claim of one record (statement and predicate follow from its fault).
+fn record_claim(
+    id: &str,
+    fault: RecordFault,
+    reading: String,
+    measured: String,
+    verdict: Verdict,
+) -> Claim {
+    let name = target_line(fault);
+    let (statement, predicate) = if fault == RecordFault::Healthy {
+        (
+            "Healthy record: no fault line stands out at BPFO".to_string(),
+            format!("peak near BPFO < {PROMINENCE} × local median"),
+        )
+    } else {
+        (
+            format!(
+                "The {name} line of the seeded {fault:?} fault is found in the envelope spectrum"
+            ),
+            format!("peak in [−3 %, +1 %] of {name} ≥ {PROMINENCE} × local median"),
+        )
+    };
+    Claim::new(
+        format!("recordings.{id}"),
+        statement,
+        reading,
+        predicate,
+        "kurtogram band + Hann envelope spectrum, largest bin in [−3 %, +1 %] of the line",
+        measured,
+        verdict,
+    )
+}
+
+/// The claims of the records that could not be analysed, as not evaluated with `reason`.
+fn not_evaluated(ids: &[&str], reason: &str) -> Vec<Claim> {
+    RECORDS
+        .iter()
+        .filter(|(id, _, _)| ids.contains(id))
+        .map(|&(id, fault, reading)| {
+            record_claim(
+                id,
+                fault,
+                reading.to_string(),
+                "(no data)".into(),
+                Verdict::NotEvaluated(reason.to_string()),
+            )
+        })
+        .collect()
+}
+
+fn analyse(dir: &Path, e: &RecordEntry) -> Result<RecordResult, ValidationError> {
+    let x = load_samples(dir, e)?;
     let fs = e.sample_rate_hz;
     let geo = e.bearing.geometry()?;
     let sp = RaceSpeeds::from_rpm(e.rotating_race, e.shaft_speed_rpm)
@@ -59,11 +155,11 @@ fn analyse(cfg: &Config, e: &RecordEntry) -> Result<RecordResult, ValidationErro
         )
         .map_err(|er| ValidationError::analysis("envelope spectrum", er))?;
     let spec = &es.spectrum;
-    let (target_name, target) = match e.fault {
-        RecordFault::InnerRace => ("BPFI", f.bpfi_hz),
-        RecordFault::OuterRace => ("BPFO", f.bpfo_hz),
-        RecordFault::Ball => ("BSF = 2 f_b", f.ball_spin_twice_hz),
-        RecordFault::Healthy => ("BPFO", f.bpfo_hz),
+    let target_name = target_line(e.fault);
+    let target = match e.fault {
+        RecordFault::InnerRace => f.bpfi_hz,
+        RecordFault::OuterRace | RecordFault::Healthy => f.bpfo_hz,
+        RecordFault::Ball => f.ball_spin_twice_hz,
     };
     let (fdet, adet) = spec
         .peak_in(target * (1.0 - SEARCH_BELOW), target * (1.0 + SEARCH_ABOVE))
@@ -130,41 +226,28 @@ fn analyse(cfg: &Config, e: &RecordEntry) -> Result<RecordResult, ValidationErro
         },
     ));
     let rel = (fdet - target) / target;
-    let claim = if e.fault == RecordFault::Healthy {
-        Claim::new(
-            format!("recordings.{}", e.id),
-            "Healthy record: no fault line stands out at BPFO",
-            format!("{}, {} rpm", e.source, e.shaft_speed_rpm),
-            format!("peak near BPFO < {PROMINENCE} × local median"),
-            "kurtogram band + Hann envelope spectrum, largest bin in [−3 %, +1 %] of the line",
-            format!(
-                "BPFO {} Hz: peak {} at {} Hz, prominence {}",
-                num(target),
-                num(adet),
-                num(fdet),
-                num(prominence)
-            ),
-            Verdict::from_bool(!detected),
+    let reading = format!("{}, {} rpm", e.source, e.shaft_speed_rpm);
+    let measured = if e.fault == RecordFault::Healthy {
+        format!(
+            "BPFO {} Hz: peak {} at {} Hz, prominence {}",
+            num(target),
+            num(adet),
+            num(fdet),
+            num(prominence)
         )
     } else {
-        Claim::new(
-            format!("recordings.{}", e.id),
-            format!("The {target_name} line of the seeded {fault_txt} fault is found in the envelope spectrum"),
-            format!("{}, {} rpm", e.source, e.shaft_speed_rpm),
-            format!("peak in [−3 %, +1 %] of {target_name} ≥ {PROMINENCE} × local median"),
-            "kurtogram band + Hann envelope spectrum, largest bin in [−3 %, +1 %] of the line",
-            format!(
-                "{target_name} {} Hz: detected {} Hz ({:+.2} %), amplitude {} {}, prominence {}",
-                num(target),
-                num(fdet),
-                100.0 * rel,
-                num(adet),
-                e.units,
-                num(prominence)
-            ),
-            Verdict::from_bool(detected),
+        format!(
+            "{target_name} {} Hz: detected {} Hz ({:+.2} %), amplitude {} {}, prominence {}",
+            num(target),
+            num(fdet),
+            100.0 * rel,
+            num(adet),
+            e.units,
+            num(prominence)
         )
     };
+    let verdict = Verdict::from_bool(detected != (e.fault == RecordFault::Healthy));
+    let claim = record_claim(&e.id, e.fault, reading, measured, verdict);
     let golden = GoldenSpectrum {
         name: e.id.clone(),
         lines: vec![
@@ -203,17 +286,26 @@ impl Experiment for Recordings {
          run the same diagnosis chain (band selection, envelope spectrum, kinematic fault lines) on public measured \
          records with seeded faults, to show the analysis side finds known fault lines in real data."
     }
+    fn uses_recordings(&self) -> bool {
+        true
+    }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
-        let entries = match read_manifest(&cfg.recordings_dir) {
-            Ok(e) => e,
-            Err(e) => {
+        let all: Vec<&str> = RECORDS.iter().map(|r| r.0).collect();
+        let dir = match cfg.recordings_dir.found() {
+            Ok(d) => d,
+            Err(reason) => {
+                let reason = format!("recordings absent: {reason}");
                 out.notes.push(format!(
-                    "recordings not available ({e}); set BEARING_RECORDINGS_DIR"
+                    "{reason}. The {} claims of this section are listed as not evaluated; the CWRU \
+                     excerpts in fixtures/recordings/ serve the tests, not this report.",
+                    all.len()
                 ));
+                out.claims = not_evaluated(&all, &reason);
                 return Ok(out);
             }
         };
+        let entries = read_manifest(dir)?;
         out.notes.push(format!(
             "Detection: largest envelope-spectrum bin within −{:.0} %…+{:.0} % of the kinematic line, divided by the median of the \
              envelope spectrum from 0.5 to 1.5 times the line (prominence). The healthy record's prominence at BPFO is the \
@@ -223,13 +315,20 @@ impl Experiment for Recordings {
         ));
         let res: Vec<RecordResult> = entries
             .par_iter()
-            .map(|e| analyse(cfg, e))
+            .map(|e| analyse(dir, e))
             .collect::<Result<_, _>>()?;
         for r in res {
             out.figures.extend(r.figures);
             out.claims.push(r.claim);
             out.golden.spectra.push(r.golden);
         }
+        let missing: Vec<&str> = all
+            .iter()
+            .copied()
+            .filter(|id| !entries.iter().any(|e| e.id == *id))
+            .collect();
+        let reason = format!("record not in {}", dir.join("manifest.ron").display());
+        out.claims.extend(not_evaluated(&missing, &reason));
         Ok(out)
     }
 }

@@ -35,6 +35,9 @@ impl Experiment for Table2 {
          the fixed load direction) at 5.409 f_n. As a second check of the same formulas we compare with the \
          multipliers CWRU publishes for its SKF 6205 (inner race rotating)."
     }
+    fn uses_recordings(&self) -> bool {
+        true
+    }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
         let g = Geometry::paper_mb_er_16k();
@@ -93,8 +96,20 @@ impl Experiment for Table2 {
             Verdict::from_bool(worst <= TABLE2_PRINT_TOL),
         ));
 
-        // CWRU / MFPT tables from the recordings' manifest.
-        let manifest = read_manifest(&cfg.recordings_dir);
+        // CWRU / MFPT tables from the recordings' manifest; without the full recordings, from the
+        // manifest of the CWRU excerpts in fixtures/recordings/ (same bearing, same published
+        // multipliers; the MFPT bearing is then not listed).
+        let manifest_dir = match cfg.recordings_dir.found() {
+            Ok(d) => d.to_path_buf(),
+            Err(reason) => {
+                out.notes.push(format!(
+                    "Full recordings absent ({reason}): the published multipliers are read from \
+                     fixtures/recordings/manifest.ron (CWRU only)."
+                ));
+                cfg.excerpts_dir()
+            }
+        };
+        let manifest = read_manifest(&manifest_dir);
         match manifest {
             Err(e) => out
                 .notes
