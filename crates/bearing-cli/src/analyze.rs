@@ -134,7 +134,7 @@ struct Sidecar {
 
 /// Reads the `.meta.ron` of a `bearing simulate` output, if there is one.
 fn sidecar(signal: &Path) -> Option<Sidecar> {
-    let text = std::fs::read_to_string(io::meta_path(signal)).ok()?;
+    let text = io::read_text(&io::meta_path(signal), "sidecar").ok()?;
     let opts = ron::Options::default()
         .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
     opts.from_str(&text).ok()
@@ -143,7 +143,15 @@ fn sidecar(signal: &Path) -> Option<Sidecar> {
 /// Picks the analysed column.
 fn pick_column(table: &io::Table, column: Option<&str>, path: &Path) -> Result<usize> {
     let n = table.columns.len();
-    let list = || table.names.join(", ");
+    let list = || {
+        let shown: Vec<String> = table.names.iter().take(8).map(|c| io::excerpt(c)).collect();
+        let more = if n > 8 {
+            format!(", ... ({} more)", n - 8)
+        } else {
+            String::new()
+        };
+        shown.join(", ") + &more
+    };
     match column {
         Some(c) => {
             if let Ok(k) = c.parse::<usize>() {
@@ -158,7 +166,8 @@ fn pick_column(table: &io::Table, column: Option<&str>, path: &Path) -> Result<u
             }
             table.names.iter().position(|x| x == c).with_context(|| {
                 format!(
-                    "--column {c:?}: {} has no such column (columns: {})",
+                    "--column \"{}\": {} has no such column (columns: {})",
+                    io::excerpt(c),
                     path.display(),
                     list()
                 )
@@ -257,6 +266,11 @@ fn resolve_freq(s: &str, lines: &[Named]) -> Result<f64> {
 
 /// Runs `bearing analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<()> {
+    if let Some(p) = &args.plot {
+        let mut inputs = vec![args.signal.clone(), io::meta_path(&args.signal)];
+        inputs.extend(args.bearing.iter().cloned());
+        crate::atomic::refuse_overwriting_inputs(std::slice::from_ref(p), &inputs)?;
+    }
     let table = io::read_table(&args.signal)?;
     let meta = sidecar(&args.signal);
     let mut table = table;

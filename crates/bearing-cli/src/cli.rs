@@ -93,6 +93,12 @@ pub struct SimulateArgs {
     /// Override the integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorChoice>,
+    /// Refuse a run of more integration steps than this (the plan is checked before it starts).
+    #[arg(long, value_name = "N", default_value = "1e10", value_parser = crate::plan::parse_count)]
+    pub max_steps: u64,
+    /// Refuse a run that would write more bytes than this.
+    #[arg(long, value_name = "BYTES", default_value = "8e9", value_parser = crate::plan::parse_count)]
+    pub max_bytes: u64,
     /// Never draw a progress bar.
     #[arg(long)]
     pub no_progress: bool,
@@ -233,6 +239,12 @@ pub struct SweepArgs {
     /// Also write each case's signal to OUT/signals/case-NNNNNN.npy.
     #[arg(long)]
     pub save_signals: bool,
+    /// Refuse a sweep (this shard) of more integration steps in total than this.
+    #[arg(long, value_name = "N", default_value = "1e10", value_parser = crate::plan::parse_count)]
+    pub max_steps: u64,
+    /// Refuse a sweep (this shard) that would write more bytes than this.
+    #[arg(long, value_name = "BYTES", default_value = "8e9", value_parser = crate::plan::parse_count)]
+    pub max_bytes: u64,
     /// Never draw a progress bar.
     #[arg(long)]
     pub no_progress: bool,

@@ -45,10 +45,7 @@ impl GeometryFile {
 
 /// Reads and validates a geometry file.
 pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let file: GeometryFile = ron::from_str(&text)
-        .map_err(|e| crate::io::ron_error(path, &e))
+    let file: GeometryFile = crate::io::ron_file(path, "geometry file", &ron::Options::default())
         .context("invalid geometry file")?;
     let geometry = Geometry::try_from(file.spec())
         .with_context(|| format!("{}: invalid bearing geometry", path.display()))?;

@@ -1,14 +1,43 @@
-//! Reading and writing signals (numpy `.npy`, CSV) and atomic file output.
+//! Reading and writing signals (numpy `.npy`, CSV), bounded reading of text inputs.
 //!
-//! Every file the CLI produces goes through [`AtomicFiles`]: the bytes are written to a temporary
-//! file in the destination directory and renamed into place only when everything succeeded, so a
-//! failed or killed run never leaves a partial output behind.
+//! Every file the CLI produces goes through [`AtomicFiles`] (module [`crate::atomic`]): the bytes
+//! are written to a temporary file in the destination directory and renamed into place only when
+//! everything succeeded, so a failed or killed run never leaves a partial output behind.
+//!
+//! Signals are read in a stream: a `.npy` file through [`crate::npy::read_columns`] (sizes checked
+//! against the file length before anything is allocated, data decoded in 64 kB chunks), a CSV
+//! file record by record; the memory is that of the record as f64 columns, once.
 
 use std::fs;
-use std::io::Write;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
+
+pub use crate::atomic::{write_atomic, AtomicFiles, TempFile};
+
+/// Largest text input read (scenario, geometry, sweep, sidecar and case files), bytes.
+pub const MAX_TEXT_BYTES: u64 = bearing_dynamics::scenario::MAX_SCENARIO_FILE_BYTES;
+
+/// Reads a text input of at most [`MAX_TEXT_BYTES`]; `what` names it in the error.
+pub fn read_text(path: &Path, what: &str) -> Result<String> {
+    bearing_dynamics::scenario::read_bounded(path, MAX_TEXT_BYTES)
+        .map_err(|e| anyhow::anyhow!("cannot read {what} {}: {e}", path.display()))
+}
+
+/// A short, escaped excerpt of an input for an error message (at most 40 characters).
+pub fn excerpt(s: &str) -> String {
+    let limit = bearing_dynamics::error::MAX_EXCERPT_CHARS;
+    let mut out: String = s.chars().take(limit).flat_map(char::escape_debug).collect();
+    if s.chars().count() > limit {
+        out.push_str("...");
+    }
+    out
+}
+
+/// Largest magnitude a signal sample may have: beyond it the fourth moment of the statistics
+/// (kurtosis) overflows to infinity and would be reported as NaN.
+pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e70;
 
 /// A table of equally long float64 columns (samples × channels).
 #[derive(Debug, Clone, PartialEq)]
@@ -54,80 +83,60 @@ impl SignalFormat {
     }
 }
 
-/// Reads a signal table from a `.npy` (1-D or 2-D float64/float32/integer array) or `.csv` file.
+/// Reads a signal table from a `.npy` (1-D or 2-D float or integer array) or `.csv` file, in
+/// a stream (memory: the record as f64 columns).
 pub fn read_table(path: &Path) -> Result<Table> {
     let format = SignalFormat::from_path(path)?;
-    let bytes = fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let file = fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let meta = file
+        .metadata()
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    if meta.is_dir() {
+        bail!("{} is a directory, not a signal file", path.display());
+    }
+    let len = meta.is_file().then_some(meta.len());
+    let reader = std::io::BufReader::with_capacity(1 << 16, file);
     match format {
-        SignalFormat::Npy => {
-            read_npy(&bytes).with_context(|| format!("{}: not a valid .npy file", path.display()))
-        }
+        SignalFormat::Npy => read_npy(reader, len)
+            .with_context(|| format!("{}: not a valid .npy file", path.display())),
         SignalFormat::Csv => {
-            read_csv(&bytes).with_context(|| format!("{}: not a valid CSV table", path.display()))
+            read_csv(reader).with_context(|| format!("{}: not a valid CSV table", path.display()))
         }
     }
 }
 
-fn read_npy(bytes: &[u8]) -> Result<Table> {
-    let npy = npyz::NpyFile::new(bytes)?;
-    let shape = npy.shape().to_vec();
-    let order = npy.order();
-    let dtype = npy.dtype();
-    let data: Vec<f64> = match npy.data::<f64>() {
-        Ok(reader) => reader.collect::<std::io::Result<Vec<f64>>>()?,
-        Err(_) => {
-            // Re-open to try other element types.
-            let npy = npyz::NpyFile::new(bytes)?;
-            match npy.try_data::<f32>() {
-                Ok(r) => r
-                    .map(|v| v.map(f64::from))
-                    .collect::<std::io::Result<Vec<f64>>>()?,
-                Err(npy) => match npy.try_data::<i64>() {
-                    Ok(r) => r
-                        .map(|v| v.map(|x| x as f64))
-                        .collect::<std::io::Result<Vec<f64>>>()?,
-                    Err(_) => bail!(
-                        "unsupported element type {dtype:?} (expected float64, float32 or int64)"
-                    ),
-                },
-            }
-        }
-    };
-    let (rows, cols) = match shape.as_slice() {
-        [n] => (*n as usize, 1usize),
-        [r, c] => (*r as usize, *c as usize),
-        _ => bail!("expected a 1-D or 2-D array, found shape {shape:?}"),
-    };
-    if rows * cols != data.len() {
-        bail!(
-            "shape {shape:?} does not match the {} stored values",
-            data.len()
-        );
-    }
-    let mut columns = vec![Vec::with_capacity(rows); cols];
-    for (c, column) in columns.iter_mut().enumerate() {
-        for r in 0..rows {
-            let idx = match order {
-                npyz::Order::C => r * cols + c,
-                npyz::Order::Fortran => c * rows + r,
-            };
-            column.push(data[idx]);
-        }
-    }
-    let names = (0..cols).map(|c| format!("col{c}")).collect();
+/// Reads a `.npy` stream as a table (`len`: the file length, checked against the shape).
+pub fn read_npy<R: std::io::Read>(r: R, len: Option<u64>) -> Result<Table> {
+    let columns = crate::npy::read_columns(r, len)?;
+    let names = (0..columns.len()).map(|c| format!("col{c}")).collect();
     Ok(Table { names, columns })
 }
 
-fn read_csv(bytes: &[u8]) -> Result<Table> {
+/// Reads a CSV stream with a header line as a table.
+pub fn read_csv<R: std::io::Read>(r: R) -> Result<Table> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
-        .from_reader(bytes);
+        .from_reader(r);
     let headers = reader.headers()?.clone();
     let names: Vec<String> = headers.iter().map(str::to_owned).collect();
-    if names.is_empty() {
+    if names.is_empty() || names.iter().all(String::is_empty) {
         bail!("the header line is empty");
+    }
+    if names.len() > crate::npy::MAX_COLUMNS as usize {
+        bail!(
+            "the header has {} columns; at most {} are supported",
+            names.len(),
+            crate::npy::MAX_COLUMNS
+        );
+    }
+    if names.iter().all(|n| n.parse::<f64>().is_ok()) {
+        bail!(
+            "the first line ({}) holds numbers, not column names: add a header line, e.g. \
+             `t,ax` (a CSV signal needs one)",
+            excerpt(&names.join(","))
+        );
     }
     let mut columns = vec![Vec::new(); names.len()];
     for (i, record) in reader.records().enumerate() {
@@ -136,9 +145,10 @@ fn read_csv(bytes: &[u8]) -> Result<Table> {
         for (c, field) in record.iter().enumerate() {
             let value: f64 = field.parse().map_err(|_| {
                 anyhow::anyhow!(
-                    "line {line}, column {} ({}): {field:?} is not a number",
+                    "line {line}, column {} ({}): \"{}\" is not a number",
                     c + 1,
-                    names[c]
+                    excerpt(&names[c]),
+                    excerpt(field)
                 )
             })?;
             columns[c].push(value);
@@ -209,85 +219,13 @@ pub fn table_bytes(table: &Table, path: &Path) -> Result<Vec<u8>> {
     }
 }
 
-/// A set of output files committed together: each is staged in a temporary file beside its
-/// destination and renamed into place by [`AtomicFiles::commit`]. Dropping the set without
-/// committing deletes the temporaries, so nothing partial is ever visible.
-#[derive(Default)]
-pub struct AtomicFiles {
-    staged: Vec<(tempfile::NamedTempFile, PathBuf)>,
-}
-
-impl AtomicFiles {
-    /// An empty set.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Stages `bytes` for `path`.
-    pub fn stage(&mut self, path: &Path, bytes: &[u8]) -> Result<()> {
-        let dir = parent_dir(path);
-        if !dir.is_dir() {
-            bail!(
-                "cannot write {}: directory {} does not exist",
-                path.display(),
-                dir.display()
-            );
-        }
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".bearing-tmp-")
-            .tempfile_in(dir)
-            .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-        tmp.write_all(bytes)
-            .and_then(|()| set_readable(tmp.as_file()))
-            .and_then(|()| tmp.as_file().sync_all())
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        self.staged.push((tmp, path.to_path_buf()));
-        Ok(())
-    }
-
-    /// Renames every staged file into place, in staging order.
-    pub fn commit(self) -> Result<()> {
-        for (tmp, path) in self.staged {
-            tmp.persist(&path)
-                .map_err(|e| e.error)
-                .with_context(|| format!("cannot move the output into {}", path.display()))?;
-        }
-        Ok(())
-    }
-}
-
-/// Writes one file atomically (temporary file + rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut files = AtomicFiles::new();
-    files.stage(path, bytes)?;
-    files.commit()
-}
-
-/// Temporary files are created private (0600); outputs get the usual 0644.
-#[cfg(unix)]
-fn set_readable(f: &fs::File) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    f.set_permissions(fs::Permissions::from_mode(0o644))
-}
-
-#[cfg(not(unix))]
-fn set_readable(_f: &fs::File) -> std::io::Result<()> {
-    Ok(())
-}
-
-fn parent_dir(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
-
 /// The metadata sidecar path for an output: `OUT.npy` → `OUT.meta.ron`.
 pub fn meta_path(out: &Path) -> PathBuf {
     out.with_extension("meta.ron")
 }
 
-/// Checks that a signal is finite; names the first bad sample.
+/// Checks that a signal is finite and within [`MAX_SAMPLE_MAGNITUDE`]; names the first bad
+/// sample.
 pub fn check_finite(name: &str, data: &[f64]) -> Result<()> {
     if let Some((i, v)) = data.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         let n_bad = data.iter().filter(|v| !v.is_finite()).count();
@@ -297,18 +235,139 @@ pub fn check_finite(name: &str, data: &[f64]) -> Result<()> {
             n_bad
         );
     }
+    if let Some((i, v)) = data
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.abs() > MAX_SAMPLE_MAGNITUDE)
+    {
+        bail!(
+            "signal {name}: sample {i} is {v:e}, beyond +-{MAX_SAMPLE_MAGNITUDE:e} where the \
+             statistics (fourth moments) overflow; rescale the record"
+        );
+    }
     Ok(())
 }
 
 /// A RON parse error as `FILE: line L, column C: message`.
+/// The message is sanitised: excerpts of the input are cut short and escaped.
 pub fn ron_error(path: &Path, e: &ron::error::SpannedError) -> anyhow::Error {
     anyhow::anyhow!(
         "{}: line {}, column {}: {}",
         path.display(),
         e.span.start.line,
         e.span.start.col,
-        e.code
+        bearing_dynamics::error::sanitize_message(&e.code.to_string())
     )
+}
+
+/// Parses a RON input file (bounded read; refuses a text that is not RON without quoting it).
+pub fn ron_file<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    what: &str,
+    opts: &ron::Options,
+) -> Result<T> {
+    let text = read_text(path, what)?;
+    bearing_dynamics::error::check_looks_like_ron(&text)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    opts.from_str(&text).map_err(|e| ron_error(path, &e))
+}
+
+/// A signal written sample by sample to a temporary file beside its destination: NPY with the
+/// shape known in advance, or CSV with a header line. Numbers are formatted as in
+/// [`npy_bytes`] / [`csv_bytes`], so the files are byte-identical to the in-memory path.
+pub struct SignalWriter {
+    tmp: TempFile,
+    out: BufWriter<fs::File>,
+    format: SignalFormat,
+    cols: usize,
+    rows_expected: u64,
+    rows: u64,
+    line: String,
+}
+
+impl SignalWriter {
+    /// Starts `path` (its format from the extension) for `rows` samples of the named channels.
+    pub fn create(path: &Path, names: &[String], rows: u64) -> Result<SignalWriter> {
+        let format = SignalFormat::from_path(path)?;
+        let tmp = TempFile::beside(path)?;
+        let file = tmp
+            .file()
+            .try_clone()
+            .context("cannot open the temporary output")?;
+        let mut out = BufWriter::with_capacity(1 << 16, file);
+        match format {
+            SignalFormat::Npy => out.write_all(&npy_header(rows, names.len() as u64)?)?,
+            SignalFormat::Csv => writeln!(out, "{}", names.join(","))?,
+        }
+        Ok(SignalWriter {
+            tmp,
+            out,
+            format,
+            cols: names.len(),
+            rows_expected: rows,
+            rows: 0,
+            line: String::new(),
+        })
+    }
+
+    /// Appends one sample (one value per channel).
+    pub fn push(&mut self, values: &[f64]) -> std::io::Result<()> {
+        debug_assert_eq!(values.len(), self.cols);
+        self.rows += 1;
+        match self.format {
+            SignalFormat::Npy => {
+                for v in values {
+                    self.out.write_all(&v.to_le_bytes())?;
+                }
+                Ok(())
+            }
+            SignalFormat::Csv => {
+                self.line.clear();
+                for (c, v) in values.iter().enumerate() {
+                    if c > 0 {
+                        self.line.push(',');
+                    }
+                    self.line.push_str(&format_f64(*v));
+                }
+                self.line.push('\n');
+                self.out.write_all(self.line.as_bytes())
+            }
+        }
+    }
+
+    /// Flushes, checks the row count against the announced shape and makes the file durable;
+    /// returns the temporary file (to commit) and its length in bytes.
+    pub fn finish(mut self) -> Result<(TempFile, u64)> {
+        if self.rows != self.rows_expected {
+            bail!(
+                "{} samples were produced, the plan announced {}",
+                self.rows,
+                self.rows_expected
+            );
+        }
+        self.out.flush().context("cannot write the output")?;
+        drop(self.out);
+        self.tmp.finish().context("cannot write the output")?;
+        let len = self.tmp.file().metadata()?.len();
+        Ok((self.tmp, len))
+    }
+}
+
+/// The header npyz writes for a C-order float64 array of `rows` × `cols` (so a streamed file is
+/// byte-identical to [`npy_bytes`]).
+fn npy_header(rows: u64, cols: u64) -> Result<Vec<u8>> {
+    use npyz::WriterBuilder;
+    let mut out = Vec::new();
+    {
+        let writer = npyz::WriteOptions::<f64>::new()
+            .default_dtype()
+            .shape(&[rows, cols])
+            .writer(&mut out)
+            .begin_nd()?;
+        drop(writer);
+    }
+    // The header is written by begin_nd; nothing else was pushed.
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -322,7 +381,7 @@ mod tests {
             columns: vec![vec![1.0, -2.5, 1e-300], vec![0.1, 0.2, f64::MAX]],
         };
         let bytes = npy_bytes(&t).unwrap();
-        let back = read_npy(&bytes).unwrap();
+        let back = read_npy(&bytes[..], Some(bytes.len() as u64)).unwrap();
         assert_eq!(back.columns, t.columns);
     }
 
@@ -333,7 +392,46 @@ mod tests {
             columns: vec![vec![0.0, 1e-6, 2e-6], vec![0.1 + 0.2, -3.0, 1.0 / 3.0]],
         };
         let bytes = csv_bytes(&t).unwrap();
-        let back = read_csv(&bytes).unwrap();
+        let back = read_csv(&bytes[..]).unwrap();
         assert_eq!(back, t);
+    }
+
+    #[test]
+    fn streamed_files_equal_the_in_memory_encoding() {
+        let t = Table {
+            names: vec!["t".into(), "ax".into()],
+            columns: vec![vec![0.0, 1e-6, 2e-6], vec![0.1 + 0.2, f64::NAN, 1.0 / 3.0]],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["s.npy", "s.csv"] {
+            let p = dir.path().join(name);
+            let mut w = SignalWriter::create(&p, &t.names, 3).unwrap();
+            for r in 0..3 {
+                w.push(&[t.columns[0][r], t.columns[1][r]]).unwrap();
+            }
+            let (tmp, len) = w.finish().unwrap();
+            let mut files = AtomicFiles::new();
+            files.stage_file(tmp, &p);
+            files.commit().unwrap();
+            let bytes = fs::read(&p).unwrap();
+            assert_eq!(bytes.len() as u64, len);
+            assert_eq!(bytes, table_bytes(&t, &p).unwrap(), "{name}");
+        }
+        // A short stream is an error, not a file with a wrong shape.
+        let p = dir.path().join("short.npy");
+        let mut w = SignalWriter::create(&p, &t.names, 3).unwrap();
+        w.push(&[0.0, 0.0]).unwrap();
+        assert!(w.finish().is_err());
+        assert!(!p.exists());
+    }
+
+    #[test]
+    fn a_csv_without_header_is_refused() {
+        let e = read_csv(&b"0.0,1.5\n1e-3,2.5\n"[..])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("header"), "{e}");
+        let e = read_csv(&b"t,ax\n0.0,zzz\n"[..]).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("zzz"), "{e}");
     }
 }

@@ -3,13 +3,18 @@
 //! # Guide
 //!
 //! The `bearing` binary (`src/main.rs`) parses its arguments with [`command`] and dispatches to
-//! its subcommands; everything else of the command line lives in the binary. The library exists
-//! so that tools can reuse the definition: `cargo xtask dist` generates the shell completions
-//! (bash, zsh, fish) and the man page from [`command`], so they never drift from `--help`.
+//! its subcommands. The library exists so that tools can reuse the definition — `cargo xtask
+//! dist` generates the shell completions (bash, zsh, fish) and the man page from [`command`], so
+//! they never drift from `--help` — and so that the tests and the fuzz targets (`fuzz/` at the
+//! workspace root) reach the readers of user input.
 //!
 //! * [`cli`] — the derive definitions ([`cli::Cli`] and one `Args` struct per subcommand).
 //! * [`command`] — the [`clap::Command`] with the long version: `bearing --version` prints the
 //!   version of this crate and of every library crate it is built on ([`crate_versions`]).
+//! * [`simulate`], [`analyze`], [`freqs`], [`sweep`] — the subcommands (`run` functions).
+//! * [`io`], [`npy`] — signals in `.npy` and CSV, read in a stream with every size checked.
+//! * [`atomic`] — outputs committed atomically, temporary files removed on SIGINT / SIGTERM.
+//! * [`plan`] — work is planned and bounded before it starts (`--max-steps`, `--max-bytes`).
 //!
 //! # Example
 //!
@@ -21,10 +26,29 @@
 //! // `bearing --version` lists the library crates with their versions.
 //! let long = cmd.get_long_version().unwrap_or_default();
 //! assert!(long.contains("bearing-dynamics") && long.contains("bearing-signal"));
+//!
+//! // A 2-D float64 array of 2 samples x 1 channel, read back from its bytes.
+//! let t = bearing_cli::io::Table { names: vec!["a".into()], columns: vec![vec![1.0, 2.0]] };
+//! let bytes = bearing_cli::io::npy_bytes(&t)?;
+//! let cols = bearing_cli::npy::read_columns(&bytes[..], Some(bytes.len() as u64))?;
+//! assert_eq!(cols, t.columns);
+//! # Ok::<(), anyhow::Error>(())
 //! ```
 #![warn(missing_docs)]
 
+pub mod analyze;
+pub mod atomic;
 pub mod cli;
+pub mod freqs;
+pub mod geometry;
+pub mod io;
+pub mod npy;
+pub mod output;
+pub mod plan;
+pub mod plot;
+pub mod ronnode;
+pub mod simulate;
+pub mod sweep;
 
 use clap::CommandFactory;
 

@@ -3,25 +3,18 @@
 //! Every subcommand lives in its own module; this file parses the arguments, sets up logging and
 //! turns an error into one message on stderr and a non-zero exit code.
 
-mod analyze;
-mod freqs;
-mod geometry;
-mod io;
-mod output;
-mod plot;
-mod ronnode;
-mod simulate;
-mod sweep;
-
 use std::process::ExitCode;
 
-use bearing_cli::cli;
+use bearing_cli::{analyze, atomic, cli, freqs, simulate, sweep};
 use clap::FromArgMatches;
 
 fn main() -> ExitCode {
     let matches = bearing_cli::command().get_matches();
     let cli = cli::Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     init_tracing(cli.verbose, cli.quiet);
+    if let Err(e) = atomic::install_signal_handlers() {
+        tracing::warn!("{e:#}; an interrupted run may leave .bearing-tmp-* files");
+    }
     let quiet = cli.quiet > 0;
     let result = match cli.command {
         cli::Command::Simulate(args) => simulate::run(&args, quiet),

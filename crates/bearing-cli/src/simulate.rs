@@ -180,47 +180,198 @@ pub fn apply_overrides(
         .context("the scenario with the command-line overrides is invalid")
 }
 
-/// Runs `bearing simulate`.
+/// The first non-finite value of a streamed run: (channel, sample, value), and how many.
+#[derive(Debug, Default)]
+struct BadValues {
+    first: Option<(usize, usize, f64)>,
+    count: u64,
+}
+
+/// Largest values of a run, checked against the geometry afterwards.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Extremes {
+    /// Largest |(x, y)|, m.
+    pub displacement_m: f64,
+    /// Largest recorded ball force, N (when ball forces were recorded).
+    pub ball_force_n: Option<f64>,
+}
+
+impl Extremes {
+    /// Folds one sample in.
+    pub fn observe(&mut self, s: &Sample<'_>) {
+        let d = s.x_m[0].hypot(s.x_m[1]);
+        if d > self.displacement_m || d.is_nan() {
+            self.displacement_m = d;
+        }
+        if !s.ball_forces_n.is_empty() {
+            let q = s.ball_forces_n.iter().copied().fold(0.0, f64::max);
+            self.ball_force_n = Some(self.ball_force_n.map_or(q, |m| m.max(q)));
+        }
+    }
+
+    /// Plausibility warnings (empty when the run is plausible). A ball's deflection is at most
+    /// |(x, y)| − ε; a Hertzian contact is a small-deflection model, so a deflection above 1 % of
+    /// the ball diameter (or a displacement above the clearance plus that) is outside it.
+    pub fn warnings(&self, scenario: &Scenario) -> Vec<String> {
+        let g = &scenario.geometry;
+        let (db, eps) = (g.ball_diameter_m(), g.radial_clearance_m());
+        let limit = PLAUSIBLE_DEFLECTION_FRACTION * db;
+        let deflection = (self.displacement_m - eps).max(0.0);
+        let k = scenario.contact.load_deflection_factor;
+        let q = k * deflection.powf(scenario.contact.exponent);
+        let mut w = Vec::new();
+        if deflection > limit {
+            w.push(format!(
+                "largest ball deflection {deflection:.3e} m (contact force up to {q:.3e} N) exceeds \
+                 {:.0} % of the ball diameter ({limit:.3e} m): outside the Hertzian \
+                 small-deflection range; check contact.load_deflection_factor and the loads",
+                100.0 * PLAUSIBLE_DEFLECTION_FRACTION
+            ));
+        }
+        if self.displacement_m > eps + limit {
+            w.push(format!(
+                "largest displacement {:.3e} m exceeds the clearance plus the largest sensible \
+                 deflection ({eps:.3e} m + {limit:.3e} m)",
+                self.displacement_m
+            ));
+        }
+        if let Some(qmax) = self.ball_force_n {
+            let qlim = k * limit.powf(scenario.contact.exponent);
+            if qmax > qlim {
+                w.push(format!(
+                    "largest recorded ball force {qmax:.3e} N exceeds K * ({limit:.3e} m)^n = \
+                     {qlim:.3e} N"
+                ));
+            }
+        }
+        w
+    }
+}
+
+/// Deflection limit of the plausibility check, as a fraction of the ball diameter.
+pub const PLAUSIBLE_DEFLECTION_FRACTION: f64 = 0.01;
+
+/// Checks the output paths against the inputs and the plan against the limits.
+fn preflight(args: &SimulateArgs, scenario: &Scenario, channels: &[Channel]) -> Result<()> {
+    let format = io::SignalFormat::from_path(&args.output)?;
+    let plan = scenario.plan()?;
+    let cost = crate::plan::cost(scenario, &plan);
+    let bytes = crate::plan::signal_bytes(
+        cost.samples,
+        channels.len() as u64,
+        format == io::SignalFormat::Csv,
+    );
+    let limits = crate::plan::Limits {
+        max_steps: args.max_steps,
+        max_bytes: args.max_bytes,
+    };
+    crate::plan::check(
+        "the simulation",
+        cost.steps,
+        cost.steps_exact,
+        cost.seconds,
+        bytes,
+        &limits,
+    )?;
+    tracing::info!(
+        steps = cost.steps,
+        samples = cost.samples,
+        bytes,
+        estimate_s = cost.seconds,
+        "plan"
+    );
+    Ok(())
+}
+
+fn progress_bar(samples: usize, hidden: bool) -> indicatif::ProgressBar {
+    if hidden || samples < 20_000 {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(samples as u64);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} simulate [{bar:40}] {percent}% of the record, {elapsed} elapsed, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    pb.enable_steady_tick(std::time::Duration::from_millis(200));
+    pb
+}
+
+/// Runs `bearing simulate`: the samples are written to a temporary file as they are computed
+/// (memory: one sample), and the file and its sidecar are committed together at the end.
 pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
-    // Check the output path before spending time on the simulation.
+    let meta_out = io::meta_path(&args.output);
     io::SignalFormat::from_path(&args.output)?;
+    crate::atomic::refuse_overwriting_inputs(
+        &[args.output.clone(), meta_out.clone()],
+        std::slice::from_ref(&args.scenario),
+    )?;
     let mut scenario = Scenario::from_ron_file(&args.scenario)?;
     apply_overrides(&mut scenario, args.duration, args.integrator)
         .with_context(|| format!("{}", args.scenario.display()))?;
     let channels = parse_channels(&args.channels, &mut scenario)?;
+    preflight(args, &scenario, &channels)?;
     let plan = scenario.plan()?;
-    let pb = if quiet || args.no_progress || plan.samples < 20_000 {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let pb = indicatif::ProgressBar::new(plan.samples as u64);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} simulate [{bar:40}] {percent}% of the record, {elapsed} elapsed, eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        pb.enable_steady_tick(std::time::Duration::from_millis(200));
-        pb
-    };
+    let names: Vec<String> = channels.iter().map(Channel::name).collect();
+    let mut writer = io::SignalWriter::create(&args.output, &names, plan.samples as u64)?;
+    let pb = progress_bar(plan.samples, quiet || args.no_progress);
     let started = std::time::Instant::now();
-    let (table, summary) = run_channels(&scenario, &channels, Some(&pb))?;
+    let mut values = vec![0.0; channels.len()];
+    let mut io_error: Option<std::io::Error> = None;
+    let mut bad = BadValues::default();
+    let mut extremes = Extremes::default();
+    let mut sink = |s: &Sample<'_>| {
+        for (k, (v, ch)) in values.iter_mut().zip(&channels).enumerate() {
+            *v = ch.value(s);
+            if !v.is_finite() {
+                bad.count += 1;
+                bad.first.get_or_insert((k, s.index, *v));
+            }
+        }
+        extremes.observe(s);
+        if io_error.is_none() {
+            if let Err(e) = writer.push(&values) {
+                io_error = Some(e);
+            }
+        }
+        if s.index.is_multiple_of(1024) {
+            pb.set_position(s.index as u64);
+        }
+    };
+    let summary = simulate_with_sink(&scenario, &mut sink).context("simulation failed")?;
     pb.finish_and_clear();
+    if let Some(e) = io_error {
+        return Err(e).with_context(|| format!("cannot write {}", args.output.display()));
+    }
+    if let Some((k, i, v)) = bad.first {
+        bail!(
+            "the simulation diverged: signal {} contains {} non-finite value(s): sample {i} is \
+             {v} (try a smaller integrator.dt or rtol)",
+            names[k],
+            bad.count
+        );
+    }
+    let (tmp, data_bytes) = writer.finish()?;
     let seconds = started.elapsed().as_secs_f64();
-    let meta = metadata(
-        &args.scenario,
-        &scenario,
-        &channels,
-        &table,
-        &summary,
+    let warnings = extremes.warnings(&scenario);
+    for w in &warnings {
+        tracing::warn!("implausible result: {w}");
+    }
+    let run = RunInfo {
+        samples: plan.samples,
+        data_bytes,
         seconds,
-    )?;
+        warnings: &warnings,
+    };
+    let meta = metadata(&args.scenario, &scenario, &channels, &summary, &run)?;
     let mut files = io::AtomicFiles::new();
-    files.stage(&args.output, &io::table_bytes(&table, &args.output)?)?;
-    files.stage(&io::meta_path(&args.output), meta.as_bytes())?;
+    files.stage_file(tmp, &args.output);
+    files.stage(&meta_out, meta.as_bytes())?;
     files.commit()?;
     tracing::info!(
-        samples = table.rows(),
+        samples = plan.samples,
         seconds,
         out = %args.output.display(),
         "simulate done"
@@ -228,15 +379,23 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
+/// What the sidecar records of the run itself.
+struct RunInfo<'a> {
+    samples: usize,
+    data_bytes: u64,
+    seconds: f64,
+    warnings: &'a [String],
+}
+
 /// The `OUT.meta.ron` sidecar.
 fn metadata(
     scenario_path: &Path,
     scenario: &Scenario,
     channels: &[Channel],
-    table: &Table,
     summary: &RunSummary,
-    seconds: f64,
+    run: &RunInfo<'_>,
 ) -> Result<String> {
+    let seconds = run.seconds;
     use std::fmt::Write as _;
     let q = |s: &str| ron::to_string(s).unwrap_or_else(|_| "\"\"".into());
     let f = |x: f64| ron::to_string(&x).unwrap_or_else(|_| "0.0".into());
@@ -254,7 +413,12 @@ fn metadata(
         q(&scenario_path.display().to_string())
     );
     let _ = writeln!(m, "    sample_rate_hz: {},", f(scenario.output_rate_hz));
-    let _ = writeln!(m, "    samples: {},", table.rows());
+    let _ = writeln!(m, "    samples: {},", run.samples);
+    let _ = writeln!(
+        m,
+        "    data_bytes: {}, // length of the data file this sidecar commits",
+        run.data_bytes
+    );
     let _ = writeln!(m, "    record_start_s: {},", f(summary.plan.record_start_s));
     let _ = writeln!(m, "    record_end_s: {},", f(summary.plan.record_end_s));
     let _ = writeln!(
@@ -301,6 +465,11 @@ fn metadata(
         f(summary.initial_x_m[1])
     );
     let _ = writeln!(m, "    theta0_rad: {},", f(summary.theta0_rad));
+    let _ = writeln!(m, "    warnings: [");
+    for w in run.warnings {
+        let _ = writeln!(m, "        {},", q(w));
+    }
+    let _ = writeln!(m, "    ],");
     let _ = writeln!(
         m,
         "    versions: (bearing_cli: {}, bearing_dynamics: {}, bearing_signal: {}, bearing_kinematics: {}),",

@@ -17,14 +17,37 @@ pub enum EquilibriumError {
     /// Newton did not converge.
     #[error(
         "static equilibrium: Newton did not converge after {iterations} iterations \
-         (residual {residual_n:e} N)"
+         (residual {residual_n:e} N under a load of {load_n:e} N, clearance {clearance_m:e} m, \
+         start deflection {start_m:e} m): {}",
+        not_converged_hint(*clearance_m, *start_m, *theta0_rad)
     )]
     NotConverged {
         /// Iterations performed.
         iterations: usize,
         /// Euclidean norm of the final force residual, N.
         residual_n: f64,
+        /// Magnitude of the external load at t = 0, N.
+        load_n: f64,
+        /// The radial clearance, m.
+        clearance_m: f64,
+        /// Stribeck's start deflection (clearance included), m.
+        start_m: f64,
+        /// The ball-set origin θ_0, rad.
+        theta0_rad: f64,
     },
+}
+
+fn not_converged_hint(clearance_m: f64, start_m: f64, theta0_rad: f64) -> &'static str {
+    if theta0_rad.abs() > 1e6 {
+        "theta0 is so large that the ball angles lose their spacing to round-off; reduce it \
+         modulo 360 degrees"
+    } else if clearance_m > 0.0 && clearance_m > 1e3 * (start_m - clearance_m) {
+        "the clearance is very large against the contact deflection, so the load is carried \
+         by one ball at the edge of contact; check radial_clearance_m or start from \
+         initial_state: Origin"
+    } else {
+        "check the load, contact stiffness and clearance, or start from initial_state: Origin"
+    }
 }
 
 /// A static equilibrium.
@@ -117,5 +140,9 @@ pub fn static_equilibrium(model: &BearingModel, t: f64) -> Result<Equilibrium, E
     Err(EquilibriumError::NotConverged {
         iterations: MAX_IT,
         residual_n: rn,
+        load_n: fmag,
+        clearance_m: model.clearance_m,
+        start_m: d0,
+        theta0_rad: model.theta0_rad,
     })
 }

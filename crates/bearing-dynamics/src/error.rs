@@ -62,6 +62,91 @@ pub enum ScenarioError {
     },
 }
 
+/// Longest excerpt of an input that an error message quotes, characters.
+pub const MAX_EXCERPT_CHARS: usize = 40;
+
+/// A parser message made safe to print: control characters escaped, every excerpt between
+/// backticks or double quotes cut to [`MAX_EXCERPT_CHARS`] characters, the whole message to 240.
+pub fn sanitize_message(message: &str) -> String {
+    let mut out = String::new();
+    let mut quote: Option<char> = None;
+    let mut run = 0usize;
+    for c in message.chars() {
+        if out.chars().count() >= 240 {
+            out.push_str("...");
+            break;
+        }
+        match quote {
+            Some(q) if c == q => {
+                quote = None;
+                out.push(c);
+            }
+            Some(_) => {
+                run += 1;
+                if run <= MAX_EXCERPT_CHARS {
+                    out.extend(c.escape_debug());
+                } else if run == MAX_EXCERPT_CHARS + 1 {
+                    out.push_str("...");
+                }
+            }
+            None => {
+                if c == '`' || c == '"' {
+                    quote = Some(c);
+                    run = 0;
+                    out.push(c);
+                } else if c.is_control() {
+                    out.extend(c.escape_debug());
+                } else {
+                    out.push(c);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Refuses a text that cannot be a RON value: after whitespace and comments it must open with
+/// `(`, `#![enable(...)]` or a struct name followed by `(`. The error quotes nothing of the
+/// input (a file given by mistake, say `/etc/shadow`, is not echoed).
+pub fn check_looks_like_ron(text: &str) -> Result<(), ScenarioError> {
+    let mut rest = text.trim_start_matches('\u{feff}');
+    loop {
+        rest = rest.trim_start();
+        if let Some(r) = rest.strip_prefix("//") {
+            rest = r.split_once('\n').map_or("", |(_, after)| after);
+        } else if let Some(r) = rest.strip_prefix("/*") {
+            rest = r.split_once("*/").map_or("", |(_, after)| after);
+        } else {
+            break;
+        }
+    }
+    let ident_len = rest
+        .char_indices()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_'))
+        .map_or(rest.len(), |(i, _)| i);
+    let after = rest[ident_len..].trim_start();
+    let ok = rest.starts_with('(')
+        || rest.starts_with("#!")
+        || (ident_len > 0 && after.starts_with('('));
+    if ok {
+        return Ok(());
+    }
+    let consumed = &text[..text.len() - rest.len()];
+    let line = consumed.matches('\n').count() + 1;
+    let column = consumed
+        .rsplit('\n')
+        .next()
+        .map_or(0, |l| l.chars().count())
+        + 1;
+    Err(ScenarioError::Syntax {
+        file: None,
+        line,
+        column,
+        message: "this is not a RON value: expected `(` (a scenario reads `(name: \"...\", ...)`)"
+            .into(),
+    })
+}
+
 fn file_prefix(file: &Option<String>) -> String {
     file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default()
 }
@@ -100,7 +185,7 @@ impl ScenarioError {
                 outer,
             } => ScenarioError::UnknownField {
                 file: None,
-                field: found,
+                field: sanitize_message(&found),
                 outer,
                 expected: expected.join(", "),
                 line,
@@ -110,7 +195,7 @@ impl ScenarioError {
                 file: None,
                 line,
                 column,
-                message: code.to_string(),
+                message: sanitize_message(&code.to_string()),
             },
         }
     }
@@ -163,7 +248,14 @@ pub enum SimulationError {
     /// No static equilibrium for the initial state.
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
-    /// The integrator failed.
+    /// The integrator failed. (Not a `source`: the message already includes it, so an error
+    /// chain printed with its causes does not repeat it.)
     #[error("integration failed: {0}")]
-    Integration(#[from] IntegrationError),
+    Integration(IntegrationError),
+}
+
+impl From<IntegrationError> for SimulationError {
+    fn from(e: IntegrationError) -> Self {
+        SimulationError::Integration(e)
+    }
 }

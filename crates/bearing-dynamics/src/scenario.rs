@@ -174,6 +174,21 @@ impl Default for Scenario {
     }
 }
 
+/// Largest number of balls a scenario may have. Real bearings have a few to a few hundred
+/// (large slewing rings); the limit keeps the per-ball arrays and the per-step work bounded.
+pub const MAX_BALLS: usize = 1000;
+
+/// Largest |θ_0| accepted, rad (1000 turns): beyond it θ_j = 2π (j−1)/N + θ_0 loses the ball
+/// spacing to round-off (the ulp of 10^18 rad is 256 rad).
+pub const MAX_THETA0_RAD: f64 = 1000.0 * std::f64::consts::TAU;
+
+/// Largest number of integration steps any scenario may plan (a hard limit that keeps the step
+/// counters exact; the command line applies much lower, adjustable limits).
+pub const MAX_PLANNED_STEPS: u64 = 1_000_000_000_000_000_000;
+
+/// Largest scenario file read, bytes (a scenario is a few kB; `/dev/zero` is not one).
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 16 << 20;
+
 /// The time plan of a validated scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plan {
@@ -189,6 +204,31 @@ pub struct Plan {
     pub record_start_s: f64,
     /// Time of the last recorded sample, s.
     pub record_end_s: f64,
+    /// Integration steps planned: for Newmark the grid steps from t = 0 to the last sample,
+    /// (first_sample + samples) · stride (a landed breakpoint adds one partial step); for RK45,
+    /// whose step count adapts, the attempted-step limit `max_steps` (an upper bound).
+    pub steps: u64,
+}
+
+/// Reads a UTF-8 text file of at most `limit` bytes; the error says which limit was exceeded.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > limit {
+        return Err(format!(
+            "larger than {limit} bytes (not a scenario, geometry or sweep file)"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
 }
 
 fn ron_options() -> ron::Options {
@@ -237,6 +277,7 @@ impl Scenario {
     /// Errors: [`ScenarioError::Syntax`] with line and column, [`ScenarioError::UnknownField`]
     /// naming the field, [`ScenarioError::Invalid`] naming the field of a bad value.
     pub fn from_ron_str(text: &str) -> Result<Self, ScenarioError> {
+        crate::error::check_looks_like_ron(text)?;
         let s: Scenario = ron_options()
             .from_str(text)
             .map_err(ScenarioError::from_ron)?;
@@ -244,13 +285,15 @@ impl Scenario {
         Ok(s)
     }
 
-    /// Reads and parses a RON scenario file (see [`from_ron_str`](Self::from_ron_str)).
+    /// Reads and parses a RON scenario file (see [`from_ron_str`](Self::from_ron_str)). At most
+    /// [`MAX_SCENARIO_FILE_BYTES`] are read (a larger file or a device is an error).
     pub fn from_ron_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        let io_err = |message: String| ScenarioError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let text = read_bounded(path, MAX_SCENARIO_FILE_BYTES).map_err(io_err)?;
         Self::from_ron_str(&text).map_err(|e| e.in_file(path))
     }
 
@@ -290,8 +333,19 @@ impl Scenario {
     pub fn theta0_rad(&self) -> Result<f64, ScenarioError> {
         match self.theta0 {
             Theta0::Explicit(a) => {
-                let v = a.to_rad();
-                finite("theta0", v)
+                let v = finite("theta0", a.to_rad())?;
+                if v.abs() > MAX_THETA0_RAD {
+                    return Err(ScenarioError::invalid(
+                        "theta0",
+                        format!(
+                            "|theta0| = {:e} rad is too large (at most {MAX_THETA0_RAD:.0} rad = \
+                             1000 turns: beyond it the ball angles lose their spacing to \
+                             round-off); reduce it modulo 360 degrees",
+                            v.abs()
+                        ),
+                    ));
+                }
+                Ok(v)
             }
             Theta0::OppositeFaultBalls => match first_cage_fault_balls(&self.faults) {
                 None => Ok(0.0),
@@ -331,6 +385,13 @@ impl Scenario {
         positive("mass_kg", self.mass_kg)?;
         non_negative("damping_n_s_per_m", self.damping_n_s_per_m)?;
         finite("gravity_m_s2", self.gravity_m_s2)?;
+        let n_balls = self.geometry.n_balls();
+        if n_balls > MAX_BALLS {
+            return Err(ScenarioError::invalid(
+                "geometry.n_balls",
+                format!("must be at most {MAX_BALLS}, got {n_balls}"),
+            ));
+        }
         let rates = self.kinematic_rates()?;
         let theta0 = self.theta0_rad()?;
         let faults = FaultModel::resolve(&self.faults, self.geometry.n_balls(), &rates, theta0)
@@ -376,18 +437,29 @@ impl Scenario {
                 "too many output samples (more than 1e10)",
             ));
         }
-        let stride = match &self.integrator {
+        let (stride, steps) = match &self.integrator {
             Integrator::Newmark(s) => {
                 s.validate()
                     .map_err(|e| ScenarioError::from_integrator(&e))?;
                 let r = 1.0 / (s.dt * rate);
                 let k = r.round();
-                if k < 1.0 || (r - k).abs() > 1e-9 * k {
+                if !k.is_finite() || k < 1.0 || (r - k).abs() > 1e-9 * k {
                     return Err(ScenarioError::invalid(
                         "output_rate_hz",
                         format!(
                             "must divide the integration rate 1/dt = {} Hz (stride 1/(dt*rate) = {r} is not an integer)",
                             1.0 / s.dt
+                        ),
+                    ));
+                }
+                let steps = (first + samples) * k;
+                if steps > MAX_PLANNED_STEPS as f64 {
+                    return Err(ScenarioError::invalid(
+                        "integrator.dt",
+                        format!(
+                            "dt = {} s gives {steps:e} integration steps, more than the hard \
+                             limit {MAX_PLANNED_STEPS:e}",
+                            s.dt
                         ),
                     ));
                 }
@@ -401,12 +473,12 @@ impl Scenario {
                         ),
                     ));
                 }
-                k
+                (k, steps as u64)
             }
             Integrator::Rk45(s) => {
                 s.validate()
                     .map_err(|e| ScenarioError::from_integrator(&e))?;
-                1
+                (1, s.max_steps as u64)
             }
         };
         let first = first as usize;
@@ -418,6 +490,7 @@ impl Scenario {
             stride,
             record_start_s: first as f64 * dt_out,
             record_end_s: (first + samples - 1) as f64 * dt_out,
+            steps,
         })
     }
 }

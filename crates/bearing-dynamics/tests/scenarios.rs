@@ -177,3 +177,66 @@ fn newmark_stride_follows_output_rate() {
     assert_eq!(r.time_s.len(), 400);
     assert!((r.time_s[0] - 1e-3).abs() < 1e-12 && (r.time_s[399] - 2.995e-3).abs() < 1e-12);
 }
+
+/// Hostile sizes of issue 14: each is one typed error naming the field, never a panic or an
+/// allocation abort.
+#[test]
+fn absurd_sizes_are_one_clear_error() {
+    let geometry = |n: &str| {
+        format!("(geometry: (n_balls: {n}, ball_diameter_m: 1e-9, pitch_diameter_m: 39.32e-3))")
+    };
+    for n in ["18446744073709551615", "1000000000", "1000000", "1001"] {
+        let e = err(&geometry(n));
+        let msg = e.to_string();
+        assert!(
+            matches!(&e, ScenarioError::Invalid { field, .. } if field == "geometry.n_balls"),
+            "{n}: {e:?}"
+        );
+        assert!(msg.contains("at most 1000") && msg.contains(n), "{msg}");
+    }
+    // The limit itself is accepted.
+    Scenario::from_ron_str(&geometry("1000")).unwrap();
+    // dt = 1e-15 s plans 1.2e15 steps: accepted by the library (the command line refuses it
+    // with an estimate), and the plan says how many.
+    let s = Scenario::from_ron_str("(integrator: Newmark(dt: 1e-15))").unwrap();
+    let plan = s.plan().unwrap();
+    assert_eq!(plan.steps, 1_200_000 * 1_000_000_000);
+    // dt = 1e-300 s would plan 1e300 steps: beyond the hard limit.
+    let e = err("(integrator: Newmark(dt: 1e-300))").to_string();
+    assert!(e.contains("integrator.dt") && e.contains("hard"), "{e}");
+    // The default plan: 1.2 s at 1 µs.
+    let plan = Scenario::default().plan().unwrap();
+    assert_eq!(plan.steps, 1_200_000);
+}
+
+#[test]
+fn huge_theta0_is_refused_with_the_cause() {
+    let e = err("(theta0: Explicit(Deg(1e20)))").to_string();
+    assert!(e.contains("theta0") && e.contains("modulo 360"), "{e}");
+    Scenario::from_ron_str("(theta0: Explicit(Deg(3600.0)))").unwrap();
+}
+
+#[test]
+fn a_file_that_is_not_ron_is_not_echoed() {
+    let e = err("root:$6$secretsalt$hash:19000:0:99999:7:::\n").to_string();
+    assert!(!e.contains("root") && !e.contains("secret"), "{e}");
+    assert!(
+        e.contains("line 1, column 1") && e.contains("not a RON value"),
+        "{e}"
+    );
+    // Comments and the extension header are RON.
+    Scenario::from_ron_str("// c\n/* d */ #![enable(unwrap_variant_newtypes)]\n()").unwrap();
+    Scenario::from_ron_str("Scenario (mass_kg: 0.5)").unwrap();
+    // A long token inside a RON file is quoted only as a short, escaped excerpt.
+    let long = "x".repeat(5000);
+    let e = err(&format!("(name: \"a\", {long}: 1)")).to_string();
+    assert!(e.len() < 600, "{} bytes: {e}", e.len());
+}
+
+#[test]
+fn a_device_or_huge_file_is_read_only_up_to_the_limit() {
+    let e = Scenario::from_ron_file("/dev/zero")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("/dev/zero") && e.contains("larger than"), "{e}");
+}

@@ -77,17 +77,34 @@ pub struct Spacing {
     pub n: usize,
 }
 
+/// Largest number of cases of a sweep (the cases are expanded and validated before anything
+/// runs, about 2 kB each in memory).
+pub const MAX_CASES: usize = 1_000_000;
+
 impl SweepFile {
-    /// Reads a sweep file (ron extensions `implicit_some` and `unwrap_variant_newtypes` on).
+    /// Reads a sweep file (ron extensions `implicit_some` and `unwrap_variant_newtypes` on;
+    /// at most [`crate::io::MAX_TEXT_BYTES`] are read).
     pub fn load(path: &Path) -> Result<SweepFile> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read sweep file {}", path.display()))?;
         let opts = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
-        opts.from_str(&text)
-            .map_err(|e| crate::io::ron_error(path, &e))
-            .context("invalid sweep file")
+        crate::io::ron_file(path, "sweep file", &opts).context("invalid sweep file")
+    }
+
+    /// Parses a sweep definition from text (for tests and fuzzing; `load` reads a file).
+    pub fn from_ron_str(text: &str) -> Result<SweepFile> {
+        bearing_dynamics::error::check_looks_like_ron(text)?;
+        let opts = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+        opts.from_str(text).map_err(|e| {
+            anyhow::anyhow!(
+                "line {}, column {}: {}",
+                e.span.start.line,
+                e.span.start.col,
+                bearing_dynamics::error::sanitize_message(&e.code.to_string())
+            )
+        })
     }
 }
 
@@ -102,7 +119,22 @@ impl Param {
                 self.name
             );
         }
+        if self.values.len() > MAX_CASES {
+            bail!(
+                "grid parameter {:?}: {} values, more than the {MAX_CASES} cases a sweep may have",
+                self.name,
+                self.values.len()
+            );
+        }
         if let Some(s) = self.linspace.or(self.logspace) {
+            if s.n > MAX_CASES {
+                bail!(
+                    "grid parameter {:?}: n = {} values, more than the {MAX_CASES} cases a sweep \
+                     may have",
+                    self.name,
+                    s.n
+                );
+            }
             if s.n == 0 || !s.start.is_finite() || !s.stop.is_finite() {
                 bail!(
                     "grid parameter {:?}: start and stop must be finite and n >= 1",
@@ -243,6 +275,17 @@ impl Grid {
                 bail!("grid parameter {:?} appears twice", p.name);
             }
             let leaves = p.leaves()?;
+            let so_far = axes
+                .iter()
+                .map(Vec::len)
+                .try_fold(leaves.len(), |acc: usize, n| acc.checked_mul(n));
+            if so_far.is_none_or(|n| n > MAX_CASES) {
+                bail!(
+                    "the grid has more than {MAX_CASES} cases (after parameter {:?}); split it \
+                     into several sweeps",
+                    p.name
+                );
+            }
             // Check the path and each value on the base scenario now, before anything runs.
             for leaf in &leaves {
                 let mut probe = base.clone();
@@ -262,9 +305,29 @@ impl Grid {
         })
     }
 
-    /// Number of cases.
-    pub fn len(&self) -> usize {
-        self.axes.iter().map(Vec::len).product()
+    /// Number of cases (the product of the axis lengths, checked: `None` on overflow).
+    pub fn len(&self) -> Option<usize> {
+        self.axes
+            .iter()
+            .try_fold(1usize, |acc, a| acc.checked_mul(a.len()))
+    }
+
+    /// Checks the number of cases against [`MAX_CASES`] before anything is expanded.
+    fn checked_len(&self) -> Result<usize> {
+        let sizes: Vec<String> = self.axes.iter().map(|a| a.len().to_string()).collect();
+        match self.len() {
+            Some(n) if n <= MAX_CASES => Ok(n),
+            Some(n) => bail!(
+                "the grid has {n} cases ({}), more than the {MAX_CASES} a sweep may have; \
+                 split it into several sweeps",
+                sizes.join(" x ")
+            ),
+            None => bail!(
+                "the grid has more cases than this machine can count ({}); a sweep may have \
+                 at most {MAX_CASES}",
+                sizes.join(" x ")
+            ),
+        }
     }
 
     /// The table header: `case`, the parameter names, the runner's columns.
@@ -277,7 +340,7 @@ impl Grid {
 
     /// Every case, validated (an invalid value fails here, before any case runs).
     pub fn cases(&self, runner: &dyn CaseRunner) -> Result<Vec<Case>> {
-        let n = self.len();
+        let n = self.checked_len()?;
         let header = self.header(runner);
         let analysis = runner.definition();
         let mut out = Vec::with_capacity(n);

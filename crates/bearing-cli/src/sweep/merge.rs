@@ -35,16 +35,58 @@ fn shard_tables(dir: &Path) -> Result<Vec<PathBuf>> {
 
 fn read_meta(table: &Path) -> Result<TableMeta> {
     let path = io::meta_path(table);
-    let text = std::fs::read_to_string(&path).with_context(|| {
+    let text = io::read_text(&path, "table metadata").with_context(|| {
         format!(
-            "cannot read {} (the sidecar of {}; was the table written by `bearing sweep`?)",
-            path.display(),
+            "the sidecar of {} (was the table written by `bearing sweep`?)",
             table.display()
         )
     })?;
     ron::from_str(&text)
         .map_err(|e| io::ron_error(&path, &e))
         .context("invalid table metadata")
+}
+
+/// Reads a shard table and verifies it against its sidecar: the text's digest, the header, and
+/// that its rows are exactly the sidecar's cases, each with the header's number of fields.
+fn read_verified(table: &Path, meta: &TableMeta) -> Result<String> {
+    let text = io::read_text(table, "shard table")?;
+    if meta.table_digest.is_empty() {
+        bail!(
+            "{}: its sidecar has no table_digest (written by an older bearing); rerun that shard",
+            table.display()
+        );
+    }
+    if super::digest(&[&text]) != meta.table_digest {
+        bail!(
+            "{}: the table does not match the digest in its sidecar (edited or damaged); rerun \
+             that shard",
+            table.display()
+        );
+    }
+    let header = text.lines().next().unwrap_or("");
+    if header != meta.header {
+        bail!(
+            "{}: the header does not match its metadata",
+            table.display()
+        );
+    }
+    let n_fields = super::csv_fields(header);
+    let ids: Vec<Option<usize>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            (super::csv_fields(l) == n_fields)
+                .then(|| l.split(',').next().and_then(|s| s.parse().ok()))
+                .flatten()
+        })
+        .collect();
+    if ids.iter().any(Option::is_none) || ids.iter().flatten().ne(meta.cases.iter()) {
+        bail!(
+            "{}: its rows are not the cases its sidecar lists, with {n_fields} fields each",
+            table.display()
+        );
+    }
+    Ok(text)
 }
 
 /// Runs `bearing sweep merge`.
@@ -76,17 +118,8 @@ pub fn run(args: &MergeArgs) -> Result<()> {
                 );
             }
         }
-        let text = std::fs::read_to_string(table)
-            .with_context(|| format!("cannot read {}", table.display()))?;
-        let mut lines = text.lines();
-        let header = lines.next().unwrap_or("");
-        if header != meta.header {
-            bail!(
-                "{}: the header does not match its metadata",
-                table.display()
-            );
-        }
-        for (i, line) in lines.enumerate() {
+        let text = read_verified(table, &meta)?;
+        for (i, line) in text.lines().skip(1).enumerate() {
             let id: usize = line
                 .split(',')
                 .next()
@@ -146,6 +179,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         sweep_digest: meta.sweep_digest.clone(),
         cases: rows.keys().copied().collect(),
         header: meta.header.clone(),
+        table_digest: super::digest(&[&out]),
     };
     let target = match &args.output {
         Some(p) => p.clone(),
@@ -159,6 +193,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             dir.join("results.csv")
         }
     };
+    let inputs: Vec<PathBuf> = tables
+        .iter()
+        .flat_map(|t| [t.clone(), io::meta_path(t)])
+        .collect();
+    crate::atomic::refuse_overwriting_inputs(&[target.clone(), io::meta_path(&target)], &inputs)?;
     super::write_table_at(&target, &out, &merged)?;
     eprintln!(
         "merge: {} table(s), {} cases -> {}",

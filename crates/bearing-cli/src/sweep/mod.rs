@@ -3,15 +3,26 @@
 //!
 //! Layout of an output directory `OUT`:
 //!
-//! * `OUT/cases/case-NNNNNN.ron`: one file per finished case (written atomically): its digest,
-//!   parameters and its row of the results table. A rerun skips every case whose file exists and
-//!   whose digest matches.
+//! * `OUT/cases/case-NNNNNN.ron`: one file per finished case (written atomically): the digest of
+//!   the case's definition, its parameters, its row of the results table and a digest of all of
+//!   these (`check`). A case file *verifies* when it parses, its definition digest and parameters
+//!   are those of this sweep's case, its row has the table's number of fields and starts with the
+//!   case id and parameters, and `check` matches its content. A rerun skips every case whose file
+//!   verifies; a case file that does not (edited, damaged, or left by another definition) is
+//!   recomputed and replaced, with a warning. The table is built only from case files that
+//!   verify.
+//! * `OUT/sweep-claim.ron`, `OUT/.bearing-sweep.lock`, `OUT/.bearing-lock.shard-K-of-N`: the
+//!   directory's owner and the OS locks (module `lock`): a second process of the same shard, or a
+//!   different sweep while one runs, is refused with the holder's pid and host.
 //! * `OUT/signals/case-NNNNNN.npy`: the case's signal, on request (written before the case file).
 //! * `OUT/results.csv` (+ `results.meta.ron`) for an unsharded run, or
 //!   `OUT/results.shard-K-of-N.csv` (+ `.meta.ron`) for shard K of N: the table assembled from the
-//!   case files in case order, written atomically at the end.
+//!   case files in case order, written atomically at the end. The sidecar holds the digest of the
+//!   table's text (`table_digest`), which `merge` verifies. The digests are FNV-1a: they detect
+//!   accidental edits and mix-ups, they do not authenticate.
 
 mod grid;
+mod lock;
 mod merge;
 mod runner;
 
@@ -63,7 +74,11 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
         }
         b.build().context("cannot start the worker threads")?
     };
-    pool.install(|| execute(&runner, &grid, &cases, &out_dir, shard, progress))
+    let limits = crate::plan::Limits {
+        max_steps: args.max_steps,
+        max_bytes: args.max_bytes,
+    };
+    pool.install(|| execute(&runner, &grid, &cases, &out_dir, shard, progress, &limits))
 }
 
 /// Which part of the grid this process runs: cases i with i % count == index.
@@ -172,6 +187,53 @@ pub struct CaseRecord {
     pub row: String,
     /// Wall time of the case, s (not part of the table).
     pub seconds: f64,
+    /// Digest of `case`, `digest`, `params` and `row` (see [`CaseRecord::content_digest`]).
+    pub check: String,
+}
+
+impl CaseRecord {
+    /// The digest of the record's content that `check` must equal.
+    pub fn content_digest(&self) -> String {
+        let id = self.case.to_string();
+        let mut parts: Vec<&str> = vec!["case-record", &id, &self.digest];
+        parts.extend(self.params.iter().map(String::as_str));
+        parts.push(&self.row);
+        digest(&parts)
+    }
+
+    /// Whether the record verifies as case `case` of a table with `n_fields` columns.
+    pub fn verify(&self, case: &Case, n_fields: usize) -> std::result::Result<(), String> {
+        if self.case != case.id || self.digest != case.digest || self.params != case.params {
+            return Err(FOREIGN.into());
+        }
+        if self.check != self.content_digest() {
+            return Err("its content does not match its digest (edited or damaged)".into());
+        }
+        let mut prefix = vec![case.id.to_string()];
+        prefix.extend(case.params.iter().cloned());
+        let prefix = prefix.join(",") + ",";
+        if !self.row.starts_with(&prefix) || csv_fields(&self.row) != n_fields {
+            return Err(format!(
+                "its row does not have the table's {n_fields} fields led by the case id and \
+                 parameters"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Number of fields of a CSV line (double quotes respected).
+pub fn csv_fields(line: &str) -> usize {
+    let mut n = 1;
+    let mut quoted = false;
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => n += 1,
+            _ => {}
+        }
+    }
+    n
 }
 
 /// The sidecar of a results table: what merge needs to check shards against each other.
@@ -190,6 +252,9 @@ pub struct TableMeta {
     pub cases: Vec<usize>,
     /// The table header.
     pub header: String,
+    /// Digest of the table's text (header and rows); empty in tables of older versions.
+    #[serde(default)]
+    pub table_digest: String,
 }
 
 fn case_file(out: &Path, id: usize) -> PathBuf {
@@ -201,59 +266,77 @@ pub fn signal_file(out: &Path, id: usize) -> PathBuf {
     out.join("signals").join(format!("case-{id:06}.npy"))
 }
 
-/// Reads a finished case; `Ok(None)` if it does not exist.
-fn read_case(path: &Path) -> Result<Option<CaseRecord>> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => {
-            let rec: CaseRecord = ron::from_str(&text)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
-                .context("a case file is damaged (delete it to rerun that case)")?;
-            Ok(Some(rec))
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(e).with_context(|| format!("cannot read {}", path.display())),
+/// A case file's state against this sweep.
+enum CaseState {
+    /// Verified: its row.
+    Done(String),
+    /// No file.
+    Missing,
+    /// A file that does not verify, and why.
+    Invalid(String),
+}
+
+/// Reads and verifies the file of `case`.
+fn case_state(out: &Path, case: &Case, n_fields: usize) -> CaseState {
+    let path = case_file(out, case.id);
+    if !path.exists() {
+        return CaseState::Missing;
+    }
+    let text = match io::read_text(&path, "the case file") {
+        Ok(t) => t,
+        Err(e) => return CaseState::Invalid(format!("{e:#}")),
+    };
+    let rec: CaseRecord = match ron::from_str(&text) {
+        Ok(r) => r,
+        Err(_) => return CaseState::Invalid("it does not parse as a case record".into()),
+    };
+    match rec.verify(case, n_fields) {
+        Ok(()) => CaseState::Done(rec.row),
+        Err(why) => CaseState::Invalid(why),
     }
 }
 
-fn execute(
-    runner: &runner::SimRunner,
-    grid: &Grid,
-    cases: &[Case],
-    out: &Path,
-    shard: Shard,
-    progress: bool,
-) -> Result<()> {
-    let started = Instant::now();
-    std::fs::create_dir_all(out.join("cases"))
-        .with_context(|| format!("cannot create {}", out.join("cases").display()))?;
-    if runner.saves_signals() {
-        std::fs::create_dir_all(out.join("signals"))
-            .with_context(|| format!("cannot create {}", out.join("signals").display()))?;
-    }
-    let header = grid.header(runner);
-    let mine: Vec<&Case> = cases.iter().filter(|c| shard.owns(c.id)).collect();
-    // Which cases are done already?
+/// Cases whose file does not verify; warns about the invalid ones. A case file of a different
+/// definition (a directory written by an older version, without a claim) is refused as before.
+fn to_run<'c>(out: &Path, cases: &[&'c Case], n_fields: usize) -> Result<Vec<&'c Case>> {
     let mut pending = Vec::new();
-    for c in &mine {
-        match read_case(&case_file(out, c.id))? {
-            Some(rec) if rec.digest == c.digest && rec.case == c.id => {}
-            Some(_) => bail!(
+    let mut invalid = Vec::new();
+    for c in cases {
+        match case_state(out, c, n_fields) {
+            CaseState::Done(_) => {}
+            CaseState::Missing => pending.push(*c),
+            CaseState::Invalid(why) if why == FOREIGN => bail!(
                 "{} was written by a different sweep definition (scenario, grid, analysis or \
                  version changed); use a new output directory or delete {}",
                 case_file(out, c.id).display(),
                 out.join("cases").display()
             ),
-            None => pending.push(*c),
+            CaseState::Invalid(why) => {
+                invalid.push(format!("{}: {why}", case_file(out, c.id).display()));
+                pending.push(*c);
+            }
         }
     }
-    let skipped = mine.len() - pending.len();
-    tracing::info!(
-        total = cases.len(),
-        shard = %format!("{}/{}", shard.index, shard.count),
-        to_run = pending.len(),
-        already_done = skipped,
-        "sweep"
-    );
+    if !invalid.is_empty() {
+        tracing::warn!(
+            "{} case file(s) do not verify against this sweep and are recomputed: {}{}",
+            invalid.len(),
+            invalid[..invalid.len().min(3)].join("; "),
+            if invalid.len() > 3 { "; ..." } else { "" }
+        );
+    }
+    Ok(pending)
+}
+
+const FOREIGN: &str = "written by a different sweep definition";
+
+/// Runs `pending` in parallel; the error lists the first failures.
+fn run_all(
+    runner: &runner::SimRunner,
+    pending: &[&Case],
+    out: &Path,
+    progress: bool,
+) -> Result<()> {
     let bar = if progress && !pending.is_empty() {
         let pb = indicatif::ProgressBar::new(pending.len() as u64);
         pb.set_style(
@@ -276,6 +359,134 @@ fn execute(
         })
         .collect();
     bar.finish_and_clear();
+    if failures.is_empty() {
+        return Ok(());
+    }
+    let mut failures = failures;
+    failures.sort_by_key(|(id, _)| *id);
+    let n = failures.len();
+    let list: Vec<String> = failures
+        .iter()
+        .take(5)
+        .map(|(id, e)| format!("case {id}: {e:#}"))
+        .collect();
+    bail!(
+        "{n} case(s) failed (the others are saved; rerun to retry): {}{}",
+        list.join("; "),
+        if n > 5 { "; ..." } else { "" }
+    )
+}
+
+/// The shard's table from verified case files; cases whose file does not verify (changed
+/// while the sweep ran) are recomputed once.
+fn assemble(
+    runner: &runner::SimRunner,
+    mine: &[&Case],
+    out: &Path,
+    header: &str,
+) -> Result<String> {
+    let n_fields = csv_fields(header);
+    for attempt in 0..2 {
+        let mut table = String::with_capacity(64 * (mine.len() + 1));
+        table.push_str(header);
+        table.push('\n');
+        let mut redo = Vec::new();
+        for c in mine {
+            match case_state(out, c, n_fields) {
+                CaseState::Done(row) => {
+                    table.push_str(&row);
+                    table.push('\n');
+                }
+                CaseState::Missing | CaseState::Invalid(_) => redo.push(*c),
+            }
+        }
+        if redo.is_empty() {
+            return Ok(table);
+        }
+        if attempt == 1 {
+            break;
+        }
+        tracing::warn!(
+            "{} case file(s) changed while the sweep ran; recomputing them",
+            redo.len()
+        );
+        run_all(runner, &redo, out, false)?;
+    }
+    bail!(
+        "case files in {} keep changing under this sweep (is another program writing there?)",
+        out.join("cases").display()
+    )
+}
+
+/// Checks this shard's planned work (total steps, bytes of saved signals) against the limits.
+fn check_limits(
+    runner: &runner::SimRunner,
+    mine: &[&Case],
+    limits: &crate::plan::Limits,
+) -> Result<()> {
+    let (mut steps, mut bytes, mut seconds, mut exact) = (0u64, 0u64, 0.0f64, true);
+    for c in mine {
+        let plan = c.scenario.plan()?;
+        let cost = crate::plan::cost(&c.scenario, &plan);
+        steps = steps.saturating_add(cost.steps);
+        exact &= cost.steps_exact;
+        seconds += cost.seconds.unwrap_or(0.0);
+        if runner.saves_signals() {
+            bytes = bytes.saturating_add(crate::plan::signal_bytes(
+                cost.samples,
+                runner.signal_channel_count() as u64,
+                false,
+            ));
+        }
+        bytes = bytes.saturating_add(1024);
+    }
+    crate::plan::check(
+        "this shard of the sweep",
+        steps,
+        exact,
+        (seconds > 0.0).then_some(seconds),
+        bytes,
+        limits,
+    )
+}
+
+fn execute(
+    runner: &runner::SimRunner,
+    grid: &Grid,
+    cases: &[Case],
+    out: &Path,
+    shard: Shard,
+    progress: bool,
+    limits: &crate::plan::Limits,
+) -> Result<()> {
+    let started = Instant::now();
+    let header = grid.header(runner);
+    let n_fields = csv_fields(&header);
+    let mine: Vec<&Case> = cases.iter().filter(|c| shard.owns(c.id)).collect();
+    check_limits(runner, &mine, limits)?;
+    let sweep_digest = grid.sweep_digest(cases);
+    let claim = lock::Claim {
+        sweep_digest: sweep_digest.clone(),
+        n_cases: cases.len(),
+        holder: lock::holder_text(),
+    };
+    let _lock = lock::acquire(out, shard, &claim)?;
+    std::fs::create_dir_all(out.join("cases"))
+        .with_context(|| format!("cannot create {}", out.join("cases").display()))?;
+    if runner.saves_signals() {
+        std::fs::create_dir_all(out.join("signals"))
+            .with_context(|| format!("cannot create {}", out.join("signals").display()))?;
+    }
+    let pending = to_run(out, &mine, n_fields)?;
+    let skipped = mine.len() - pending.len();
+    tracing::info!(
+        total = cases.len(),
+        shard = %format!("{}/{}", shard.index, shard.count),
+        to_run = pending.len(),
+        already_done = skipped,
+        "sweep"
+    );
+    run_all(runner, &pending, out, progress)?;
     let bad = runner.failed_estimates();
     if bad > 0 {
         tracing::warn!(
@@ -283,38 +494,15 @@ fn execute(
              the table; -vv shows why): record longer (duration_s) or use a PeakSearch estimator"
         );
     }
-    if !failures.is_empty() {
-        let mut failures = failures;
-        failures.sort_by_key(|(id, _)| *id);
-        let n = failures.len();
-        let list: Vec<String> = failures
-            .iter()
-            .take(5)
-            .map(|(id, e)| format!("case {id}: {e:#}"))
-            .collect();
-        bail!(
-            "{n} case(s) failed (the others are saved; rerun to retry): {}{}",
-            list.join("; "),
-            if n > 5 { "; ..." } else { "" }
-        );
-    }
-    // Assemble this shard's table from the case files, in case order.
-    let mut table = String::with_capacity(64 * (mine.len() + 1));
-    table.push_str(&header);
-    table.push('\n');
-    for c in &mine {
-        let rec = read_case(&case_file(out, c.id))?
-            .with_context(|| format!("{} vanished", case_file(out, c.id).display()))?;
-        table.push_str(&rec.row);
-        table.push('\n');
-    }
+    let table = assemble(runner, &mine, out, &header)?;
     let meta = TableMeta {
         n_cases: cases.len(),
         shard: shard.index,
         shards: shard.count,
-        sweep_digest: grid.sweep_digest(cases),
+        sweep_digest,
         cases: mine.iter().map(|c| c.id).collect(),
         header: header.clone(),
+        table_digest: digest(&[&table]),
     };
     write_table(out, &shard.table_stem(), &table, &meta)?;
     let table_path = out.join(format!("{}.csv", shard.table_stem()));
@@ -354,13 +542,15 @@ fn run_case(runner: &runner::SimRunner, case: &Case, out: &Path) -> Result<()> {
     row.push(case.id.to_string());
     row.extend(case.params.iter().cloned());
     row.extend(values);
-    let rec = CaseRecord {
+    let mut rec = CaseRecord {
         case: case.id,
         digest: case.digest.clone(),
         params: case.params.clone(),
         row: row.join(","),
         seconds: t0.elapsed().as_secs_f64(),
+        check: String::new(),
     };
+    rec.check = rec.content_digest();
     let text = ron::to_string(&rec).context("cannot encode the case record")?;
     io::write_atomic(&case_file(out, case.id), text.as_bytes())?;
     tracing::debug!(case = case.id, seconds = rec.seconds, "case done");

@@ -98,6 +98,11 @@ impl SimRunner {
     pub fn saves_signals(&self) -> bool {
         self.save_signals
     }
+
+    /// Number of channels of a saved signal.
+    pub fn signal_channel_count(&self) -> usize {
+        self.signal_channels.len()
+    }
 }
 
 fn same_line(a: f64, b: f64) -> bool {
