@@ -398,7 +398,7 @@ mod tests {
 
     fn npy(dict: &str, data: &[u8]) -> Vec<u8> {
         let mut h = dict.to_owned();
-        while (10 + h.len() + 1) % 64 != 0 {
+        while !(10 + h.len() + 1).is_multiple_of(64) {
             h.push(' ');
         }
         h.push('\n');

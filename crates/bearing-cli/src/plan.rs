@@ -48,7 +48,7 @@ pub fn parse_count(s: &str) -> Result<u64, String> {
         return Ok(n);
     }
     match t.parse::<f64>() {
-        Ok(x) if x.is_finite() && x >= 0.0 && x < 1.8e19 && x.fract() == 0.0 => Ok(x as u64),
+        Ok(x) if (0.0..1.8e19).contains(&x) && x.fract() == 0.0 => Ok(x as u64),
         _ => Err(format!(
             "{s:?} is not a non-negative whole number (e.g. 20000000000 or 2e10)"
         )),
@@ -77,7 +77,7 @@ pub fn cost(scenario: &Scenario, plan: &Plan) -> Cost {
         steps_exact: newmark,
         samples: plan.samples as u64,
         seconds: newmark
-            .then(|| plan.steps as f64 * (NS_PER_STEP + NS_PER_BALL_STEP * n_balls) * 1e-9),
+            .then_some(plan.steps as f64 * (NS_PER_STEP + NS_PER_BALL_STEP * n_balls) * 1e-9),
     }
 }
 

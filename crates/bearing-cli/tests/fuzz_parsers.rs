@@ -72,7 +72,7 @@ fn header_text() -> impl Strategy<Value = String> {
 
 fn npy_with(header: &str, data: &[u8]) -> Vec<u8> {
     let mut h = header.to_owned();
-    while (10 + h.len() + 1) % 64 != 0 {
+    while !(10 + h.len() + 1).is_multiple_of(64) {
         h.push(' ');
     }
     h.push('\n');
@@ -196,7 +196,7 @@ proptest! {
         match Grid::build(&file, std::path::Path::new("sweep.ron")) {
             Ok(grid) => {
                 prop_assert!(product.is_some_and(|p| p <= 1_000_000), "{sizes:?}");
-                prop_assert_eq!(grid.len(), product);
+                prop_assert_eq!(grid.n_cases(), product);
             }
             Err(e) => {
                 let msg = e.to_string();

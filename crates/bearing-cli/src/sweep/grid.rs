@@ -306,7 +306,7 @@ impl Grid {
     }
 
     /// Number of cases (the product of the axis lengths, checked: `None` on overflow).
-    pub fn len(&self) -> Option<usize> {
+    pub fn n_cases(&self) -> Option<usize> {
         self.axes
             .iter()
             .try_fold(1usize, |acc, a| acc.checked_mul(a.len()))
@@ -315,7 +315,7 @@ impl Grid {
     /// Checks the number of cases against [`MAX_CASES`] before anything is expanded.
     fn checked_len(&self) -> Result<usize> {
         let sizes: Vec<String> = self.axes.iter().map(|a| a.len().to_string()).collect();
-        match self.len() {
+        match self.n_cases() {
             Some(n) if n <= MAX_CASES => Ok(n),
             Some(n) => bail!(
                 "the grid has {n} cases ({}), more than the {MAX_CASES} a sweep may have; \
