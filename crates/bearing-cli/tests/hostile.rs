@@ -381,8 +381,9 @@ fn sweep_file(dir: &Path, name: &str, damping: f64, duration: f64) -> PathBuf {
 fn two_sweeps_do_not_mix_and_results_are_verified() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let a = sweep_file(dir.path(), "a.ron", 200.0, 0.5);
-    let b = sweep_file(dir.path(), "b.ron", 300.0, 0.5);
+    // About 8 x 0.15 s of work in one thread (dev profile): the window for the checks below.
+    let a = sweep_file(dir.path(), "a.ron", 200.0, 3.0);
+    let b = sweep_file(dir.path(), "b.ron", 300.0, 3.0);
     let mut first = bearing()
         .args(["sweep", s(&a), "-o", s(&out), "--jobs", "1", "-q"])
         .stderr(std::process::Stdio::null())
@@ -401,6 +402,10 @@ fn two_sweeps_do_not_mix_and_results_are_verified() {
     let (code, _, err) = run(&["sweep", s(&a), "-o", s(&out), "-q"]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("locked") && err.contains(&pid), "{err}");
+    assert!(
+        first.try_wait().unwrap().is_none(),
+        "the first sweep finished before the checks (too fast a machine for this test)"
+    );
     assert!(first.wait().unwrap().success());
     let table = read(&out.join("results.csv"));
     // The same definition in a fresh directory gives the same table: nothing was mixed in.

@@ -259,7 +259,7 @@ impl Grid {
             .map_err(|e| anyhow::anyhow!("cannot capture the base scenario: {e}"))?;
         let mut names = Vec::new();
         let mut paths = Vec::new();
-        let mut axes = Vec::new();
+        let mut axes: Vec<Vec<Leaf>> = Vec::new();
         for p in &file.grid {
             if p.name.is_empty()
                 || p.name.contains([',', '"', '\n', '\r'])
@@ -268,7 +268,7 @@ impl Grid {
                 bail!(
                     "grid parameter name {:?} is not allowed (it must be non-empty, without \
                      commas or quotes, and not `case`)",
-                    p.name
+                    crate::io::excerpt(&p.name)
                 );
             }
             if names.contains(&p.name) {
@@ -286,16 +286,18 @@ impl Grid {
                     p.name
                 );
             }
-            // Check the path and each value on the base scenario now, before anything runs.
-            for leaf in &leaves {
-                let mut probe = base.clone();
-                probe
-                    .set_path(&p.path, leaf)
-                    .map_err(|e| anyhow::anyhow!("grid parameter {:?}: {e}", p.name))?;
-            }
             names.push(p.name.clone());
             paths.push(p.path.clone());
             axes.push(leaves);
+        }
+        // Check each path and value on the base scenario now, before anything runs.
+        for ((name, path), leaves) in names.iter().zip(&paths).zip(&axes) {
+            for leaf in leaves {
+                let mut probe = base.clone();
+                probe
+                    .set_path(path, leaf)
+                    .map_err(|e| anyhow::anyhow!("grid parameter {name:?}: {e}"))?;
+            }
         }
         Ok(Grid {
             base,

@@ -35,9 +35,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::cli::{SweepAction, SweepArgs};
 use crate::io;
-pub use grid::{Case, Grid, SweepFile};
+pub use grid::{Case, Grid, SweepFile, MAX_CASES};
 pub use runner::estimator_name as runner_estimator_name;
-pub use runner::{context_without, CaseRunner};
+pub use runner::{context_without, CaseRunner, SimRunner};
 
 /// Runs `bearing sweep` or `bearing sweep merge`.
 pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
@@ -60,6 +60,15 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
         ),
     };
     let shard = Shard::resolve(args.shard.as_deref())?;
+    let table_path = out_dir.join(format!("{}.csv", shard.table_stem()));
+    crate::atomic::refuse_overwriting_inputs(
+        &[
+            io::meta_path(&table_path),
+            table_path,
+            out_dir.join("sweep-claim.ron"),
+        ],
+        std::slice::from_ref(sweep_path),
+    )?;
     let runner = runner::SimRunner::new(&file, args.save_signals || file.save_signals)?;
     let grid = Grid::build(&file, sweep_path)?;
     let cases = grid.cases(&runner)?;
