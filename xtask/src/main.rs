@@ -67,6 +67,16 @@ enum Cmd {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
+    /// Diagnose every record of the benchmark manifests; write the confusion table and evidence.
+    DiagnoseBenchmark {
+        /// Manifest directory (repeatable; default: ../shared/data/bearing-benchmark and
+        /// ../shared/data/bearing-recordings).
+        #[arg(long = "dir", value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Output directory (default: <workspace>/target/diagnose-benchmark).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
     /// Rewrite fixtures/golden/*.ron from a quick run.
     Bless {
         /// Bless only this experiment (repeatable).
@@ -118,6 +128,55 @@ fn init_threads(threads: Option<usize>) -> Result<()> {
             .build_global()
             .context("building the thread pool")?;
     }
+    Ok(())
+}
+
+fn diagnose_benchmark(root: &Path, dirs: Vec<PathBuf>, out: &Path) -> Result<()> {
+    use bearing_validation::benchmark as bm;
+    let dirs: Vec<PathBuf> = if dirs.is_empty() {
+        use bearing_validation::experiment::shared_data_dir;
+        [
+            ("bearing-benchmark", "BEARING_BENCHMARK_DIR"),
+            ("bearing-recordings", "BEARING_RECORDINGS_DIR"),
+        ]
+        .iter()
+        .filter_map(|(name, var)| match shared_data_dir(root, name, var) {
+            bearing_validation::experiment::DataDir::Found(p) => Some(p),
+            bearing_validation::experiment::DataDir::Absent(why) => {
+                eprintln!("{name}: {why}");
+                None
+            }
+        })
+        .collect()
+    } else {
+        dirs
+    };
+    if dirs.is_empty() {
+        bail!("no benchmark data found; give --dir DIR (a directory with manifest.ron)");
+    }
+    let options = bearing_diagnosis::DiagnosisOptions::default();
+    let records = bm::run_benchmark(&dirs, &options)?;
+    let score = bm::score(&records);
+    let md = format!(
+        "# Diagnosis benchmark\n\n{}\n\nDirectories: {}\n\n## Confusion table\n\n{}\n## Records\n\n{}",
+        bm::summary_line(&score),
+        dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", "),
+        bm::confusion_markdown(&records),
+        bm::records_markdown(&records)
+    );
+    bearing_validation::io::write_atomic(&out.join("report.md"), md.as_bytes())?;
+    bearing_validation::io::write_atomic(
+        &out.join("report.csv"),
+        bm::records_csv(&records).as_bytes(),
+    )?;
+    for r in &records {
+        let json = serde_json::to_string_pretty(&r.diagnosis).context("diagnosis to JSON")?;
+        let path = out.join("records").join(format!("{}.json", r.entry.id));
+        bearing_validation::io::write_atomic(&path, json.as_bytes())?;
+    }
+    println!("{}", bm::summary_line(&score));
+    print!("{}", bm::confusion_markdown(&records));
+    println!("wrote {}", out.join("report.md").display());
     Ok(())
 }
 
@@ -233,6 +292,11 @@ fn main() -> Result<()> {
             for p in dist::write(bearing_cli::command(), &out_dir)? {
                 println!("wrote {}", p.display());
             }
+        }
+        Cmd::DiagnoseBenchmark { dirs, out } => {
+            let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark"));
+            diagnose_benchmark(&root, dirs, &out)?;
+            println!("took {:.1} s", t0.elapsed().as_secs_f64());
         }
         Cmd::Bless { only, threads } => {
             init_threads(threads)?;

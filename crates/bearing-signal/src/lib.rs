@@ -11,6 +11,7 @@
 //! | [`stats`] | RMS, peak, crest factor, skewness, kurtosis (non-excess, Gaussian = 3) |
 //! | [`lines`] | line amplitudes at known frequencies: [`Estimator::PeakSearch`] (interpolated, with a resolution guard) and [`Estimator::LeastSquares`] |
 //! | [`sidebands`] | sideband families `f ± k s` and the ratios R_L, R_U of Chen et al. (2022) |
+//! | [`prewhiten`] | cepstrum pre-whitening (unit spectral magnitude, phase kept) |
 //! | [`kurtogram`] | STFT spectral kurtosis and Antoni's fast kurtogram (best demodulation band) |
 //! | [`error`] | [`SignalError`]: every error names its field |
 //!
@@ -50,6 +51,7 @@ pub mod error;
 pub mod filter;
 pub mod kurtogram;
 pub mod lines;
+pub mod prewhiten;
 pub mod sidebands;
 pub mod spectrum;
 pub mod stats;
@@ -67,6 +69,7 @@ pub use lines::{
     estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines, Estimator,
     LineEstimate, LineFit, LEAST_SQUARES_MIN_CYCLES,
 };
+pub use prewhiten::cepstrum_prewhiten;
 pub use realfft::num_complex::Complex64;
 pub use sidebands::{
     sideband_family, sideband_ratio, SidebandFamily, SidebandRatio, UnresolvedLine,

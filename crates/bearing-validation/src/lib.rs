@@ -49,6 +49,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod benchmark;
 pub mod claims;
 pub mod error;
 pub mod experiment;

@@ -1,0 +1,452 @@
+//! The decision per fault type: **present**, **absent** or **inconclusive**, with the evidence.
+//!
+//! The stated test (thresholds in [`DiagnosisOptions`], reasoning in the crate docs):
+//! 1. A harmonic `h·f_0` is *testable* when its band is not masked by a known line and holds a
+//!    noise floor; it is *detected* when its band's peak has a false-alarm probability
+//!    `p_h ≤ line_false_alarm`.
+//! 2. Detected harmonics *agree* when their fractional offsets from nominal (the slip) differ by at
+//!    most `slip_consistency` plus one bin of each: slip moves every harmonic by the same
+//!    fraction. The largest agreeing set G is kept.
+//! 3. The fault's false-alarm probability is the probability that noise alone gives |G| such
+//!    detections among the T testable harmonics: `P = C(T, |G|) · Π_{h∈G} p_h`.
+//! 4. **Present** when `|G| ≥ min_harmonics` and `P ≤ fault_false_alarm`, unless the agreeing
+//!    lines are explained by a fault already found present (a line within the tolerance of
+//!    `h'·f_0'(1+s') + k·f_m'`, |k| ≤ 2K+1, of that fault with its measured slip s'), in which
+//!    case they are discounted and the test is repeated on what remains. Faults are accepted
+//!    strongest first.
+//! 5. **Absent** when at least `min_harmonics` harmonics are testable and none is detected.
+//! 6. The cage is never called present from the envelope: a ball defect carried through the
+//!    load zone, and rolling elements of unequal size, modulate at the cage rate too. Its
+//!    agreeing lines give an inconclusive verdict that says so.
+//! 7. **Inconclusive** otherwise: a detection that no other harmonic confirms, lines explained by
+//!    another fault, or too few testable harmonics (masked by a shaft, mains or other fault line,
+//!    or a record too short to resolve the band). Never present on a masked line.
+
+use crate::bands::{FaultBand, KnownLine};
+use crate::machine::{FaultFamily, FaultKind};
+use crate::metrics::BandMetrics;
+use crate::options::DiagnosisOptions;
+use serde::{Deserialize, Serialize};
+
+/// Verdict of one fault type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// The fault's lines are there, agreeing across harmonics, beyond the stated false-alarm level.
+    Present,
+    /// Its lines are testable and none stands above the noise.
+    Absent,
+    /// The evidence supports neither (see the verdict's reason).
+    Inconclusive,
+}
+
+impl Status {
+    /// `present`, `absent` or `inconclusive`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Present => "present",
+            Status::Absent => "absent",
+            Status::Inconclusive => "inconclusive",
+        }
+    }
+}
+
+/// Evidence of one line (a harmonic or one of its sidebands).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineEvidence {
+    /// Harmonic number.
+    pub harmonic: u32,
+    /// Sideband order (0: the harmonic).
+    pub sideband: i32,
+    /// Nominal frequency, Hz.
+    pub nominal_hz: f64,
+    /// Search band after trimming, Hz.
+    pub band_hz: [f64; 2],
+    /// The known line that masks it, as a label (`"4×shaft"`), if any.
+    pub masked_by: Option<String>,
+    /// What its band shows (`None`: too few bins or no noise floor).
+    pub metrics: Option<BandMetrics>,
+    /// Whether it counts as detected (`p ≤ line_false_alarm`, not masked).
+    pub detected: bool,
+}
+
+impl LineEvidence {
+    fn measured_hz(&self) -> Option<f64> {
+        self.metrics.and_then(|m| m.peak_hz)
+    }
+    fn p(&self) -> f64 {
+        self.metrics.map_or(1.0, |m| m.false_alarm_probability)
+    }
+}
+
+/// A harmonic with its sidebands.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HarmonicEvidence {
+    /// The harmonic line itself.
+    #[serde(flatten)]
+    pub line: LineEvidence,
+    /// Whether it belongs to the agreeing set G.
+    pub agrees: bool,
+    /// Its sidebands ±1..=K (supporting evidence, not counted in the decision).
+    pub sidebands: Vec<LineEvidence>,
+}
+
+/// The verdict of one fault type with the numbers behind it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// The fault type.
+    pub fault: FaultKind,
+    /// present / absent / inconclusive.
+    pub status: Status,
+    /// Nominal fundamental, Hz.
+    pub fundamental_hz: f64,
+    /// The fundamental as measured: median of `f_h / h` over the agreeing harmonics.
+    pub measured_hz: Option<f64>,
+    /// Measured slip `measured / nominal − 1`.
+    pub slip: Option<f64>,
+    /// Every harmonic's evidence.
+    pub harmonics: Vec<HarmonicEvidence>,
+    /// Largest SNR among the agreeing harmonics (or all testable ones if none agrees), dB.
+    pub snr_db: Option<f64>,
+    /// False-alarm probability of the agreeing harmonics together (1 if none).
+    pub false_alarm_probability: f64,
+    /// Detected sidebands over the sidebands testable (supporting evidence).
+    pub sidebands_detected: [usize; 2],
+    /// Why, in one sentence.
+    pub reason: String,
+}
+
+/// Everything the decision reads.
+pub(crate) struct Inputs<'a> {
+    pub families: &'a [FaultFamily],
+    pub bands: &'a [FaultBand],
+    pub metrics: &'a [Option<BandMetrics>],
+    pub options: &'a DiagnosisOptions,
+    pub bin_hz: f64,
+    pub resolution_hz: f64,
+    pub max_hz: f64,
+}
+
+/// First-pass state of one family.
+struct Candidate {
+    verdict: Verdict,
+    group: Vec<usize>,
+    testable: usize,
+}
+
+/// Verdicts for every family, in the families' order.
+pub(crate) fn decide(inp: &Inputs<'_>) -> Vec<Verdict> {
+    let mut cands: Vec<Candidate> = inp.families.iter().map(|f| evidence(inp, f)).collect();
+    let mut order: Vec<usize> = (0..cands.len()).collect();
+    order.sort_by(|&i, &j| {
+        cands[i]
+            .verdict
+            .false_alarm_probability
+            .total_cmp(&cands[j].verdict.false_alarm_probability)
+    });
+    let mut accepted: Vec<(FaultFamily, f64)> = Vec::new();
+    for i in order {
+        let fam = inp.families[i];
+        let c = &mut cands[i];
+        let explained = explained_members(inp, c, &accepted);
+        if !explained.is_empty() {
+            c.group.retain(|g| !explained.contains(g));
+            for h in c.verdict.harmonics.iter_mut() {
+                h.agrees = c.group.contains(&((h.line.harmonic - 1) as usize));
+            }
+        }
+        finish(inp, c, &explained, &accepted);
+        if c.verdict.status == Status::Present {
+            accepted.push((fam, c.verdict.slip.unwrap_or(0.0)));
+        }
+    }
+    cands.into_iter().map(|c| c.verdict).collect()
+}
+
+fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
+    let line = |b: usize| {
+        let band = &inp.bands[b];
+        let metrics = inp.metrics[b];
+        let masked_by = band.masked_by.map(|l: KnownLine| l.source.label());
+        let detected = masked_by.is_none()
+            && metrics.is_some_and(|m| {
+                m.peak_hz.is_some() && m.false_alarm_probability <= inp.options.line_false_alarm
+            });
+        LineEvidence {
+            harmonic: band.harmonic,
+            sideband: band.sideband,
+            nominal_hz: band.nominal_hz,
+            band_hz: [band.low_hz, band.high_hz],
+            masked_by,
+            metrics,
+            detected,
+        }
+    };
+    let mine: Vec<usize> = (0..inp.bands.len())
+        .filter(|&b| inp.bands[b].fault == fam.fault)
+        .collect();
+    let harmonics: Vec<HarmonicEvidence> = (1..=inp.options.harmonics)
+        .map(|h| {
+            let of_h = |b: &&usize| inp.bands[**b].harmonic == h;
+            let carrier = mine
+                .iter()
+                .filter(of_h)
+                .find(|&&b| inp.bands[b].sideband == 0);
+            HarmonicEvidence {
+                line: carrier
+                    .map(|&b| line(b))
+                    .unwrap_or_else(|| empty_line(fam, h)),
+                agrees: false,
+                sidebands: mine
+                    .iter()
+                    .filter(of_h)
+                    .filter(|&&b| inp.bands[b].sideband != 0)
+                    .map(|&b| line(b))
+                    .collect(),
+            }
+        })
+        .collect();
+    let testable = harmonics
+        .iter()
+        .filter(|h| h.line.masked_by.is_none() && h.line.metrics.is_some())
+        .count();
+    let group = agreeing_set(&harmonics, fam.fundamental_hz, inp);
+    let mut verdict = Verdict {
+        fault: fam.fault,
+        status: Status::Inconclusive,
+        fundamental_hz: fam.fundamental_hz,
+        measured_hz: None,
+        slip: None,
+        harmonics,
+        snr_db: None,
+        false_alarm_probability: 1.0,
+        sidebands_detected: [0, 0],
+        reason: String::new(),
+    };
+    for &g in &group {
+        verdict.harmonics[g].agrees = true;
+    }
+    let mut c = Candidate {
+        verdict,
+        group,
+        testable,
+    };
+    summarise(inp, &mut c);
+    c
+}
+
+fn empty_line(fam: &FaultFamily, h: u32) -> LineEvidence {
+    LineEvidence {
+        harmonic: h,
+        sideband: 0,
+        nominal_hz: fam.line_hz(h, 0),
+        band_hz: [0.0, 0.0],
+        masked_by: Some("above the analysed range".into()),
+        metrics: None,
+        detected: false,
+    }
+}
+
+/// Indices (harmonic − 1) of the largest set of detected harmonics whose slips agree; ties go
+/// to the set with the smaller product of false-alarm probabilities.
+fn agreeing_set(harmonics: &[HarmonicEvidence], f0: f64, inp: &Inputs<'_>) -> Vec<usize> {
+    let det: Vec<(usize, f64, f64)> = harmonics
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.line.detected)
+        .filter_map(|(i, h)| {
+            let f = h.line.measured_hz()?;
+            let hf = f64::from(h.line.harmonic) * f0;
+            Some((i, f / hf - 1.0, inp.bin_hz / hf))
+        })
+        .collect();
+    let mut best: (Vec<usize>, f64) = (Vec::new(), 1.0);
+    for mask in 1u32..(1u32 << det.len()) {
+        let set: Vec<&(usize, f64, f64)> = det
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| mask & (1 << j) != 0)
+            .map(|(_, d)| d)
+            .collect();
+        let agree = set.iter().all(|a| {
+            set.iter()
+                .all(|b| (a.1 - b.1).abs() <= inp.options.slip_consistency + a.2 + b.2)
+        });
+        if !agree {
+            continue;
+        }
+        let p: f64 = set.iter().map(|d| harmonics[d.0].line.p()).product();
+        if set.len() > best.0.len() || (set.len() == best.0.len() && p < best.1) {
+            best = (set.iter().map(|d| d.0).collect(), p);
+        }
+    }
+    best.0
+}
+
+/// Fills the measured frequency, slip, SNR, false-alarm probability and sideband counts.
+fn summarise(inp: &Inputs<'_>, c: &mut Candidate) {
+    let v = &mut c.verdict;
+    let mut f: Vec<f64> = c
+        .group
+        .iter()
+        .filter_map(|&g| {
+            let h = &v.harmonics[g].line;
+            Some(h.measured_hz()? / f64::from(h.harmonic))
+        })
+        .collect();
+    f.sort_by(|a, b| a.total_cmp(b));
+    v.measured_hz = (!f.is_empty()).then(|| f[f.len() / 2]);
+    v.slip = v.measured_hz.map(|m| m / v.fundamental_hz - 1.0);
+    let pool: Vec<&HarmonicEvidence> = if c.group.is_empty() {
+        v.harmonics
+            .iter()
+            .filter(|h| h.line.masked_by.is_none())
+            .collect()
+    } else {
+        c.group.iter().map(|&g| &v.harmonics[g]).collect()
+    };
+    v.snr_db = pool
+        .iter()
+        .filter_map(|h| h.line.metrics.map(|m| m.snr_db))
+        .filter(|s| s.is_finite())
+        .reduce(f64::max);
+    let m = c.group.len();
+    v.false_alarm_probability = if m == 0 {
+        1.0
+    } else {
+        let prod: f64 = c.group.iter().map(|&g| v.harmonics[g].line.p()).product();
+        (binomial(c.testable, m) * prod).min(1.0)
+    };
+    let sb = v.harmonics.iter().flat_map(|h| &h.sidebands);
+    let testable = sb
+        .clone()
+        .filter(|s| s.masked_by.is_none() && s.metrics.is_some())
+        .count();
+    v.sidebands_detected = [sb.filter(|s| s.detected).count(), testable];
+    let _ = inp;
+}
+
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+}
+
+/// Members of the agreeing set that a fault already found present explains.
+fn explained_members(
+    inp: &Inputs<'_>,
+    c: &Candidate,
+    accepted: &[(FaultFamily, f64)],
+) -> Vec<usize> {
+    c.group
+        .iter()
+        .copied()
+        .filter(|&g| {
+            let Some(f) = c.verdict.harmonics[g].line.measured_hz() else {
+                return false;
+            };
+            accepted
+                .iter()
+                .any(|(fam, slip)| explains(inp, fam, *slip, f))
+        })
+        .collect()
+}
+
+/// Whether `f_hz` lies on a line `|h·f_0(1+s) + k·f_m|` of `fam` (any harmonic in the analysed
+/// range, any integer k,
+/// with f_m nominal or scaled by the same slip): a defect on a turning race is struck once per
+/// pass and modulated once per revolution, so its envelope holds every such combination,
+/// folded at 0 Hz (e.g. BPFO = N·f_r − BPFI for an inner-race defect).
+fn explains(inp: &Inputs<'_>, fam: &FaultFamily, slip: f64, f_hz: f64) -> bool {
+    let f0 = fam.fundamental_hz * (1.0 + slip);
+    let tol = (inp.options.slip_consistency * f_hz).max(inp.resolution_hz);
+    let near = |x: f64| (x.abs() - f_hz).abs() <= tol;
+    let h_max = ((inp.max_hz / f0).ceil() as u32).clamp(inp.options.harmonics, 1000);
+    let Some(fm) = fam.modulation_hz else {
+        return (1..=h_max).any(|h| near(f64::from(h) * f0));
+    };
+    [fm, fm * (1.0 + slip)].iter().any(|&m| {
+        (1..=h_max).any(|h| {
+            let c = f64::from(h) * f0;
+            // The nearest k on either side of +f and of −f.
+            [f_hz, -f_hz].iter().any(|&target| {
+                let k = ((target - c) / m).round();
+                near(c + k * m)
+            })
+        })
+    })
+}
+
+/// The final status and reason of a candidate, after the cross-fault discount.
+fn finish(
+    inp: &Inputs<'_>,
+    c: &mut Candidate,
+    explained: &[usize],
+    accepted: &[(FaultFamily, f64)],
+) {
+    summarise(inp, c);
+    let o = inp.options;
+    let v = &mut c.verdict;
+    let m = c.group.len();
+    let detected: Vec<u32> = v
+        .harmonics
+        .iter()
+        .filter(|h| h.line.detected)
+        .map(|h| h.line.harmonic)
+        .collect();
+    let by = |fs: &[(FaultFamily, f64)]| {
+        fs.iter()
+            .map(|(f, _)| f.fault.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let confirmed =
+        m >= o.min_harmonics as usize && v.false_alarm_probability <= o.fault_false_alarm;
+    if confirmed && v.fault == FaultKind::Cage {
+        v.status = Status::Inconclusive;
+        v.reason = format!(
+            "cage-rate lines stand out ({m} harmonics agree, false-alarm probability {:.1e}), but a \
+             ball defect carried through the load zone and uneven rolling elements modulate at the \
+             same rate, so the envelope alone cannot single out a cage fault",
+            v.false_alarm_probability
+        );
+    } else if confirmed {
+        v.status = Status::Present;
+        v.reason = format!(
+            "{m} harmonics agree (slip {:+.2} %), false-alarm probability {:.1e}",
+            100.0 * v.slip.unwrap_or(0.0),
+            v.false_alarm_probability
+        );
+    } else if c.testable < o.min_harmonics as usize {
+        v.status = Status::Inconclusive;
+        v.reason = format!(
+            "only {} of {} harmonics can be tested (the others are masked by known lines or \
+             unresolved in this record)",
+            c.testable, o.harmonics
+        );
+    } else if !explained.is_empty() {
+        v.status = Status::Inconclusive;
+        v.reason = format!(
+            "its lines coincide with lines of the {} fault found present",
+            by(accepted)
+        );
+    } else if detected.is_empty() {
+        v.status = Status::Absent;
+        let pmin = v.harmonics.iter().map(|h| h.line.p()).fold(1.0, f64::min);
+        v.reason = format!(
+            "no harmonic above the noise ({} tested, smallest false-alarm probability {pmin:.2})",
+            c.testable
+        );
+    } else {
+        v.status = Status::Inconclusive;
+        v.reason = if m >= 2 {
+            format!(
+                "{m} harmonics agree but their false-alarm probability {:.1e} exceeds {:.0e}",
+                v.false_alarm_probability, o.fault_false_alarm
+            )
+        } else {
+            format!(
+                "harmonic {} stands above the noise but no other harmonic confirms it with the same slip",
+                detected.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")
+            )
+        };
+    }
+}

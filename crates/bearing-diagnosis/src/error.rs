@@ -1,0 +1,78 @@
+//! Typed errors of the crate. Every variant names the offending field.
+
+use thiserror::Error;
+
+/// Result alias of the crate.
+pub type Result<T> = std::result::Result<T, DiagnosisError>;
+
+/// What is wrong with the input of a diagnosis, naming the field at fault.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DiagnosisError {
+    /// A parameter is out of its valid range.
+    #[error("`{field}` = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// Name of the argument or option.
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What the valid range is.
+        reason: &'static str,
+    },
+    /// The record is empty, too short for any analysis, or holds a NaN or infinite sample.
+    #[error("record: {0}")]
+    Record(bearing_signal::SignalError),
+    /// The demodulation band given by the user does not fit the record or the fault lines.
+    #[error("`band` = {low_hz}–{high_hz} Hz is invalid: {reason}")]
+    Band {
+        /// Lower edge, Hz.
+        low_hz: f64,
+        /// Upper edge, Hz.
+        high_hz: f64,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The machine description is invalid.
+    #[error("machine: {0}")]
+    Machine(String),
+    /// A signal-processing step failed on valid input (a bug if it ever appears).
+    #[error("{step}: {source}")]
+    Signal {
+        /// The step that failed.
+        step: &'static str,
+        /// The error of bearing-signal.
+        source: bearing_signal::SignalError,
+    },
+}
+
+impl DiagnosisError {
+    /// Wraps a bearing-signal error of a processing step.
+    pub(crate) fn signal(step: &'static str) -> impl Fn(bearing_signal::SignalError) -> Self {
+        move |source| DiagnosisError::Signal { step, source }
+    }
+}
+
+/// Checks that `value` is finite and > 0.
+pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(DiagnosisError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and in `[lo, hi]`.
+pub(crate) fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<()> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(DiagnosisError::InvalidParameter {
+            field,
+            value,
+            reason: "out of its valid range (see the option's documentation)",
+        })
+    }
+}

@@ -1,0 +1,266 @@
+//! # bearing-diagnosis
+//!
+//! Record + machine → a verdict per fault type (outer race, inner race, ball, cage) —
+//! **present**, **absent** or **inconclusive** — with the evidence behind it. One owner for the
+//! chain that `bearing diagnose`, `bearing analyze`, `bearing sweep` and the validation report
+//! run; every step is a public function of its own:
+//!
+//! | step | function | what |
+//! |---|---|---|
+//! | pre-processing | [`preprocess`] | mean removal; cepstrum pre-whitening ([`Prewhiten`], default on) |
+//! | band choice | [`select_band`] | fast kurtogram among bands wide enough for the fault lines, away from DC and Nyquist; or a fixed band |
+//! | envelope | [`envelope_spectrum`] | squared envelope spectrum (Hann) in that band |
+//! | fault bands | [`known_lines`], [`fault_bands`] | harmonics with sidebands, trimmed against shaft, mains and the other families' lines |
+//! | metrics | [`band_metrics`] | peak, band power, local noise floor, SNR, false-alarm probability |
+//! | decision | [`diagnose`] | the stated test of [`decision`] |
+//!
+//! **Why these defaults.** Cepstrum pre-whitening followed by the squared envelope spectrum is
+//! the benchmark method of Randall & Antoni ("Rolling element bearing diagnostics — a tutorial",
+//! MSSP 25 (2011) 485–520) and of Smith & Randall's study of the CWRU data (MSSP 64–65 (2015)
+//! 100–131): it removes the discrete shaft lines that otherwise sit in the fault bands. The
+//! decision asks for more than one harmonic with the same slip because a single line near a
+//! nominal frequency is as often a coincidence (a shaft harmonic, the other bearing on the shaft)
+//! as a fault; it is stated as a false-alarm probability under a noise model that holds for any
+//! noise level (see [`metrics`]). The thresholds (`line_false_alarm` 1e-2 per harmonic,
+//! `fault_false_alarm` 1e-4 per fault type, 2 harmonics, slips within 0.25 %) were fixed from
+//! this reasoning and the six training records of `bearing-recordings`, then checked once on the
+//! 20-record benchmark; they are not tuned per record.
+//!
+//! ```
+//! use bearing_diagnosis::{diagnose, DiagnosisOptions, FaultKind, Machine, Status};
+//! use bearing_kinematics::Geometry;
+//! // 4 s at 12 kHz: a 3 kHz resonance struck at BPFO of the CWRU 6205 at 1797 rpm (each impact
+//! // 0.5 % early or late at random, as slipping balls do), plus noise.
+//! let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
+//! let bpfo = machine.frequencies()?.bpfo_hz;
+//! let fs = 12_000.0;
+//! let mut seed = 7u64;
+//! let mut uniform = || {
+//!     seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+//!     (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+//! };
+//! let mut x: Vec<f64> = (0..48_000).map(|_| 0.3 * uniform()).collect();
+//! for k in 0..(4.0 * bpfo) as usize {
+//!     let t0 = (k as f64 + 0.01 * uniform()) / bpfo;
+//!     for i in (t0 * fs).ceil() as usize..((t0 + 0.008) * fs) as usize {
+//!         let dt = i as f64 / fs - t0;
+//!         if let Some(v) = x.get_mut(i) {
+//!             *v += (-dt * 800.0).exp() * (2.0 * std::f64::consts::PI * 3000.0 * dt).sin();
+//!         }
+//!     }
+//! }
+//! let d = diagnose(&x, fs, &machine, &DiagnosisOptions::default())?;
+//! let outer = d.verdict(FaultKind::OuterRace).unwrap();
+//! assert_eq!(outer.status, Status::Present, "{}", outer.reason);
+//! assert_eq!(d.present(), vec![FaultKind::OuterRace]);
+//! # Ok::<(), bearing_diagnosis::DiagnosisError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod band_select;
+pub mod bands;
+pub mod decision;
+pub mod error;
+pub mod machine;
+pub mod metrics;
+pub mod options;
+
+pub use band_select::{min_bandwidth_hz, select_band, BandReport};
+pub use bands::{fault_bands, known_lines, BandPlan, FaultBand, KnownLine, LineSource};
+pub use decision::{HarmonicEvidence, LineEvidence, Status, Verdict};
+pub use error::{DiagnosisError, Result};
+pub use machine::{FaultFamily, FaultKind, Machine};
+pub use metrics::{band_false_alarm, band_metrics, BandMetrics};
+pub use options::{BandChoice, DiagnosisOptions, EnvelopeKind, Prewhiten};
+
+use bearing_signal::{AmplitudeSpectrum, EnvelopeOptions, SpectrumAnalyzer, Statistics, Window};
+use serde::Serialize;
+
+/// The diagnosis of one record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Diagnosis {
+    /// One verdict per fault type: outer race, inner race, ball, cage.
+    pub verdicts: Vec<Verdict>,
+    /// The demodulation band and why it was chosen.
+    pub band: BandReport,
+    /// Statistics of the record as given (mean removed for none of them but `mean`).
+    pub statistics: Statistics,
+    /// The record: samples, sample rate, duration, resolution.
+    pub record: RecordInfo,
+    /// The machine's kinematic lines, Hz.
+    pub frequencies: bearing_kinematics::CharacteristicFrequencies,
+    /// The options used.
+    pub options: DiagnosisOptions,
+    /// The envelope spectrum the bands were read in (not serialised; large).
+    #[serde(skip)]
+    pub envelope_spectrum: AmplitudeSpectrum,
+    /// The known lines up to the analysed range (not serialised).
+    #[serde(skip)]
+    pub known_lines: Vec<KnownLine>,
+}
+
+impl Diagnosis {
+    /// The verdict of one fault type.
+    pub fn verdict(&self, fault: FaultKind) -> Option<&Verdict> {
+        self.verdicts.iter().find(|v| v.fault == fault)
+    }
+
+    /// The faults found present.
+    pub fn present(&self) -> Vec<FaultKind> {
+        self.verdicts
+            .iter()
+            .filter(|v| v.status == Status::Present)
+            .map(|v| v.fault)
+            .collect()
+    }
+}
+
+/// Facts of the record.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RecordInfo {
+    /// Samples.
+    pub samples: usize,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Bin width of the envelope spectrum, Hz.
+    pub bin_hz: f64,
+    /// Resolution of the envelope spectrum (3 × ENBW × bin, the limit below which two lines are
+    /// not told apart), Hz.
+    pub resolution_hz: f64,
+}
+
+/// Smallest record accepted (samples).
+pub const MIN_SAMPLES: usize = 1024;
+
+/// Mean removal and the chosen pre-whitening.
+pub fn preprocess(
+    x: &[f64],
+    prewhiten: Prewhiten,
+    analyzer: &mut SpectrumAnalyzer,
+) -> Result<Vec<f64>> {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    match prewhiten {
+        Prewhiten::None => Ok(centred),
+        Prewhiten::Cepstrum => analyzer
+            .cepstrum_prewhiten(&centred)
+            .map_err(DiagnosisError::signal("cepstrum pre-whitening")),
+    }
+}
+
+/// The (squared) envelope spectrum of `x` in `band`, Hann window, no zero padding.
+pub fn envelope_spectrum(
+    x: &[f64],
+    fs_hz: f64,
+    band: &BandReport,
+    kind: EnvelopeKind,
+    analyzer: &mut SpectrumAnalyzer,
+) -> Result<AmplitudeSpectrum> {
+    let opts = EnvelopeOptions {
+        band: Some(band.band()),
+        squared: kind == EnvelopeKind::Squared,
+        window: Window::Hann,
+        n_fft: None,
+    };
+    Ok(analyzer
+        .envelope_spectrum(x, fs_hz, &opts)
+        .map_err(DiagnosisError::signal("envelope spectrum"))?
+        .spectrum)
+}
+
+fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
+    error::check_positive("fs_hz", fs_hz)?;
+    if x.len() < MIN_SAMPLES {
+        return Err(DiagnosisError::Record(
+            bearing_signal::SignalError::TooShort {
+                field: "record",
+                len: x.len(),
+                min: MIN_SAMPLES,
+            },
+        ));
+    }
+    bearing_signal::statistics(x).map_err(DiagnosisError::Record)
+}
+
+/// Diagnoses `record` sampled at `fs_hz` from `machine` (see the crate docs for the chain).
+///
+/// # Errors
+/// [`DiagnosisError`] naming the field: an empty, short or non-finite record, fs ≤ 0, speed ≤ 0,
+/// an option out of range, a fixed band above Nyquist or narrower than the fault lines.
+pub fn diagnose(
+    record: &[f64],
+    fs_hz: f64,
+    machine: &Machine,
+    options: &DiagnosisOptions,
+) -> Result<Diagnosis> {
+    options.check()?;
+    machine.check()?;
+    let statistics = check_record(record, fs_hz)?;
+    let span = tracing::info_span!("diagnose", samples = record.len(), fs_hz);
+    let _g = span.enter();
+    let families = machine.fault_families()?;
+    let mut an = SpectrumAnalyzer::new();
+    let x = preprocess(record, options.prewhiten, &mut an)?;
+    let band = select_band(&x, fs_hz, &families, options)?;
+    tracing::debug!(low = band.low_hz, high = band.high_hz, "demodulation band");
+    let spectrum = envelope_spectrum(&x, fs_hz, &band, options.envelope, &mut an)?;
+    let bin_hz = spectrum.axis.bin_width_hz();
+    let resolution_hz = spectrum.resolution_hz();
+    let plan = BandPlan {
+        harmonics: options.harmonics,
+        sidebands: options.sidebands,
+        slip: options.slip,
+        resolution_hz,
+        bin_hz,
+        shaft_hz: machine.shaft_hz(),
+        mains_hz: machine.mains_hz,
+    };
+    // The envelope holds modulation frequencies up to the band width (and the Nyquist limit).
+    let max_hz = band
+        .high_hz
+        .min(0.5 * fs_hz)
+        .min(band.high_hz - band.low_hz);
+    let known = known_lines(&families, &plan, max_hz * 1.5);
+    let bands: Vec<FaultBand> = fault_bands(&families, &plan, &known)
+        .into_iter()
+        .filter(|b| b.high_hz <= max_hz)
+        .collect();
+    let mut scratch = Vec::new();
+    let metrics: Vec<Option<BandMetrics>> = bands
+        .iter()
+        .map(|b| {
+            let f0 = families
+                .iter()
+                .find(|f| f.fault == b.fault)
+                .map_or(b.nominal_hz, |f| f.fundamental_hz);
+            band_metrics(&spectrum, b, f0, &known, &mut scratch)
+        })
+        .collect();
+    let verdicts = decision::decide(&decision::Inputs {
+        families: &families,
+        bands: &bands,
+        metrics: &metrics,
+        options,
+        bin_hz,
+        resolution_hz,
+        max_hz,
+    });
+    Ok(Diagnosis {
+        verdicts,
+        band,
+        statistics,
+        record: RecordInfo {
+            samples: record.len(),
+            sample_rate_hz: fs_hz,
+            duration_s: record.len() as f64 / fs_hz,
+            bin_hz,
+            resolution_hz,
+        },
+        frequencies: machine.frequencies()?,
+        options: *options,
+        envelope_spectrum: spectrum,
+        known_lines: known,
+    })
+}

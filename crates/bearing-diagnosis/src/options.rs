@@ -1,0 +1,155 @@
+//! Options of a diagnosis, with the defaults and the reasoning behind each.
+
+use crate::error::{check_positive, check_range, DiagnosisError, Result};
+use serde::{Deserialize, Serialize};
+
+/// Pre-processing before demodulation (the mean is always removed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Prewhiten {
+    /// Cepstrum pre-whitening ([`bearing_signal::prewhiten`]): removes discrete shaft and gear lines
+    /// and the transmission path's resonances before demodulation (the default).
+    Cepstrum,
+    /// None: the record as measured.
+    None,
+}
+
+/// How the demodulation band is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BandChoice {
+    /// The band of largest spectral kurtosis (Antoni's fast kurtogram) among the bands wide enough
+    /// for the fault families and away from DC and Nyquist (see [`crate::select_band`]).
+    Kurtogram,
+    /// A fixed band `[low_hz, high_hz]`.
+    Fixed {
+        /// Lower edge, Hz.
+        low_hz: f64,
+        /// Upper edge, Hz.
+        high_hz: f64,
+    },
+}
+
+/// Envelope spectrum kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnvelopeKind {
+    /// Squared envelope spectrum (Antoni 2007; Randall & Antoni 2011), the default.
+    Squared,
+    /// Envelope |z| spectrum.
+    Plain,
+}
+
+/// Options of [`crate::diagnose`]. `Default` gives the documented choices.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DiagnosisOptions {
+    /// Pre-processing; default [`Prewhiten::Cepstrum`].
+    pub prewhiten: Prewhiten,
+    /// Demodulation band; default [`BandChoice::Kurtogram`].
+    pub band: BandChoice,
+    /// Envelope kind; default [`EnvelopeKind::Squared`].
+    pub envelope: EnvelopeKind,
+    /// Harmonics 1..=H of each fault frequency searched; default 3.
+    pub harmonics: u32,
+    /// Sideband orders 1..=K at the modulating rate around each harmonic; default 2.
+    pub sidebands: u32,
+    /// Slip allowance: each fault band spans ± this fraction of the harmonic's nominal frequency
+    /// (rolling elements slip; the stated speed may be off); default 0.02.
+    pub slip: f64,
+    /// Slip consistency: two harmonics agree when their measured fractional offsets from nominal
+    /// differ by at most this plus their frequency uncertainty (one bin each); default 0.0025.
+    pub slip_consistency: f64,
+    /// A kurtogram band must be at least this multiple of (highest fundamental + its largest
+    /// sideband offset) wide; default 3.
+    pub min_band_multiple: f64,
+    /// Deepest kurtogram level considered; default 6 (the level is also limited by the record
+    /// length and by the minimum band width).
+    pub kurtogram_max_level: usize,
+    /// A harmonic counts as detected when the probability that noise alone gives a peak as large
+    /// in its band is at most this; default 1e-3.
+    pub line_false_alarm: f64,
+    /// A fault is present when the false-alarm probability of its consistent harmonics together
+    /// is at most this; default 1e-4.
+    pub fault_false_alarm: f64,
+    /// Harmonics that must agree for a fault to be present; default 2.
+    pub min_harmonics: u32,
+}
+
+impl Default for DiagnosisOptions {
+    fn default() -> Self {
+        Self {
+            prewhiten: Prewhiten::Cepstrum,
+            band: BandChoice::Kurtogram,
+            envelope: EnvelopeKind::Squared,
+            harmonics: 3,
+            sidebands: 2,
+            slip: 0.02,
+            slip_consistency: 0.0025,
+            min_band_multiple: 3.0,
+            kurtogram_max_level: 6,
+            line_false_alarm: 1e-3,
+            fault_false_alarm: 1e-4,
+            min_harmonics: 2,
+        }
+    }
+}
+
+/// Largest harmonic count accepted (bounds the work per record).
+pub const MAX_HARMONICS: u32 = 20;
+/// Largest sideband order accepted.
+pub const MAX_SIDEBANDS: u32 = 10;
+
+impl DiagnosisOptions {
+    /// Checks every option, naming the first one that is out of range.
+    pub fn check(&self) -> Result<()> {
+        if !(1..=MAX_HARMONICS).contains(&self.harmonics) {
+            return Err(DiagnosisError::InvalidParameter {
+                field: "options.harmonics",
+                value: f64::from(self.harmonics),
+                reason: "must be in 1..=20",
+            });
+        }
+        if self.sidebands > MAX_SIDEBANDS {
+            return Err(DiagnosisError::InvalidParameter {
+                field: "options.sidebands",
+                value: f64::from(self.sidebands),
+                reason: "must be in 0..=10",
+            });
+        }
+        if !(1..=self.harmonics).contains(&self.min_harmonics) {
+            return Err(DiagnosisError::InvalidParameter {
+                field: "options.min_harmonics",
+                value: f64::from(self.min_harmonics),
+                reason: "must be in 1..=harmonics",
+            });
+        }
+        check_range("options.slip", self.slip, 0.0, 0.2)?;
+        check_range("options.slip_consistency", self.slip_consistency, 0.0, 0.2)?;
+        check_range(
+            "options.min_band_multiple",
+            self.min_band_multiple,
+            0.5,
+            100.0,
+        )?;
+        check_range("options.line_false_alarm", self.line_false_alarm, 0.0, 1.0)?;
+        check_range(
+            "options.fault_false_alarm",
+            self.fault_false_alarm,
+            0.0,
+            1.0,
+        )?;
+        if let BandChoice::Fixed { low_hz, high_hz } = self.band {
+            check_range("options.band.low_hz", low_hz, 0.0, f64::MAX)?;
+            check_positive("options.band.high_hz", high_hz)?;
+        }
+        if !(1..=12).contains(&self.kurtogram_max_level) {
+            return Err(DiagnosisError::InvalidParameter {
+                field: "options.kurtogram_max_level",
+                value: self.kurtogram_max_level as f64,
+                reason: "must be in 1..=12",
+            });
+        }
+        Ok(())
+    }
+}

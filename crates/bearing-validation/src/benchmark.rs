@@ -1,0 +1,265 @@
+//! The diagnosis benchmark: every record of one or more manifests through
+//! [`bearing_diagnosis::diagnose`], scored against the manifest's truth.
+//!
+//! Scoring: a record's truth is its `fault` (`Healthy` or one fault type); the verdict of each
+//! fault type is present / absent / inconclusive. A record is *found* when the true fault is
+//! present; a *false alarm* is any other fault type present (on a healthy record, any fault).
+//! The confusion table counts, per truth class, the records whose verdicts put each fault type
+//! present, and the records with no fault present.
+
+use crate::error::ValidationError;
+use crate::recordings::{load_samples, read_manifest, RecordEntry, RecordFault};
+use bearing_diagnosis::{diagnose, Diagnosis, DiagnosisOptions, FaultKind, Machine, Status};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One diagnosed record.
+#[derive(Debug, Clone)]
+pub struct BenchmarkRecord {
+    /// Manifest directory.
+    pub dir: PathBuf,
+    /// The manifest entry.
+    pub entry: RecordEntry,
+    /// The diagnosis.
+    pub diagnosis: Diagnosis,
+    /// Wall time of the diagnosis, s (reported, never compared).
+    pub seconds: f64,
+}
+
+impl BenchmarkRecord {
+    /// The truth as a fault type (`None`: healthy).
+    pub fn truth(&self) -> Option<FaultKind> {
+        truth_kind(self.entry.fault)
+    }
+    /// Whether the true fault is present.
+    pub fn found(&self) -> bool {
+        self.truth()
+            .is_some_and(|t| self.diagnosis.present().contains(&t))
+    }
+    /// Faults present that are not the truth.
+    pub fn false_alarms(&self) -> Vec<FaultKind> {
+        let t = self.truth();
+        self.diagnosis
+            .present()
+            .into_iter()
+            .filter(|&f| Some(f) != t)
+            .collect()
+    }
+}
+
+/// The truth of a manifest fault as a fault type.
+pub fn truth_kind(f: RecordFault) -> Option<FaultKind> {
+    match f {
+        RecordFault::Healthy => None,
+        RecordFault::InnerRace => Some(FaultKind::InnerRace),
+        RecordFault::OuterRace => Some(FaultKind::OuterRace),
+        RecordFault::Ball => Some(FaultKind::Ball),
+    }
+}
+
+/// The machine of a manifest entry (the bearing under that channel, its speed; no mains).
+pub fn machine_of(entry: &RecordEntry) -> Result<Machine, ValidationError> {
+    Ok(Machine {
+        geometry: entry.bearing.geometry()?,
+        speed_rpm: entry.shaft_speed_rpm,
+        rotating: entry.rotating_race,
+        mains_hz: None,
+    })
+}
+
+/// Diagnoses every record of the manifests in `dirs` (a directory without `manifest.ron` is
+/// skipped with a warning).
+pub fn run_benchmark(
+    dirs: &[PathBuf],
+    options: &DiagnosisOptions,
+) -> Result<Vec<BenchmarkRecord>, ValidationError> {
+    let mut out = Vec::new();
+    for dir in dirs {
+        if !dir.join("manifest.ron").exists() {
+            tracing::warn!(dir = %dir.display(), "no manifest.ron: skipped");
+            continue;
+        }
+        for entry in read_manifest(dir)? {
+            out.push(diagnose_entry(dir, entry, options)?);
+        }
+    }
+    Ok(out)
+}
+
+/// Diagnoses one manifest entry.
+pub fn diagnose_entry(
+    dir: &Path,
+    entry: RecordEntry,
+    options: &DiagnosisOptions,
+) -> Result<BenchmarkRecord, ValidationError> {
+    let x = load_samples(dir, &entry)?;
+    let machine = machine_of(&entry)?;
+    let t0 = Instant::now();
+    let diagnosis = diagnose(&x, entry.sample_rate_hz, &machine, options).map_err(|e| {
+        ValidationError::Recording {
+            id: entry.id.clone(),
+            message: e.to_string(),
+        }
+    })?;
+    Ok(BenchmarkRecord {
+        dir: dir.to_path_buf(),
+        entry,
+        diagnosis,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+const CLASSES: [(&str, Option<FaultKind>); 4] = [
+    ("healthy", None),
+    ("outer_race", Some(FaultKind::OuterRace)),
+    ("inner_race", Some(FaultKind::InnerRace)),
+    ("ball", Some(FaultKind::Ball)),
+];
+const KINDS: [FaultKind; 4] = [
+    FaultKind::OuterRace,
+    FaultKind::InnerRace,
+    FaultKind::Ball,
+    FaultKind::Cage,
+];
+
+/// The benchmark's summary numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Score {
+    /// Records.
+    pub records: usize,
+    /// Faulted records of each class (outer, inner, ball) and how many were found.
+    pub found: [(usize, usize); 3],
+    /// Healthy records with a fault present.
+    pub healthy_alarms: usize,
+    /// Healthy records.
+    pub healthy: usize,
+    /// Faulted records with a wrong fault type present.
+    pub wrong_class: usize,
+}
+
+/// Scores a benchmark run.
+pub fn score(records: &[BenchmarkRecord]) -> Score {
+    let count = |k: FaultKind| {
+        let of: Vec<&BenchmarkRecord> = records.iter().filter(|r| r.truth() == Some(k)).collect();
+        (of.len(), of.iter().filter(|r| r.found()).count())
+    };
+    let healthy: Vec<&BenchmarkRecord> = records.iter().filter(|r| r.truth().is_none()).collect();
+    Score {
+        records: records.len(),
+        found: [
+            count(FaultKind::OuterRace),
+            count(FaultKind::InnerRace),
+            count(FaultKind::Ball),
+        ],
+        healthy_alarms: healthy
+            .iter()
+            .filter(|r| !r.false_alarms().is_empty())
+            .count(),
+        healthy: healthy.len(),
+        wrong_class: records
+            .iter()
+            .filter(|r| r.truth().is_some() && !r.false_alarms().is_empty())
+            .count(),
+    }
+}
+
+/// The confusion table as markdown: rows = truth, columns = records with each fault present,
+/// and with none present.
+pub fn confusion_markdown(records: &[BenchmarkRecord]) -> String {
+    let mut s = String::from(
+        "| truth | records | outer_race present | inner_race present | ball present | cage present | none present |\n|---|---|---|---|---|---|---|\n",
+    );
+    for (name, truth) in CLASSES {
+        let of: Vec<&BenchmarkRecord> = records.iter().filter(|r| r.truth() == truth).collect();
+        let _ = write!(s, "| {name} | {} |", of.len());
+        for k in KINDS {
+            let n = of
+                .iter()
+                .filter(|r| r.diagnosis.present().contains(&k))
+                .count();
+            let _ = write!(s, " {n} |");
+        }
+        let none = of
+            .iter()
+            .filter(|r| r.diagnosis.present().is_empty())
+            .count();
+        let _ = writeln!(s, " {none} |");
+    }
+    s
+}
+
+fn status_char(s: Status) -> &'static str {
+    match s {
+        Status::Present => "**present**",
+        Status::Absent => "absent",
+        Status::Inconclusive => "inconclusive",
+    }
+}
+
+/// Per-record evidence as markdown.
+pub fn records_markdown(records: &[BenchmarkRecord]) -> String {
+    let mut s = String::from(
+        "| record | truth | band (Hz) | outer_race | inner_race | ball | cage | ms |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in records {
+        let d = &r.diagnosis;
+        let _ = write!(
+            s,
+            "| {} | {:?} | {:.0}–{:.0} |",
+            r.entry.id, r.entry.fault, d.band.low_hz, d.band.high_hz
+        );
+        for v in &d.verdicts {
+            let _ = write!(
+                s,
+                " {} (P_FA {:.0e}, SNR {}) |",
+                status_char(v.status),
+                v.false_alarm_probability,
+                v.snr_db.map_or("-".into(), |x| format!("{x:.1} dB"))
+            );
+        }
+        let _ = writeln!(s, " {:.0} |", 1e3 * r.seconds);
+    }
+    s
+}
+
+/// Per-record verdicts and evidence as CSV.
+pub fn records_csv(records: &[BenchmarkRecord]) -> String {
+    let mut s = String::from(
+        "record,truth,sample_rate_hz,samples,band_low_hz,band_high_hz,band_level,fault,status,fundamental_hz,measured_hz,snr_db,false_alarm_probability,reason,seconds\n",
+    );
+    for r in records {
+        let d = &r.diagnosis;
+        for v in &d.verdicts {
+            let _ = writeln!(
+                s,
+                "{},{:?},{},{},{},{},{},{},{},{},{},{},{:e},\"{}\",{:.4}",
+                r.entry.id,
+                r.entry.fault,
+                r.entry.sample_rate_hz,
+                d.record.samples,
+                d.band.low_hz,
+                d.band.high_hz,
+                d.band.level.map_or(String::new(), |l| l.to_string()),
+                v.fault.name(),
+                v.status.name(),
+                v.fundamental_hz,
+                v.measured_hz.map_or(String::new(), |m| m.to_string()),
+                v.snr_db.map_or(String::new(), |m| format!("{m:.2}")),
+                v.false_alarm_probability,
+                v.reason.replace('"', "'"),
+                r.seconds
+            );
+        }
+    }
+    s
+}
+
+/// The summary sentence of a score.
+pub fn summary_line(sc: &Score) -> String {
+    let [o, i, b] = sc.found;
+    format!(
+        "{} records: outer race found {}/{}, inner race {}/{}, ball {}/{}; healthy records with a fault present {}/{}; faulted records with a wrong fault present {}",
+        sc.records, o.1, o.0, i.1, i.0, b.1, b.0, sc.healthy_alarms, sc.healthy, sc.wrong_class
+    )
+}
