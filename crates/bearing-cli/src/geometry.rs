@@ -3,45 +3,13 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use bearing_kinematics::{Geometry, GeometrySpec, RaceSpeeds, RotatingRace};
-use serde::{Deserialize, Serialize};
+use bearing_kinematics::{Geometry, RaceSpeeds, RotatingRace};
+use serde::Serialize;
 
 use crate::cli::Rotating;
 
-/// The RON form of a bearing for the CLI: the fields of [`GeometrySpec`] (and of the bearing
-/// entries of the recordings' manifest.ron) plus an optional name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GeometryFile {
-    /// Free-text name of the bearing.
-    #[serde(default)]
-    pub name: String,
-    /// Number of balls N.
-    pub n_balls: usize,
-    /// Ball diameter D_b, m.
-    pub ball_diameter_m: f64,
-    /// Pitch diameter D, m.
-    pub pitch_diameter_m: f64,
-    /// Contact angle, degrees (default 0).
-    #[serde(default)]
-    pub contact_angle_deg: f64,
-    /// Radial clearance, m (default 0).
-    #[serde(default)]
-    pub radial_clearance_m: f64,
-}
-
-impl GeometryFile {
-    /// The kinematics crate's unvalidated form.
-    pub fn spec(&self) -> GeometrySpec {
-        GeometrySpec {
-            n_balls: self.n_balls,
-            ball_diameter_m: self.ball_diameter_m,
-            pitch_diameter_m: self.pitch_diameter_m,
-            contact_angle_deg: self.contact_angle_deg,
-            radial_clearance_m: self.radial_clearance_m,
-        }
-    }
-}
+/// The RON form of a bearing (owned by bearing-kinematics).
+pub use bearing_kinematics::GeometryFile;
 
 /// Reads and validates a geometry file.
 pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {

@@ -2,129 +2,17 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
-use bearing_dynamics::{simulate_with_sink, Integrator, RunSummary, Sample, Scenario};
+use anyhow::{Context, Result};
+use bearing_dynamics::{simulate_channels, IntegratorKind, RunSummary, Scenario};
 
 use crate::cli::{IntegratorChoice, SimulateArgs};
 use crate::io::{self, Table};
 
-/// One output channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Channel {
-    /// Time since the start of the simulation, s.
-    T,
-    /// Displacement x (vertical, along gravity), m.
-    X,
-    /// Displacement y, m.
-    Y,
-    /// Velocity ẋ, m/s.
-    Vx,
-    /// Velocity ẏ, m/s.
-    Vy,
-    /// Acceleration ẍ, m/s².
-    Ax,
-    /// Acceleration ÿ, m/s².
-    Ay,
-    /// Contact force of ball j (1-based), N.
-    Q(usize),
-}
-
-impl Channel {
-    /// Parses a channel name.
-    pub fn parse(name: &str, n_balls: usize) -> Result<Channel> {
-        let c = match name.trim() {
-            "t" => Channel::T,
-            "x" => Channel::X,
-            "y" => Channel::Y,
-            "vx" => Channel::Vx,
-            "vy" => Channel::Vy,
-            "ax" => Channel::Ax,
-            "ay" => Channel::Ay,
-            other => match other
-                .strip_prefix('q')
-                .and_then(|j| j.parse::<usize>().ok())
-            {
-                Some(j) if (1..=n_balls).contains(&j) => Channel::Q(j),
-                _ => bail!(
-                    "unknown channel {other:?}; known: t, x, y, vx, vy, ax, ay, q1..q{n_balls} \
-                     (contact force of ball j)"
-                ),
-            },
-        };
-        Ok(c)
-    }
-
-    /// Canonical name.
-    pub fn name(&self) -> String {
-        match self {
-            Channel::T => "t".into(),
-            Channel::X => "x".into(),
-            Channel::Y => "y".into(),
-            Channel::Vx => "vx".into(),
-            Channel::Vy => "vy".into(),
-            Channel::Ax => "ax".into(),
-            Channel::Ay => "ay".into(),
-            Channel::Q(j) => format!("q{j}"),
-        }
-    }
-
-    /// SI unit.
-    pub fn unit(&self) -> &'static str {
-        match self {
-            Channel::T => "s",
-            Channel::X | Channel::Y => "m",
-            Channel::Vx | Channel::Vy => "m/s",
-            Channel::Ax | Channel::Ay => "m/s^2",
-            Channel::Q(_) => "N",
-        }
-    }
-
-    /// What it is.
-    pub fn description(&self) -> String {
-        match self {
-            Channel::T => "time since the start of the simulation".into(),
-            Channel::X => "outer-race displacement x (vertical, along gravity)".into(),
-            Channel::Y => "outer-race displacement y (horizontal)".into(),
-            Channel::Vx => "velocity dx/dt".into(),
-            Channel::Vy => "velocity dy/dt".into(),
-            Channel::Ax => "acceleration d2x/dt2 (the paper's vertical acceleration)".into(),
-            Channel::Ay => "acceleration d2y/dt2".into(),
-            Channel::Q(j) => format!("Hertzian contact force of ball {j}"),
-        }
-    }
-
-    fn value(&self, s: &Sample<'_>) -> f64 {
-        match self {
-            Channel::T => s.t_s,
-            Channel::X => s.x_m[0],
-            Channel::Y => s.x_m[1],
-            Channel::Vx => s.v_m_s[0],
-            Channel::Vy => s.v_m_s[1],
-            Channel::Ax => s.a_m_s2[0],
-            Channel::Ay => s.a_m_s2[1],
-            Channel::Q(j) => s.ball_forces_n.get(j - 1).copied().unwrap_or(f64::NAN),
-        }
-    }
-}
+pub use bearing_dynamics::Channel;
 
 /// Parses a channel list for `scenario`; turns on ball-force recording if a `qJ` is asked for.
 pub fn parse_channels(names: &[String], scenario: &mut Scenario) -> Result<Vec<Channel>> {
-    if names.is_empty() {
-        bail!("no channels chosen");
-    }
-    let n_balls = scenario.geometry.n_balls();
-    let mut out = Vec::with_capacity(names.len());
-    for n in names {
-        let c = Channel::parse(n, n_balls)?;
-        if out.contains(&c) {
-            bail!("channel {:?} is listed twice", c.name());
-        }
-        if matches!(c, Channel::Q(_)) {
-            scenario.record.ball_forces = true;
-        }
-        out.push(c);
-    }
-    Ok(out)
+    Ok(Channel::parse_list(names, scenario)?)
 }
 
 /// Runs `scenario` and keeps `channels`; `progress` is advanced per sample when given.
@@ -133,28 +21,23 @@ pub fn run_channels(
     channels: &[Channel],
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<(Table, RunSummary)> {
-    let plan = scenario.plan().context("invalid scenario")?;
-    let n = plan.samples;
-    let mut columns: Vec<Vec<f64>> = channels.iter().map(|_| Vec::with_capacity(n)).collect();
-    let mut sink = |s: &Sample<'_>| {
-        for (col, ch) in columns.iter_mut().zip(channels) {
-            col.push(ch.value(s));
-        }
+    scenario.plan().context("invalid scenario")?;
+    let on_sample = |i: usize| {
         if let Some(pb) = progress {
-            if s.index.is_multiple_of(1024) {
-                pb.set_position(s.index as u64);
+            if i.is_multiple_of(1024) {
+                pb.set_position(i as u64);
             }
         }
     };
-    let summary = simulate_with_sink(scenario, &mut sink).context("simulation failed")?;
+    let record = simulate_channels(scenario, channels, on_sample).context("simulation failed")?;
     let table = Table {
         names: channels.iter().map(Channel::name).collect(),
-        columns,
+        columns: record.columns,
     };
     for (name, col) in table.names.iter().zip(&table.columns) {
         io::check_finite(name, col).context("the simulation diverged")?;
     }
-    Ok((table, summary))
+    Ok((table, record.summary))
 }
 
 /// Applies the command-line overrides to a scenario and re-validates it.
@@ -166,14 +49,11 @@ pub fn apply_overrides(
     if let Some(d) = duration {
         scenario.duration_s = d;
     }
-    match (integrator, &scenario.integrator) {
-        (Some(IntegratorChoice::Newmark), Integrator::Rk45(_)) => {
-            scenario.integrator = Integrator::Newmark(Default::default());
-        }
-        (Some(IntegratorChoice::Rk45), Integrator::Newmark(_)) => {
-            scenario.integrator = Integrator::Rk45(Default::default());
-        }
-        _ => {}
+    if let Some(choice) = integrator {
+        scenario.set_integrator_kind(match choice {
+            IntegratorChoice::Newmark => IntegratorKind::Newmark,
+            IntegratorChoice::Rk45 => IntegratorKind::Rk45,
+        });
     }
     scenario
         .validate()

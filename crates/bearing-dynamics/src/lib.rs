@@ -25,6 +25,8 @@
 //! - [`BearingModel`] is the assembled system: a `SecondOrderSystem` (dim 2, for Newmark) and a
 //!   `FirstOrderSystem` (dim 4, for RK45) of `bearing-integrators`. The stiffness pulses of the
 //!   cage fault and the spall windows are breakpoints; the fault state is frozen per segment.
+//! - [`Channel`] names the output channels (`t`, `x`, `y`, `vx`, `vy`, `ax`, `ay`, `q1`…`qN`) with
+//!   their units; [`simulate_channels`] keeps only the chosen ones (the CLI and the Python package).
 //! - [`static_equilibrium`] solves f_int(0, x) = m g e_x + F(0) (Newton on the 2×2 system).
 //! - [`SignConvention::Printed`] switches to the paper's printed δ_j = x cos θ_j + y sin θ_j − ε
 //!   (same system with θ_0 shifted by π).
@@ -50,6 +52,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod channel;
 pub mod equilibrium;
 pub mod error;
 pub mod model;
@@ -58,6 +61,7 @@ pub mod simulate;
 mod trig;
 
 pub use bearing_faults;
+pub use channel::{simulate_channels, Channel, ChannelError, ChannelRecord};
 pub use equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 pub use error::{ScenarioError, SimulationError};
 pub use model::{BearingModel, ModelParams, SignConvention};

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ScenarioError;
 use crate::model::{BearingModel, ModelParams, SignConvention};
+use crate::simulate::IntegratorKind;
 
 /// Race speeds at the user interface, rpm (same sense for both races).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -302,6 +303,21 @@ impl Scenario {
         ron_options()
             .to_string_pretty(self, ron::ser::PrettyConfig::default())
             .map_err(|e| ScenarioError::invalid("scenario", e.to_string()))
+    }
+
+    /// Switches to the default settings of integrator `kind` unless the scenario already uses
+    /// that kind (whose settings are then kept). Used by `bearing simulate --integrator` and the
+    /// Python package; call [`validate`](Self::validate) afterwards.
+    pub fn set_integrator_kind(&mut self, kind: IntegratorKind) {
+        match (kind, &self.integrator) {
+            (IntegratorKind::Newmark, Integrator::Rk45(_)) => {
+                self.integrator = Integrator::Newmark(NewmarkSettings::default());
+            }
+            (IntegratorKind::Rk45, Integrator::Newmark(_)) => {
+                self.integrator = Integrator::Rk45(Rk45Settings::default());
+            }
+            _ => {}
+        }
     }
 
     /// Race speeds in Hz.

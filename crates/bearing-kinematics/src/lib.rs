@@ -131,6 +131,50 @@ pub struct GeometrySpec {
     pub radial_clearance_m: f64,
 }
 
+/// The file form of a bearing (`GEOMETRY.ron` of the command line and the Python package, the
+/// bearing entries of the recordings' `manifest.ron`): the fields of [`GeometrySpec`] plus an
+/// optional free-text name. Unknown fields are rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryFile {
+    /// Free-text name of the bearing.
+    #[serde(default)]
+    pub name: String,
+    /// Number of balls N.
+    pub n_balls: usize,
+    /// Ball diameter D_b, m.
+    pub ball_diameter_m: f64,
+    /// Pitch diameter D, m.
+    pub pitch_diameter_m: f64,
+    /// Contact angle, degrees (default 0).
+    #[serde(default)]
+    pub contact_angle_deg: f64,
+    /// Radial clearance, m (default 0).
+    #[serde(default)]
+    pub radial_clearance_m: f64,
+}
+
+impl GeometryFile {
+    /// The unvalidated [`GeometrySpec`] (the name dropped).
+    pub fn spec(&self) -> GeometrySpec {
+        GeometrySpec {
+            n_balls: self.n_balls,
+            ball_diameter_m: self.ball_diameter_m,
+            pitch_diameter_m: self.pitch_diameter_m,
+            contact_angle_deg: self.contact_angle_deg,
+            radial_clearance_m: self.radial_clearance_m,
+        }
+    }
+
+    /// The validated [`Geometry`].
+    ///
+    /// # Errors
+    /// [`GeometryError`] naming the invalid field.
+    pub fn geometry(&self) -> Result<Geometry, GeometryError> {
+        Geometry::try_from(self.spec())
+    }
+}
+
 /// A validated rolling-bearing geometry.
 ///
 /// Invariants (checked by [`Geometry::new`] and on deserialisation): N ≥ 3, all values finite,

@@ -1,0 +1,70 @@
+"""Measures what a call costs beyond the Rust core (not a test: timings depend on the host).
+
+    python crates/bearing-py/bench/overhead.py
+
+For each function: the wall time of the Python call and the time the library call itself took
+(`bearing_dynamics._core._last_core_seconds()`, measured inside the extension around the Rust
+call with the GIL released); their difference is the overhead of argument conversion, GIL
+hand-over and building the result. Best (minimum) of many repeats, in microseconds.
+"""
+
+import time
+
+import numpy as np
+
+import bearing_dynamics as bd
+from bearing_dynamics import _core
+
+FS = 12_000.0
+REPEATS = 200
+
+
+def measure(label, fn):
+    fn()
+    total, core = [], []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        fn()
+        total.append(time.perf_counter() - t0)
+        core.append(_core._last_core_seconds())
+    total, core = np.array(total), np.array(core)
+    over = total - core
+    print(
+        f"{label:38s} call {np.median(total) * 1e6:10.1f} us   core {np.median(core) * 1e6:10.1f} us"
+        f"   overhead median {np.median(over) * 1e6:7.1f} us, p95 {np.percentile(over, 95) * 1e6:7.1f} us"
+    )
+    return over
+
+
+def main():
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for n in (1024, 120_000, 1_048_576):
+        x = rng.standard_normal(n)
+        cases = [
+            ("spectrum", lambda: bd.spectrum(x, FS)),
+            ("envelope_spectrum(band, squared)", lambda: bd.envelope_spectrum(x, FS, (2000.0, 5000.0), True)),
+            ("welch_psd(1024)", lambda: bd.welch_psd(x, FS, 1024)),
+            ("bandpass(order 4)", lambda: bd.bandpass(x, FS, 2000.0, 5000.0, 4)),
+        ]
+        if n >= 2**14:
+            cases.append(("kurtogram(max_level 4)", lambda: bd.kurtogram(x, FS, 4)))
+        print(f"n = {n}")
+        for label, fn in cases:
+            worst = max(worst, float(np.median(measure(label, fn))))
+    g = {"n_balls": 9, "ball_diameter_m": 7.94e-3, "pitch_diameter_m": 3.904e-2}
+    worst = max(worst, float(np.median(measure("frequencies(dict)", lambda: bd.frequencies(g, 1797.0)))))
+    scen = "(transient_s: 0.0, duration_s: 0.01, output_rate_hz: 1e5)"
+    over = []
+    for _ in range(20):
+        t0 = time.perf_counter()
+        r = bd.simulate(scen, channels=["t", "x", "y", "vx", "vy", "ax", "ay"])
+        over.append(time.perf_counter() - t0 - r["run"]["wall_time_s"])
+    print(f"{'simulate(10 ms, 7 channels)':38s} core {r['run']['wall_time_s'] * 1e6:10.1f} us"
+          f"   overhead median {np.median(over) * 1e6:7.1f} us")
+    worst = max(worst, float(np.median(over)))
+    print(f"largest median overhead: {worst * 1e6:.1f} us")
+
+
+if __name__ == "__main__":
+    main()

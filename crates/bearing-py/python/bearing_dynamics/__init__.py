@@ -1,0 +1,39 @@
+"""Rolling-bearing vibration simulation and fault diagnosis from numpy.
+
+Every function calls the Rust library crates of the bearing-dynamics workspace (the same code as
+the ``bearing`` command line); this package has no numerics of its own.
+
+- :func:`simulate` runs a scenario (RON text, a path, or a dict) and returns numpy arrays per
+  channel plus the run's metadata;
+- :func:`frequencies` gives a bearing's kinematic characteristic frequencies;
+- :func:`spectrum`, :func:`envelope_spectrum`, :func:`welch_psd`, :func:`kurtogram` and
+  :func:`bandpass` analyse a signal.
+
+Input arrays that are float64, 1-D and C-contiguous are read in place (no copy); others are
+converted with ``numpy.ascontiguousarray(x, dtype=numpy.float64)``. The GIL is released while
+the Rust code works, so threads run in parallel. Bad input raises ``ValueError`` (or
+``TypeError`` for a non-real dtype), a failed computation ``RuntimeError``, each with the
+library's message.
+"""
+
+from ._core import (
+    __version__,
+    bandpass,
+    envelope_spectrum,
+    frequencies,
+    kurtogram,
+    simulate,
+    spectrum,
+    welch_psd,
+)
+
+__all__ = [
+    "__version__",
+    "bandpass",
+    "envelope_spectrum",
+    "frequencies",
+    "kurtogram",
+    "simulate",
+    "spectrum",
+    "welch_psd",
+]

@@ -1,0 +1,139 @@
+"""Type stubs of the extension module ``bearing_dynamics._core`` (docstrings live in the module)."""
+
+import os
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+FloatArray = npt.NDArray[np.float64]
+ArrayLike = npt.ArrayLike
+Window = Literal["hann", "rectangular", "flattop"]
+GeometryArg = Union[Mapping[str, Any], str, "os.PathLike[str]"]
+ScenarioArg = Union[Mapping[str, Any], str, "os.PathLike[str]"]
+
+class ChannelInfo(TypedDict):
+    name: str
+    unit: str
+    description: str
+
+class SidecarFrequencies(TypedDict):
+    cage: float
+    ball_spin: float
+    ball_spin_twice: float
+    bpfo: float
+    bpfi: float
+    varying_compliance: float
+
+class RunInfo(TypedDict):
+    integrator: Literal["Newmark", "Rk45"]
+    steps: int
+    rejected_steps: int
+    newton_iterations: int
+    max_newton_iterations: int
+    evaluations: int
+    breakpoints: int
+    equilibrium_iterations: int
+    equilibrium_residual_n: float
+    wall_time_s: float
+
+class SimulationResult(TypedDict):
+    signals: Dict[str, FloatArray]
+    sample_rate_hz: float
+    samples: int
+    record_start_s: float
+    record_end_s: float
+    channels: List[ChannelInfo]
+    frequencies_hz: SidecarFrequencies
+    run: RunInfo
+    initial_x_m: Tuple[float, float]
+    theta0_rad: float
+    versions: Dict[str, str]
+    scenario: Dict[str, Any]
+
+class Multiples(TypedDict):
+    cage: float
+    ball_spin: float
+    ball_spin_twice: float
+    bpfo: float
+    bpfi: float
+    varying_compliance: float
+
+class Frequencies(TypedDict):
+    cage_hz: float
+    ball_spin_hz: float
+    ball_spin_twice_hz: float
+    bpfo_hz: float
+    bpfi_hz: float
+    varying_compliance_hz: float
+    reference_hz: float
+    multiples: Multiples
+    speed_rpm: float
+    rotating: str
+    bearing: Dict[str, Any]
+
+class KurtogramBand(TypedDict):
+    level: float
+    row: int
+    band_index: int
+    centre_hz: float
+    bandwidth_hz: float
+    kurtosis: float
+    low_hz: float
+    high_hz: float
+
+class KurtogramResult(TypedDict):
+    sample_rate_hz: float
+    levels: FloatArray
+    kurtosis: List[FloatArray]
+    matrix: npt.NDArray[np.float64]
+    best: KurtogramBand
+
+def simulate(
+    scenario: ScenarioArg,
+    *,
+    duration_s: Optional[float] = None,
+    integrator: Optional[Literal["newmark", "rk45"]] = None,
+    channels: Optional[Sequence[str]] = None,
+) -> SimulationResult: ...
+def frequencies(
+    geometry: GeometryArg, rpm: float, rotating: Literal["inner", "outer"] = "inner"
+) -> Frequencies: ...
+def spectrum(
+    x: ArrayLike,
+    fs: float,
+    *,
+    window: Window = "hann",
+    n_fft: Optional[int] = None,
+    remove_mean: bool = False,
+) -> Tuple[FloatArray, FloatArray]: ...
+def envelope_spectrum(
+    x: ArrayLike,
+    fs: float,
+    band: Optional[Tuple[float, float]] = None,
+    squared: bool = False,
+    window: Window = "hann",
+    *,
+    n_fft: Optional[int] = None,
+) -> Tuple[FloatArray, FloatArray]: ...
+def welch_psd(
+    x: ArrayLike,
+    fs: float,
+    segment_len: int = 1024,
+    *,
+    overlap: Optional[int] = None,
+    window: Window = "hann",
+    detrend: bool = True,
+) -> Tuple[FloatArray, FloatArray]: ...
+def kurtogram(
+    x: ArrayLike,
+    fs: float,
+    max_level: int,
+    *,
+    min_level: float = 0.0,
+    exclude_lowest_band: bool = False,
+) -> KurtogramResult: ...
+def bandpass(x: ArrayLike, fs: float, lo: float, hi: float, order: int = 4) -> FloatArray: ...
+def _last_core_seconds() -> float: ...

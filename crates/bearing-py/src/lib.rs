@@ -1,0 +1,63 @@
+//! Python bindings of the bearing-dynamics workspace: `import bearing_dynamics`.
+//!
+//! # Guide
+//!
+//! This crate is the extension module `bearing_dynamics._core` of the Python distribution
+//! `bearing-dynamics` (built by maturin from `pyproject.toml` beside this file; the Python
+//! package in `python/bearing_dynamics/` re-exports it and ships the type stubs). It has no
+//! numerics of its own: every function converts its arguments, calls the library crate that
+//! owns the concept, and converts the result.
+//!
+//! | Python | library call |
+//! |---|---|
+//! | `simulate(scenario, *, duration_s, integrator, channels)` | [`bearing_dynamics::simulate_channels`] |
+//! | `frequencies(geometry, rpm, rotating)` | [`bearing_kinematics::Geometry::frequencies`] |
+//! | `spectrum`, `envelope_spectrum`, `welch_psd` | [`bearing_signal::amplitude_spectrum`], [`bearing_signal::envelope_spectrum`], [`bearing_signal::welch_psd`] |
+//! | `kurtogram(x, fs, max_level)` | [`bearing_signal::fast_kurtogram`] |
+//! | `bandpass(x, fs, lo, hi, order)` | [`bearing_signal::bandpass_zero_phase`] |
+//!
+//! Conventions: input signals that are float64, 1-D and C-contiguous are borrowed without a copy
+//! (others are converted by `numpy.ascontiguousarray(x, dtype=float64)`; a non-real dtype is a
+//! `TypeError`, another shape a `ValueError`); output arrays take over the library's buffers
+//! (no copy); the GIL is released while the library works; library errors become `ValueError`
+//! (bad input) or `RuntimeError` (the computation failed) with the library's message.
+//!
+//! While a call runs with the GIL released, another Python thread must not write into the
+//! input array (it is read in place).
+//!
+//! # Example (Python)
+//!
+//! ```text
+//! import numpy as np, bearing_dynamics as bd
+//! fs = 10_000.0
+//! t = np.arange(10_000) / fs
+//! x = (1 + 0.3 * np.cos(2 * np.pi * 50 * t)) * np.cos(2 * np.pi * 2000 * t)
+//! f, a = bd.envelope_spectrum(x, fs)
+//! assert abs(f[a.argmax()] - 50.0) < 1e-9 and abs(a.max() - 0.3) < 1e-9
+//! ```
+//!
+//! The pytest suite in `tests/` runs this and checks every function against the CLI and
+//! independent numpy computations (`.ci/python-test`).
+
+mod convert;
+mod kin;
+mod signal;
+mod sim;
+
+use pyo3::prelude::*;
+
+/// The extension module `bearing_dynamics._core`.
+#[pymodule]
+#[pyo3(name = "_core")]
+fn bearing_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(kin::frequencies, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::envelope_spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::welch_psd, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::kurtogram, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::bandpass, m)?)?;
+    m.add_function(wrap_pyfunction!(convert::_last_core_seconds, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,241 @@
+//! Spectra, envelope spectra, Welch PSD, kurtogram and band-pass of bearing-signal.
+
+use bearing_signal::{
+    amplitude_spectrum, bandpass_zero_phase, envelope_spectrum as lib_envelope_spectrum,
+    fast_kurtogram, welch_psd as lib_welch_psd, Band, EnvelopeOptions, KurtogramOptions,
+    SpectrumOptions, WelchOptions, Window,
+};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{array, core, py_result, signal, to_python};
+
+/// Frequencies and values of a spectrum, as two numpy arrays.
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// The window named `name` (case-insensitive spelling of a [`Window`] variant).
+fn window(name: &str) -> PyResult<Window> {
+    [Window::Rectangular, Window::Hann, Window::FlatTop]
+        .into_iter()
+        .find(|w| format!("{w:?}").eq_ignore_ascii_case(name))
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "unknown window {name:?}; known: rectangular, hann, flattop"
+            ))
+        })
+}
+
+/// An optional `(low_hz, high_hz)` band.
+fn band(b: Option<(f64, f64)>) -> PyResult<Option<Band>> {
+    b.map(|(lo, hi)| py_result(Band::new(lo, hi))).transpose()
+}
+
+/// Single-sided amplitude spectrum (peak amplitude per bin, units of `x`).
+///
+/// Args:
+///     x: the signal (1-D; float64 C-contiguous arrays are read without a copy).
+///     fs: sample rate, Hz (> 0).
+///     window: "hann" (default), "rectangular" or "flattop".
+///     n_fft: zero-pad to this DFT length (>= len(x)); None: no padding.
+///     remove_mean: subtract the mean before windowing.
+///
+/// Returns:
+///     (frequencies_hz, amplitudes): bin k at k·fs/n_fft, amplitudes scaled so that a sine of
+///     amplitude A centred on a bin reads A.
+///
+/// Raises:
+///     ValueError: NaN/inf samples, an empty signal, fs <= 0, n_fft < len(x).
+///     TypeError: x does not hold real numbers.
+#[pyfunction]
+#[pyo3(signature = (x, fs, *, window="hann", n_fft=None, remove_mean=false))]
+pub fn spectrum<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    fs: f64,
+    window: &str,
+    n_fft: Option<usize>,
+    remove_mean: bool,
+) -> PyResult<Pair<'py>> {
+    let x = signal(x, "x")?;
+    let x = x.as_slice()?;
+    let options = SpectrumOptions {
+        window: self::window(window)?,
+        n_fft,
+        remove_mean,
+    };
+    let s = py_result(core(py, || amplitude_spectrum(x, fs, &options)))?;
+    Ok((array(py, s.frequencies_hz()), array(py, s.amplitude)))
+}
+
+/// Envelope spectrum (Hilbert envelope, optionally squared, of the optionally band-passed signal).
+///
+/// Follows model.md §7: a = x − mean(x); an ideal FFT-domain band-pass to `band` if given; the
+/// analytic signal z; e = |z| (or |z|² with `squared`); the single-sided amplitude spectrum of
+/// e − mean(e) under `window`. For (1 + m cos 2π f_m t) cos 2π f_c t it reads m at f_m (2m with
+/// `squared`).
+///
+/// Args:
+///     x: the signal (1-D; float64 C-contiguous arrays are read without a copy).
+///     fs: sample rate, Hz (> 0).
+///     band: (low_hz, high_hz) demodulation band, high_hz <= fs/2; None: the full band.
+///     squared: squared envelope |z|² instead of |z|.
+///     window: "hann" (default), "rectangular" or "flattop".
+///     n_fft: zero-pad the envelope to this DFT length; None: no padding.
+///
+/// Returns:
+///     (frequencies_hz, amplitudes) of the envelope spectrum.
+///
+/// Raises:
+///     ValueError: NaN/inf samples, fewer than 2 samples, fs <= 0, a band outside [0, fs/2].
+///     TypeError: x does not hold real numbers.
+#[pyfunction]
+#[pyo3(signature = (x, fs, band=None, squared=false, window="hann", *, n_fft=None))]
+pub fn envelope_spectrum<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    fs: f64,
+    band: Option<(f64, f64)>,
+    squared: bool,
+    window: &str,
+    n_fft: Option<usize>,
+) -> PyResult<Pair<'py>> {
+    let x = signal(x, "x")?;
+    let x = x.as_slice()?;
+    let options = EnvelopeOptions {
+        band: self::band(band)?,
+        squared,
+        window: self::window(window)?,
+        n_fft,
+    };
+    let s = py_result(core(py, || lib_envelope_spectrum(x, fs, &options)))?;
+    Ok((
+        array(py, s.spectrum.frequencies_hz()),
+        array(py, s.spectrum.amplitude),
+    ))
+}
+
+/// Welch power spectral density (one-sided, units²/Hz).
+///
+/// Segments of `segment_len` samples (also the DFT length), `overlap` samples shared between
+/// neighbours (default half a segment), each windowed and (by default) mean-removed; the
+/// density is scaled so that sum(psd) · fs / segment_len is the mean square (Parseval).
+///
+/// Args:
+///     x: the signal (1-D; float64 C-contiguous arrays are read without a copy).
+///     fs: sample rate, Hz (> 0).
+///     segment_len: samples per segment (>= 2, <= len(x)).
+///     overlap: samples of overlap (< segment_len); None: segment_len // 2.
+///     window: "hann" (default), "rectangular" or "flattop".
+///     detrend: subtract each segment's mean (scipy's detrend="constant").
+///
+/// Returns:
+///     (frequencies_hz, psd).
+///
+/// Raises:
+///     ValueError: NaN/inf samples, fs <= 0, segment_len < 2 or > len(x), overlap >= segment_len.
+#[pyfunction]
+#[pyo3(signature = (x, fs, segment_len=1024, *, overlap=None, window="hann", detrend=true))]
+pub fn welch_psd<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    fs: f64,
+    segment_len: usize,
+    overlap: Option<usize>,
+    window: &str,
+    detrend: bool,
+) -> PyResult<Pair<'py>> {
+    let x = signal(x, "x")?;
+    let x = x.as_slice()?;
+    let mut options = WelchOptions::hann(segment_len);
+    options.window = self::window(window)?;
+    options.detrend_mean = detrend;
+    if let Some(o) = overlap {
+        options.overlap = o;
+    }
+    let p = py_result(core(py, || lib_welch_psd(x, fs, &options)))?;
+    Ok((array(py, p.frequencies_hz()), array(py, p.psd)))
+}
+
+/// Antoni's fast kurtogram: spectral kurtosis of a 1/3-binary tree of bands, and the best band.
+///
+/// Args:
+///     x: the signal (1-D, >= 256 samples; float64 C-contiguous arrays are read without a copy).
+///     fs: sample rate, Hz (> 0).
+///     max_level: deepest level L, 1 <= L <= floor(log2(len(x))) − 7.
+///     min_level: levels below this are not eligible as the best band (1.0 excludes level 0).
+///     exclude_lowest_band: the lowest band of every level (DC, shaft lines) is not eligible.
+///
+/// Returns:
+///     dict with "levels" (array, one per row), "kurtosis" (list of arrays: row r has the bands
+///     of level levels[r], lowest first), "matrix" (2-D array, rows × 3·2^L equal frequency
+///     cells, for plotting), "sample_rate_hz", and "best": the eligible band with the largest
+///     kurtosis as a dict (level, row, band_index, centre_hz, bandwidth_hz, kurtosis, low_hz,
+///     high_hz).
+///
+/// Raises:
+///     ValueError: NaN/inf samples, fewer than 256 samples, fs <= 0, max_level out of range.
+#[pyfunction]
+#[pyo3(signature = (x, fs, max_level, *, min_level=0.0, exclude_lowest_band=false))]
+pub fn kurtogram<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    fs: f64,
+    max_level: usize,
+    min_level: f64,
+    exclude_lowest_band: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let x = signal(x, "x")?;
+    let x = x.as_slice()?;
+    let options = KurtogramOptions {
+        max_level,
+        min_level,
+        exclude_lowest_band,
+    };
+    let k = py_result(core(py, || fast_kurtogram(x, fs, &options)))?;
+    let out = PyDict::new(py);
+    out.set_item("sample_rate_hz", k.sample_rate_hz)?;
+    out.set_item("levels", array(py, k.levels.clone()))?;
+    let matrix = PyArray2::from_vec2(py, &k.matrix())?;
+    out.set_item("matrix", matrix)?;
+    let best = to_python(py, &k.best)?;
+    let b = k.best.band();
+    best.set_item("low_hz", b.low_hz)?;
+    best.set_item("high_hz", b.high_hz)?;
+    out.set_item("best", best)?;
+    let rows: Vec<_> = k.kurtosis.into_iter().map(|r| array(py, r)).collect();
+    out.set_item("kurtosis", rows)?;
+    Ok(out)
+}
+
+/// Zero-phase Butterworth band-pass (second-order sections, forward and backward).
+///
+/// Args:
+///     x: the signal (1-D; float64 C-contiguous arrays are read without a copy).
+///     fs: sample rate, Hz (> 0).
+///     lo, hi: band edges, Hz (0 < lo < hi < fs/2).
+///     order: Butterworth prototype order (filter order 2·order); forward and backward, the
+///         magnitude response is |H|²: −6 dB at the band edges.
+///
+/// Returns:
+///     The filtered signal (same length as x).
+///
+/// Raises:
+///     ValueError: NaN/inf samples, fs <= 0, band edges out of range, order < 1.
+#[pyfunction]
+#[pyo3(signature = (x, fs, lo, hi, order=4))]
+pub fn bandpass<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    fs: f64,
+    lo: f64,
+    hi: f64,
+    order: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let x = signal(x, "x")?;
+    let x = x.as_slice()?;
+    let b = py_result(Band::new(lo, hi))?;
+    let y = py_result(core(py, || bandpass_zero_phase(x, fs, &b, order)))?;
+    Ok(array(py, y))
+}
