@@ -5,7 +5,8 @@
 For each function: the wall time of the Python call and the time the library call itself took
 (`bearing_dynamics._core._last_core_seconds()`, measured inside the extension around the Rust
 call with the GIL released); their difference is the overhead of argument conversion, GIL
-hand-over and building the result. Best (minimum) of many repeats, in microseconds.
+hand-over and building the result (freeing the result afterwards is not counted). Median and
+95th percentile of 200 repeats, in microseconds.
 """
 
 import time
@@ -24,9 +25,10 @@ def measure(label, fn):
     total, core = [], []
     for _ in range(REPEATS):
         t0 = time.perf_counter()
-        fn()
+        result = fn()
         total.append(time.perf_counter() - t0)
         core.append(_core._last_core_seconds())
+        del result  # freeing the output is not part of the call
     total, core = np.array(total), np.array(core)
     over = total - core
     print(
@@ -53,7 +55,14 @@ def main():
         for label, fn in cases:
             worst = max(worst, float(np.median(measure(label, fn))))
     g = {"n_balls": 9, "ball_diameter_m": 7.94e-3, "pitch_diameter_m": 3.904e-2}
-    worst = max(worst, float(np.median(measure("frequencies(dict)", lambda: bd.frequencies(g, 1797.0)))))
+    # frequencies() does no heavy work and keeps the GIL: its whole call is the overhead bound.
+    calls = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        bd.frequencies(g, 1797.0)
+        calls.append(time.perf_counter() - t0)
+    print(f"{'frequencies(dict)':38s} call {np.median(calls) * 1e6:10.1f} us (all of it glue)")
+    worst = max(worst, float(np.median(calls)))
     scen = "(transient_s: 0.0, duration_s: 0.01, output_rate_hz: 1e5)"
     over = []
     for _ in range(20):

@@ -65,8 +65,10 @@ pub fn spectrum<'py>(
         n_fft,
         remove_mean,
     };
-    let s = py_result(core(py, || amplitude_spectrum(x, fs, &options)))?;
-    Ok((array(py, s.frequencies_hz()), array(py, s.amplitude)))
+    let (f, a) = py_result(core(py, || {
+        amplitude_spectrum(x, fs, &options).map(|s| (s.frequencies_hz(), s.amplitude))
+    }))?;
+    Ok((array(py, f), array(py, a)))
 }
 
 /// Envelope spectrum (Hilbert envelope, optionally squared, of the optionally band-passed signal).
@@ -109,11 +111,11 @@ pub fn envelope_spectrum<'py>(
         window: self::window(window)?,
         n_fft,
     };
-    let s = py_result(core(py, || lib_envelope_spectrum(x, fs, &options)))?;
-    Ok((
-        array(py, s.spectrum.frequencies_hz()),
-        array(py, s.spectrum.amplitude),
-    ))
+    let (f, a) = py_result(core(py, || {
+        lib_envelope_spectrum(x, fs, &options)
+            .map(|s| (s.spectrum.frequencies_hz(), s.spectrum.amplitude))
+    }))?;
+    Ok((array(py, f), array(py, a)))
 }
 
 /// Welch power spectral density (one-sided, units²/Hz).
@@ -154,8 +156,10 @@ pub fn welch_psd<'py>(
     if let Some(o) = overlap {
         options.overlap = o;
     }
-    let p = py_result(core(py, || lib_welch_psd(x, fs, &options)))?;
-    Ok((array(py, p.frequencies_hz()), array(py, p.psd)))
+    let (f, p) = py_result(core(py, || {
+        lib_welch_psd(x, fs, &options).map(|p| (p.frequencies_hz(), p.psd))
+    }))?;
+    Ok((array(py, f), array(py, p)))
 }
 
 /// Antoni's fast kurtogram: spectral kurtosis of a 1/3-binary tree of bands, and the best band.
@@ -193,12 +197,16 @@ pub fn kurtogram<'py>(
         min_level,
         exclude_lowest_band,
     };
-    let k = py_result(core(py, || fast_kurtogram(x, fs, &options)))?;
+    let (k, matrix) = py_result(core(py, || {
+        fast_kurtogram(x, fs, &options).map(|k| {
+            let m = k.matrix();
+            (k, m)
+        })
+    }))?;
     let out = PyDict::new(py);
     out.set_item("sample_rate_hz", k.sample_rate_hz)?;
     out.set_item("levels", array(py, k.levels.clone()))?;
-    let matrix = PyArray2::from_vec2(py, &k.matrix())?;
-    out.set_item("matrix", matrix)?;
+    out.set_item("matrix", PyArray2::from_vec2(py, &matrix)?)?;
     let best = to_python(py, &k.best)?;
     let b = k.best.band();
     best.set_item("low_hz", b.low_hz)?;
