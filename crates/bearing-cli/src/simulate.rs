@@ -2,8 +2,10 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
-use bearing_dynamics::{simulate_channels, IntegratorKind, RunSummary, Scenario};
+use anyhow::{bail, Context, Result};
+use bearing_dynamics::{
+    simulate_channels, simulate_with_sink, IntegratorKind, RunSummary, Sample, Scenario,
+};
 
 use crate::cli::{IntegratorChoice, SimulateArgs};
 use crate::io::{self, Table};
