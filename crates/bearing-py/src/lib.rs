@@ -15,6 +15,7 @@
 //! | `spectrum`, `envelope_spectrum`, `welch_psd` | [`bearing_signal::amplitude_spectrum`], [`bearing_signal::envelope_spectrum`], [`bearing_signal::welch_psd`] |
 //! | `kurtogram(x, fs, max_level)` | [`bearing_signal::fast_kurtogram`] |
 //! | `bandpass(x, fs, lo, hi, order)` | [`bearing_signal::bandpass_zero_phase`] |
+//! | `diagnose(x, fs, geometry, rpm, **options)` | [`bearing_diagnosis::diagnose`] |
 //!
 //! Conventions: input signals that are float64, 1-D and C-contiguous are borrowed without a copy
 //! (others are converted by `numpy.ascontiguousarray(x, dtype=float64)`; a non-real dtype is a
@@ -40,6 +41,7 @@
 //! independent numpy computations (`.ci/python-test`).
 
 mod convert;
+mod diag;
 mod kin;
 mod signal;
 mod sim;
@@ -53,6 +55,7 @@ fn bearing_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(kin::frequencies, m)?)?;
+    m.add_function(wrap_pyfunction!(diag::diagnose, m)?)?;
     m.add_function(wrap_pyfunction!(signal::spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(signal::envelope_spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(signal::welch_psd, m)?)?;

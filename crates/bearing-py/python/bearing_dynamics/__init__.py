@@ -7,7 +7,9 @@ the ``bearing`` command line); this package has no numerics of its own.
   channel plus the run's metadata;
 - :func:`frequencies` gives a bearing's kinematic characteristic frequencies;
 - :func:`spectrum`, :func:`envelope_spectrum`, :func:`welch_psd`, :func:`kurtogram` and
-  :func:`bandpass` analyse a signal.
+  :func:`bandpass` analyse a signal;
+- :func:`diagnose` gives a verdict per fault type (present / absent / inconclusive) with the
+  evidence, the same fields as ``bearing diagnose --format json``.
 
 Input arrays that are float64, 1-D and C-contiguous are read in place (no copy); others are
 converted with ``numpy.ascontiguousarray(x, dtype=numpy.float64)``. The GIL is released while
@@ -19,6 +21,7 @@ library's message.
 from ._core import (
     __version__,
     bandpass,
+    diagnose,
     envelope_spectrum,
     frequencies,
     kurtogram,
@@ -30,6 +33,7 @@ from ._core import (
 __all__ = [
     "__version__",
     "bandpass",
+    "diagnose",
     "envelope_spectrum",
     "frequencies",
     "kurtogram",

@@ -136,4 +136,26 @@ def kurtogram(
     exclude_lowest_band: bool = False,
 ) -> KurtogramResult: ...
 def bandpass(x: ArrayLike, fs: float, lo: float, hi: float, order: int = 4) -> FloatArray: ...
+def diagnose(
+    x: ArrayLike,
+    fs: float,
+    geometry: GeometryArg,
+    rpm: float,
+    *,
+    rotating: Literal["inner", "outer"] = "inner",
+    mains_hz: Optional[float] = None,
+    return_spectrum: bool = False,
+    prewhiten: Literal["cepstrum", "none"] = ...,
+    band: Union[Literal["kurtogram"], Tuple[float, float], Mapping[str, Any]] = ...,
+    envelope: Literal["squared", "plain"] = ...,
+    harmonics: int = ...,
+    sidebands: int = ...,
+    slip: float = ...,
+    slip_consistency: float = ...,
+    min_band_multiple: float = ...,
+    kurtogram_max_level: int = ...,
+    line_false_alarm: float = ...,
+    fault_false_alarm: float = ...,
+    min_harmonics: int = ...,
+) -> Dict[str, Any]: ...
 def _last_core_seconds() -> float: ...

@@ -1,0 +1,109 @@
+//! `diagnose`: a record and a machine → a verdict per fault type (bearing-diagnosis).
+
+use bearing_diagnosis::{diagnose as lib_diagnose, DiagnosisError, DiagnosisOptions, Machine};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::convert::{array, core, from_python, py_result, signal, to_python, ToPyErr};
+use crate::kin::{geometry, rotating};
+
+impl ToPyErr for DiagnosisError {
+    fn to_py(&self) -> PyErr {
+        match self {
+            DiagnosisError::Signal { .. } => PyRuntimeError::new_err(self.to_string()),
+            _ => PyValueError::new_err(self.to_string()),
+        }
+    }
+}
+
+/// The options of `**options`: the fields of `DiagnosisOptions` (as in the RON/JSON form), with
+/// `band=(low_hz, high_hz)` accepted for `band={"fixed": {"low_hz": …, "high_hz": …}}`.
+fn options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<DiagnosisOptions> {
+    let Some(kw) = kwargs else {
+        return Ok(DiagnosisOptions::default());
+    };
+    let kw = kw.copy()?;
+    if let Some(b) = kw.get_item("band")? {
+        if b.cast::<PyTuple>().is_ok() || b.is_instance_of::<pyo3::types::PyList>() {
+            let (low_hz, high_hz): (f64, f64) = b.extract()?;
+            let fixed = PyDict::new(kw.py());
+            let edges = PyDict::new(kw.py());
+            edges.set_item("low_hz", low_hz)?;
+            edges.set_item("high_hz", high_hz)?;
+            fixed.set_item("fixed", edges)?;
+            kw.set_item("band", fixed)?;
+        }
+    }
+    from_python(kw.as_any())
+}
+
+/// Diagnoses a vibration record: a verdict per fault type (outer race, inner race, ball, cage),
+/// "present", "absent" or "inconclusive", with the evidence behind it (bearing-diagnosis).
+///
+/// The chain: mean removal and cepstrum pre-whitening; a demodulation band from the fast
+/// kurtogram among bands wide enough for the fault lines (or a fixed band); the squared envelope
+/// spectrum; fault bands (harmonics with sidebands, trimmed against shaft and mains lines); band
+/// metrics and a stated test with a false-alarm probability.
+///
+/// Args:
+///     x: the record (1-D, >= 1024 samples; float64 C-contiguous arrays are read without a copy).
+///     fs: sample rate, Hz (> 0).
+///     geometry: dict with the fields of GEOMETRY.ron, a path to such a file, or its RON text.
+///     rpm: speed of the rotating race, rpm (> 0).
+///     rotating: "inner" (the shaft turns the inner race: CWRU, MFPT) or "outer".
+///     mains_hz: mains frequency whose harmonics are known non-fault lines; None: no mains lines.
+///     return_spectrum: also return the envelope spectrum the bands were read in, under
+///         "envelope_spectrum" (frequencies_hz, amplitude arrays); off by default so that the
+///         dict has exactly the fields of `bearing diagnose --format json`.
+///     **options: fields of DiagnosisOptions: prewhiten ("cepstrum" | "none"), band
+///         ("kurtogram" or (low_hz, high_hz)), envelope ("squared" | "plain"), harmonics,
+///         sidebands, slip, slip_consistency, min_band_multiple, kurtogram_max_level,
+///         line_false_alarm, fault_false_alarm, min_harmonics.
+///
+/// Returns:
+///     dict with "verdicts" (fault, status, fundamental_hz, measured_hz, harmonics, snr_db,
+///     false_alarm_probability, reason, …), "band", "statistics", "record", "frequencies" and
+///     "options", as the JSON of `bearing diagnose`.
+///
+/// Raises:
+///     ValueError: NaN/inf samples, a short record, fs <= 0, rpm <= 0, an invalid geometry, an
+///         unknown option, a band above Nyquist or narrower than the fault lines.
+///     RuntimeError: a signal-processing step failed on valid input.
+#[pyfunction]
+#[pyo3(signature = (x, fs, geometry, rpm, *, rotating="inner", mains_hz=None, return_spectrum=false, **options))]
+#[allow(clippy::too_many_arguments)]
+pub fn diagnose<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    fs: f64,
+    geometry: &Bound<'py, PyAny>,
+    rpm: f64,
+    rotating: &str,
+    mains_hz: Option<f64>,
+    return_spectrum: bool,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let x = signal(x, "x")?;
+    let x = x.as_slice()?;
+    let (_, g) = self::geometry(geometry)?;
+    let machine = Machine {
+        geometry: g,
+        speed_rpm: rpm,
+        rotating: self::rotating(rotating)?,
+        mains_hz,
+    };
+    let opts = self::options(options)?;
+    let d = py_result(core(py, || lib_diagnose(x, fs, &machine, &opts)))?;
+    let out = to_python(py, &d)?;
+    if return_spectrum {
+        let s = PyDict::new(py);
+        s.set_item(
+            "frequencies_hz",
+            array(py, d.envelope_spectrum.frequencies_hz()),
+        )?;
+        s.set_item("amplitude", array(py, d.envelope_spectrum.amplitude))?;
+        out.set_item("envelope_spectrum", s)?;
+    }
+    Ok(out)
+}
