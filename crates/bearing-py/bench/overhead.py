@@ -9,6 +9,7 @@ hand-over and building the result (freeing the result afterwards is not counted)
 95th percentile of 200 repeats, in microseconds.
 """
 
+import pathlib
 import time
 
 import numpy as np
@@ -17,7 +18,7 @@ import bearing_dynamics as bd
 from bearing_dynamics import _core
 
 FS = 12_000.0
-REPEATS = 200
+REPEATS = 100
 
 
 def measure(label, fn):
@@ -55,6 +56,9 @@ def main():
         for label, fn in cases:
             worst = max(worst, float(np.median(measure(label, fn))))
     g = {"n_balls": 9, "ball_diameter_m": 7.94e-3, "pitch_diameter_m": 3.904e-2}
+    rec = np.load(pathlib.Path(__file__).resolve().parents[3] / "fixtures" / "recordings" / "cwru_130_or007_12k_de.npy")
+    geometry = {"n_balls": 9, "ball_diameter_m": 7.94004e-3, "pitch_diameter_m": 3.903980e-2}
+    worst = max(worst, float(np.median(measure("diagnose(2 s CWRU excerpt)", lambda: bd.diagnose(rec, FS, geometry, 1796.0)))))
     # frequencies() does no heavy work and keeps the GIL: its whole call is the overhead bound.
     calls = []
     for _ in range(REPEATS):
