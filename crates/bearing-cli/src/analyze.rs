@@ -184,7 +184,7 @@ fn pick_column(table: &io::Table, column: Option<&str>, path: &Path) -> Result<u
     }
 }
 
-fn parse_band(s: &str, fs: f64) -> Result<Band> {
+pub(crate) fn parse_band(s: &str, fs: f64) -> Result<Band> {
     if s.trim().eq_ignore_ascii_case("full") {
         return Ok(Band::new(0.0, 0.5 * fs)?);
     }
@@ -264,22 +264,34 @@ fn resolve_freq(s: &str, lines: &[Named]) -> Result<f64> {
     Ok(hz)
 }
 
-/// Runs `bearing analyze`.
-pub fn run(args: &AnalyzeArgs) -> Result<()> {
-    if let Some(p) = &args.plot {
-        let mut inputs = vec![args.signal.clone(), io::meta_path(&args.signal)];
-        inputs.extend(args.bearing.iter().cloned());
-        crate::atomic::refuse_overwriting_inputs(std::slice::from_ref(p), &inputs)?;
-    }
-    let table = io::read_table(&args.signal)?;
-    let meta = sidecar(&args.signal);
-    let mut table = table;
+/// One column of a signal file, checked, with its sample rate.
+#[derive(Debug, Clone)]
+pub struct Record {
+    /// Name of the column (`col0`, a CSV header or a sidecar channel name).
+    pub column: String,
+    /// The samples (finite, at least the minimum asked for).
+    pub samples: Vec<f64>,
+    /// Sample rate, Hz (`--fs`, else the `.meta.ron` sidecar of a `bearing simulate` output).
+    pub fs_hz: f64,
+}
+
+/// Reads the analysed column of `signal` (.npy or .csv; `column` as for `--column`), the sample
+/// rate from `fs` or the sidecar, and checks that the record is finite and holds at least
+/// `min_samples` samples. Shared by `bearing analyze` and `bearing diagnose`.
+pub fn read_record(
+    signal: &Path,
+    column: Option<&str>,
+    fs: Option<f64>,
+    min_samples: usize,
+) -> Result<Record> {
+    let mut table = io::read_table(signal)?;
+    let meta = sidecar(signal);
     if let Some(m) = &meta {
         if m.channels.len() == table.columns.len() {
             table.names = m.channels.iter().map(|c| c.name.clone()).collect();
         }
     }
-    let fs = match (args.fs, &meta) {
+    let fs = match (fs, &meta) {
         (Some(fs), Some(m)) if fs != m.sample_rate_hz => {
             tracing::warn!(
                 fs,
@@ -292,25 +304,43 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         (None, Some(m)) => m.sample_rate_hz,
         (None, None) => bail!(
             "--fs is required (the sample rate of {}, Hz)",
-            args.signal.display()
+            signal.display()
         ),
     };
     if !(fs.is_finite() && fs > 0.0) {
         bail!("--fs {fs} must be a positive sample rate in Hz");
     }
+    let k = pick_column(&table, column, signal)?;
+    let name = table.names[k].clone();
+    // Keep only the analysed column: the others are freed before the analysis allocates.
+    let samples = table.columns.swap_remove(k);
+    drop(table);
+    io::check_finite(&format!("{} column {name}", signal.display()), &samples)?;
+    if samples.len() < min_samples {
+        bail!(
+            "{} has {} samples; at least {min_samples} are needed",
+            signal.display(),
+            samples.len()
+        );
+    }
+    Ok(Record {
+        column: name,
+        samples,
+        fs_hz: fs,
+    })
+}
+
+/// Runs `bearing analyze`.
+pub fn run(args: &AnalyzeArgs) -> Result<()> {
+    if let Some(p) = &args.plot {
+        let mut inputs = vec![args.signal.clone(), io::meta_path(&args.signal)];
+        inputs.extend(args.bearing.iter().cloned());
+        crate::atomic::refuse_overwriting_inputs(std::slice::from_ref(p), &inputs)?;
+    }
+    let record = read_record(&args.signal, args.column.as_deref(), args.fs, 256)?;
+    let (fs, name, x) = (record.fs_hz, record.column, &record.samples);
     if !(args.slip.is_finite() && (0.0..0.5).contains(&args.slip)) {
         bail!("--slip {} must lie in [0, 0.5)", args.slip);
-    }
-    let k = pick_column(&table, args.column.as_deref(), &args.signal)?;
-    let name = table.names[k].clone();
-    let x = &table.columns[k];
-    io::check_finite(&format!("{} column {name}", args.signal.display()), x)?;
-    if x.len() < 256 {
-        bail!(
-            "{} has {} samples; at least 256 are needed",
-            args.signal.display(),
-            x.len()
-        );
     }
     // The lines to look for, the sideband families, and other known lines (cage and shaft
     // harmonics) that enter the resolution guard and the least-squares model.

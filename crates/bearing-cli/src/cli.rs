@@ -31,6 +31,8 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Statistics, envelope spectrum and characteristic lines of a recorded signal.
     Analyze(AnalyzeArgs),
+    /// Fault verdict per fault type (present / absent / inconclusive) of a recorded signal.
+    Diagnose(DiagnoseArgs),
     /// Characteristic frequencies of a bearing at a given speed.
     Freqs(FreqsArgs),
     /// Run a parameter grid over a scenario (parallel, resumable, shardable).
@@ -179,6 +181,75 @@ pub struct AnalyzeArgs {
     /// Upper frequency of the plot, Hz (default: a little above the highest line).
     #[arg(long, value_name = "HZ")]
     pub plot_max: Option<f64>,
+}
+
+/// Pre-processing before demodulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PrewhitenChoice {
+    /// Cepstrum pre-whitening: removes discrete shaft and gear lines before demodulation.
+    Cepstrum,
+    /// None: the record as measured (mean removed).
+    None,
+}
+
+/// Envelope spectrum kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EnvelopeChoice {
+    /// Squared envelope spectrum (Antoni; Randall & Antoni).
+    Squared,
+    /// Envelope |z| spectrum.
+    Plain,
+}
+
+/// `bearing diagnose`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  bearing diagnose fixtures/recordings/cwru_105_ir007_12k_de.npy --fs 12000 --bearing crates/bearing-cli/tests/data/cwru_6205.ron --speed 1797
+  bearing diagnose rec.csv --fs 48000 --column ax --bearing 6205.ron --speed 1796 --format json
+  bearing diagnose rec.npy --fs 12000 --bearing 6205.ron --speed 1797 --mains 60 --plot ses.svg
+
+One verdict per fault type (outer race, inner race, ball, cage): present, absent or inconclusive,
+with the line found, its SNR, the false-alarm probability of the evidence and the reason. The chain
+(bearing-diagnosis): mean removal, cepstrum pre-whitening, demodulation band by a restricted fast
+kurtogram (or --band), squared envelope spectrum, fault bands trimmed against shaft, mains and the
+other families' lines, a stated test per fault type. The JSON output is a documented contract
+(README, section Diagnosis).")]
+pub struct DiagnoseArgs {
+    /// Signal file: .npy (1-D, or 2-D samples x channels) or .csv with a header.
+    pub signal: PathBuf,
+    /// Sample rate, Hz (may be left out for a `bearing simulate` output with its .meta.ron).
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub fs: Option<f64>,
+    /// Bearing geometry (RON) of the bearing under the sensor.
+    #[arg(long, value_name = "GEOMETRY.ron")]
+    pub bearing: PathBuf,
+    /// Speed of the turning race, rpm.
+    #[arg(long, value_name = "RPM", allow_negative_numbers = true)]
+    pub speed: f64,
+    /// Which race turns.
+    #[arg(long, value_enum, default_value = "inner")]
+    pub rotating: Rotating,
+    /// Column of a 2-D .npy (0-based index) or of a CSV (index or header name).
+    #[arg(long, value_name = "K")]
+    pub column: Option<String>,
+    /// Demodulation band LO:HI in Hz, or `full`; default: the restricted fast kurtogram.
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
+    pub band: Option<String>,
+    /// Pre-processing before demodulation.
+    #[arg(long, value_enum, default_value = "cepstrum")]
+    pub prewhiten: PrewhitenChoice,
+    /// Mains frequency, Hz (50 or 60): its harmonics become known non-fault lines.
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub mains: Option<f64>,
+    /// Envelope spectrum kind.
+    #[arg(long, value_enum, default_value = "squared")]
+    pub envelope: EnvelopeChoice,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    /// Also draw the envelope spectrum with the fault bands marked, as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `bearing freqs`.

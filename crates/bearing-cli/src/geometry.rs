@@ -25,11 +25,15 @@ pub fn speeds(rotating: Rotating, speed_rpm: f64) -> Result<RaceSpeeds> {
     if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
         anyhow::bail!("--speed {speed_rpm} must be a positive number of rpm");
     }
-    let race = match rotating {
+    Ok(RaceSpeeds::from_rpm(race(rotating), speed_rpm)?)
+}
+
+/// The kinematics crate's name of the turning race.
+pub fn race(rotating: Rotating) -> RotatingRace {
+    match rotating {
         Rotating::Inner => RotatingRace::Inner,
         Rotating::Outer => RotatingRace::Outer,
-    };
-    Ok(RaceSpeeds::from_rpm(race, speed_rpm)?)
+    }
 }
 
 /// One named characteristic line.

@@ -11,7 +11,8 @@
 //! * [`cli`] — the derive definitions ([`cli::Cli`] and one `Args` struct per subcommand).
 //! * [`command`] — the [`clap::Command`] with the long version: `bearing --version` prints the
 //!   version of this crate and of every library crate it is built on ([`crate_versions`]).
-//! * [`simulate`], [`analyze`], [`freqs`], [`sweep`] — the subcommands (`run` functions).
+//! * [`simulate`], [`analyze`], [`diagnose`], [`freqs`], [`sweep`] — the subcommands (`run`
+//!   functions).
 //! * [`io`], [`npy`] — signals in `.npy` and CSV, read in a stream with every size checked.
 //! * [`atomic`] — outputs committed atomically, temporary files removed on SIGINT / SIGTERM.
 //! * [`plan`] — work is planned and bounded before it starts (`--max-steps`, `--max-bytes`).
@@ -22,7 +23,7 @@
 //! let cmd = bearing_cli::command();
 //! assert_eq!(cmd.get_name(), "bearing");
 //! let subcommands: Vec<&str> = cmd.get_subcommands().map(|s| s.get_name()).collect();
-//! assert_eq!(subcommands, ["simulate", "analyze", "freqs", "sweep"]);
+//! assert_eq!(subcommands, ["simulate", "analyze", "diagnose", "freqs", "sweep"]);
 //! // `bearing --version` lists the library crates with their versions.
 //! let long = cmd.get_long_version().unwrap_or_default();
 //! assert!(long.contains("bearing-dynamics") && long.contains("bearing-signal"));
@@ -39,6 +40,7 @@
 pub mod analyze;
 pub mod atomic;
 pub mod cli;
+pub mod diagnose;
 pub mod freqs;
 pub mod geometry;
 pub mod io;

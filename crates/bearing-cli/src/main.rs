@@ -1,11 +1,11 @@
-//! The `bearing` command line: `simulate`, `analyze`, `freqs` and `sweep`.
+//! The `bearing` command line: `simulate`, `analyze`, `diagnose`, `freqs` and `sweep`.
 //!
 //! Every subcommand lives in its own module; this file parses the arguments, sets up logging and
 //! turns an error into one message on stderr and a non-zero exit code.
 
 use std::process::ExitCode;
 
-use bearing_cli::{analyze, atomic, cli, freqs, simulate, sweep};
+use bearing_cli::{analyze, atomic, cli, diagnose, freqs, simulate, sweep};
 use clap::FromArgMatches;
 
 fn main() -> ExitCode {
@@ -19,6 +19,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         cli::Command::Simulate(args) => simulate::run(&args, quiet),
         cli::Command::Analyze(args) => analyze::run(&args),
+        cli::Command::Diagnose(args) => diagnose::run(&args),
         cli::Command::Freqs(args) => freqs::run(&args),
         cli::Command::Sweep(args) => sweep::run(&args, quiet),
     };
