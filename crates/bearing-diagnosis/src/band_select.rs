@@ -10,7 +10,7 @@
 use crate::error::{DiagnosisError, Result};
 use crate::machine::FaultFamily;
 use crate::options::{BandChoice, DiagnosisOptions};
-use bearing_signal::{fast_kurtogram, Band, KurtogramOptions};
+use bearing_signal::{fast_kurtogram, Band, Kurtogram, KurtogramOptions};
 use serde::{Deserialize, Serialize};
 
 /// The demodulation band used, and why.
@@ -59,11 +59,21 @@ pub fn select_band(
     families: &[FaultFamily],
     options: &DiagnosisOptions,
 ) -> Result<BandReport> {
+    select_band_with_kurtogram(x, fs_hz, families, options).map(|(b, _)| b)
+}
+
+/// [`select_band`], also returning the kurtogram it read (`None` for a fixed band).
+pub fn select_band_with_kurtogram(
+    x: &[f64],
+    fs_hz: f64,
+    families: &[FaultFamily],
+    options: &DiagnosisOptions,
+) -> Result<(BandReport, Option<Kurtogram>)> {
     let min_bw = min_bandwidth_hz(families, options.sidebands, options.min_band_multiple);
     let nyquist = 0.5 * fs_hz;
     match options.band {
         BandChoice::Fixed { low_hz, high_hz } => {
-            fixed_band(low_hz, high_hz, nyquist, families, options)
+            fixed_band(low_hz, high_hz, nyquist, families, options).map(|b| (b, None))
         }
         BandChoice::Kurtogram => {
             if min_bw >= nyquist {
@@ -123,7 +133,7 @@ fn kurtogram_band(
     fs_hz: f64,
     min_bw: f64,
     options: &DiagnosisOptions,
-) -> Result<BandReport> {
+) -> Result<(BandReport, Option<Kurtogram>)> {
     let n = x.len();
     let by_length = ((n as f64).log2().floor() as usize).saturating_sub(7);
     // Deepest level whose bands (fs / 2^{level+1}) are still at least min_bw wide.
@@ -169,7 +179,7 @@ fn kurtogram_band(
         });
     };
     let band = cell.band();
-    Ok(BandReport {
+    let report = BandReport {
         low_hz: band.low_hz,
         high_hz: band.high_hz,
         chosen_by: "kurtogram".into(),
@@ -181,5 +191,6 @@ fn kurtogram_band(
              {min_bw:.0} Hz wide that hold neither DC nor Nyquist",
             cell.kurtosis
         ),
-    })
+    };
+    Ok((report, Some(kg)))
 }

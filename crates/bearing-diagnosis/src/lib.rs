@@ -65,7 +65,7 @@ pub mod machine;
 pub mod metrics;
 pub mod options;
 
-pub use band_select::{min_bandwidth_hz, select_band, BandReport};
+pub use band_select::{min_bandwidth_hz, select_band, select_band_with_kurtogram, BandReport};
 pub use bands::{fault_bands, known_lines, BandPlan, FaultBand, KnownLine, LineSource};
 pub use decision::{HarmonicEvidence, LineEvidence, Status, Verdict};
 pub use error::{DiagnosisError, Result};
@@ -97,6 +97,9 @@ pub struct Diagnosis {
     /// The known lines up to the analysed range (not serialised).
     #[serde(skip)]
     pub known_lines: Vec<KnownLine>,
+    /// The kurtogram the band was chosen from (`None` for a fixed band; not serialised).
+    #[serde(skip)]
+    pub kurtogram: Option<bearing_signal::Kurtogram>,
 }
 
 impl Diagnosis {
@@ -203,7 +206,7 @@ pub fn diagnose(
     let families = machine.fault_families()?;
     let mut an = SpectrumAnalyzer::new();
     let x = preprocess(record, options.prewhiten, &mut an)?;
-    let band = select_band(&x, fs_hz, &families, options)?;
+    let (band, kurtogram) = select_band_with_kurtogram(&x, fs_hz, &families, options)?;
     tracing::debug!(low = band.low_hz, high = band.high_hz, "demodulation band");
     let spectrum = envelope_spectrum(&x, fs_hz, &band, options.envelope, &mut an)?;
     let bin_hz = spectrum.axis.bin_width_hz();
@@ -262,5 +265,6 @@ pub fn diagnose(
         options: *options,
         envelope_spectrum: spectrum,
         known_lines: known,
+        kurtogram,
     })
 }

@@ -1,125 +1,62 @@
-//! The diagnosis chain on the measured recordings (the paper's test rig, Figs. 36–42, has no
-//! published data): fast kurtogram → demodulation band → envelope spectrum → the kinematic fault
-//! line of the seeded fault, searched from 3 % below to 1 % above its no-slip value (slip puts
-//! measured lines up to ~2 % low).
+//! The diagnosis on the measured recordings (the paper's test rig, Figs. 36–42, has no published
+//! data): every record of `bearing-recordings` (and of `bearing-benchmark` when present) through
+//! [`bearing_diagnosis::diagnose`] with its default options, scored against the manifests' truth
+//! (see [`crate::benchmark`]). Claims: no false alarm (no fault present on a healthy channel, no
+//! wrong fault class on a faulted record) and every race fault found. The figures show each
+//! recording's squared envelope spectrum (pre-whitened, in the chosen band) with the fault lines,
+//! and its kurtogram.
 
-use crate::claims::{num, Claim, Verdict};
+use crate::benchmark::{self, BenchmarkRecord};
+use crate::claims::{Claim, Verdict};
 use crate::error::ValidationError;
-use crate::experiment::{Config, Experiment, ExperimentOutput};
+use crate::experiment::{shared_data_dir, Config, Experiment, ExperimentOutput};
 use crate::golden::{DecimatedSpectrum, GoldenLine, GoldenSpectrum};
 use crate::plot::{Figure, HeatMap, LineChart, Series, VLine};
-use crate::recordings::{load_samples, read_manifest, RecordEntry, RecordFault};
-use bearing_kinematics::RaceSpeeds;
-use bearing_signal::{EnvelopeOptions, KurtogramOptions, SpectrumAnalyzer};
-use rayon::prelude::*;
-use std::path::Path;
+use crate::table::Table;
+use bearing_diagnosis::{DiagnosisOptions, FaultKind, Status};
+use std::path::{Path, PathBuf};
 
 /// Measured recordings.
 pub struct Recordings;
 
-/// Deepest kurtogram level.
-pub const KURTOGRAM_LEVEL: usize = 6;
-/// Detected when the peak exceeds this multiple of the median envelope spectrum around it.
-pub const PROMINENCE: f64 = 3.0;
-/// Search window around the kinematic line, relative.
-pub const SEARCH_BELOW: f64 = 0.03;
-/// Search window above.
-pub const SEARCH_ABOVE: f64 = 0.01;
-
 struct RecordResult {
     figures: Vec<Figure>,
-    claim: Claim,
     golden: GoldenSpectrum,
 }
 
-/// The records this experiment reports on, one claim each (the records of
-/// `../shared/data/bearing-recordings/manifest.ron`). When the data are absent their claims are
-/// listed as not evaluated, with the reason, instead of vanishing from the count.
-pub const RECORDS: [(&str, RecordFault, &str); 6] = [
+/// The claims of this experiment, with their statements and predicates.
+const CLAIMS: [(&str, &str, &str); 2] = [
     (
-        "cwru_97_normal_48k_de",
-        RecordFault::Healthy,
-        "CWRU Bearing Data Center, 1796 rpm",
+        "recordings.no_false_alarm",
+        "No fault is called present on a healthy-bearing channel, and no wrong fault class on a faulted record",
+        "healthy records with a fault present = 0 and faulted records with another fault present = 0",
     ),
     (
-        "cwru_105_ir007_12k_de",
-        RecordFault::InnerRace,
-        "CWRU Bearing Data Center, 1797 rpm",
-    ),
-    (
-        "cwru_130_or007_12k_de",
-        RecordFault::OuterRace,
-        "CWRU Bearing Data Center, 1796 rpm",
-    ),
-    (
-        "cwru_118_b007_12k_de",
-        RecordFault::Ball,
-        "CWRU Bearing Data Center, 1796 rpm",
-    ),
-    (
-        "mfpt_outer_vload_1",
-        RecordFault::OuterRace,
-        "MFPT bearing fault data, 1500 rpm",
-    ),
-    (
-        "mfpt_inner_vload_1",
-        RecordFault::InnerRace,
-        "MFPT bearing fault data, 1500 rpm",
+        "recordings.race_faults_found",
+        "Every outer- and inner-race record has its fault called present",
+        "found = all outer-race and inner-race records",
     ),
 ];
 
-/// The kinematic line searched for a record with this seeded fault.
-fn target_line(fault: RecordFault) -> &'static str {
-    match fault {
-        RecordFault::InnerRace => "BPFI",
-        RecordFault::OuterRace | RecordFault::Healthy => "BPFO",
-        RecordFault::Ball => "BSF = 2 f_b",
-    }
-}
-
-/// The claim of one record (statement and predicate follow from its fault).
-fn record_claim(
-    id: &str,
-    fault: RecordFault,
-    reading: String,
-    measured: String,
-    verdict: Verdict,
-) -> Claim {
-    let name = target_line(fault);
-    let (statement, predicate) = if fault == RecordFault::Healthy {
-        (
-            "Healthy record: no fault line stands out at BPFO".to_string(),
-            format!("peak near BPFO < {PROMINENCE} × local median"),
-        )
-    } else {
-        (
-            format!(
-                "The {name} line of the seeded {fault:?} fault is found in the envelope spectrum"
-            ),
-            format!("peak in [−3 %, +1 %] of {name} ≥ {PROMINENCE} × local median"),
-        )
-    };
+fn claim(i: usize, reading: &str, measured: String, verdict: Verdict) -> Claim {
+    let (id, statement, predicate) = CLAIMS[i];
     Claim::new(
-        format!("recordings.{id}"),
+        id,
         statement,
         reading,
         predicate,
-        "kurtogram band + Hann envelope spectrum, largest bin in [−3 %, +1 %] of the line",
+        "bearing-diagnosis defaults: cepstrum pre-whitening, restricted kurtogram band, squared envelope spectrum, 2 agreeing harmonics at false-alarm probability <= 1e-4",
         measured,
         verdict,
     )
 }
 
-/// The claims of the records that could not be analysed, as not evaluated with `reason`.
-fn not_evaluated(ids: &[&str], reason: &str) -> Vec<Claim> {
-    RECORDS
-        .iter()
-        .filter(|(id, _, _)| ids.contains(id))
-        .map(|&(id, fault, reading)| {
-            record_claim(
-                id,
-                fault,
-                reading.to_string(),
+fn not_evaluated(reason: &str) -> Vec<Claim> {
+    (0..CLAIMS.len())
+        .map(|i| {
+            claim(
+                i,
+                "CWRU and MFPT records",
                 "(no data)".into(),
                 Verdict::NotEvaluated(reason.to_string()),
             )
@@ -127,78 +64,57 @@ fn not_evaluated(ids: &[&str], reason: &str) -> Vec<Claim> {
         .collect()
 }
 
-fn analyse(dir: &Path, e: &RecordEntry) -> Result<RecordResult, ValidationError> {
-    let x = load_samples(dir, e)?;
-    let fs = e.sample_rate_hz;
-    let geo = e.bearing.geometry()?;
-    let sp = RaceSpeeds::from_rpm(e.rotating_race, e.shaft_speed_rpm)
-        .map_err(|er| ValidationError::analysis("speeds", er))?;
-    let f = geo.frequencies(&sp);
-    let shaft = e.shaft_speed_rpm / 60.0;
-    let opts = KurtogramOptions {
-        max_level: KURTOGRAM_LEVEL,
-        min_level: 1.0,
-        exclude_lowest_band: true,
-    };
-    let kg = bearing_signal::fast_kurtogram(&x, fs, &opts)
-        .map_err(|er| ValidationError::analysis("kurtogram", er))?;
-    let band = kg.best.band();
-    let mut an = SpectrumAnalyzer::new();
-    let es = an
-        .envelope_spectrum(
-            &x,
-            fs,
-            &EnvelopeOptions {
-                band: Some(band),
-                ..EnvelopeOptions::default()
-            },
-        )
-        .map_err(|er| ValidationError::analysis("envelope spectrum", er))?;
-    let spec = &es.spectrum;
-    let target_name = target_line(e.fault);
-    let target = match e.fault {
-        RecordFault::InnerRace => f.bpfi_hz,
-        RecordFault::OuterRace | RecordFault::Healthy => f.bpfo_hz,
-        RecordFault::Ball => f.ball_spin_twice_hz,
-    };
-    let (fdet, adet) = spec
-        .peak_in(target * (1.0 - SEARCH_BELOW), target * (1.0 + SEARCH_ABOVE))
-        .unwrap_or((f64::NAN, 0.0));
-    let median = spec
-        .median_in(0.5 * target, 1.5 * target)
-        .unwrap_or(f64::NAN);
-    let prominence = adet / median;
-    let detected = prominence >= PROMINENCE;
+/// The figures and golden spectrum of one diagnosed record.
+fn record_figures(r: &BenchmarkRecord) -> RecordResult {
+    let d = &r.diagnosis;
+    let e = &r.entry;
+    let spec = &d.envelope_spectrum;
+    let f = &d.frequencies;
     let fmax = 3.3 * f.bpfi_hz.max(f.ball_spin_twice_hz);
     let df = spec.axis.bin_width_hz();
     let n = ((fmax / df) as usize).min(spec.amplitude.len());
     let fr: Vec<f64> = (0..n).map(|k| k as f64 * df).collect();
     let mut marks = vec![
-        VLine::new(shaft, "f_r"),
+        VLine::new(e.shaft_speed_rpm / 60.0, "f_r"),
         VLine::new(f.cage_hz, "FTF"),
         VLine::new(f.bpfo_hz, "BPFO"),
         VLine::new(f.bpfi_hz, "BPFI"),
         VLine::new(f.ball_spin_twice_hz, "BSF"),
-        VLine::new(2.0 * target, format!("2×{target_name}")),
-        VLine::new(3.0 * target, format!("3×{target_name}")),
     ];
-    if fdet.is_finite() {
-        marks.push(VLine::new(fdet, format!("detected {:.1} Hz", fdet)));
+    for v in d.verdicts.iter().filter(|v| v.status == Status::Present) {
+        for h in v.harmonics.iter().filter(|h| h.agrees) {
+            if let Some(p) = h.line.metrics.and_then(|m| m.peak_hz) {
+                marks.push(VLine::new(
+                    p,
+                    format!("{} h{}", v.fault.name(), h.line.harmonic),
+                ));
+            }
+        }
     }
     marks.sort_by(|a, b| a.x.total_cmp(&b.x));
-    let fault_txt = format!("{:?}", e.fault);
+    let present = d.present();
+    let called = if present.is_empty() {
+        "none present".to_string()
+    } else {
+        present
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+            + " present"
+    };
     let mut figures = vec![Figure::line(
         format!("{}_envelope", e.id),
         format!(
-            "{} ({}, {} rpm): envelope spectrum in the kurtogram band {:.0}–{:.0} Hz",
-            e.id, fault_txt, e.shaft_speed_rpm, band.low_hz, band.high_hz
+            "{} ({:?}, {} rpm): squared envelope spectrum, band {:.0}–{:.0} Hz — {called}",
+            e.id, e.fault, e.shaft_speed_rpm, d.band.low_hz, d.band.high_hz
         ),
         LineChart::new(
             "frequency (Hz)",
-            format!("envelope amplitude ({})", e.units),
+            "squared envelope of the pre-whitened signal (-)",
         )
         .with(Series::line(
-            "envelope spectrum (Hann)",
+            "squared envelope spectrum (Hann)",
             fr,
             spec.amplitude[..n].to_vec(),
         ))
@@ -206,69 +122,166 @@ fn analyse(dir: &Path, e: &RecordEntry) -> Result<RecordResult, ValidationError>
         .log_y(true)
         .x_range(0.0, fmax),
     )];
-    let m = kg.matrix();
-    let cols = m.first().map(|r| r.len()).unwrap_or(0);
-    let cw = fs / 2.0 / cols.max(1) as f64;
-    figures.push(Figure::heat(
-        format!("{}_kurtogram", e.id),
-        format!(
-            "{}: fast kurtogram (best band centre {:.0} Hz, bandwidth {:.0} Hz, level {:.2})",
-            e.id, kg.best.centre_hz, kg.best.bandwidth_hz, kg.best.level
-        ),
-        HeatMap {
-            x_label: "frequency (Hz)".into(),
-            y_label: "kurtogram row (levels 0, 1, 1.6, 2, …)".into(),
-            z_label: "spectral kurtosis (-)".into(),
-            x: (0..cols).map(|c| (c as f64 + 0.5) * cw).collect(),
-            y: (0..m.len()).map(|r| r as f64).collect(),
-            z: m,
-            log_z: false,
-        },
-    ));
-    let rel = (fdet - target) / target;
-    let reading = format!("{}, {} rpm", e.source, e.shaft_speed_rpm);
-    let measured = if e.fault == RecordFault::Healthy {
-        format!(
-            "BPFO {} Hz: peak {} at {} Hz, prominence {}",
-            num(target),
-            num(adet),
-            num(fdet),
-            num(prominence)
-        )
-    } else {
-        format!(
-            "{target_name} {} Hz: detected {} Hz ({:+.2} %), amplitude {} {}, prominence {}",
-            num(target),
-            num(fdet),
-            100.0 * rel,
-            num(adet),
-            e.units,
-            num(prominence)
-        )
-    };
-    let verdict = Verdict::from_bool(detected != (e.fault == RecordFault::Healthy));
-    let claim = record_claim(&e.id, e.fault, reading, measured, verdict);
-    let golden = GoldenSpectrum {
-        name: e.id.clone(),
-        lines: vec![
-            GoldenLine {
-                label: "detected".into(),
-                freq_hz: fdet,
-                amplitude: adet,
+    if let Some(kg) = &d.kurtogram {
+        let m = kg.matrix();
+        let cols = m.first().map(|r| r.len()).unwrap_or(0);
+        let cw = e.sample_rate_hz / 2.0 / cols.max(1) as f64;
+        figures.push(Figure::heat(
+            format!("{}_kurtogram", e.id),
+            format!(
+                "{}: fast kurtogram of the pre-whitened record; chosen band {:.0}–{:.0} Hz (level {:.2}; levels < 1, the lowest and highest band of each level and bands narrower than {:.0} Hz not eligible)",
+                e.id,
+                d.band.low_hz,
+                d.band.high_hz,
+                d.band.level.unwrap_or(f64::NAN),
+                d.band.min_bandwidth_hz
+            ),
+            HeatMap {
+                x_label: "frequency (Hz)".into(),
+                y_label: "kurtogram row (levels 0, 1, 1.6, 2, …)".into(),
+                z_label: "spectral kurtosis (-)".into(),
+                x: (0..cols).map(|c| (c as f64 + 0.5) * cw).collect(),
+                y: (0..m.len()).map(|r| r as f64).collect(),
+                z: m,
+                log_z: false,
             },
-            GoldenLine {
-                label: "kurtogram band centre".into(),
-                freq_hz: kg.best.centre_hz,
-                amplitude: kg.best.kurtosis,
-            },
-        ],
-        decimated: DecimatedSpectrum::from_spectrum(df, &spec.amplitude, fmax, 200),
-    };
-    Ok(RecordResult {
+        ));
+    }
+    let mut lines = vec![GoldenLine {
+        label: "band centre".into(),
+        freq_hz: 0.5 * (d.band.low_hz + d.band.high_hz),
+        amplitude: d.band.kurtosis.unwrap_or(0.0),
+    }];
+    for v in &d.verdicts {
+        lines.push(GoldenLine {
+            label: format!("{} {}", v.fault.name(), v.status.name()),
+            freq_hz: v.measured_hz.unwrap_or(0.0),
+            amplitude: v.snr_db.unwrap_or(0.0),
+        });
+    }
+    RecordResult {
         figures,
-        claim,
-        golden,
-    })
+        golden: GoldenSpectrum {
+            name: e.id.clone(),
+            lines,
+            decimated: DecimatedSpectrum::from_spectrum(df, &spec.amplitude, fmax, 200),
+        },
+    }
+}
+
+/// The claims and tables of a scored set of records.
+fn score_output(records: &[BenchmarkRecord], dirs: &[PathBuf], out: &mut ExperimentOutput) {
+    let sc = benchmark::score(records);
+    let reading = format!(
+        "{} records of {}",
+        sc.records,
+        dirs.iter()
+            .map(|d| d
+                .file_name()
+                .map_or(String::new(), |n| n.to_string_lossy().into_owned()))
+            .collect::<Vec<_>>()
+            .join(" + ")
+    );
+    let [o, i, b] = sc.found;
+    out.claims.push(claim(
+        0,
+        &reading,
+        format!(
+            "healthy records with a fault present: {}/{}; faulted records with a wrong fault present: {}",
+            sc.healthy_alarms, sc.healthy, sc.wrong_class
+        ),
+        Verdict::from_bool(sc.healthy_alarms == 0 && sc.wrong_class == 0),
+    ));
+    out.claims.push(claim(
+        1,
+        &reading,
+        format!(
+            "outer race {}/{}, inner race {}/{} (ball, not claimed: {}/{})",
+            o.1, o.0, i.1, i.0, b.1, b.0
+        ),
+        Verdict::from_bool(o.1 == o.0 && i.1 == i.0),
+    ));
+    let mut confusion = Table::new(
+        "recordings_confusion",
+        "Confusion table: records of each truth class with each fault type called present",
+        &[
+            "truth",
+            "records",
+            "outer_race",
+            "inner_race",
+            "ball",
+            "cage",
+            "none present",
+        ],
+    );
+    for (name, truth) in [
+        ("healthy", None),
+        ("outer_race", Some(FaultKind::OuterRace)),
+        ("inner_race", Some(FaultKind::InnerRace)),
+        ("ball", Some(FaultKind::Ball)),
+    ] {
+        let of: Vec<&BenchmarkRecord> = records.iter().filter(|r| r.truth() == truth).collect();
+        let mut row = vec![name.to_string(), of.len().to_string()];
+        for k in [
+            FaultKind::OuterRace,
+            FaultKind::InnerRace,
+            FaultKind::Ball,
+            FaultKind::Cage,
+        ] {
+            row.push(
+                of.iter()
+                    .filter(|r| r.diagnosis.present().contains(&k))
+                    .count()
+                    .to_string(),
+            );
+        }
+        row.push(
+            of.iter()
+                .filter(|r| r.diagnosis.present().is_empty())
+                .count()
+                .to_string(),
+        );
+        confusion.push(row);
+    }
+    out.tables.push(confusion);
+    let mut per = Table::new(
+        "recordings_verdicts",
+        "Verdict per record and fault type (false-alarm probability of the agreeing harmonics)",
+        &[
+            "record",
+            "truth",
+            "band (Hz)",
+            "outer_race",
+            "inner_race",
+            "ball",
+            "cage",
+        ],
+    );
+    for r in records {
+        let d = &r.diagnosis;
+        let mut row = vec![
+            r.entry.id.clone(),
+            format!("{:?}", r.entry.fault),
+            format!("{:.0}–{:.0}", d.band.low_hz, d.band.high_hz),
+        ];
+        row.extend(d.verdicts.iter().map(|v| match v.status {
+            Status::Absent => "absent".to_string(),
+            s => format!("{} ({:.0e})", s.name(), v.false_alarm_probability),
+        }));
+        per.push(row);
+    }
+    out.tables.push(per);
+}
+
+fn data_dirs(cfg: &Config, workspace_root: &Path) -> Result<Vec<PathBuf>, String> {
+    let rec = cfg.recordings_dir.found()?.to_path_buf();
+    let mut dirs = vec![rec];
+    if let Some(b) =
+        shared_data_dir(workspace_root, "bearing-benchmark", "BEARING_BENCHMARK_DIR").path()
+    {
+        dirs.push(b.to_path_buf());
+    }
+    Ok(dirs)
 }
 
 impl Experiment for Recordings {
@@ -283,52 +296,44 @@ impl Experiment for Recordings {
     }
     fn paper_shows(&self) -> &'static str {
         "The paper checks its simulation against a flywheel test rig whose data are not published. In its place we \
-         run the same diagnosis chain (band selection, envelope spectrum, kinematic fault lines) on public measured \
-         records with seeded faults, to show the analysis side finds known fault lines in real data."
+         run the project's diagnosis (bearing-diagnosis: band selection, squared envelope spectrum, fault bands, a stated \
+         decision) on public measured records with seeded faults and on healthy-bearing channels, and score it: no false \
+         alarm, every race fault found."
     }
     fn uses_recordings(&self) -> bool {
         true
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
-        let all: Vec<&str> = RECORDS.iter().map(|r| r.0).collect();
-        let dir = match cfg.recordings_dir.found() {
+        let root = cfg.fixtures_dir.join("..");
+        let dirs = match data_dirs(cfg, &root) {
             Ok(d) => d,
             Err(reason) => {
                 let reason = format!("recordings absent: {reason}");
                 out.notes.push(format!(
-                    "{reason}. The {} claims of this section are listed as not evaluated; the CWRU \
-                     excerpts in fixtures/recordings/ serve the tests, not this report.",
-                    all.len()
+                    "{reason}. The claims of this section are listed as not evaluated; the CWRU \
+                     excerpts in fixtures/recordings/ serve the tests, not this report."
                 ));
-                out.claims = not_evaluated(&all, &reason);
+                out.claims = not_evaluated(&reason);
                 return Ok(out);
             }
         };
-        let entries = read_manifest(dir)?;
-        out.notes.push(format!(
-            "Detection: largest envelope-spectrum bin within −{:.0} %…+{:.0} % of the kinematic line, divided by the median of the \
-             envelope spectrum from 0.5 to 1.5 times the line (prominence). The healthy record's prominence at BPFO is the \
-             reference for noise: with ~50 bins in the window the largest noise bin is typically 2–3 times the median.",
-            100.0 * SEARCH_BELOW,
-            100.0 * SEARCH_ABOVE
-        ));
-        let res: Vec<RecordResult> = entries
-            .par_iter()
-            .map(|e| analyse(dir, e))
-            .collect::<Result<_, _>>()?;
-        for r in res {
-            out.figures.extend(r.figures);
-            out.claims.push(r.claim);
-            out.golden.spectra.push(r.golden);
+        let records = benchmark::run_benchmark(&dirs, &DiagnosisOptions::default())?;
+        out.notes.push(
+            "Each record is diagnosed with bearing-diagnosis's defaults, unchanged per record: cepstrum pre-whitening, \
+             the fast kurtogram restricted to bands at least 3 × (BPFI + 2 f_r) wide away from DC and Nyquist, the squared \
+             envelope spectrum, fault bands ±2 % trimmed against shaft harmonics and other families, and a fault present \
+             when ≥ 2 harmonics agree in slip with a joint false-alarm probability ≤ 1e-4. The cage is never called \
+             present from the envelope (ball defects modulate at the cage rate too). A healthy channel of a test whose \
+             fault is in the other bearing counts as healthy."
+                .into(),
+        );
+        score_output(&records, &dirs, &mut out);
+        for r in records.iter().filter(|r| r.dir == dirs[0]) {
+            let rr = record_figures(r);
+            out.figures.extend(rr.figures);
+            out.golden.spectra.push(rr.golden);
         }
-        let missing: Vec<&str> = all
-            .iter()
-            .copied()
-            .filter(|id| !entries.iter().any(|e| e.id == *id))
-            .collect();
-        let reason = format!("record not in {}", dir.join("manifest.ron").display());
-        out.claims.extend(not_evaluated(&missing, &reason));
         Ok(out)
     }
 }
