@@ -9,7 +9,7 @@
 //! | [`envelope`] | analytic signal and Hilbert envelope by FFT (any length), envelope / squared-envelope spectra, demodulation [`Band`] |
 //! | [`filter`] | Butterworth SOS (bilinear transform), zero-phase `filtfilt`, [`decimate`] |
 //! | [`stats`] | RMS, peak, crest factor, skewness, kurtosis (non-excess, Gaussian = 3) |
-//! | [`lines`] | line amplitudes at known frequencies: [`Estimator::PeakSearch`] (interpolated, with a resolution guard) and [`Estimator::LeastSquares`] |
+//! | [`lines`] | line amplitudes at known frequencies: [`Estimator::PeakSearch`] (interpolated, with a resolution guard), [`Estimator::LeastSquares`] and its window-weighted form [`Estimator::WeightedLeastSquares`] (no leakage from lines outside the model) |
 //! | [`sidebands`] | sideband families `f ± k s` and the ratios R_L, R_U of Chen et al. (2022) |
 //! | [`prewhiten`] | cepstrum pre-whitening (unit spectral magnitude, phase kept) |
 //! | [`kurtogram`] | STFT spectral kurtosis and Antoni's fast kurtogram (best demodulation band) |
@@ -66,8 +66,8 @@ pub use kurtogram::{
     fast_kurtogram, kurtogram_levels, Kurtogram, KurtogramBand, KurtogramOptions, SpectralKurtosis,
 };
 pub use lines::{
-    estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines, Estimator,
-    LineEstimate, LineFit, LEAST_SQUARES_MIN_CYCLES,
+    estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines,
+    weighted_least_squares_lines, Estimator, LineEstimate, LineFit, LEAST_SQUARES_MIN_CYCLES,
 };
 pub use prewhiten::cepstrum_prewhiten;
 pub use realfft::num_complex::Complex64;

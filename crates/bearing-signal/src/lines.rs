@@ -26,6 +26,24 @@
 //!   conditioning degrades as (T Δf)^{-2} once the record T is shorter than 1/Δf. **Resolution
 //!   criterion**: resolved when the neighbour is more than `LEAST_SQUARES_MIN_CYCLES / T`
 //!   (= 1/T) away.
+//!
+//! * [`Estimator::WeightedLeastSquares`]: the same joint model, fitted by minimising
+//!   `Σ_i w_i (x_i − model_i)²` with the weights of a cosine-sum window centred on the record,
+//!   `w_i = Σ_r a_r cos(2π r m_i / N)` (the window's coefficients a_r, [`Window::cosine_coefficients`];
+//!   the periodic window sampled half a sample off, so that it is exactly symmetric about the centre).
+//!   The plain fit weights every sample alike, so a line that is *not* in the model leaks into a
+//!   fitted line 𝛥f away through the rectangular kernel, `|sin(π T Δf)/(π T Δf)|` of itself (a line
+//!   1.73 Hz away in a 4 s record: up to 1/(π·4·1.73) ≈ 4.6 %); the weights replace that kernel by
+//!   the window's, whose side lobes fall as Δf⁻³ for Hann (≤ 0.1 % at 1.73 Hz in 4 s) and stay
+//!   below −90 dB for the flat top. Symmetric weights keep the cosine and sine blocks decoupled,
+//!   and their entries stay closed-form: `Σ_i w_i cos(θ m_i) = a_0 D(θ) + Σ_{r≥1} (a_r/2)
+//!   [D(θ + 2πr/N) + D(θ − 2πr/N)]` with D the Dirichlet sum above (Harris 1978 for the kernel
+//!   of a cosine-sum window). The fit is exact on noise-free fitted lines like the plain one.
+//!   **Resolution criterion**: two fitted lines are correlated in the weighted fit by the
+//!   window's kernel, which first vanishes at its main-lobe half width (Hann 2 bins, as the
+//!   rectangular kernel at 1 bin for the plain fit): resolved when the neighbour is more than
+//!   `main-lobe half width · fs / N` away. The residual reported is the weighted RMS
+//!   `√(Σ w r² / Σ w)`.
 
 use crate::error::{check_sample_rate, check_signal, Result, SignalError};
 use crate::spectrum::{AmplitudeSpectrum, SpectrumAnalyzer, SpectrumOptions};
@@ -51,6 +69,12 @@ pub enum Estimator {
     },
     /// Joint least-squares fit of all known lines (cos + sin per line, plus mean).
     LeastSquares,
+    /// The same joint fit, weighted by a window centred on the record, so that lines outside the
+    /// model do not leak in through rectangular side lobes (see the module docs).
+    WeightedLeastSquares {
+        /// The window whose coefficients weight the samples (Hann is the usual choice).
+        window: Window,
+    },
 }
 
 impl Estimator {
@@ -74,10 +98,24 @@ impl Estimator {
                 ..
             } => resolution_factor * window.enbw_bins() * sample_rate_hz / n,
             Estimator::LeastSquares => LEAST_SQUARES_MIN_CYCLES * sample_rate_hz / n,
+            Estimator::WeightedLeastSquares { window } => {
+                window.main_lobe_half_width_bins() * sample_rate_hz / n
+            }
         }
     }
 
     fn check(&self) -> Result<()> {
+        if let Estimator::WeightedLeastSquares { window } = self {
+            let w_min = min_weight(*window);
+            if w_min < -1e-12 {
+                return Err(SignalError::InvalidParameter {
+                    field: "estimator.window",
+                    value: w_min,
+                    reason: "least-squares weights must be non-negative (the value is the window's \
+                             smallest weight): use Hann or Rectangular",
+                });
+            }
+        }
         if let Estimator::PeakSearch {
             search_half_width_hz,
             resolution_factor,
@@ -112,7 +150,8 @@ pub struct LineEstimate {
     pub measured_hz: f64,
     /// Amplitude (peak, units of the signal).
     pub amplitude: f64,
-    /// Least squares: phase φ at t = 0 of `A cos(2π f t + φ)`, radians; peak search: `None`.
+    /// Least squares (plain or weighted): phase φ at t = 0 of `A cos(2π f t + φ)`, radians; peak
+    /// search: `None`.
     pub phase_rad: Option<f64>,
     /// Whether the nearest other known line lies beyond the resolution limit.
     pub resolved: bool,
@@ -137,7 +176,7 @@ pub struct LineFit {
     pub all_resolved: bool,
     /// Least squares: the fitted mean; peak search: `None`.
     pub mean: Option<f64>,
-    /// Least squares: RMS of the residual; peak search: `None`.
+    /// Least squares: RMS of the residual (weighted RMS for the weighted fit); peak search: `None`.
     pub residual_rms: Option<f64>,
     /// Record length, samples.
     pub n_samples: usize,
@@ -416,6 +455,98 @@ pub fn least_squares_lines(
     lines_hz: &[f64],
     context_hz: &[f64],
 ) -> Result<LineFit> {
+    fit_lines(x, sample_rate_hz, lines_hz, context_hz, None)
+}
+
+/// Joint least-squares fit of `lines_hz ∪ context_hz` weighted by `window` centred on the record
+/// (see the module docs): lines outside the model leak in only through the window's side lobes.
+/// `window` must have non-negative weights (Rectangular, Hann); Rectangular gives the plain fit's
+/// numbers.
+pub fn weighted_least_squares_lines(
+    x: &[f64],
+    sample_rate_hz: f64,
+    lines_hz: &[f64],
+    context_hz: &[f64],
+    window: Window,
+) -> Result<LineFit> {
+    Estimator::WeightedLeastSquares { window }.check()?;
+    fit_lines(x, sample_rate_hz, lines_hz, context_hz, Some(window))
+}
+
+/// Smallest value of the cosine sum `Σ_r a_r cos(r φ)` over φ (grid of 4096 points).
+fn min_weight(window: Window) -> f64 {
+    let a = window.cosine_coefficients();
+    (0..=4096)
+        .map(|k| {
+            let phi = PI * k as f64 / 4096.0;
+            a.iter()
+                .enumerate()
+                .map(|(r, ar)| ar * (r as f64 * phi).cos())
+                .sum::<f64>()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// `Σ_i w_i cos(θ m_i)` for the centred weights of `window` (`None`: all ones, the Dirichlet sum).
+fn weighted_sum(theta: f64, n: usize, window: Option<Window>) -> f64 {
+    let Some(w) = window else {
+        return dirichlet_sum(theta, n);
+    };
+    let step = 2.0 * PI / n as f64;
+    let mut s = 0.0;
+    for (r, a) in w.cosine_coefficients().iter().enumerate() {
+        if r == 0 {
+            s += a * dirichlet_sum(theta, n);
+        } else {
+            let d = r as f64 * step;
+            s += 0.5 * a * (dirichlet_sum(theta + d, n) + dirichlet_sum(theta - d, n));
+        }
+    }
+    s
+}
+
+/// The centred weights `w_i = Σ_r a_r cos(2π r m_i / N)` of `window`.
+fn centred_weights(window: Window, n: usize) -> Vec<f64> {
+    let c_off = 0.5 * (n as f64 - 1.0);
+    let a = window.cosine_coefficients();
+    (0..n)
+        .map(|i| {
+            let phi = 2.0 * PI * (i as f64 - c_off) / n as f64;
+            a.iter()
+                .enumerate()
+                .map(|(r, ar)| ar * (r as f64 * phi).cos())
+                .sum()
+        })
+        .collect()
+}
+
+/// The normal matrices of the cosine block (mean + L cosines) and the sine block (L sines).
+fn normal_matrices(theta: &[f64], n: usize, window: Option<Window>) -> (Vec<f64>, Vec<f64>) {
+    let l = theta.len();
+    let mc = l + 1;
+    let mut gc = vec![0.0; mc * mc];
+    let mut gs = vec![0.0; l * l];
+    gc[0] = weighted_sum(0.0, n, window);
+    for i in 0..l {
+        let d = weighted_sum(theta[i], n, window);
+        gc[i + 1] = d;
+        gc[(i + 1) * mc] = d;
+        for j in 0..l {
+            let dm = weighted_sum(theta[i] - theta[j], n, window);
+            let dp = weighted_sum(theta[i] + theta[j], n, window);
+            gc[(i + 1) * mc + j + 1] = 0.5 * (dm + dp);
+            gs[i * l + j] = 0.5 * (dm - dp);
+        }
+    }
+    (gc, gs)
+}
+
+fn check_fit_input(
+    x: &[f64],
+    sample_rate_hz: f64,
+    lines_hz: &[f64],
+    context_hz: &[f64],
+) -> Result<()> {
     check_sample_rate(sample_rate_hz)?;
     check_signal("signal", x, 3)?;
     check_lines("lines_hz", lines_hz, sample_rate_hz, true)?;
@@ -427,6 +558,18 @@ pub fn least_squares_lines(
             min: 1,
         });
     }
+    Ok(())
+}
+
+/// The plain (`window = None`) or weighted joint fit.
+fn fit_lines(
+    x: &[f64],
+    sample_rate_hz: f64,
+    lines_hz: &[f64],
+    context_hz: &[f64],
+    window: Option<Window>,
+) -> Result<LineFit> {
+    check_fit_input(x, sample_rate_hz, lines_hz, context_hz)?;
     let n = x.len();
     let all = distinct(lines_hz, context_hz);
     let l = all.len();
@@ -438,45 +581,42 @@ pub fn least_squares_lines(
         });
     }
     let theta: Vec<f64> = all.iter().map(|f| 2.0 * PI * f / sample_rate_hz).collect();
-    // Cosine block (mean + L cosines) and sine block (L sines).
-    let mc = l + 1;
-    let mut gc = vec![0.0; mc * mc];
-    let mut gs = vec![0.0; l * l];
-    gc[0] = n as f64;
-    for i in 0..l {
-        let d = dirichlet_sum(theta[i], n);
-        gc[i + 1] = d;
-        gc[(i + 1) * mc] = d;
-        for j in 0..l {
-            let dm = dirichlet_sum(theta[i] - theta[j], n);
-            let dp = dirichlet_sum(theta[i] + theta[j], n);
-            gc[(i + 1) * mc + j + 1] = 0.5 * (dm + dp);
-            gs[i * l + j] = 0.5 * (dm - dp);
-        }
-    }
-    let mut rc = vec![0.0; mc];
+    let (mut gc, mut gs) = normal_matrices(&theta, n, window);
+    let weighted: Option<Vec<f64>> = window.map(|w| {
+        let wt = centred_weights(w, n);
+        x.iter().zip(&wt).map(|(v, w)| v * w).collect()
+    });
+    let xw: &[f64] = weighted.as_deref().unwrap_or(x);
+    let mut rc = vec![0.0; l + 1];
     let mut rs = vec![0.0; l];
-    rc[0] = x.iter().sum();
+    rc[0] = xw.iter().sum();
     for (i, &t) in theta.iter().enumerate() {
-        let (c, s) = correlate(x, t);
+        let (c, s) = correlate(xw, t);
         rc[i + 1] = c;
         rs[i] = s;
     }
     let rc0 = rc.clone();
     let rs0 = rs.clone();
-    cholesky_solve(&mut gc, &mut rc, mc).map_err(|reason| SignalError::SingularFit {
+    let singular = |reason| SignalError::SingularFit {
         field: "lines_hz",
         reason,
-    })?;
-    cholesky_solve(&mut gs, &mut rs, l).map_err(|reason| SignalError::SingularFit {
-        field: "lines_hz",
-        reason,
-    })?;
-    let energy: f64 = x.iter().map(|v| v * v).sum();
+    };
+    cholesky_solve(&mut gc, &mut rc, l + 1).map_err(singular)?;
+    cholesky_solve(&mut gs, &mut rs, l).map_err(singular)?;
+    // Σ w x² and Σ w (with w = 1 for the plain fit).
+    let energy: f64 = xw.iter().zip(x).map(|(a, b)| a * b).sum();
+    let weight_sum = if window.is_some() {
+        weighted_sum(0.0, n, window)
+    } else {
+        n as f64
+    };
     let explained: f64 = rc.iter().zip(&rc0).map(|(a, b)| a * b).sum::<f64>()
         + rs.iter().zip(&rs0).map(|(a, b)| a * b).sum::<f64>();
-    let residual_rms = ((energy - explained).max(0.0) / n as f64).sqrt();
-    let estimator = Estimator::LeastSquares;
+    let residual_rms = ((energy - explained).max(0.0) / weight_sum).sqrt();
+    let estimator = match window {
+        None => Estimator::LeastSquares,
+        Some(window) => Estimator::WeightedLeastSquares { window },
+    };
     let limit = estimator.resolution_limit_hz(n, sample_rate_hz);
     let t_c = 0.5 * (n as f64 - 1.0) / sample_rate_hz;
     let est = |f: f64| {
@@ -525,6 +665,9 @@ impl SpectrumAnalyzer {
         estimator.check()?;
         match *estimator {
             Estimator::LeastSquares => least_squares_lines(x, sample_rate_hz, lines_hz, context_hz),
+            Estimator::WeightedLeastSquares { window } => {
+                weighted_least_squares_lines(x, sample_rate_hz, lines_hz, context_hz, window)
+            }
             Estimator::PeakSearch {
                 window,
                 search_half_width_hz,

@@ -10,6 +10,7 @@
 //! | Rectangular | 1.0 | −36.3 % (−3.92 dB) | 1 |
 //! | Hann | 1.5 | −15.1 % (−1.42 dB) | 2 |
 //! | FlatTop (Matlab `flattopwin` coefficients) | 3.77 | < 0.02 % | 5 |
+//! | BlackmanHarris (4-term, −92 dB side lobes) | 2.00 | −9.2 % (−0.83 dB) | 4 |
 
 use realfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -26,10 +27,15 @@ pub enum Window {
     /// Flat-top window with the five coefficients of Matlab's `flattopwin` (D'Antona & Ferrero 2006):
     /// amplitude-accurate anywhere between bins, wide main lobe.
     FlatTop,
+    /// Minimum 4-term Blackman–Harris window (Harris 1978, Table I: highest side lobe −92 dB):
+    /// narrow enough for lines a few bins apart, and leakage from lines beyond its 4-bin main
+    /// lobe below 3e-5 of their amplitude (the weights of [`crate::Estimator::WeightedLeastSquares`]).
+    BlackmanHarris,
 }
 
 const RECT: [f64; 1] = [1.0];
 const HANN: [f64; 2] = [0.5, 0.5];
+const BLACKMAN_HARRIS: [f64; 4] = [0.358_75, 0.488_29, 0.141_28, 0.011_68];
 const FLATTOP: [f64; 5] = [
     0.215_578_95,
     0.416_631_58,
@@ -53,6 +59,7 @@ impl Window {
             Window::Rectangular => &RECT,
             Window::Hann => &HANN,
             Window::FlatTop => &FLATTOP,
+            Window::BlackmanHarris => &BLACKMAN_HARRIS,
         }
     }
 
@@ -153,12 +160,15 @@ impl Window {
     /// Rectangular k = 4 (4 bins; Dirichlet leakage at 3 bins ≈ 1/(3π) ≈ 10 %, so rectangular peak
     /// reading is only approximate), Hann k = 3 (4.5 bins; leakage at 3.5 bins
     /// ≈ 1/(π·3.5·(3.5²−1)) ≈ 0.8 %, at 4.5 bins 0.4 %), FlatTop k = 2 (7.5 bins, outside the 5-bin
-    /// main lobe plus the interpolation bin; flat-top side lobes are below −90 dB).
+    /// main lobe plus the interpolation bin; flat-top side lobes are below −90 dB),
+    /// BlackmanHarris k = 2.5 (5 bins: the 4-bin main lobe plus the interpolation bin; side lobes
+    /// below −92 dB).
     pub fn default_resolution_factor(self) -> f64 {
         match self {
             Window::Rectangular => 4.0,
             Window::Hann => 3.0,
             Window::FlatTop => 2.0,
+            Window::BlackmanHarris => 2.5,
         }
     }
 }

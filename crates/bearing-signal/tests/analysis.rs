@@ -42,7 +42,12 @@ fn am_envelope_spectrum_bin_centred_even_and_odd() {
         let (fc, m, fm) = (1000.0, 0.4, 37.0);
         let x = am_signal(n, fs, fc, m, fm);
         let mut an = SpectrumAnalyzer::new();
-        for window in [Window::Rectangular, Window::Hann, Window::FlatTop] {
+        for window in [
+        Window::Rectangular,
+        Window::Hann,
+        Window::FlatTop,
+        Window::BlackmanHarris,
+    ] {
             let opts = EnvelopeOptions {
                 window,
                 ..Default::default()
@@ -96,7 +101,12 @@ fn am_envelope_spectrum_off_bin_within_scalloping_bound() {
     let fs = 10_000.0; // 0.5 Hz bins
     let (fc, m, fm) = (2000.37, 0.3, 50.13); // fm is 0.26 bins off a bin
     let x = am_signal(n, fs, fc, m, fm);
-    for window in [Window::Rectangular, Window::Hann, Window::FlatTop] {
+    for window in [
+        Window::Rectangular,
+        Window::Hann,
+        Window::FlatTop,
+        Window::BlackmanHarris,
+    ] {
         let es = envelope_spectrum(
             &x,
             fs,
@@ -201,7 +211,12 @@ fn amplitude_spectrum_scaling_and_zero_padding() {
         .map(|i| 0.5 + 2.5 * (2.0 * PI * 100.0 * i as f64 / fs + 1.0).cos())
         .collect();
     let mut an = SpectrumAnalyzer::new();
-    for window in [Window::Rectangular, Window::Hann, Window::FlatTop] {
+    for window in [
+        Window::Rectangular,
+        Window::Hann,
+        Window::FlatTop,
+        Window::BlackmanHarris,
+    ] {
         for pad in [None, Some(2000), Some(4000)] {
             let s = an
                 .amplitude_spectrum(
@@ -239,7 +254,12 @@ fn amplitude_spectrum_scaling_and_zero_padding() {
 
 #[test]
 fn window_figures_match_numeric_definitions() {
-    for w in [Window::Rectangular, Window::Hann, Window::FlatTop] {
+    for w in [
+        Window::Rectangular,
+        Window::Hann,
+        Window::FlatTop,
+        Window::BlackmanHarris,
+    ] {
         let n = 1024;
         let c = w.coefficients(n);
         let s1: f64 = c.iter().sum();
@@ -264,6 +284,15 @@ fn window_figures_match_numeric_definitions() {
     }
     assert!((Window::Hann.enbw_bins() - 1.5).abs() < 1e-15);
     assert!((Window::FlatTop.enbw_bins() - 3.77).abs() < 0.01);
+    // Harris (1978), Table I, minimum 4-term Blackman-Harris: ENBW 2.00 bins, scalloping 0.83 dB,
+    // highest side lobe -92 dB (searched beyond the 4-bin main lobe).
+    let bh = Window::BlackmanHarris;
+    assert!((bh.enbw_bins() - 2.0).abs() < 0.01, "{}", bh.enbw_bins());
+    assert!((-20.0 * (1.0 - bh.worst_case_scalloping()).log10() - 0.83).abs() < 0.01);
+    let side = (400..4000)
+        .map(|k| bh.kernel(k as f64 * 0.01))
+        .fold(0.0, f64::max);
+    assert!((20.0 * side.log10() + 92.0).abs() < 0.5, "{}", 20.0 * side.log10());
 }
 
 fn naive_analytic(x: &[f64]) -> Vec<(f64, f64)> {

@@ -107,7 +107,7 @@ pub fn sideband_family(
     let carrier = harmonic as f64 * f_b;
     let context = lattice(f_b, f_c, LATTICE_MAX_M, LATTICE_MAX_HZ);
     match estimator {
-        Estimator::LeastSquares => {
+        Estimator::LeastSquares | Estimator::WeightedLeastSquares { .. } => {
             let mut an = SpectrumAnalyzer::new();
             an.sideband_family(
                 &ea.envelope,

@@ -60,6 +60,7 @@ pub struct SimRunner {
 pub fn estimator_name(e: &Estimator) -> String {
     match e {
         Estimator::LeastSquares => "least-squares".into(),
+        Estimator::WeightedLeastSquares { window } => format!("least-squares({window:?}-weighted)"),
         Estimator::PeakSearch {
             window,
             search_half_width_hz,
@@ -225,7 +226,7 @@ impl CaseRunner for SimRunner {
         let est = &self.analysis.estimator;
         let mut failed = false;
         let gap = match est {
-            Estimator::LeastSquares => est.resolution_limit_hz(env.len(), fs),
+            Estimator::LeastSquares | Estimator::WeightedLeastSquares { .. } => est.resolution_limit_hz(env.len(), fs),
             Estimator::PeakSearch { .. } => 0.0,
         };
         let main = [fc, fb, 2.0 * fb, fvc];
