@@ -111,7 +111,8 @@ impl Estimator {
                 return Err(SignalError::InvalidParameter {
                     field: "estimator.window",
                     value: w_min,
-                    reason: "least-squares weights must be non-negative (the value is the window's \
+                    reason:
+                        "least-squares weights must be non-negative (the value is the window's \
                              smallest weight): use Hann or Rectangular",
                 });
             }

@@ -43,11 +43,11 @@ fn am_envelope_spectrum_bin_centred_even_and_odd() {
         let x = am_signal(n, fs, fc, m, fm);
         let mut an = SpectrumAnalyzer::new();
         for window in [
-        Window::Rectangular,
-        Window::Hann,
-        Window::FlatTop,
-        Window::BlackmanHarris,
-    ] {
+            Window::Rectangular,
+            Window::Hann,
+            Window::FlatTop,
+            Window::BlackmanHarris,
+        ] {
             let opts = EnvelopeOptions {
                 window,
                 ..Default::default()
@@ -292,7 +292,11 @@ fn window_figures_match_numeric_definitions() {
     let side = (400..4000)
         .map(|k| bh.kernel(k as f64 * 0.01))
         .fold(0.0, f64::max);
-    assert!((20.0 * side.log10() + 92.0).abs() < 0.5, "{}", 20.0 * side.log10());
+    assert!(
+        (20.0 * side.log10() + 92.0).abs() < 0.5,
+        "{}",
+        20.0 * side.log10()
+    );
 }
 
 fn naive_analytic(x: &[f64]) -> Vec<(f64, f64)> {

@@ -45,7 +45,11 @@ fn weighted_fit_is_exact_on_noise_free_lines() {
         let fit = weighted_least_squares_lines(&x, fs, &freqs[..2], &freqs[2..], window).unwrap();
         assert_eq!(fit.estimator, Estimator::WeightedLeastSquares { window });
         for (est, (f, a, p)) in fit.lines.iter().chain(&fit.context).zip(&truth) {
-            assert!(rel(est.amplitude, *a) < 1e-9, "{window:?} {f}: {}", est.amplitude);
+            assert!(
+                rel(est.amplitude, *a) < 1e-9,
+                "{window:?} {f}: {}",
+                est.amplitude
+            );
             let dp = (est.phase_rad.unwrap() - p + PI).rem_euclid(2.0 * PI) - PI;
             assert!(dp.abs() < 1e-8, "{window:?} {f}: phase off by {dp}");
             assert!(est.resolved, "{window:?} {f}");
@@ -73,9 +77,14 @@ fn rectangular_weights_give_the_plain_fit_bit_for_bit() {
         .map(|(i, v)| v + 0.05 * ((i * 7919 % 1000) as f64 / 1000.0 - 0.5))
         .collect();
     let plain = least_squares_lines(&x, fs, &[37.0], &[61.3, 90.0]).unwrap();
-    let rect = weighted_least_squares_lines(&x, fs, &[37.0], &[61.3, 90.0], Window::Rectangular)
-        .unwrap();
-    for (a, b) in plain.lines.iter().chain(&plain.context).zip(rect.lines.iter().chain(&rect.context)) {
+    let rect =
+        weighted_least_squares_lines(&x, fs, &[37.0], &[61.3, 90.0], Window::Rectangular).unwrap();
+    for (a, b) in plain
+        .lines
+        .iter()
+        .chain(&plain.context)
+        .zip(rect.lines.iter().chain(&rect.context))
+    {
         assert_eq!(a.amplitude, b.amplitude);
         assert_eq!(a.phase_rad, b.phase_rad);
     }
@@ -92,7 +101,10 @@ fn read_next_to_unmodelled(n: usize, fs: f64, estimator: &Estimator) -> f64 {
         n,
         fs,
         0.0,
-        &[(f0, 1.0, -2.0 * PI * f0 * tc), (f1, 1.0, -2.0 * PI * f1 * tc)],
+        &[
+            (f0, 1.0, -2.0 * PI * f0 * tc),
+            (f1, 1.0, -2.0 * PI * f1 * tc),
+        ],
     );
     estimate_lines(&x, fs, &[f0], &[], estimator).unwrap().lines[0].amplitude
 }
@@ -135,5 +147,62 @@ fn weights_must_be_non_negative() {
             assert!(value < 0.0);
         }
         other => panic!("{other:?}"),
+    }
+}
+
+/// The line structure of the paper's 4 s envelope records (f_b = 142.506 Hz, f_c = 36.058 Hz;
+/// amplitudes of f_b − 2f_c, f_b − f_c, f_b, f_b + f_c, f_b + 2f_c as read from the simulated
+/// f_ce = 2 N and 100 N records), each family line with a cage harmonic k·f_c 1.73 Hz away
+/// (2f_c, 3f_c, 4f_c, 5f_c, 6f_c, of the amplitude of the strongest family line) and a line at
+/// 5 f_b, none of which the fit models: the weighted fit reads R_L and R_U within 0.5 %.
+#[test]
+fn weighted_fit_reads_the_paper_family_next_to_unmodelled_lines() {
+    let (fb, fc) = (142.5062, 36.0580);
+    let (fs, n) = (5000.0, 20_000);
+    let cases = [
+        ("2 N", [0.003376, 0.05015, 0.06401, 0.03089, 0.004688]),
+        ("100 N", [0.2081, 0.07231, 1.440, 0.06565, 0.4317]),
+    ];
+    let family: Vec<f64> = (-2..=2).map(|k| fb + f64::from(k) * fc).collect();
+    let bh = Estimator::WeightedLeastSquares {
+        window: Window::BlackmanHarris,
+    };
+    for (name, amps) in cases {
+        let strongest = amps.iter().copied().fold(0.0, f64::max);
+        let mut lines: Vec<(f64, f64, f64)> = family
+            .iter()
+            .zip(amps)
+            .enumerate()
+            .map(|(i, (&f, a))| (f, a, 0.4 + 1.3 * i as f64))
+            .collect();
+        lines.extend((2..=6).map(|k| (k as f64 * fc, strongest, 0.9 * k as f64)));
+        lines.push((5.0 * fb, 0.3 * strongest, 0.2));
+        let x = lines_signal(n, fs, 0.0, &lines);
+        let r_true = (amps[0] / amps[1], amps[4] / amps[3]);
+        let ratios = |e: &Estimator| {
+            let fit = estimate_lines(&x, fs, &family, &[], e).unwrap();
+            let a: Vec<f64> = fit.lines.iter().map(|l| l.amplitude).collect();
+            (a[0] / a[1], a[4] / a[3])
+        };
+        let w = ratios(&bh);
+        assert!(
+            rel(w.0, r_true.0) < 5e-3,
+            "{name}: R_L {} vs {}",
+            w.0,
+            r_true.0
+        );
+        assert!(
+            rel(w.1, r_true.1) < 5e-3,
+            "{name}: R_U {} vs {}",
+            w.1,
+            r_true.1
+        );
+        // The plain fit of the same model is pulled by the neighbours.
+        let p = ratios(&Estimator::LeastSquares);
+        let worst_plain = rel(p.0, r_true.0).max(rel(p.1, r_true.1));
+        assert!(
+            worst_plain > 0.02,
+            "{name}: plain fit only {worst_plain} off"
+        );
     }
 }

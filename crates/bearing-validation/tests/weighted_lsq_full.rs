@@ -18,6 +18,13 @@ use bearing_validation::{Config, Profile};
 use rayon::prelude::*;
 use std::path::Path;
 
+/// Half width of the peak search compared with (Hz): two Hann bins of the 4 s record, so the
+/// search finds the line's own peak and never its lattice neighbour 1.73 Hz away (the ±2 Hz
+/// search of the report's contrast estimator reads that neighbour instead).
+const PEAK_HALF_WIDTH_HZ: f64 = 0.5;
+
+type Row = (f64, Ratios, Ratios, Ratios, Ratios, (f64, f64), Ratios);
+
 /// Largest relative difference of R_L and R_U allowed between the weighted fit and the peak search.
 const AGREEMENT: f64 = 0.005;
 
@@ -34,7 +41,7 @@ fn weighted_fit_agrees_with_the_peak_search_on_the_full_fce_sweep() {
     let hann = Estimator::WeightedLeastSquares {
         window: Window::Hann,
     };
-    let rows: Vec<(f64, Ratios, Ratios, Ratios, Ratios)> = SWEEP_FCE
+    let rows: Vec<Row> = SWEEP_FCE
         .par_iter()
         .map(|&f| {
             let r = cfg.cache.get(&light(&cfg, f)).unwrap();
@@ -46,8 +53,10 @@ fn weighted_fit_agrees_with_the_peak_search_on_the_full_fce_sweep() {
                 f,
                 fam(&Estimator::LeastSquares),
                 fam(&wls),
-                fam(&peak_estimator()),
+                fam(&Estimator::hann_peak_search(PEAK_HALF_WIDTH_HZ)),
                 fam(&hann),
+                padded_reference(&ea, fb, fc),
+                fam(&peak_estimator()),
             )
         })
         .collect();
@@ -56,7 +65,7 @@ fn weighted_fit_agrees_with_the_peak_search_on_the_full_fce_sweep() {
     println!(
         "f_ce N | R_L plain / weighted / peak | R_U plain / weighted / peak | weighted vs peak %"
     );
-    for (f, ls, w, pk, h) in &rows {
+    for (f, ls, w, pk, h, zp, wide) in &rows {
         let (dl, du) = (rel(w.r_l, pk.r_l), rel(w.r_u, pk.r_u));
         println!(
             "{f:>6} | {:.5} / {:.5} / {:.5} | {:.5} / {:.5} / {:.5} | R_L {:.3} R_U {:.3} (plain {:.3} {:.3})",
@@ -72,6 +81,20 @@ fn weighted_fit_agrees_with_the_peak_search_on_the_full_fce_sweep() {
             100.0 * rel(ls.r_u, pk.r_u),
         );
         println!(
+            "       zero-padded Hann reference R_L {:.5} R_U {:.5}: weighted off {:.3} % {:.3} %, \
+             plain off {:.3} % {:.3} %, peak ±0.5 Hz off {:.3} % {:.3} %; peak ±2 Hz R_L {:.5} R_U {:.5}",
+            zp.0,
+            zp.1,
+            100.0 * rel(w.r_l, zp.0),
+            100.0 * rel(w.r_u, zp.1),
+            100.0 * rel(ls.r_l, zp.0),
+            100.0 * rel(ls.r_u, zp.1),
+            100.0 * rel(pk.r_l, zp.0),
+            100.0 * rel(pk.r_u, zp.1),
+            wide.r_l,
+            wide.r_u,
+        );
+        println!(
             "       Hann-weighted vs peak %: R_L {:.3} R_U {:.3}",
             100.0 * rel(h.r_l, pk.r_l),
             100.0 * rel(h.r_u, pk.r_u)
@@ -85,6 +108,35 @@ fn weighted_fit_agrees_with_the_peak_search_on_the_full_fce_sweep() {
     }
     println!("worst weighted vs peak search: {:.3} %", 100.0 * worst);
     assert!(worst < AGREEMENT, "worst {:.3} %", 100.0 * worst);
+}
+
+/// An independent reading: the Hann amplitude spectrum of the decimated envelope zero-padded
+/// 32×, its largest value within ±0.3 Hz of each nominal line refined by a parabola through the
+/// three bins around it: (R_L, R_U).
+fn padded_reference(ea: &EnvelopeAnalysis, fb: f64, fc: f64) -> (f64, f64) {
+    let n = ea.envelope.len();
+    let spec = bearing_signal::amplitude_spectrum(
+        &ea.envelope,
+        ea.envelope_fs_hz,
+        &bearing_signal::SpectrumOptions {
+            window: Window::Hann,
+            n_fft: Some(32 * n),
+            remove_mean: true,
+        },
+    )
+    .unwrap();
+    let a = &spec.amplitude;
+    let read = |f: f64| {
+        let r = spec.bin_range(f - 0.3, f + 0.3);
+        let k = r.max_by(|&i, &j| a[i].total_cmp(&a[j])).unwrap();
+        let (y0, y1, y2) = (a[k - 1], a[k], a[k + 1]);
+        let d = 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2);
+        y1 - 0.25 * (y0 - y2) * d
+    };
+    (
+        read(fb - 2.0 * fc) / read(fb - fc),
+        read(fb + 2.0 * fc) / read(fb + fc),
+    )
 }
 
 /// Prints the envelope-spectrum peaks (local maxima above 1e-3 of the largest line in 5–800 Hz)

@@ -226,7 +226,9 @@ impl CaseRunner for SimRunner {
         let est = &self.analysis.estimator;
         let mut failed = false;
         let gap = match est {
-            Estimator::LeastSquares | Estimator::WeightedLeastSquares { .. } => est.resolution_limit_hz(env.len(), fs),
+            Estimator::LeastSquares | Estimator::WeightedLeastSquares { .. } => {
+                est.resolution_limit_hz(env.len(), fs)
+            }
             Estimator::PeakSearch { .. } => 0.0,
         };
         let main = [fc, fb, 2.0 * fb, fvc];
