@@ -4,13 +4,15 @@
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
+use bearing_diagnosis::{
+    BandChoice, BandPlan, DiagnosisOptions, FaultFamily, FaultKind, LineSource, Machine,
+};
 use bearing_signal::{
-    fast_kurtogram, Band, EnvelopeOptions, EnvelopeSpectrum, Estimator, KurtogramOptions,
-    LineEstimate, SpectrumAnalyzer,
+    same_line, Band, EnvelopeOptions, EnvelopeSpectrum, Estimator, LineEstimate, SpectrumAnalyzer,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::cli::{AnalyzeArgs, EstimatorChoice, Format};
+use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice};
 use crate::io::{self, format_f64};
 use crate::output;
 use crate::sweep::{context_without, runner_estimator_name as estimator_name};
@@ -43,6 +45,8 @@ pub struct BandReport {
     pub kurtogram_level: Option<f64>,
     /// Spectral kurtosis of the band (kurtogram only).
     pub kurtogram_kurtosis: Option<f64>,
+    /// Why this band (`bearing_diagnosis::select_band`).
+    pub reason: String,
 }
 
 /// One characteristic line in the envelope.
@@ -243,10 +247,6 @@ fn parse_lines(specs: &[String]) -> Result<Vec<Named>> {
     Ok(out)
 }
 
-fn same_line(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
-}
-
 fn resolve_freq(s: &str, lines: &[Named]) -> Result<f64> {
     if let Some(l) = lines.iter().find(|l| l.name.eq_ignore_ascii_case(s.trim())) {
         return Ok(l.hz);
@@ -344,11 +344,17 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     }
     // The lines to look for, the sideband families, and other known lines (cage and shaft
     // harmonics) that enter the resolution guard and the least-squares model.
-    let mut extras: Vec<f64> = Vec::new();
+    let mut machine = None;
     let (lines, families) = if let Some(g) = &args.bearing {
         let (_, geometry) = crate::geometry::load(g)?;
         let speed = args.speed.context("--bearing needs --speed RPM")?;
         let speeds = crate::geometry::speeds(args.rotating, speed)?;
+        machine = Some(Machine {
+            geometry,
+            speed_rpm: speed,
+            rotating: crate::geometry::race(args.rotating),
+            mains_hz: None,
+        });
         let lines: Vec<Named> = crate::geometry::lines(&geometry, &speeds)
             .into_iter()
             .map(|l| Named {
@@ -362,9 +368,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             name: "SHAFT".into(),
             hz: shaft,
         });
-        let ftf = geometry.frequencies(&speeds).cage_hz;
-        extras.extend([2.0 * ftf, 3.0 * ftf, 4.0 * ftf, shaft, 2.0 * shaft]);
-        extras.retain(|&f| f > 0.0 && f < 0.5 * fs);
         let fam = if args.sidebands.is_empty() {
             vec![
                 "BSF1:FTF".to_owned(),
@@ -390,7 +393,8 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             );
         }
     }
-    let report = analyze(args, fs, x, &name, &lines, &families, &extras)?;
+    let xc = preprocess(args, x)?;
+    let report = analyze(args, fs, &xc, x, &name, &lines, &families, machine.as_ref())?;
     let text = match args.format {
         Format::Table => table_text(&report),
         Format::Ron => output::ron_pretty(&report)?,
@@ -398,7 +402,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         Format::Csv => csv_text(&report),
     };
     if let Some(p) = &args.plot {
-        let es = report_spectrum(fs, x, &report)?;
+        let es = report_spectrum(fs, &xc, &report)?;
         let svg = crate::plot::envelope_svg(&report, &es, &lines, args.plot_max)?;
         io::write_atomic(p, svg.as_bytes())?;
     }
@@ -421,76 +425,140 @@ fn families_of(specs: &[String], lines: &[Named]) -> Result<Vec<(String, f64, f6
         .collect()
 }
 
-fn centred(x: &[f64]) -> Vec<f64> {
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    x.iter().map(|v| v - mean).collect()
+/// The record demodulated: mean removed, pre-whitened when asked (`bearing_diagnosis::preprocess`).
+fn preprocess(args: &AnalyzeArgs, x: &[f64]) -> Result<Vec<f64>> {
+    let prewhiten = match args.prewhiten {
+        PrewhitenChoice::Cepstrum => bearing_diagnosis::Prewhiten::Cepstrum,
+        PrewhitenChoice::None => bearing_diagnosis::Prewhiten::None,
+    };
+    bearing_diagnosis::preprocess(x, prewhiten, &mut SpectrumAnalyzer::new())
+        .context("pre-processing")
 }
 
-fn report_spectrum(fs: f64, x: &[f64], r: &AnalyzeReport) -> Result<EnvelopeSpectrum> {
+/// The families `select_band` sizes its bands by: the bearing's fault families, or for `--lines`
+/// each line and each sideband family (only their frequencies matter to the band width).
+fn band_families(
+    machine: Option<&Machine>,
+    lines: &[Named],
+    families: &[(String, f64, f64)],
+) -> Result<Vec<FaultFamily>> {
+    if let Some(m) = machine {
+        return Ok(m.fault_families()?.to_vec());
+    }
+    let fam = |fundamental_hz, modulation_hz| FaultFamily {
+        fault: FaultKind::OuterRace,
+        fundamental_hz,
+        modulation_hz,
+    };
+    Ok(lines
+        .iter()
+        .map(|l| fam(l.hz, None))
+        .chain(families.iter().map(|(_, c, sp)| fam(*c, Some(*sp))))
+        .collect())
+}
+
+/// The demodulation band from `bearing_diagnosis::select_band` on the demodulated record: the
+/// restricted fast kurtogram by default (as `bearing diagnose`), or `--band`.
+fn demodulation_band(
+    args: &AnalyzeArgs,
+    fs: f64,
+    xc: &[f64],
+    families: &[FaultFamily],
+) -> Result<BandReport> {
+    let band = match &args.band {
+        None => BandChoice::Kurtogram,
+        Some(b) => {
+            let b = parse_band(b, fs)?;
+            BandChoice::Fixed {
+                low_hz: b.low_hz,
+                high_hz: b.high_hz,
+            }
+        }
+    };
+    let options = DiagnosisOptions {
+        band,
+        ..DiagnosisOptions::default()
+    };
+    let r =
+        bearing_diagnosis::select_band(xc, fs, families, &options).context("demodulation band")?;
+    let chosen_by = match &args.band {
+        Some(b) if b.trim().eq_ignore_ascii_case("full") => "--band full".to_owned(),
+        Some(_) => "--band".to_owned(),
+        None => r.chosen_by,
+    };
+    Ok(BandReport {
+        low_hz: r.low_hz,
+        high_hz: r.high_hz,
+        chosen_by,
+        kurtogram_level: r.level,
+        kurtogram_kurtosis: r.kurtosis,
+        reason: r.reason,
+    })
+}
+
+/// Known non-target lines up to 1.5 × the highest line analysed: with a bearing, the lines of
+/// `bearing_diagnosis::known_lines` that limit a fault band in `bearing_diagnosis::fault_bands`
+/// (every shaft harmonic, every harmonic of the fault families and the cage harmonics; not the
+/// families' sidebands, which are only there when that fault is); with `--lines`, none.
+fn context_lines(
+    machine: Option<&Machine>,
+    families: &[FaultFamily],
+    top_hz: f64,
+    fs: f64,
+    resolution_hz: f64,
+    bin_hz: f64,
+) -> Vec<f64> {
+    let Some(m) = machine else {
+        return Vec::new();
+    };
+    let d = DiagnosisOptions::default();
+    let plan = BandPlan {
+        harmonics: d.harmonics,
+        sidebands: d.sidebands,
+        slip: d.slip,
+        resolution_hz,
+        bin_hz,
+        shaft_hz: m.shaft_hz(),
+        mains_hz: m.mains_hz,
+    };
+    bearing_diagnosis::known_lines(families, &plan, (1.5 * top_hz).min(0.5 * fs))
+        .into_iter()
+        .filter(|l| !matches!(l.source, LineSource::Fault { sideband, .. } if sideband != 0))
+        .map(|l| l.hz)
+        .filter(|&f| f > 0.0 && f < 0.5 * fs)
+        .collect()
+}
+
+fn report_spectrum(fs: f64, xc: &[f64], r: &AnalyzeReport) -> Result<EnvelopeSpectrum> {
     let band = Band::new(r.band.low_hz, r.band.high_hz)?;
     let opts = EnvelopeOptions {
         band: Some(band),
         ..EnvelopeOptions::default()
     };
-    Ok(SpectrumAnalyzer::new().envelope_spectrum(&centred(x), fs, &opts)?)
+    Ok(SpectrumAnalyzer::new().envelope_spectrum(xc, fs, &opts)?)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn analyze(
     args: &AnalyzeArgs,
     fs: f64,
+    xc: &[f64],
     x: &[f64],
     column: &str,
     lines: &[Named],
     families: &[(String, f64, f64)],
-    extras: &[f64],
+    machine: Option<&Machine>,
 ) -> Result<AnalyzeReport> {
     let st = bearing_signal::statistics(x).context("statistics")?;
     let n = x.len();
-    let xc = centred(x);
-    // Demodulation band.
-    let band = match &args.band {
-        Some(b) => BandReport {
-            low_hz: parse_band(b, fs)?.low_hz,
-            high_hz: parse_band(b, fs)?.high_hz,
-            chosen_by: if b.trim().eq_ignore_ascii_case("full") {
-                "--band full".into()
-            } else {
-                "--band".into()
-            },
-            kurtogram_level: None,
-            kurtogram_kurtosis: None,
-        },
-        None => {
-            let max_allowed = (n as f64).log2().floor() as usize - 7;
-            let level = max_allowed.min(7);
-            if level >= 1 {
-                let kg = fast_kurtogram(&xc, fs, &KurtogramOptions::new(level))
-                    .context("fast kurtogram")?;
-                let b = kg.best.band();
-                BandReport {
-                    low_hz: b.low_hz.max(0.0),
-                    high_hz: b.high_hz.min(0.5 * fs),
-                    chosen_by: "kurtogram".into(),
-                    kurtogram_level: Some(kg.best.level),
-                    kurtogram_kurtosis: Some(kg.best.kurtosis),
-                }
-            } else {
-                BandReport {
-                    low_hz: 0.0,
-                    high_hz: 0.5 * fs,
-                    chosen_by: "full band".into(),
-                    kurtogram_level: None,
-                    kurtogram_kurtosis: None,
-                }
-            }
-        }
-    };
+    let fault_families = band_families(machine, lines, families)?;
+    let band = demodulation_band(args, fs, xc, &fault_families)?;
     let b = Band::new(band.low_hz, band.high_hz)?;
     let mut analyzer = SpectrumAnalyzer::new();
-    let env = analyzer.envelope(&xc, fs, Some(&b)).context("envelope")?;
+    let env = analyzer.envelope(xc, fs, Some(&b)).context("envelope")?;
     let es = analyzer
         .envelope_spectrum(
-            &xc,
+            xc,
             fs,
             &EnvelopeOptions {
                 band: Some(b),
@@ -510,8 +578,21 @@ fn analyze(
     // harmonics; a sideband family against every known line (also all families' members). A
     // peak search window never reaches past half the distance to the nearest other known line;
     // the least-squares model includes the known lines the record can separate.
+    let top_hz = uniq
+        .iter()
+        .copied()
+        .chain(families.iter().map(|(_, c, sp)| c + 2.0 * sp))
+        .fold(0.0, f64::max);
+    let extras = context_lines(
+        machine,
+        &fault_families,
+        top_hz,
+        fs,
+        resolution,
+        es.spectrum.axis.bin_width_hz(),
+    );
     let mut line_set: Vec<f64> = uniq.clone();
-    for &f in extras {
+    for &f in &extras {
         if !line_set.iter().any(|&u| same_line(u, f)) {
             line_set.push(f);
         }

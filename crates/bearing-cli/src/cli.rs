@@ -122,7 +122,9 @@ pub enum EstimatorChoice {
   bearing analyze sim.npy --fs 1e6 --column 1 --lines fb=142.506,fc=36.058 --band 2000:20000
   bearing analyze rec.csv --fs 48000 --column ax --format json --plot env.svg
 
-Without --band the demodulation band is chosen by the fast kurtogram. Line amplitudes are read
+Without --band the demodulation band is chosen as `bearing diagnose` chooses it: the fast kurtogram
+among the bands at least 3x the highest fault line with its sidebands wide, away from DC and
+Nyquist (bearing_diagnosis::select_band). Line amplitudes are read
 from the envelope spectrum; each line reports its peak-to-median ratio and whether a neighbouring
 line lies within the spectral resolution (such a line is flagged, not trusted).")]
 pub struct AnalyzeArgs {
@@ -172,6 +174,10 @@ pub struct AnalyzeArgs {
     /// Slip tolerance of the peak search, as a fraction of each line's frequency.
     #[arg(long, default_value = "0.02")]
     pub slip: f64,
+    /// Pre-processing before demodulation: none (default: amplitudes stay in the units of the
+    /// signal) or cepstrum pre-whitening (as `bearing diagnose`; removes discrete shaft lines).
+    #[arg(long, value_enum, default_value = "none")]
+    pub prewhiten: PrewhitenChoice,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,

@@ -66,7 +66,7 @@ pub use kurtogram::{
     fast_kurtogram, kurtogram_levels, Kurtogram, KurtogramBand, KurtogramOptions, SpectralKurtosis,
 };
 pub use lines::{
-    estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines,
+    estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines, same_line,
     weighted_least_squares_lines, Estimator, LineEstimate, LineFit, LEAST_SQUARES_MIN_CYCLES,
 };
 pub use prewhiten::cepstrum_prewhiten;

@@ -229,7 +229,10 @@ fn check_lines(
     Ok(())
 }
 
-fn same_line(a: f64, b: f64) -> bool {
+/// Whether two frequencies are the same line (equal within 1e-9 relative, 1e-9 Hz absolute
+/// below 1 Hz): the one test of "same line" of the workspace (e.g. FVC = BPFO with the outer race
+/// fixed).
+pub fn same_line(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
 }
 

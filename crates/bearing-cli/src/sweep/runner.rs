@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use bearing_signal::{Band, Estimator, SpectrumAnalyzer};
+use bearing_signal::{same_line, Band, Estimator, SpectrumAnalyzer};
 use serde::{Deserialize, Serialize};
 
 use super::grid::{Case, SweepFile};
@@ -104,10 +104,6 @@ impl SimRunner {
     pub fn signal_channel_count(&self) -> usize {
         self.signal_channels.len()
     }
-}
-
-fn same_line(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
 }
 
 /// `context` without the lines that lie within `min_gap_hz` of one of `lines` or of a context
