@@ -241,3 +241,31 @@ fn bad_input_gives_one_clear_error() {
     one_error(&with(&["--band", "3000"]), "LO:HI");
     one_error(&with(&["--mains", "0"]), "--mains");
 }
+
+#[test]
+fn analyze_chooses_the_band_diagnose_chooses() {
+    // Same chain, same defaults: with the same pre-whitening, `analyze` demodulates in the band
+    // `diagnose` reports; without it (analyze's default) the band is chosen on the raw record.
+    let rec = excerpt("cwru_105_ir007_12k_de.npy");
+    let d = json_of(&rec, "12000", "1797");
+    let mut args = diagnose_args(&rec, "12000", "1797");
+    args[0] = "analyze";
+    args.extend(["--format", "json", "--prewhiten", "cepstrum"]);
+    let a: Value = serde_json::from_str(&ok(&args)).unwrap();
+    for edge in ["low_hz", "high_hz"] {
+        assert_eq!(a["band"][edge], d["band"][edge], "{edge}");
+    }
+    assert_eq!(a["band"]["chosen_by"], "kurtogram");
+    assert_eq!(a["band"]["kurtogram_level"], d["band"]["level"]);
+    // BPFI in the envelope of that band sits where diagnose measured it (same spectrum, peak
+    // search against the same known lines).
+    let bpfi = a["lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "BPFI")
+        .unwrap();
+    let m = verdict(&d, "inner_race")["measured_hz"].as_f64().unwrap();
+    let f = bpfi["measured_hz"].as_f64().unwrap();
+    assert!((f - m).abs() < 0.75, "analyze {f} Hz vs diagnose {m} Hz");
+}
