@@ -290,7 +290,7 @@ pub struct FreqsArgs {
   bearing sweep crates/bearing-cli/tests/data/sweep_example.ron -o out
   bearing sweep sweep.ron -o out --shard 0/3      # cases 0, 3, 6, ... (0-based K)
   bearing sweep merge out                          # join out/results.shard-*-of-3.csv
-  sbatch --array=0-15 --wrap 'bearing sweep sweep.ron -o out'   # K/N from SLURM_ARRAY_*
+  sbatch --array=0-15 examples/slurm/sweep.sbatch sweep.ron out   # K/N from SLURM_ARRAY_*
 
 A rerun with the same output directory skips every case already in OUT/cases/; a killed sweep
 loses at most the cases that were running. Cases are numbered in grid order, the first
@@ -306,8 +306,8 @@ pub struct SweepArgs {
     /// Output directory (default: `output` of the sweep file, relative to that file).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Run only cases i with i % N == K (K is 0-based). Default: SLURM_ARRAY_TASK_ID minus
-    /// SLURM_ARRAY_TASK_MIN over SLURM_ARRAY_TASK_COUNT when those are set, else 0/1.
+    /// Run only cases i with i % N == K (K is 0-based). Default in a Slurm job array A-B[:S]:
+    /// K = (SLURM_ARRAY_TASK_ID − MIN) / STEP, N = SLURM_ARRAY_TASK_COUNT; else 0/1.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// Worker threads (default: all cores). Results do not depend on it.

@@ -25,6 +25,7 @@ mod grid;
 mod lock;
 mod merge;
 mod runner;
+mod slurm;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -100,40 +101,15 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// `--shard K/N`, else SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN over
-    /// SLURM_ARRAY_TASK_COUNT, else 0/1.
+    /// `--shard K/N`, else (SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP
+    /// over SLURM_ARRAY_TASK_COUNT (rules in `sweep/slurm.rs`), else 0/1.
     pub fn resolve(arg: Option<&str>) -> Result<Shard> {
         if let Some(s) = arg {
             return Self::parse(s).with_context(|| format!("invalid --shard {s:?}"));
         }
         let env = |k: &str| std::env::var(k).ok().filter(|v| !v.trim().is_empty());
-        if let Some(id) = env("SLURM_ARRAY_TASK_ID") {
-            let num = |k: &str, v: &str| -> Result<usize> {
-                v.trim()
-                    .parse::<usize>()
-                    .with_context(|| format!("{k}={v:?} is not a non-negative integer"))
-            };
-            let id = num("SLURM_ARRAY_TASK_ID", &id)?;
-            let min = match env("SLURM_ARRAY_TASK_MIN") {
-                Some(v) => num("SLURM_ARRAY_TASK_MIN", &v)?,
-                None => 0,
-            };
-            let count = match (env("SLURM_ARRAY_TASK_COUNT"), env("SLURM_ARRAY_TASK_MAX")) {
-                (Some(c), _) => num("SLURM_ARRAY_TASK_COUNT", &c)?,
-                (None, Some(max)) => num("SLURM_ARRAY_TASK_MAX", &max)? + 1 - min,
-                (None, None) => bail!(
-                    "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor \
-                     SLURM_ARRAY_TASK_MAX is; pass --shard K/N"
-                ),
-            };
-            let index = id.checked_sub(min).with_context(|| {
-                format!("SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}")
-            })?;
-            let shard = Shard { index, count };
-            shard.check().context(
-                "from the SLURM_ARRAY_TASK_* variables (the array must be contiguous, step 1)",
-            )?;
-            tracing::info!(index, count, "shard from SLURM_ARRAY_TASK_*");
+        if let Some(shard) = slurm::shard_from_env(env)? {
+            tracing::info!(shard.index, shard.count, "shard from SLURM_ARRAY_TASK_*");
             return Ok(shard);
         }
         Ok(Shard { index: 0, count: 1 })
