@@ -1,13 +1,25 @@
-//! `--plot`: the envelope spectrum as SVG with the characteristic lines marked.
+//! `--plot`: the envelope spectrum as an SVG figure of the project's one plotting layer
+//! ([`bearing_validation::plot`]), in the style of the report's figures: log amplitude, every
+//! characteristic line and its second harmonic dashed and labelled (lines at one frequency share
+//! a label, "BPFO = FVC"), the sideband families dotted, a legend below the plot, and an x axis
+//! that reaches past the highest marked line.
 
-use anyhow::{anyhow, Result};
+use anyhow::{bail, Result};
 use bearing_signal::EnvelopeSpectrum;
-use plotters::prelude::*;
+use bearing_validation::plot::{spectrum, Figure, VLine};
 
 use crate::analyze::AnalyzeReport;
 
-/// Renders the envelope spectrum up to `max_hz` (default: 1.3 × the highest line, at least
-/// 50 Hz) with a dashed vertical line and label per characteristic line.
+/// Sideband orders drawn per family (the orders `bearing analyze` reads: k = 1, 2).
+const SIDEBAND_ORDERS: u32 = 2;
+/// Default upper end of the plot: this fraction above the highest marked line.
+const X_MARGIN: f64 = 0.1;
+/// The default upper end is at least this (Hz).
+const MIN_PLOT_HZ: f64 = 50.0;
+
+/// Renders the envelope spectrum up to `max_hz` (default: 10 % above the highest marked line,
+/// at least 50 Hz, at most Nyquist) with the characteristic lines, their second harmonics and
+/// the report's sideband families marked.
 pub fn envelope_svg(
     report: &AnalyzeReport,
     es: &EnvelopeSpectrum,
@@ -15,79 +27,54 @@ pub fn envelope_svg(
     max_hz: Option<f64>,
 ) -> Result<String> {
     let nyq = 0.5 * es.spectrum.axis.sample_rate_hz;
-    let top_line = lines.iter().map(LineLike::hz).fold(0.0, f64::max);
-    let f_max = max_hz.unwrap_or((1.3 * top_line).max(50.0)).min(nyq);
-    if !(f_max.is_finite() && f_max > 0.0) {
-        return Err(anyhow!("--plot-max must be a positive frequency"));
-    }
-    let df = es.spectrum.axis.bin_width_hz();
-    let pts: Vec<(f64, f64)> = es
-        .spectrum
-        .amplitude
+    let mut marks: Vec<VLine> = lines
         .iter()
-        .enumerate()
-        .map(|(i, &a)| (i as f64 * df, a))
-        .filter(|(f, _)| *f <= f_max)
+        .map(|l| VLine::new(l.hz(), l.label()))
         .collect();
-    let y_max = pts
-        .iter()
-        .skip(1)
-        .map(|p| p.1)
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE)
-        * 1.15;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1000, 500)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
-        let caption = format!(
-            "envelope spectrum of {} [{}], band {:.0}-{:.0} Hz ({})",
-            report.signal,
-            report.column,
-            report.band.low_hz,
-            report.band.high_hz,
-            report.band.chosen_by
-        );
-        let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..f_max, 0.0..y_max)
-            .map_err(|e| anyhow!("plot: {e}"))?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency (Hz)")
-            .y_desc("envelope amplitude (units of the signal)")
-            .draw()
-            .map_err(|e| anyhow!("plot: {e}"))?;
-        chart
-            .draw_series(LineSeries::new(pts, &BLUE))
-            .map_err(|e| anyhow!("plot: {e}"))?;
-        for l in lines {
-            let f = l.hz();
-            if f > f_max {
-                continue;
-            }
-            chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(f, 0.0), (f, y_max * 0.92)],
-                    4,
-                    4,
-                    RED.stroke_width(1),
-                ))
-                .map_err(|e| anyhow!("plot: {e}"))?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    l.label(),
-                    (f, y_max * 0.97),
-                    ("sans-serif", 12).into_font().color(&RED),
-                )))
-                .map_err(|e| anyhow!("plot: {e}"))?;
-        }
-        root.present().map_err(|e| anyhow!("plot: {e}"))?;
+    marks.extend(
+        lines
+            .iter()
+            .filter(|l| 2.0 * l.hz() < nyq)
+            .map(|l| VLine::new(2.0 * l.hz(), format!("2×{}", l.label()))),
+    );
+    let mut legend = Vec::new();
+    for (i, sb) in report.sidebands.iter().enumerate() {
+        // Nine series colours besides the spectrum's.
+        let family = (i % 9) as u8;
+        marks.extend(spectrum::sideband_marks(
+            sb.carrier_hz,
+            sb.spacing_hz,
+            SIDEBAND_ORDERS,
+            family,
+        ));
+        legend.push(spectrum::sideband_legend(&sb.name, SIDEBAND_ORDERS, family));
     }
-    Ok(svg)
+    let f_max = max_hz
+        .unwrap_or_else(|| spectrum::covering_max_hz(&marks, X_MARGIN, MIN_PLOT_HZ, nyq))
+        .min(nyq);
+    if !(f_max.is_finite() && f_max > 0.0) {
+        bail!("--plot-max must be a positive frequency");
+    }
+    let mut chart = spectrum::spectrum_chart(
+        es.spectrum.axis.bin_width_hz(),
+        &es.spectrum.amplitude,
+        f_max,
+        "envelope spectrum (Hann)",
+        &spectrum::envelope_y_label("units of the signal"),
+    )
+    .with_vlines(marks);
+    for (style, text) in legend {
+        chart = chart.with_mark_legend(style, text);
+    }
+    let caption = format!(
+        "Envelope spectrum of {} [{}], band {:.0}–{:.0} Hz ({})",
+        report.signal,
+        report.column,
+        report.band.low_hz,
+        report.band.high_hz,
+        report.band.chosen_by
+    );
+    Ok(Figure::line("envelope", caption, chart).to_svg()?)
 }
 
 /// A frequency with a label.

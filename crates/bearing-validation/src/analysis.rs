@@ -263,15 +263,14 @@ pub fn envelope_chart(
     vlines: Vec<VLine>,
     name: &str,
 ) -> LineChart {
-    let df = ea.spectrum.axis.bin_width_hz();
-    let n = ((max_hz / df) as usize + 1).min(ea.spectrum.amplitude.len());
-    let f: Vec<f64> = (0..n).map(|k| k as f64 * df).collect();
-    let a = ea.spectrum.amplitude[..n].to_vec();
-    LineChart::new("frequency (Hz)", "envelope amplitude (m/s²)")
-        .with(Series::line(name, f, a))
-        .with_vlines(vlines)
-        .log_y(true)
-        .x_range(0.0, max_hz)
+    crate::plot::spectrum::spectrum_chart(
+        ea.spectrum.axis.bin_width_hz(),
+        &ea.spectrum.amplitude,
+        max_hz,
+        name,
+        &crate::plot::spectrum::envelope_y_label("m/s²"),
+    )
+    .with_vlines(vlines)
 }
 
 /// Waveform chart of the first `window_s` seconds of `x`.

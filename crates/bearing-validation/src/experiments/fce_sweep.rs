@@ -157,34 +157,51 @@ impl Experiment for Fig33_34 {
             let sgn = if lower { "−" } else { "+" };
             let lsq: Vec<f64> = res.iter().map(|r| pick(&r.lsq)).collect();
             let pk: Vec<f64> = res.iter().map(|r| pick(&r.peak)).collect();
-            out.figures.push(Figure::line(
-                format!("fig{fig}_ratio_{side}"),
-                format!("Fig. {fig} — {sym} = A(f_b{sgn}2f_c)/A(f_b{sgn}f_c) vs f_ce"),
-                LineChart::new(
-                    "out-of-balance amplitude f_ce (N, log scale)",
-                    format!("{sym} (-)"),
-                )
+            // As in the paper's Figs. 33/34: the two sidebands and their ratio in one figure,
+            // here as two panels over a shared f_ce axis; one colour per quantity (the paper
+            // draws the sidebands blue and the ratio red).
+            let x_label = "out-of-balance amplitude f_ce (N, log scale)";
+            let amplitudes = LineChart::new(x_label, "envelope line amplitude (m/s²)")
                 .log_x(true)
-                .with(Series::line_markers(
-                    "least squares",
-                    x.clone(),
-                    lsq.clone(),
-                ))
-                .with(Series::line_markers(
-                    "peak search ±2 Hz",
-                    x.clone(),
-                    pk.clone(),
-                ))
-                .log_y(true),
-            ));
-            out.figures.push(Figure::line(
-                format!("fig{fig}_amplitudes_{side}"),
-                format!("Fig. {fig} (amplitudes) — sidebands f_b{sgn}f_c and f_b{sgn}2f_c vs f_ce (least squares)"),
-                LineChart::new("out-of-balance amplitude f_ce (N, log scale)", "envelope line amplitude (m/s²)")
-                    .log_x(true)
-                    .with(Series::line_markers(format!("A(f_b{sgn}f_c)"), x.clone(), res.iter().map(|r| amp(&r.lsq, 0)).collect()))
-                    .with(Series::line_markers(format!("A(f_b{sgn}2f_c)"), x.clone(), res.iter().map(|r| amp(&r.lsq, 1)).collect()))
-                    .log_y(true),
+                .log_y(true)
+                .with(
+                    Series::line_markers(
+                        format!("A(f_b{sgn}f_c), least squares"),
+                        x.clone(),
+                        res.iter().map(|r| amp(&r.lsq, 0)).collect(),
+                    )
+                    .colour(0),
+                )
+                .with(
+                    Series::line_markers(
+                        format!("A(f_b{sgn}2f_c), least squares"),
+                        x.clone(),
+                        res.iter().map(|r| amp(&r.lsq, 1)).collect(),
+                    )
+                    .colour(7),
+                );
+            let ratio = LineChart::new(x_label, format!("{sym} (-)"))
+                .log_x(true)
+                .log_y(true)
+                .with(
+                    Series::line_markers(format!("{sym}, least squares"), x.clone(), lsq.clone())
+                        .colour(1),
+                )
+                .with(
+                    Series::line_markers(
+                        format!("{sym}, peak search ±2 Hz"),
+                        x.clone(),
+                        pk.clone(),
+                    )
+                    .colour(3),
+                );
+            out.figures.push(Figure::panels(
+                format!("fig{fig}_{side}_sidebands"),
+                format!(
+                    "Fig. {fig} — {side} sidebands around 1× f_b vs f_ce: A(f_b{sgn}f_c) and \
+                     A(f_b{sgn}2f_c) (top), {sym} = A(f_b{sgn}2f_c)/A(f_b{sgn}f_c) (bottom)"
+                ),
+                vec![amplitudes, ratio],
             ));
             let rho = spearman(&x, &lsq).unwrap_or(f64::NAN);
             let (up, down) = monotonicity(&lsq);

@@ -111,12 +111,16 @@ impl Experiment for Fig12_15 {
                 ]
             };
             let mut chart = LineChart::new("ξ (-)", "envelope line amplitude (m/s²)").log_y(true);
+            // No ξ between −0.08 and +0.08 is simulated: the lines break there (steps are 0.01).
             for (k, n) in names.iter().enumerate() {
-                chart = chart.with(Series::line_markers(
-                    *n,
-                    x.clone(),
-                    pts.iter().map(|p| pattern(p)[k]).collect(),
-                ));
+                chart = chart.with(
+                    Series::line_markers(
+                        *n,
+                        x.clone(),
+                        pts.iter().map(|p| pattern(p)[k]).collect(),
+                    )
+                    .max_gap(0.5 * XI),
+                );
             }
             out.figures.push(Figure::line(
                 format!("{fig_sb}_sidebands_fce{f_ce}"),

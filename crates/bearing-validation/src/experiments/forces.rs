@@ -281,6 +281,8 @@ impl Experiment for Fig16_21 {
                     y,
                     z,
                     log_z: true,
+                    y_ticks: Vec::new(),
+                    highlight: None,
                 },
             ));
             let maxes: Vec<f64> = sweep.iter().map(|r| peak_stats(r, j).max_n).collect();
@@ -479,6 +481,8 @@ impl Experiment for Fig22_26 {
                 y: (0..ANGLE_BINS).map(|b| (b as f64 + 0.5) * bin).collect(),
                 z: (0..ANGLE_BINS).map(|b| sweep.iter().map(|s| s.occupancy[b]).collect()).collect(),
                 log_z: false,
+                y_ticks: Vec::new(),
+                highlight: None,
             },
         ));
         let swept: Vec<f64> = sweep.iter().map(|s| s.swept_extent_deg).collect();

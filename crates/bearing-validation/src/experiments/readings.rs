@@ -162,7 +162,7 @@ impl Experiment for Readings {
             "1× f_b sideband family amplitudes (log10, m/s²) vs θ₀ at f_ce = 100 N; rows: f_b−2f_c … f_b+2f_c",
             HeatMap {
                 x_label: "θ₀ (deg)".into(),
-                y_label: "line: −2, −1, 0, +1, +2 (k in f_b + k f_c)".into(),
+                y_label: "line f_b + k f_c".into(),
                 z_label: "amplitude (m/s², log)".into(),
                 x: th.clone(),
                 y: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
@@ -175,6 +175,12 @@ impl Experiment for Readings {
                     })
                     .collect(),
                 log_z: true,
+                y_ticks: names
+                    .iter()
+                    .enumerate()
+                    .map(|(k, n)| (k as f64 - 2.0, n.to_string()))
+                    .collect(),
+                highlight: None,
             },
         ));
         let _ = names;

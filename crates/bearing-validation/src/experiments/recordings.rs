@@ -11,9 +11,11 @@ use crate::claims::{Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{shared_data_dir, Config, Experiment, ExperimentOutput};
 use crate::golden::{DecimatedSpectrum, GoldenLine, GoldenSpectrum};
-use crate::plot::{Figure, HeatMap, LineChart, Series, VLine};
+use crate::plot::spectrum::spectrum_chart;
+use crate::plot::{Figure, HeatMap, VLine};
 use crate::table::Table;
-use bearing_diagnosis::{DiagnosisOptions, FaultKind, Status};
+use bearing_diagnosis::{BandReport, DiagnosisOptions, FaultKind, Status};
+use bearing_signal::Kurtogram;
 use std::path::{Path, PathBuf};
 
 /// Measured recordings.
@@ -64,6 +66,50 @@ fn not_evaluated(reason: &str) -> Vec<Claim> {
         .collect()
 }
 
+/// Level of a kurtogram row as printed on the axis: 0, 1, 1.6, 2, 2.6, …
+fn level_txt(l: f64) -> String {
+    let t = format!("{l:.1}");
+    t.strip_suffix(".0").map(str::to_string).unwrap_or(t)
+}
+
+/// The kurtogram as a heat map: one row per level, labelled by its level at the row centre, the
+/// chosen band outlined, and the caption saying which cells were not eligible.
+fn kurtogram_figure(id: &str, kg: &Kurtogram, band: &BandReport) -> Figure {
+    let m = kg.matrix();
+    let cols = m.first().map(|r| r.len()).unwrap_or(0);
+    let cw = kg.sample_rate_hz / 2.0 / cols.max(1) as f64;
+    let level = band.level.unwrap_or(f64::NAN);
+    let row = kg.levels.iter().position(|&l| (l - level).abs() < 1e-9);
+    Figure::heat(
+        format!("{id}_kurtogram"),
+        format!(
+            "{id}: fast kurtogram of the pre-whitened record; chosen band {:.0}–{:.0} Hz, level {} \
+             (outlined); levels < 1, the lowest and highest band of each level and bands narrower \
+             than {:.0} Hz not eligible",
+            band.low_hz,
+            band.high_hz,
+            level_txt(level),
+            band.min_bandwidth_hz
+        ),
+        HeatMap {
+            x_label: "frequency (Hz)".into(),
+            y_label: "level (bandwidth fs / 2^(level+1))".into(),
+            z_label: "spectral kurtosis (-)".into(),
+            x: (0..cols).map(|c| (c as f64 + 0.5) * cw).collect(),
+            y: (0..m.len()).map(|r| r as f64).collect(),
+            z: m,
+            log_z: false,
+            y_ticks: kg
+                .levels
+                .iter()
+                .enumerate()
+                .map(|(r, &l)| (r as f64, level_txt(l)))
+                .collect(),
+            highlight: row.map(|r| [band.low_hz, band.high_hz, r as f64 - 0.5, r as f64 + 0.5]),
+        },
+    )
+}
+
 /// The figures and golden spectrum of one diagnosed record.
 fn record_figures(r: &BenchmarkRecord) -> RecordResult {
     let d = &r.diagnosis;
@@ -72,8 +118,6 @@ fn record_figures(r: &BenchmarkRecord) -> RecordResult {
     let f = &d.frequencies;
     let fmax = 3.3 * f.bpfi_hz.max(f.ball_spin_twice_hz);
     let df = spec.axis.bin_width_hz();
-    let n = ((fmax / df) as usize).min(spec.amplitude.len());
-    let fr: Vec<f64> = (0..n).map(|k| k as f64 * df).collect();
     let mut marks = vec![
         VLine::new(e.shaft_speed_rpm / 60.0, "f_r"),
         VLine::new(f.cage_hz, "FTF"),
@@ -109,43 +153,17 @@ fn record_figures(r: &BenchmarkRecord) -> RecordResult {
             "{} ({:?}, {} rpm): squared envelope spectrum, band {:.0}–{:.0} Hz — {called}",
             e.id, e.fault, e.shaft_speed_rpm, d.band.low_hz, d.band.high_hz
         ),
-        LineChart::new(
-            "frequency (Hz)",
+        spectrum_chart(
+            df,
+            &spec.amplitude,
+            fmax,
+            "squared envelope spectrum (Hann)",
             "squared envelope of the pre-whitened signal (-)",
         )
-        .with(Series::line(
-            "squared envelope spectrum (Hann)",
-            fr,
-            spec.amplitude[..n].to_vec(),
-        ))
-        .with_vlines(marks)
-        .log_y(true)
-        .x_range(0.0, fmax),
+        .with_vlines(marks),
     )];
     if let Some(kg) = &d.kurtogram {
-        let m = kg.matrix();
-        let cols = m.first().map(|r| r.len()).unwrap_or(0);
-        let cw = e.sample_rate_hz / 2.0 / cols.max(1) as f64;
-        figures.push(Figure::heat(
-            format!("{}_kurtogram", e.id),
-            format!(
-                "{}: fast kurtogram of the pre-whitened record; chosen band {:.0}–{:.0} Hz (level {:.2}; levels < 1, the lowest and highest band of each level and bands narrower than {:.0} Hz not eligible)",
-                e.id,
-                d.band.low_hz,
-                d.band.high_hz,
-                d.band.level.unwrap_or(f64::NAN),
-                d.band.min_bandwidth_hz
-            ),
-            HeatMap {
-                x_label: "frequency (Hz)".into(),
-                y_label: "kurtogram row (levels 0, 1, 1.6, 2, …)".into(),
-                z_label: "spectral kurtosis (-)".into(),
-                x: (0..cols).map(|c| (c as f64 + 0.5) * cw).collect(),
-                y: (0..m.len()).map(|r| r as f64).collect(),
-                z: m,
-                log_z: false,
-            },
-        ));
+        figures.push(kurtogram_figure(&e.id, kg, &d.band));
     }
     let mut lines = vec![GoldenLine {
         label: "band centre".into(),
