@@ -290,9 +290,11 @@ impl<'c> Plan<'c> {
             .clone()
             .shrink((0, y0 + self.header_h()), (WIDTH, self.body_h));
         let (xr, yr) = (self.axes.xr, self.axes.yr);
+        // A panel without the x-axis title needs room for the tick labels only.
+        let x_area = if self.x_title { X_AREA } else { X_AREA - 18 };
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
-            .x_label_area_size(X_AREA)
+            .x_label_area_size(x_area)
             .y_label_area_size(Y_AREA)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
             .map_err(draw_err)?;
