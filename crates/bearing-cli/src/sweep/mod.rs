@@ -424,6 +424,22 @@ fn check_limits(
             ));
         }
         bytes = bytes.saturating_add(1024);
+        // Each case holds its analysed record in memory (the analysis needs all of it).
+        let memory = crate::plan::signal_bytes(
+            cost.samples,
+            1 + runner.signal_channel_count() as u64,
+            false,
+        );
+        if memory > limits.max_bytes {
+            bail!(
+                "case {} ({}) would hold {} of record in memory, above the limit of {}; shorten \
+                 duration_s, lower output_rate_hz, or raise the limit with --max-bytes {memory}",
+                c.id,
+                c.describe(),
+                crate::plan::human_bytes(memory),
+                crate::plan::human_bytes(limits.max_bytes)
+            );
+        }
     }
     crate::plan::check(
         "this shard of the sweep",
