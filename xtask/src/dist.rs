@@ -77,6 +77,7 @@ mod tests {
                 "man/bearing.1",
                 "man/bearing-simulate.1",
                 "man/bearing-analyze.1",
+                "man/bearing-diagnose.1",
                 "man/bearing-freqs.1",
                 "man/bearing-sweep.1",
                 "man/bearing-sweep-merge.1",
@@ -89,6 +90,7 @@ mod tests {
             for needle in [
                 "simulate",
                 "analyze",
+                "diagnose",
                 "freqs",
                 "sweep",
                 "merge",
