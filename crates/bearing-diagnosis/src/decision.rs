@@ -432,7 +432,7 @@ fn finish(
         v.status = Status::Absent;
         let pmin = v.harmonics.iter().map(|h| h.line.p()).fold(1.0, f64::min);
         v.reason = format!(
-            "no harmonic above the noise ({} tested, smallest false-alarm probability {pmin:.2})",
+            "no harmonic above the noise ({} tested, smallest false-alarm probability {pmin:.1e})",
             c.testable
         );
     } else {
