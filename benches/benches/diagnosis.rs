@@ -5,37 +5,12 @@
 //!
 //! Run: `cargo bench -p bearing-benches --bench diagnosis -- --warm-up-time 1 --measurement-time 3`.
 //! Besides criterion's report, each case prints the median wall and thread-CPU time of 7 runs.
+use bearing_benches::diagnosis_record;
 use bearing_diagnosis::{diagnose, DiagnosisOptions, FaultKind, Machine, Status};
 use bearing_kinematics::Geometry;
 use criterion::{criterion_group, criterion_main, Criterion};
-use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
-
-/// 10 s of an outer-race fault of the CWRU 6205 at 1797 rpm: a 3 kHz resonance struck at BPFO
-/// (each impact up to ±0.5 % early or late, as slipping balls do) plus uniform noise.
-fn record(machine: &Machine, fs: f64) -> Vec<f64> {
-    let bpfo = machine.frequencies().expect("kinematics").bpfo_hz;
-    let n = (10.0 * fs) as usize;
-    let mut seed = 7u64;
-    let mut uniform = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    let mut x: Vec<f64> = (0..n).map(|_| 0.3 * uniform()).collect();
-    for k in 0..(10.0 * bpfo) as usize {
-        let t0 = (k as f64 + 0.01 * uniform()) / bpfo;
-        for i in (t0 * fs).ceil() as usize..((t0 + 0.008) * fs) as usize {
-            let dt = i as f64 / fs - t0;
-            if let Some(v) = x.get_mut(i) {
-                *v += (-dt * 800.0).exp() * (2.0 * PI * 3000.0 * dt).sin();
-            }
-        }
-    }
-    x
-}
 
 /// CPU time of the calling thread (user + system), s, from `/proc/thread-self/stat` (Linux,
 /// 100 Hz clock ticks: 10 ms resolution); `None` elsewhere.
@@ -55,7 +30,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn bench_rate(c: &mut Criterion, fs: f64, target_ms: f64) {
     let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
-    let x = record(&machine, fs);
+    let x = diagnosis_record(&machine, fs);
     let opts = DiagnosisOptions::default();
     let d = diagnose(&x, fs, &machine, &opts).expect("diagnosis");
     let outer = d.verdict(FaultKind::OuterRace).expect("outer-race verdict");

@@ -2,4 +2,7 @@
 //! problems.
 #![warn(missing_docs)]
 
+mod diagnosis_record;
 pub mod integrator_models;
+
+pub use diagnosis_record::diagnosis_record;

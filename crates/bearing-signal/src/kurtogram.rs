@@ -20,6 +20,7 @@
 //! **STFT spectral kurtosis** (Antoni 2006, MSSP 20, 282–307): `SK(f) = ⟨|X(t,f)|⁴⟩/⟨|X(t,f)|²⟩² − 2`
 //! over Hann-windowed segments (`− 3` at the real DC and Nyquist bins), 0 for Gaussian noise.
 
+use crate::decimating_fir::Polyphase;
 use crate::envelope::Band;
 use crate::error::{check_sample_rate, check_signal, Result, SignalError};
 use crate::spectrum::{FrequencyAxis, SpectrumAnalyzer};
@@ -177,38 +178,20 @@ impl Filters {
     }
 }
 
-/// Causal FIR filtering followed by keeping samples `phase, phase + step, …` (the Matlab
-/// `filter(h,1,x)(phase+1:step:end)`), computing only the kept outputs.
-fn fir_decimate(
-    x: &[Complex64],
-    h: &[Complex64],
-    step: usize,
-    phase: usize,
-    out: &mut Vec<Complex64>,
-) {
-    out.clear();
-    let n = x.len();
-    let l = h.len();
-    let mut p = phase;
-    // Start-up: fewer samples than taps.
-    while p < n && p + 1 < l {
-        let mut acc = Complex64::new(0.0, 0.0);
-        for (i, hi) in h[..=p].iter().enumerate() {
-            acc += hi * x[p - i];
+/// A node's band signal: the real record at the root, complex band signals below it.
+#[derive(Clone, Copy)]
+enum NodeSignal<'a> {
+    Real(&'a [f64]),
+    Complex(&'a [Complex64]),
+}
+
+impl NodeSignal<'_> {
+    /// Splits the signal into `poly` for decimation by `step`.
+    fn load_into(self, poly: &mut Polyphase, step: usize) {
+        match self {
+            NodeSignal::Real(x) => poly.load_real(x, step),
+            NodeSignal::Complex(x) => poly.load_complex(x, step),
         }
-        out.push(acc);
-        p += step;
-    }
-    // Steady state: y[p] = Σ_i h[i] x[p − i] over the window x[p+1−l ..= p].
-    while p < n {
-        let win = &x[p + 1 - l..=p];
-        let (mut re, mut im) = (0.0, 0.0);
-        for (hi, xi) in h.iter().zip(win.iter().rev()) {
-            re += hi.re * xi.re - hi.im * xi.im;
-            im += hi.re * xi.im + hi.im * xi.re;
-        }
-        out.push(Complex64::new(re, im));
-        p += step;
     }
 }
 
@@ -263,37 +246,46 @@ struct Tree<'a> {
     f: &'a Filters,
     max_level: usize,
     rows: Vec<Vec<f64>>,
+    /// The current node's signal in polyphase form (reloaded at every node).
+    poly: Polyphase,
+    /// Band-signal buffers not in use, reused from node to node (the depth-first walk holds at
+    /// most two per level), so the walk allocates O(levels) buffers instead of one per node.
+    spare: Vec<Vec<Complex64>>,
 }
 
 impl Tree<'_> {
     /// Visits a node at integer `depth`, band `band`, with its full (untrimmed) signal `s`.
-    fn visit(&mut self, s: &[Complex64], depth: usize, band: usize) {
+    fn visit(&mut self, s: NodeSignal<'_>, depth: usize, band: usize) {
+        if depth >= self.max_level {
+            return;
+        }
         let f = self.f;
-        let mut buf = Vec::with_capacity(s.len() / 2 + 1);
+        let mut buf = self.spare.pop().unwrap_or_default();
         if depth + 2 <= self.max_level {
             let row = 2 * depth + 2;
+            s.load_into(&mut self.poly, 3);
             for (i, h) in f.h3.iter().enumerate() {
-                fir_decimate(s, h, 3, 2, &mut buf);
+                self.poly.filter_decimate(h, 2, &mut buf);
                 self.rows[row][3 * band + i] = complex_kurtosis(&buf, h.len() - 1);
             }
         }
-        if depth < self.max_level {
-            let child_row = row_of_integer_level(depth + 1);
-            fir_decimate(s, &f.h, 2, 1, &mut buf);
-            self.rows[child_row][2 * band] = complex_kurtosis(&buf, f.h.len() - 1);
-            let a = std::mem::take(&mut buf);
-            fir_decimate(s, &f.g, 2, 1, &mut buf);
-            for (m, v) in buf.iter_mut().enumerate() {
-                if m % 2 == 0 {
-                    *v = -*v;
-                }
+        let child_row = row_of_integer_level(depth + 1);
+        s.load_into(&mut self.poly, 2);
+        self.poly.filter_decimate(&f.h, 1, &mut buf);
+        self.rows[child_row][2 * band] = complex_kurtosis(&buf, f.h.len() - 1);
+        let a = std::mem::replace(&mut buf, self.spare.pop().unwrap_or_default());
+        self.poly.filter_decimate(&f.g, 1, &mut buf);
+        for (m, v) in buf.iter_mut().enumerate() {
+            if m % 2 == 0 {
+                *v = -*v;
             }
-            self.rows[child_row][2 * band + 1] = complex_kurtosis(&buf, f.g.len() - 1);
-            let d = buf;
-            self.visit(&a, depth + 1, 2 * band);
-            drop(a);
-            self.visit(&d, depth + 1, 2 * band + 1);
         }
+        self.rows[child_row][2 * band + 1] = complex_kurtosis(&buf, f.g.len() - 1);
+        let d = buf;
+        self.visit(NodeSignal::Complex(&a), depth + 1, 2 * band);
+        self.spare.push(a);
+        self.visit(NodeSignal::Complex(&d), depth + 1, 2 * band + 1);
+        self.spare.push(d);
     }
 }
 
@@ -349,11 +341,11 @@ pub fn fast_kurtogram(
         f: &filters,
         max_level: options.max_level,
         rows,
+        poly: Polyphase::default(),
+        spare: Vec::new(),
     };
     tree.rows[0][0] = real_excess_kurtosis(&xc);
-    let z: Vec<Complex64> = xc.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-    drop(xc);
-    tree.visit(&z, 0, 0);
+    tree.visit(NodeSignal::Real(&xc), 0, 0);
     let rows = tree.rows;
     let mut kg = Kurtogram {
         sample_rate_hz,

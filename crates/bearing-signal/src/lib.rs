@@ -46,6 +46,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod decimating_fir;
 pub mod envelope;
 pub mod error;
 pub mod filter;

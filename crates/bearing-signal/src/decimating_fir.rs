@@ -1,0 +1,246 @@
+//! Causal FIR filtering followed by decimation, computing only the kept outputs — the inner loop
+//! of the fast kurtogram.
+//!
+//! `y[p] = Σ_{i=0}^{min(p, l−1)} h[i]·x[p − i]` for `p = phase, phase + step, …` (Matlab's
+//! `filter(h, 1, x)(phase+1:step:end)`). Every output is summed tap by tap in the order
+//! `i = 0, 1, …, l − 1`, exactly as the one-output-at-a-time loop does, so the results are the
+//! same to the bit. The speed comes from two things: the input is first split into its `step`
+//! polyphase components with real and imaginary parts apart ([`Polyphase`]), so that the samples
+//! one tap needs for consecutive outputs are neighbours in memory; and [`LANES`] outputs are summed
+//! side by side, which turns one long chain of dependent additions into `LANES` independent chains
+//! that overlap in the pipeline and that the compiler puts into SIMD registers.
+use realfft::num_complex::Complex64;
+
+/// Outputs summed side by side.
+const LANES: usize = 8;
+
+/// A signal split into its `step` polyphase components, real and imaginary parts apart
+/// (component `q` holds samples `q, q + step, q + 2·step, …`), so that the samples one tap
+/// needs for consecutive decimated outputs lie next to each other in memory.
+#[derive(Default)]
+pub(crate) struct Polyphase {
+    step: usize,
+    len: usize,
+    comp_len: usize,
+    re: Vec<f64>,
+    /// Empty for a real signal.
+    im: Vec<f64>,
+}
+
+impl Polyphase {
+    /// Loads a complex signal for decimation by `step` (≥ 1).
+    pub(crate) fn load_complex(&mut self, x: &[Complex64], step: usize) {
+        self.reset(x.len(), step, true);
+        let c = self.comp_len;
+        for q in 0..step.min(x.len()) {
+            let (re, im) = (&mut self.re[q * c..], &mut self.im[q * c..]);
+            for ((r, i), v) in re
+                .iter_mut()
+                .zip(im.iter_mut())
+                .zip(x[q..].iter().step_by(step))
+            {
+                *r = v.re;
+                *i = v.im;
+            }
+        }
+    }
+
+    /// Loads a real signal for decimation by `step` (≥ 1).
+    pub(crate) fn load_real(&mut self, x: &[f64], step: usize) {
+        self.reset(x.len(), step, false);
+        let c = self.comp_len;
+        for q in 0..step.min(x.len()) {
+            for (r, v) in self.re[q * c..].iter_mut().zip(x[q..].iter().step_by(step)) {
+                *r = *v;
+            }
+        }
+    }
+
+    fn reset(&mut self, len: usize, step: usize, complex: bool) {
+        self.step = step;
+        self.len = len;
+        self.comp_len = len.div_ceil(step);
+        self.re.clear();
+        self.re.resize(step * self.comp_len, 0.0);
+        self.im.clear();
+        if complex {
+            self.im.resize(step * self.comp_len, 0.0);
+        }
+    }
+
+    /// Position of sample `idx` in the component arrays.
+    fn at(&self, idx: usize) -> usize {
+        (idx % self.step) * self.comp_len + idx / self.step
+    }
+
+    /// `h[i]·x[p − i]` added to `acc` — the complex product, or for a real signal the product
+    /// with a zero imaginary part without its terms that are exactly zero (same values; a zero
+    /// result may differ in sign only).
+    #[inline(always)]
+    fn mul_add(&self, acc: &mut (f64, f64), h: Complex64, at: usize) {
+        let xr = self.re[at];
+        if self.im.is_empty() {
+            acc.0 += h.re * xr;
+            acc.1 += h.im * xr;
+        } else {
+            let xi = self.im[at];
+            acc.0 += h.re * xr - h.im * xi;
+            acc.1 += h.re * xi + h.im * xr;
+        }
+    }
+
+    /// One output summed tap by tap (start-up and tail).
+    fn output(&self, h: &[Complex64], p: usize) -> Complex64 {
+        let mut acc = (0.0, 0.0);
+        for (i, &hi) in h[..h.len().min(p + 1)].iter().enumerate() {
+            self.mul_add(&mut acc, hi, self.at(p - i));
+        }
+        Complex64::new(acc.0, acc.1)
+    }
+
+    /// `LANES` consecutive outputs `p, p + step, …`, each summed tap by tap; every tap's samples
+    /// are `LANES` neighbours in one component.
+    #[inline(always)]
+    fn block<const COMPLEX: bool>(&self, h: &[Complex64], p: usize) -> [Complex64; LANES] {
+        let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
+        for (i, hi) in h.iter().enumerate() {
+            let start = self.at(p - i);
+            let xr: &[f64; LANES] = self.re[start..start + LANES].try_into().expect("lanes");
+            if COMPLEX {
+                let xi: &[f64; LANES] = self.im[start..start + LANES].try_into().expect("lanes");
+                for k in 0..LANES {
+                    re[k] += hi.re * xr[k] - hi.im * xi[k];
+                    im[k] += hi.re * xi[k] + hi.im * xr[k];
+                }
+            } else {
+                for k in 0..LANES {
+                    re[k] += hi.re * xr[k];
+                    im[k] += hi.im * xr[k];
+                }
+            }
+        }
+        std::array::from_fn(|k| Complex64::new(re[k], im[k]))
+    }
+
+    /// `y[p] = Σ_{i=0}^{min(p, l−1)} h[i]·x[p − i]` for `p = phase, phase + step, … < len`
+    /// (see the module docs) into `out`, which is cleared first.
+    ///
+    /// On x86-64 CPUs with AVX the same code is compiled a second time for AVX (4 lanes per
+    /// register instead of SSE2's 2) and chosen at run time. Without FMA the products and sums
+    /// are the same IEEE operations in the same order, so both give the same bits.
+    pub(crate) fn filter_decimate(&self, h: &[Complex64], phase: usize, out: &mut Vec<Complex64>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the running CPU supports AVX, checked on the line above.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.filter_decimate_avx(h, phase, out)
+            };
+            return;
+        }
+        self.filter_decimate_portable(h, phase, out);
+    }
+
+    /// [`Self::filter_decimate_portable`] compiled with AVX enabled.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[allow(unsafe_code)]
+    unsafe fn filter_decimate_avx(&self, h: &[Complex64], phase: usize, out: &mut Vec<Complex64>) {
+        self.filter_decimate_portable(h, phase, out);
+    }
+
+    #[inline(always)]
+    fn filter_decimate_portable(&self, h: &[Complex64], phase: usize, out: &mut Vec<Complex64>) {
+        out.clear();
+        let (n, step, l) = (self.len, self.step, h.len());
+        let mut p = phase;
+        // Start-up: fewer samples than taps.
+        while p < n && p + 1 < l {
+            out.push(self.output(h, p));
+            p += step;
+        }
+        // Steady state, LANES outputs at a time.
+        while p + (LANES - 1) * step < n {
+            let block = if self.im.is_empty() {
+                self.block::<false>(h, p)
+            } else {
+                self.block::<true>(h, p)
+            };
+            out.extend_from_slice(&block);
+            p += LANES * step;
+        }
+        // The last outputs, one at a time.
+        while p < n {
+            out.push(self.output(h, p));
+            p += step;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The plain one-output-at-a-time loop (the fast kurtogram's original form).
+    fn reference(x: &[Complex64], h: &[Complex64], step: usize, phase: usize) -> Vec<Complex64> {
+        let mut out = Vec::new();
+        let mut p = phase;
+        while p < x.len() {
+            let mut acc = Complex64::new(0.0, 0.0);
+            for i in 0..h.len().min(p + 1) {
+                let (hi, xi) = (h[i], x[p - i]);
+                acc = Complex64::new(
+                    acc.re + (hi.re * xi.re - hi.im * xi.im),
+                    acc.im + (hi.re * xi.im + hi.im * xi.re),
+                );
+            }
+            out.push(acc);
+            p += step;
+        }
+        out
+    }
+
+    fn bits(v: &[Complex64]) -> Vec<(u64, u64)> {
+        v.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
+    }
+
+    fn complex_vec(max_len: usize) -> impl Strategy<Value = Vec<Complex64>> {
+        prop::collection::vec((-1e3f64..1e3, -1e3f64..1e3), 0..max_len)
+            .prop_map(|v| v.into_iter().map(|(a, b)| Complex64::new(a, b)).collect())
+    }
+
+    proptest! {
+        #[test]
+        fn complex_form_equals_the_reference_to_the_bit(
+            x in complex_vec(300),
+            h in complex_vec(30).prop_filter("taps", |h| !h.is_empty()),
+            step in 1usize..5,
+            phase in 0usize..4,
+        ) {
+            let (mut poly, mut out) = (Polyphase::default(), Vec::new());
+            poly.load_complex(&x, step);
+            poly.filter_decimate(&h, phase, &mut out);
+            prop_assert_eq!(bits(&out), bits(&reference(&x, &h, step, phase)));
+            poly.filter_decimate_portable(&h, phase, &mut out);
+            prop_assert_eq!(bits(&out), bits(&reference(&x, &h, step, phase)));
+        }
+
+        #[test]
+        fn real_form_equals_the_complex_reference(
+            x in prop::collection::vec(-1e3f64..1e3, 0..300)
+                .prop_filter("no zero samples", |x| x.iter().all(|v| *v != 0.0)),
+            h in complex_vec(30).prop_filter("nonzero taps", |h| {
+                !h.is_empty() && h.iter().all(|c| c.re != 0.0 && c.im != 0.0)
+            }),
+            step in 1usize..5,
+            phase in 0usize..4,
+        ) {
+            let z: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+            let (mut poly, mut out) = (Polyphase::default(), Vec::new());
+            poly.load_real(&x, step);
+            poly.filter_decimate(&h, phase, &mut out);
+            prop_assert_eq!(bits(&out), bits(&reference(&z, &h, step, phase)));
+        }
+    }
+}
