@@ -11,6 +11,10 @@
 //!   arithmetic–geometric mean) or with the Brewe–Hamrock (1977) closed forms
 //!   ([`HertzMethod::BreweHamrock`]). The inner and outer contacts act in series.
 //! * [`point_contact`] is the same theory for any two bodies given their effective radii.
+//! * [`BallSet`] (module [`resultant`]) is the batched kernel of a ball set on a ring: the
+//!   resultant Σ Q_j u_j of N ball contacts, its tangent, the per-ball forces and the stored
+//!   energy, written once over fixed-width lanes the compiler vectorises. [`contact_law`] is
+//!   the one place Q = K δ^n and dQ/dδ are written.
 //!
 //! # Formulas
 //!
@@ -62,6 +66,10 @@
 //! # Ok::<(), bearing_contact::ContactError>(())
 //! ```
 #![warn(missing_docs)]
+
+pub mod resultant;
+
+pub use resultant::{contact_law, BallSet, Resultant};
 
 use bearing_kinematics::Geometry;
 use serde::{Deserialize, Serialize};
@@ -248,16 +256,7 @@ impl HertzContact {
         if delta <= 0.0 {
             return (0.0, 0.0);
         }
-        let k = self.load_deflection_factor;
-        if self.exponent == ContactExponent::BALL {
-            let s = delta.sqrt();
-            let ks = k * s;
-            (ks * delta, 1.5 * ks)
-        } else {
-            let n = self.exponent;
-            let t = k * delta.powf(n - 1.0);
-            (t * delta, n * t)
-        }
+        contact_law(self.load_deflection_factor, self.exponent, delta)
     }
 }
 

@@ -42,8 +42,7 @@ impl FastRotation {
     #[inline(always)]
     pub(crate) fn cos_sin(&self, a: f64) -> (f64, f64) {
         if a.is_nan() || a.abs() >= LIMIT {
-            let (s, c) = a.sin_cos();
-            return (c, s);
+            return libm_cos_sin(a);
         }
         // Round to nearest (ties to even) by the 1.5·2^52 shift: no libm call on baseline x86-64.
         const SHIFT: f64 = 6_755_399_441_055_744.0;
@@ -57,6 +56,15 @@ impl FastRotation {
         let cr = 1.0 - r2 * (0.5 - r2 * (1.0 / 24.0 - r2 * (1.0 / 720.0)));
         (ck * cr - sk * sr, sk * cr + ck * sr)
     }
+}
+
+/// The libm fallback, out of line: as an inline `sin_cos` the compiler may hoist it above the
+/// range check and call it on every evaluation (seen: +17 % instructions per Newmark step).
+#[cold]
+#[inline(never)]
+fn libm_cos_sin(a: f64) -> (f64, f64) {
+    let (s, c) = a.sin_cos();
+    (c, s)
 }
 
 #[cfg(test)]
