@@ -14,6 +14,11 @@
 //! | metrics | [`band_metrics`] | peak, band power, local noise floor, SNR, false-alarm probability |
 //! | decision | [`diagnose`] | the stated test of [`decision`] |
 //!
+//! A second, smaller chain measures rather than decides: [`measure`] reads the amplitudes of the
+//! lines and sidebands of a family known to be in a record (the paper's `m f_b ± k f_c`), with a
+//! fixed band and a chosen line estimator. `bearing sweep` and the validation report run it on
+//! simulated responses.
+//!
 //! **Why these defaults.** Cepstrum pre-whitening followed by the squared envelope spectrum is
 //! the benchmark method of Randall & Antoni ("Rolling element bearing diagnostics — a tutorial",
 //! MSSP 25 (2011) 485–520) and of Smith & Randall's study of the CWRU data (MSSP 64–65 (2015)
@@ -62,6 +67,7 @@ pub mod bands;
 pub mod decision;
 pub mod error;
 pub mod machine;
+pub mod measure;
 pub mod metrics;
 pub mod options;
 

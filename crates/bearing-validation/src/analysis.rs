@@ -1,6 +1,9 @@
 //! Analysis helpers shared by the experiments: envelope spectra, sideband ratios by the two
 //! estimators of `bearing-signal`, line lattices, RMS, and the figure/golden builders.
 //!
+//! The measurement itself is bearing-diagnosis's [`measure`] chain (one owner, shared with
+//! `bearing sweep`), run with the report's settings:
+//!
 //! * Envelope spectrum (model.md §7): a = ẍ − mean; envelope |hilbert(a)| over the full band;
 //!   its mean removed; Hann window; single-sided amplitude spectrum (bearing-signal's
 //!   `envelope_spectrum`, tested there on a known AM signal).
@@ -17,16 +20,17 @@
 use crate::error::ValidationError;
 use crate::golden::{DecimatedSpectrum, GoldenLine, GoldenSpectrum};
 use crate::plot::{LineChart, Series, VLine};
-use bearing_signal::{
-    AmplitudeSpectrum, EnvelopeOptions, Estimator, LineEstimate, SidebandFamily, SpectrumAnalyzer,
+use bearing_diagnosis::measure::{
+    self, Context, DemodulationOptions, EnvelopeView, FitOptions, LineFamily,
 };
+use bearing_signal::{AmplitudeSpectrum, Estimator, LineFit, SidebandFamily, SpectrumAnalyzer};
 
 /// Sample rate of the envelope signal used by the least-squares fit (Hz).
-pub const ENVELOPE_RATE_HZ: f64 = 5000.0;
+pub const ENVELOPE_RATE_HZ: f64 = measure::REPORT_ENVELOPE_RATE_HZ;
 /// Largest |m| of the lattice m f_b + n f_c.
-pub const LATTICE_MAX_M: i32 = 4;
+pub const LATTICE_MAX_M: u32 = measure::REPORT_LATTICE_MAX_M;
 /// Highest lattice frequency in the least-squares model (Hz).
-pub const LATTICE_MAX_HZ: f64 = 800.0;
+pub const LATTICE_MAX_HZ: f64 = measure::REPORT_LATTICE_MAX_HZ;
 /// Half width of the contrast peak search (Hz).
 pub const PEAK_SEARCH_HALF_WIDTH_HZ: f64 = 2.0;
 /// Upper end of plotted envelope spectra (Hz).
@@ -52,48 +56,51 @@ pub struct EnvelopeAnalysis {
     pub duration_s: f64,
 }
 
-fn err(step: &str) -> impl Fn(bearing_signal::SignalError) -> ValidationError + '_ {
+impl EnvelopeAnalysis {
+    /// The view bearing-diagnosis's [`measure`] reads.
+    pub fn view(&self) -> EnvelopeView<'_> {
+        EnvelopeView {
+            signal: &self.envelope,
+            sample_rate_hz: self.envelope_fs_hz,
+            spectrum: Some(&self.spectrum),
+        }
+    }
+}
+
+fn err(step: &str) -> impl Fn(bearing_diagnosis::DiagnosisError) -> ValidationError + '_ {
     move |e| ValidationError::analysis(step, e)
 }
 
 /// Envelope spectrum and decimated envelope of `x` sampled at `fs_hz`.
 pub fn envelope_analysis(x: &[f64], fs_hz: f64) -> Result<EnvelopeAnalysis, ValidationError> {
     let mut an = SpectrumAnalyzer::new();
-    let es = an
-        .envelope_spectrum(x, fs_hz, &EnvelopeOptions::default())
-        .map_err(err("envelope spectrum"))?;
-    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
-    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-    let mut env = an
-        .envelope(&centred, fs_hz, None)
+    let e = measure::demodulate(x, fs_hz, &DemodulationOptions::report(), &mut an)
         .map_err(err("envelope"))?;
-    let em = env.iter().sum::<f64>() / env.len().max(1) as f64;
-    env.iter_mut().for_each(|v| *v -= em);
-    let factor = ((fs_hz / ENVELOPE_RATE_HZ).round() as usize).max(1);
-    let d = bearing_signal::decimate(&env, fs_hz, factor).map_err(err("decimate envelope"))?;
     Ok(EnvelopeAnalysis {
-        spectrum: es.spectrum,
-        envelope: d.signal,
-        envelope_fs_hz: d.sample_rate_hz,
-        duration_s: x.len() as f64 / fs_hz,
+        spectrum: e
+            .spectrum
+            .ok_or_else(|| ValidationError::analysis("envelope", "no envelope spectrum"))?,
+        envelope: e.signal,
+        envelope_fs_hz: e.sample_rate_hz,
+        duration_s: e.duration_s,
     })
 }
 
 /// Distinct positive frequencies |m f_b + n f_c| ≤ `max_hz`, |m| ≤ `max_m`, sorted.
-pub fn lattice(f_b: f64, f_c: f64, max_m: i32, max_hz: f64) -> Vec<f64> {
-    let mut v: Vec<f64> = Vec::new();
-    let n_max = (max_hz + max_m as f64 * f_b) / f_c + 1.0;
-    let n_max = n_max.ceil() as i32;
-    for m in -max_m..=max_m {
-        for n in -n_max..=n_max {
-            let f = m as f64 * f_b + n as f64 * f_c;
-            if f > 1e-6 && f <= max_hz && !v.iter().any(|g| (g - f).abs() < 1e-6) {
-                v.push(f);
-            }
-        }
+pub fn lattice(f_b: f64, f_c: f64, max_m: u32, max_hz: f64) -> Vec<f64> {
+    measure::lattice(f_b, f_c, max_m, max_hz)
+}
+
+fn family(f_b: f64, f_c: f64) -> Result<LineFamily, ValidationError> {
+    LineFamily::new(f_b, f_c, None).map_err(err("line family"))
+}
+
+/// The report's fit: the lattice context and `estimator`.
+fn fit_options(estimator: &Estimator) -> FitOptions {
+    FitOptions {
+        context: Context::report(),
+        estimator: *estimator,
     }
-    v.sort_by(|a, b| a.total_cmp(b));
-    v
 }
 
 /// A sideband family around carrier `h·f_b` with spacing f_c, orders 1..=2, by `estimator`.
@@ -104,69 +111,30 @@ pub fn sideband_family(
     harmonic: u32,
     estimator: &Estimator,
 ) -> Result<SidebandFamily, ValidationError> {
-    let carrier = harmonic as f64 * f_b;
-    let context = lattice(f_b, f_c, LATTICE_MAX_M, LATTICE_MAX_HZ);
-    match estimator {
-        Estimator::LeastSquares | Estimator::WeightedLeastSquares { .. } => {
-            let mut an = SpectrumAnalyzer::new();
-            an.sideband_family(
-                &ea.envelope,
-                ea.envelope_fs_hz,
-                carrier,
-                f_c,
-                2,
-                &context,
-                estimator,
-            )
-            .map_err(err("least-squares sideband family"))
-        }
-        Estimator::PeakSearch {
-            search_half_width_hz,
-            resolution_factor,
-            ..
-        } => {
-            let mut lines = vec![carrier];
-            lines.extend((1..=2).map(|k| carrier - k as f64 * f_c));
-            lines.extend((1..=2).map(|k| carrier + k as f64 * f_c));
-            let fit = bearing_signal::peak_search_lines(
-                &ea.spectrum,
-                &lines,
-                &context,
-                *search_half_width_hz,
-                *resolution_factor,
-            )
-            .map_err(err("peak-search sideband family"))?;
-            // Guard of our own on top of bearing-signal's resolution criterion: a search window
-            // that contains another known line can return that line's peak, so such a line is
-            // flagged as not resolved as well.
-            let mut est = fit.lines;
-            for l in est.iter_mut() {
-                let crowded = context.iter().chain(&lines).any(|&g| {
-                    (g - l.nominal_hz).abs() > 1e-9
-                        && (g - l.nominal_hz).abs() <= *search_half_width_hz
-                });
-                if crowded {
-                    l.resolved = false;
-                }
-            }
-            let mut it = est.into_iter();
-            let c = it
-                .next()
-                .ok_or_else(|| ValidationError::analysis("peak search", "no carrier line"))?;
-            let lower: Vec<LineEstimate> = it.by_ref().take(2).collect();
-            let upper: Vec<LineEstimate> = it.take(2).collect();
-            let all_resolved = c.resolved && lower.iter().chain(&upper).all(|l| l.resolved);
-            Ok(SidebandFamily {
-                carrier_hz: carrier,
-                spacing_hz: f_c,
-                carrier: c,
-                lower,
-                upper,
-                estimator: *estimator,
-                all_resolved,
-            })
-        }
-    }
+    let mut an = SpectrumAnalyzer::new();
+    let fam = family(f_b, f_c)?;
+    measure::measure_sidebands(
+        &ea.view(),
+        &fam,
+        harmonic,
+        2,
+        &fit_options(estimator),
+        &mut an,
+    )
+    .map_err(err("sideband family"))
+}
+
+/// Least-squares amplitudes of `lines_hz` against the report's lattice of (f_b, f_c).
+pub fn lattice_fit(
+    ea: &EnvelopeAnalysis,
+    f_b: f64,
+    f_c: f64,
+    lines_hz: &[f64],
+) -> Result<LineFit, ValidationError> {
+    let mut an = SpectrumAnalyzer::new();
+    let opts = fit_options(&Estimator::LeastSquares);
+    measure::measure_lines(&ea.view(), &family(f_b, f_c)?, lines_hz, &opts, &mut an)
+        .map_err(err("lattice line fit"))
 }
 
 /// The contrast estimator.
@@ -309,11 +277,8 @@ pub fn golden_spectrum(
         ("f_b+2f_c", f_b + 2.0 * f_c),
         ("f_VC", f_vc),
     ];
-    let context = lattice(f_b, f_c, LATTICE_MAX_M, LATTICE_MAX_HZ);
     let freqs: Vec<f64> = lines_hz.iter().map(|l| l.1).collect();
-    let fit =
-        bearing_signal::least_squares_lines(&ea.envelope, ea.envelope_fs_hz, &freqs, &context)
-            .map_err(err("golden line fit"))?;
+    let fit = lattice_fit(ea, f_b, f_c, &freqs)?;
     let lines = lines_hz
         .iter()
         .zip(&fit.lines)

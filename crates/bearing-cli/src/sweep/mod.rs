@@ -36,9 +36,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::cli::{SweepAction, SweepArgs};
 use crate::io;
+pub use bearing_diagnosis::measure::context_without;
 pub use grid::{Case, Grid, SweepFile, MAX_CASES};
 pub use runner::estimator_name as runner_estimator_name;
-pub use runner::{context_without, CaseRunner, SimRunner};
+pub use runner::{CaseRunner, SimRunner};
 
 /// Runs `bearing sweep` or `bearing sweep merge`.
 pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {

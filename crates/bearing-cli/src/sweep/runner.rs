@@ -4,7 +4,10 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use bearing_signal::{same_line, Band, Estimator, SpectrumAnalyzer};
+use bearing_diagnosis::measure::{
+    self, demodulate, measure_lines, measure_sidebands, DemodulationOptions, FitOptions, LineFamily,
+};
+use bearing_signal::{Band, Estimator, SpectrumAnalyzer};
 use serde::{Deserialize, Serialize};
 
 use super::grid::{Case, SweepFile};
@@ -104,20 +107,83 @@ impl SimRunner {
     pub fn signal_channel_count(&self) -> usize {
         self.signal_channels.len()
     }
-}
 
-/// `context` without the lines that lie within `min_gap_hz` of one of `lines` or of a context
-/// line kept before them (a duplicate or an unresolvable neighbour makes the least-squares model
-/// singular; such a neighbour still shows up as the estimate's unresolved flag when it is a target).
-pub fn context_without(context: &[f64], lines: &[f64], min_gap_hz: f64) -> Vec<f64> {
-    let mut out: Vec<f64> = Vec::new();
-    for &c in context {
-        let clear = |l: &f64| !same_line(*l, c) && (l - c).abs() >= min_gap_hz;
-        if c > 0.0 && lines.iter().all(clear) && out.iter().all(clear) {
-            out.push(c);
+    /// Appends the line and sideband cells of record `x` (bearing-diagnosis's `measure` chain:
+    /// the family's own lines as context, the record's rate, the analysis band); whether an
+    /// estimate failed (its cells are `nan`).
+    fn measure(
+        &self,
+        x: &[f64],
+        fs: f64,
+        frequencies: &bearing_kinematics::CharacteristicFrequencies,
+        out: &mut Vec<String>,
+        case: &Case,
+    ) -> Result<bool> {
+        let demod = DemodulationOptions {
+            band: self
+                .analysis
+                .band
+                .map(|(lo, hi)| Band::new(lo, hi))
+                .transpose()?,
+            envelope_rate_hz: None,
+            spectrum: false,
+        };
+        let mut an = SpectrumAnalyzer::new();
+        let env = demodulate(x, fs, &demod, &mut an).context("envelope")?;
+        let family = LineFamily::of(frequencies).context("the case's kinematic lines")?;
+        let fit = FitOptions {
+            context: measure::Context::Family,
+            estimator: self.analysis.estimator,
+        };
+        let (fb, fc) = (family.ball_spin_hz, family.cage_hz);
+        let main = [fc, fb, 2.0 * fb, frequencies.varying_compliance_hz];
+        let mut failed = false;
+        match measure_lines(&env.view(), &family, &main, &fit, &mut an) {
+            Ok(fit) => {
+                out.extend(fit.lines.iter().map(|l| format_f64(l.amplitude)));
+                out.push(fit.all_resolved.to_string());
+            }
+            Err(e) => {
+                failed = true;
+                tracing::debug!(case = case.id, error = %e, "line estimation failed");
+                out.extend(std::iter::repeat_n("nan".to_owned(), 4));
+                out.push("false".into());
+            }
         }
+        for &m in &self.analysis.carriers {
+            let fam = u32::try_from(m)
+                .context("analysis.carriers")
+                .and_then(|m| {
+                    Ok(measure_sidebands(
+                        &env.view(),
+                        &family,
+                        m,
+                        2,
+                        &fit,
+                        &mut an,
+                    )?)
+                })
+                .and_then(|f| Ok(f.ratio()?));
+            match fam {
+                Ok(r) => {
+                    out.push(format_f64(r.lower_amplitudes[1]));
+                    out.push(format_f64(r.lower_amplitudes[0]));
+                    out.push(format_f64(r.upper_amplitudes[0]));
+                    out.push(format_f64(r.upper_amplitudes[1]));
+                    out.push(format_f64(r.lower.unwrap_or(f64::NAN)));
+                    out.push(format_f64(r.upper.unwrap_or(f64::NAN)));
+                    out.push(r.resolved.to_string());
+                }
+                Err(e) => {
+                    failed = true;
+                    tracing::debug!(case = case.id, carrier = m, error = %e, "sideband estimation failed");
+                    out.extend(std::iter::repeat_n("nan".to_owned(), 6));
+                    out.push("false".into());
+                }
+            }
+        }
+        Ok(failed)
     }
-    out
 }
 
 impl CaseRunner for SimRunner {
@@ -189,99 +255,20 @@ impl CaseRunner for SimRunner {
             io::write_atomic(p, &io::npy_bytes(&sub)?)?;
         }
         let x = &table.columns[0];
-        let fs = scenario.output_rate_hz;
         let st = bearing_signal::statistics(x).context("statistics of the signal")?;
         let mut out = vec![
             format_f64(st.rms),
             format_f64(st.peak),
             format_f64(st.kurtosis.unwrap_or(f64::NAN)),
         ];
-        // Envelope of the mean-removed signal (model.md §7).
-        let mean = st.mean;
-        let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-        let band = match self.analysis.band {
-            Some((lo, hi)) => Some(Band::new(lo, hi)?),
-            None => None,
-        };
-        let mut analyzer = SpectrumAnalyzer::new();
-        let env = analyzer
-            .envelope(&centred, fs, band.as_ref())
-            .context("envelope")?;
-        let fr = summary.frequencies;
-        let (fc, fb, fvc) = (fr.cage_hz, fr.ball_spin_hz, fr.varying_compliance_hz);
-        let nyq = 0.5 * fs;
-        // Context: cage harmonics, f_VC, the ball-spin harmonics and their first two sidebands.
-        let mut known: Vec<f64> = (1..=4).map(|k| k as f64 * fc).collect();
-        known.push(fvc);
-        for m in 1..=3 {
-            for k in -2i32..=2 {
-                known.push(m as f64 * fb + f64::from(k) * fc);
-            }
-        }
-        known.retain(|f| *f > 0.0 && *f < nyq);
-        let est = &self.analysis.estimator;
-        let mut failed = false;
-        let gap = match est {
-            Estimator::LeastSquares | Estimator::WeightedLeastSquares { .. } => {
-                est.resolution_limit_hz(env.len(), fs)
-            }
-            Estimator::PeakSearch { .. } => 0.0,
-        };
-        let main = [fc, fb, 2.0 * fb, fvc];
-        let mut uniq: Vec<f64> = Vec::new();
-        for f in main {
-            if !uniq.iter().any(|&u| same_line(u, f)) {
-                uniq.push(f);
-            }
-        }
-        match analyzer.estimate_lines(&env, fs, &uniq, &context_without(&known, &uniq, gap), est) {
-            Ok(fit) => {
-                for f in main {
-                    let a = fit
-                        .lines
-                        .iter()
-                        .find(|l| same_line(l.nominal_hz, f))
-                        .map_or(f64::NAN, |l| l.amplitude);
-                    out.push(format_f64(a));
-                }
-                out.push(fit.all_resolved.to_string());
-            }
-            Err(e) => {
-                failed = true;
-                tracing::debug!(case = case.id, error = %e, "line estimation failed");
-                out.extend(std::iter::repeat_n("nan".to_owned(), 4));
-                out.push("false".into());
-            }
-        }
-        for &m in &self.analysis.carriers {
-            let carrier = m as f64 * fb;
-            let fam_lines: Vec<f64> = [-2.0, -1.0, 0.0, 1.0, 2.0]
-                .iter()
-                .map(|k| carrier + k * fc)
-                .collect();
-            let ctx = context_without(&known, &fam_lines, gap);
-            let fam = analyzer
-                .sideband_family(&env, fs, carrier, fc, 2, &ctx, est)
-                .and_then(|f| f.ratio());
-            match fam {
-                Ok(r) => {
-                    out.push(format_f64(r.lower_amplitudes[1]));
-                    out.push(format_f64(r.lower_amplitudes[0]));
-                    out.push(format_f64(r.upper_amplitudes[0]));
-                    out.push(format_f64(r.upper_amplitudes[1]));
-                    out.push(format_f64(r.lower.unwrap_or(f64::NAN)));
-                    out.push(format_f64(r.upper.unwrap_or(f64::NAN)));
-                    out.push(r.resolved.to_string());
-                }
-                Err(e) => {
-                    failed = true;
-                    tracing::debug!(case = case.id, carrier, error = %e, "sideband estimation failed");
-                    out.extend(std::iter::repeat_n("nan".to_owned(), 6));
-                    out.push("false".into());
-                }
-            }
-        }
-        out.push(estimator_name(est));
+        let failed = self.measure(
+            x,
+            scenario.output_rate_hz,
+            &summary.frequencies,
+            &mut out,
+            case,
+        )?;
+        out.push(estimator_name(&self.analysis.estimator));
         if failed {
             self.failed_estimates
                 .fetch_add(1, std::sync::atomic::Ordering::Relaxed);

@@ -68,10 +68,7 @@ impl Experiment for Fig06_07 {
         ];
         let mut freqs: Vec<f64> = vec![fvc, 2.0 * fvc];
         freqs.extend(probe.iter().map(|p| p.1));
-        let ctx = analysis::lattice(fb, fc, analysis::LATTICE_MAX_M, analysis::LATTICE_MAX_HZ);
-        let fit =
-            bearing_signal::least_squares_lines(&ea.envelope, ea.envelope_fs_hz, &freqs, &ctx)
-                .map_err(|e| ValidationError::analysis("healthy line fit", e))?;
+        let fit = analysis::lattice_fit(&ea, fb, fc, &freqs)?;
         let a_vc = fit.lines[0].amplitude;
         let (worst_name, worst) = probe
             .iter()

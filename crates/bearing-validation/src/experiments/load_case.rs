@@ -108,10 +108,7 @@ fn run_case(
             .spectrum
             .median_in(5.0, analysis::PLOT_MAX_HZ)
             .unwrap_or(f64::NAN);
-        let ctx = analysis::lattice(fb, fc, analysis::LATTICE_MAX_M, analysis::LATTICE_MAX_HZ);
-        let fit =
-            bearing_signal::least_squares_lines(&ea.envelope, ea.envelope_fs_hz, &[fc, fb], &ctx)
-                .map_err(|e| ValidationError::analysis("cage/ball lines", e))?;
+        let fit = analysis::lattice_fit(&ea, fb, fc, &[fc, fb])?;
         let (afc, afb) = (fit.lines[0].amplitude, fit.lines[1].amplitude);
         out.claims.push(Claim::new(
             format!("{id}.cage_ball_lines"),
