@@ -48,6 +48,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+use bearing_kinematics::ball_angle_rad;
 use serde::{Deserialize, Serialize};
 
 /// Errors from validating or resolving faults. Each names the offending field.
@@ -333,16 +334,38 @@ impl OutOfBalance {
         check_finite("phase", self.phase.raw())
     }
 
-    /// (F_x, F_y) at time t for cage rate ω_c (rad/s).
+    /// (F_x, F_y) at time t for cage rate ω_c (rad/s): [`out_of_balance_force`] of this
+    /// force's phasor.
     #[must_use]
     pub fn force(&self, t: f64, cage_rad_s: f64) -> [f64; 2] {
-        let phi = self.phase.to_rad();
-        let w = cage_rad_s * t;
-        [
-            self.amplitude_n * (w + phi).cos(),
-            self.amplitude_n * (w - phi).sin(),
-        ]
+        let (s, c) = (cage_rad_s * t).sin_cos();
+        out_of_balance_force([0.0; 2], self.phasor(), c, s)
     }
+
+    /// The phasor (f_ce cos φ, f_ce sin φ), N.
+    fn phasor(&self) -> [f64; 2] {
+        let (sp, cp) = self.phase.to_rad().sin_cos();
+        [self.amplitude_n * cp, self.amplitude_n * sp]
+    }
+}
+
+/// `base` plus the out-of-balance force of phasor (a, b) = (f_ce cos φ, f_ce sin φ) at the
+/// rotation (cos ω_c t, sin ω_c t), N — the one place paper eq. 8 is written: by angle addition,
+/// F_x = f_ce cos(ω_c t + φ) = a cos ω_c t − b sin ω_c t and F_y = f_ce sin(ω_c t − φ) =
+/// a sin ω_c t − b cos ω_c t. Linear in the phasor, so forces of several faults add by adding
+/// their phasors.
+#[inline]
+#[must_use]
+pub fn out_of_balance_force(
+    base: [f64; 2],
+    [a, b]: [f64; 2],
+    cos_wt: f64,
+    sin_wt: f64,
+) -> [f64; 2] {
+    [
+        base[0] + cos_wt * a - sin_wt * b,
+        base[1] + sin_wt * a - cos_wt * b,
+    ]
 }
 
 /// A constant external force on the outer race, in newtons (x vertical along gravity).
@@ -450,7 +473,7 @@ pub fn opposite_fault_balls_theta0(balls: &[usize], n_balls: usize) -> Result<f6
     validate_balls("balls", balls, n_balls)?;
     let (mut s, mut c) = (0.0, 0.0);
     for &b in balls {
-        let a = TAU * (b - 1) as f64 / n_balls as f64;
+        let a = bearing_kinematics::base_angle_rad(b, n_balls);
         s += a.sin();
         c += a.cos();
     }
@@ -544,7 +567,8 @@ struct ResolvedCage {
 
 #[derive(Debug, Clone, Copy)]
 enum ResolvedDefectKind {
-    /// Race defect: relative angle of ball j to the defect is base_j + rel0 + rel_rate t.
+    /// Race defect: the angle of ball j relative to the defect is θ_j(t) − (a_0 + ω_race t) =
+    /// [`ball_angle_rad`] with rate `rel_rate` = ω_c − ω_race and origin `rel0` = θ_0 − a_0.
     Race { rel0: f64, rel_rate: f64 },
     /// Ball defect: ψ(t) = psi0 + spin t on ball `ball` (0-based).
     Ball { ball: usize, psi0: f64, spin: f64 },
@@ -555,6 +579,71 @@ struct ResolvedDefect {
     kind: ResolvedDefectKind,
     half_width: f64,
     depth_m: f64,
+}
+
+impl ResolvedCage {
+    /// A validated cage fault with its pulse period resolved (`BallSpin`: 1/f_b from `rates`).
+    fn new(c: &CageFriction, rates: &KinematicRates, prefix: &str) -> Result<Self, FaultError> {
+        let period_s = match c.period {
+            PulsePeriod::Seconds(p) => p,
+            PulsePeriod::BallSpin => {
+                let p = TAU / rates.ball_spin_rad_s.abs();
+                if !p.is_finite() {
+                    return Err(FaultError::field(
+                        format!("{prefix}.period"),
+                        "BallSpin period 1/f_b is undefined: the ball does not spin \
+                         (races at equal speed); give Seconds(..)",
+                    ));
+                }
+                if p <= c.pulse_width_s {
+                    return Err(FaultError::field(
+                        format!("{prefix}.pulse_width_s"),
+                        format!(
+                            "must be shorter than the period 1/f_b = {p} s, got {} s",
+                            c.pulse_width_s
+                        ),
+                    ));
+                }
+                p
+            }
+        };
+        Ok(ResolvedCage {
+            balls: c.balls.iter().map(|b| b - 1).collect(),
+            xi: c.stiffness_change,
+            train: PulseTrain {
+                period_s,
+                width_s: c.pulse_width_s,
+                offset_s: c.offset_s,
+            },
+        })
+    }
+}
+
+impl ResolvedDefect {
+    /// A validated defect in the frame of the body carrying it.
+    fn new(d: &LocalizedDefect, rates: &KinematicRates, theta0_rad: f64) -> Self {
+        let a0 = d.initial_angle.to_rad();
+        let kind = match d.location {
+            DefectLocation::OuterRace => ResolvedDefectKind::Race {
+                rel0: theta0_rad - a0,
+                rel_rate: rates.cage_rad_s - rates.outer_race_rad_s,
+            },
+            DefectLocation::InnerRace => ResolvedDefectKind::Race {
+                rel0: theta0_rad - a0,
+                rel_rate: rates.cage_rad_s - rates.inner_race_rad_s,
+            },
+            DefectLocation::Ball { ball } => ResolvedDefectKind::Ball {
+                ball: ball - 1,
+                psi0: a0,
+                spin: rates.ball_spin_rad_s,
+            },
+        };
+        ResolvedDefect {
+            kind,
+            half_width: 0.5 * d.width.to_rad(),
+            depth_m: d.depth_m,
+        }
+    }
 }
 
 /// Per-ball fault state that holds on one smooth segment.
@@ -582,7 +671,6 @@ impl SegmentState {
 pub struct FaultModel {
     n_balls: usize,
     cages: Vec<ResolvedCage>,
-    out_of_balance: Vec<OutOfBalance>,
     constant_force_n: [f64; 2],
     defects: Vec<ResolvedDefect>,
     cage_rad_s: f64,
@@ -603,7 +691,6 @@ impl FaultModel {
         let mut m = FaultModel {
             n_balls,
             cages: Vec::new(),
-            out_of_balance: Vec::new(),
             constant_force_n: [0.0; 2],
             defects: Vec::new(),
             cage_rad_s: rates.cage_rad_s,
@@ -614,78 +701,29 @@ impl FaultModel {
             let prefix = format!("faults[{i}]");
             f.validate(n_balls).map_err(|e| e.prefixed(&prefix))?;
             match f {
-                Fault::CageFriction(c) => {
-                    let period_s = match c.period {
-                        PulsePeriod::Seconds(p) => p,
-                        PulsePeriod::BallSpin => {
-                            let p = TAU / rates.ball_spin_rad_s.abs();
-                            if !p.is_finite() {
-                                return Err(FaultError::field(
-                                    format!("{prefix}.period"),
-                                    "BallSpin period 1/f_b is undefined: the ball does not spin \
-                                     (races at equal speed); give Seconds(..)",
-                                ));
-                            }
-                            if p <= c.pulse_width_s {
-                                return Err(FaultError::field(
-                                    format!("{prefix}.pulse_width_s"),
-                                    format!(
-                                        "must be shorter than the period 1/f_b = {p} s, got {} s",
-                                        c.pulse_width_s
-                                    ),
-                                ));
-                            }
-                            p
-                        }
-                    };
-                    m.cages.push(ResolvedCage {
-                        balls: c.balls.iter().map(|b| b - 1).collect(),
-                        xi: c.stiffness_change,
-                        train: PulseTrain {
-                            period_s,
-                            width_s: c.pulse_width_s,
-                            offset_s: c.offset_s,
-                        },
-                    });
-                }
+                Fault::CageFriction(c) => m.cages.push(ResolvedCage::new(c, rates, &prefix)?),
                 Fault::OutOfBalance(o) => {
-                    let (sp, cp) = o.phase.to_rad().sin_cos();
-                    m.oob_cos_sin[0] += o.amplitude_n * cp;
-                    m.oob_cos_sin[1] += o.amplitude_n * sp;
-                    m.out_of_balance.push(o.clone());
+                    let [a, b] = o.phasor();
+                    m.oob_cos_sin[0] += a;
+                    m.oob_cos_sin[1] += b;
                 }
                 Fault::ConstantLoad(l) => {
                     m.constant_force_n[0] += l.fx_n;
                     m.constant_force_n[1] += l.fy_n;
                 }
                 Fault::LocalizedDefect(d) => {
-                    let a0 = d.initial_angle.to_rad();
-                    let kind = match d.location {
-                        DefectLocation::OuterRace => ResolvedDefectKind::Race {
-                            rel0: theta0_rad - a0,
-                            rel_rate: rates.cage_rad_s - rates.outer_race_rad_s,
-                        },
-                        DefectLocation::InnerRace => ResolvedDefectKind::Race {
-                            rel0: theta0_rad - a0,
-                            rel_rate: rates.cage_rad_s - rates.inner_race_rad_s,
-                        },
-                        DefectLocation::Ball { ball } => ResolvedDefectKind::Ball {
-                            ball: ball - 1,
-                            psi0: a0,
-                            spin: rates.ball_spin_rad_s,
-                        },
-                    };
-                    m.defects.push(ResolvedDefect {
-                        kind,
-                        half_width: 0.5 * d.width.to_rad(),
-                        depth_m: d.depth_m,
-                    });
+                    m.defects.push(ResolvedDefect::new(d, rates, theta0_rad))
                 }
             }
         }
-        // Positivity of K_j under the worst combination of negative ξ on one ball.
-        for j in 0..n_balls {
-            let worst: f64 = m
+        m.check_stiffness_stays_positive()?;
+        Ok(m)
+    }
+
+    /// K_j > 0 under the worst combination of negative ξ on one ball.
+    fn check_stiffness_stays_positive(&self) -> Result<(), FaultError> {
+        for j in 0..self.n_balls {
+            let worst: f64 = self
                 .cages
                 .iter()
                 .filter(|c| c.balls.contains(&j))
@@ -701,7 +739,7 @@ impl FaultModel {
                 ));
             }
         }
-        Ok(m)
+        Ok(())
     }
 
     /// Number of balls the model was resolved for.
@@ -723,12 +761,11 @@ impl FaultModel {
         for c in &self.cages {
             best = best.min(c.train.next_edge(t));
         }
-        let n = self.n_balls as f64;
         for d in &self.defects {
             match d.kind {
                 ResolvedDefectKind::Race { rel0, rel_rate } => {
                     for j in 0..self.n_balls {
-                        let p0 = TAU * j as f64 / n + rel0;
+                        let p0 = ball_angle_rad(j + 1, self.n_balls, rel_rate, 0.0, rel0);
                         for lvl in [-d.half_width, d.half_width] {
                             if let Some(s) = next_crossing(p0, rel_rate, lvl, t) {
                                 best = best.min(s);
@@ -769,12 +806,11 @@ impl FaultModel {
                 }
             }
         }
-        let n = self.n_balls as f64;
         for d in &self.defects {
             match d.kind {
                 ResolvedDefectKind::Race { rel0, rel_rate } => {
                     for j in 0..self.n_balls {
-                        let r = wrap_pi(TAU * j as f64 / n + rel0 + rel_rate * t);
+                        let r = wrap_pi(ball_angle_rad(j + 1, self.n_balls, rel_rate, t, rel0));
                         if r.abs() <= d.half_width {
                             let v = &mut state.extra_clearance_m[j];
                             *v = v.max(d.depth_m);
@@ -797,26 +833,16 @@ impl FaultModel {
     /// is not a fault and is not included).
     #[must_use]
     pub fn external_force(&self, t: f64) -> [f64; 2] {
-        let mut f = self.constant_force_n;
-        for o in &self.out_of_balance {
-            let g = o.force(t, self.cage_rad_s);
-            f[0] += g[0];
-            f[1] += g[1];
-        }
-        f
+        let (s, c) = (self.cage_rad_s * t).sin_cos();
+        self.external_force_rotated(c, s)
     }
 
     /// [`external_force`](Self::external_force) from a precomputed rotation (cos ω_c t, sin ω_c t)
-    /// instead of t, by angle addition: F_x = Σ f_ce (cos ω_c t cos φ − sin ω_c t sin φ),
-    /// F_y = Σ f_ce (sin ω_c t cos φ − cos ω_c t sin φ). No trigonometric call.
+    /// instead of t ([`out_of_balance_force`] of the summed phasors). No trigonometric call.
     #[inline]
     #[must_use]
     pub fn external_force_rotated(&self, cos_wt: f64, sin_wt: f64) -> [f64; 2] {
-        let [a, b] = self.oob_cos_sin;
-        [
-            self.constant_force_n[0] + cos_wt * a - sin_wt * b,
-            self.constant_force_n[1] + sin_wt * a - cos_wt * b,
-        ]
+        out_of_balance_force(self.constant_force_n, self.oob_cos_sin, cos_wt, sin_wt)
     }
 
     /// Cage angular rate ω_c the out-of-balance forces rotate at, rad/s.

@@ -10,8 +10,16 @@
 //! * [`Geometry::frequencies`] gives the kinematic (no-slip) [`CharacteristicFrequencies`]:
 //!   cage, ball spin, ball pass outer/inner race, varying compliance; [`CharacteristicFrequencies::multiples`]
 //!   divides them by the relative race rate.
-//! * [`base_angle_rad`] / [`ball_angle_rad`] give the angular position of ball `j` (1-based, as in
-//!   the paper), measured from +x.
+//! * [`ball_angle_rad`] is the one place the ball angle θ_j(t) = 2π (j−1)/N + ω_c t + θ_0 is
+//!   written (model.md §1), measured from +x; [`base_angle_rad`] is its first term. The model,
+//!   the faults and the outputs all call it.
+//!
+//! # Ball index convention
+//!
+//! A ball *index* j is 1-based everywhere, as in the paper and model.md §1: ball 1 sits at θ_0 at
+//! t = 0 and [`validate_ball_index`] accepts 1..=N. Arrays with one entry per ball (forces,
+//! stiffness factors, load regions) are 0-based *slots*: slot j − 1 holds ball j, so a loop over
+//! slots calls `ball_angle_rad(slot + 1, ..)`.
 //!
 //! # Formulas
 //!
@@ -587,7 +595,9 @@ pub fn base_angle_rad(j: usize, n_balls: usize) -> f64 {
 }
 
 /// Angle of ball `j` (1-based) at time `t_s`: θ_j(t) = 2π (j − 1)/N + ω_c t + θ_0, rad
-/// (model.md §1; Chen et al. 2022). Not reduced modulo 2π.
+/// (model.md §1; Chen et al. 2022), summed in that order. Not reduced modulo 2π
+/// ([`wrap_angle_rad`]). Also the angle of ball j relative to a body turning at ω_b when given
+/// the relative rate ω_c − ω_b and origin θ_0 − (the body's angle at t = 0).
 #[inline]
 pub fn ball_angle_rad(
     j: usize,
