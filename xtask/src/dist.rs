@@ -10,7 +10,7 @@
 //! Every file is written atomically; a failed run leaves the previous files intact.
 
 use anyhow::{Context, Result};
-use bearing_validation::io::write_atomic;
+use bearing_validation::io::write_atomic_creating_dirs;
 use clap_complete::{Generator, Shell};
 use std::path::{Path, PathBuf};
 
@@ -27,7 +27,8 @@ pub fn write(cmd: clap::Command, out_dir: &Path) -> Result<Vec<PathBuf>> {
         let mut buf = Vec::new();
         clap_complete::generate(shell, &mut cmd.clone(), &name, &mut buf);
         let path = out_dir.join("completions").join(shell.file_name(&name));
-        write_atomic(&path, &buf).with_context(|| format!("writing {}", path.display()))?;
+        write_atomic_creating_dirs(&path, &buf)
+            .with_context(|| format!("writing {}", path.display()))?;
         written.push(path);
     }
     man_pages(&cmd, &name, &out_dir.join("man"), &mut written)?;
@@ -48,7 +49,8 @@ fn man_pages(
         .render(&mut buf)
         .with_context(|| format!("rendering the man page of {page}"))?;
     let path = dir.join(format!("{page}.1"));
-    write_atomic(&path, &buf).with_context(|| format!("writing {}", path.display()))?;
+    write_atomic_creating_dirs(&path, &buf)
+        .with_context(|| format!("writing {}", path.display()))?;
     written.push(path);
     for sub in cmd.get_subcommands().filter(|s| s.get_name() != "help") {
         man_pages(sub, &format!("{page}-{}", sub.get_name()), dir, written)?;

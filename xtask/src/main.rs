@@ -17,7 +17,8 @@
 mod dist;
 
 use anyhow::{bail, Context, Result};
-use bearing_validation::experiment::{experiment_ids, select};
+use bearing_validation::experiments::{experiment_ids, select};
+use bearing_validation::report;
 use bearing_validation::runner::{self, Progress};
 use bearing_validation::{Config, Profile};
 use clap::{Parser, Subcommand};
@@ -164,15 +165,15 @@ fn diagnose_benchmark(root: &Path, dirs: Vec<PathBuf>, out: &Path) -> Result<()>
         bm::confusion_markdown(&records),
         bm::records_markdown(&records)
     );
-    bearing_validation::io::write_atomic(&out.join("report.md"), md.as_bytes())?;
-    bearing_validation::io::write_atomic(
+    bearing_validation::io::write_atomic_creating_dirs(&out.join("report.md"), md.as_bytes())?;
+    bearing_validation::io::write_atomic_creating_dirs(
         &out.join("report.csv"),
         bm::records_csv(&records).as_bytes(),
     )?;
     for r in &records {
         let json = serde_json::to_string_pretty(&r.diagnosis).context("diagnosis to JSON")?;
         let path = out.join("records").join(format!("{}.json", r.entry.id));
-        bearing_validation::io::write_atomic(&path, json.as_bytes())?;
+        bearing_validation::io::write_atomic_creating_dirs(&path, json.as_bytes())?;
     }
     println!("{}", bm::summary_line(&score));
     print!("{}", bm::confusion_markdown(&records));
@@ -220,7 +221,7 @@ fn main() -> Result<()> {
             cfg.mass_factor = perturb_mass;
             let out_dir = out.unwrap_or_else(|| root.join("target/reproduce"));
             let summary = run_summary(&cfg, &only)?;
-            let written = runner::write_outputs(&out_dir, &summary)?;
+            let written = report::write_outputs(&out_dir, &summary)?;
             let failed = summary.runs.iter().filter(|r| r.result.is_err()).count();
             for r in &summary.runs {
                 if let Err(e) = &r.result {

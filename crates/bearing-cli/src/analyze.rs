@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice};
 use crate::io::{self, format_f64};
 use crate::output;
+use crate::plot::{envelope_svg, Family, LineLike};
 use crate::sweep::{context_without, runner_estimator_name as estimator_name};
 
 /// Statistics of the signal (units of the signal).
@@ -216,7 +217,7 @@ struct Named {
     hz: f64,
 }
 
-impl crate::plot::LineLike for Named {
+impl LineLike for Named {
     fn hz(&self) -> f64 {
         self.hz
     }
@@ -403,7 +404,24 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     };
     if let Some(p) = &args.plot {
         let es = report_spectrum(fs, &xc, &report)?;
-        let svg = crate::plot::envelope_svg(&report, &es, &lines, args.plot_max)?;
+        let families: Vec<Family<'_>> = report
+            .sidebands
+            .iter()
+            .map(|sb| Family {
+                name: &sb.name,
+                carrier_hz: sb.carrier_hz,
+                spacing_hz: sb.spacing_hz,
+            })
+            .collect();
+        let caption = format!(
+            "Envelope spectrum of {} [{}], band {:.0}–{:.0} Hz ({})",
+            report.signal,
+            report.column,
+            report.band.low_hz,
+            report.band.high_hz,
+            report.band.chosen_by
+        );
+        let svg = envelope_svg(&es, &lines, &families, caption, args.plot_max)?;
         io::write_atomic(p, svg.as_bytes())?;
     }
     output::emit(&text)

@@ -11,6 +11,8 @@ use std::io::Read;
 
 use anyhow::{bail, Context, Result};
 
+use crate::output::excerpt;
+
 /// Largest header accepted, bytes (numpy writes 64–128; a megabyte is not a header).
 pub const MAX_HEADER_BYTES: usize = 1 << 16;
 
@@ -163,7 +165,7 @@ fn parse_descr(d: &str) -> Result<(Elem, bool)> {
         "u1" => Elem::Uint(1),
         _ => bail!(
             "unsupported element type {:?} (float64, float32 or an integer type is read)",
-            crate::io::excerpt(d)
+            excerpt(d)
         ),
     };
     Ok((elem, order == '>' && elem.size() > 1))
@@ -243,10 +245,6 @@ impl Dict<'_> {
             bail!("header: expected `,` or `)` in the shape");
         }
     }
-}
-
-fn excerpt(s: &str) -> String {
-    crate::io::excerpt(s)
 }
 
 fn parse_dict(text: &str) -> Result<(String, bool, Vec<u64>)> {
@@ -392,22 +390,16 @@ fn decode(b: &[u8], elem: Elem, big: bool) -> f64 {
     }
 }
 
+/// The tests' `.npy` builder, shared with the integration tests.
+#[cfg(test)]
+#[path = "../tests/common/npy.rs"]
+mod npy_test_file;
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn npy(dict: &str, data: &[u8]) -> Vec<u8> {
-        let mut h = dict.to_owned();
-        while !(10 + h.len() + 1).is_multiple_of(64) {
-            h.push(' ');
-        }
-        h.push('\n');
-        let mut out = b"\x93NUMPY\x01\x00".to_vec();
-        out.extend_from_slice(&(h.len() as u16).to_le_bytes());
-        out.extend_from_slice(h.as_bytes());
-        out.extend_from_slice(data);
-        out
-    }
+    use super::npy_test_file::npy_v1 as npy;
 
     fn read(bytes: &[u8]) -> Result<Vec<Vec<f64>>> {
         read_columns(bytes, Some(bytes.len() as u64))

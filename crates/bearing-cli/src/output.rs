@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::ronnode::{to_node, Node};
+pub use bearing_validation::io::csv_field;
 
 /// Writes a report to stdout. A closed pipe (`bearing ... | head`) is not an error.
 pub fn emit(text: &str) -> Result<()> {
@@ -155,13 +156,14 @@ fn write_fields(fields: &[(&'static str, Node)], out: &mut String, level: usize)
     out.push('}');
 }
 
-/// Quotes a CSV field if it needs it.
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
+/// A short, escaped excerpt of an input for an error message (at most 40 characters).
+pub fn excerpt(s: &str) -> String {
+    let limit = bearing_dynamics::error::MAX_EXCERPT_CHARS;
+    let mut out: String = s.chars().take(limit).flat_map(char::escape_debug).collect();
+    if s.chars().count() > limit {
+        out.push_str("...");
     }
+    out
 }
 
 /// An aligned text table; `right[i]` right-aligns column i (numbers).

@@ -8,8 +8,6 @@ use anyhow::{bail, Result};
 use bearing_signal::EnvelopeSpectrum;
 use bearing_validation::plot::{spectrum, Figure, VLine};
 
-use crate::analyze::AnalyzeReport;
-
 /// Sideband orders drawn per family (the orders `bearing analyze` reads: k = 1, 2).
 const SIDEBAND_ORDERS: u32 = 2;
 /// Default upper end of the plot: this fraction above the highest marked line.
@@ -17,13 +15,25 @@ const X_MARGIN: f64 = 0.1;
 /// The default upper end is at least this (Hz).
 const MIN_PLOT_HZ: f64 = 50.0;
 
+/// A sideband family to mark: orders ±1, ±2 of `spacing_hz` around `carrier_hz`.
+#[derive(Debug, Clone, Copy)]
+pub struct Family<'a> {
+    /// Name in the legend.
+    pub name: &'a str,
+    /// Carrier, Hz.
+    pub carrier_hz: f64,
+    /// Spacing of the sidebands, Hz.
+    pub spacing_hz: f64,
+}
+
 /// Renders the envelope spectrum up to `max_hz` (default: 10 % above the highest marked line,
 /// at least 50 Hz, at most Nyquist) with the characteristic lines, their second harmonics and
-/// the report's sideband families marked.
+/// the sideband families marked; `caption` is the figure's caption.
 pub fn envelope_svg(
-    report: &AnalyzeReport,
     es: &EnvelopeSpectrum,
     lines: &[impl LineLike],
+    families: &[Family<'_>],
+    caption: String,
     max_hz: Option<f64>,
 ) -> Result<String> {
     let nyq = 0.5 * es.spectrum.axis.sample_rate_hz;
@@ -38,7 +48,7 @@ pub fn envelope_svg(
             .map(|l| VLine::new(2.0 * l.hz(), format!("2×{}", l.label()))),
     );
     let mut legend = Vec::new();
-    for (i, sb) in report.sidebands.iter().enumerate() {
+    for (i, sb) in families.iter().enumerate() {
         // Nine series colours besides the spectrum's.
         let family = (i % 9) as u8;
         marks.extend(spectrum::sideband_marks(
@@ -47,7 +57,7 @@ pub fn envelope_svg(
             SIDEBAND_ORDERS,
             family,
         ));
-        legend.push(spectrum::sideband_legend(&sb.name, SIDEBAND_ORDERS, family));
+        legend.push(spectrum::sideband_legend(sb.name, SIDEBAND_ORDERS, family));
     }
     let f_max = max_hz
         .unwrap_or_else(|| spectrum::covering_max_hz(&marks, X_MARGIN, MIN_PLOT_HZ, nyq))
@@ -66,14 +76,6 @@ pub fn envelope_svg(
     for (style, text) in legend {
         chart = chart.with_mark_legend(style, text);
     }
-    let caption = format!(
-        "Envelope spectrum of {} [{}], band {:.0}–{:.0} Hz ({})",
-        report.signal,
-        report.column,
-        report.band.low_hz,
-        report.band.high_hz,
-        report.band.chosen_by
-    );
     Ok(Figure::line("envelope", caption, chart).to_svg()?)
 }
 

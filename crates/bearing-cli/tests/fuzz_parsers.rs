@@ -4,9 +4,13 @@
 //! abort or allocate without bound. (The coverage-guided cargo-fuzz targets in `fuzz/` at the
 //! workspace root cover the same entry points; see `fuzz/README.md`.)
 
+#[path = "common/npy.rs"]
+mod npy_file;
+
 use bearing_cli::io::{npy_bytes, read_csv, read_npy, Table};
 use bearing_cli::sweep::{Grid, SweepFile};
 use bearing_dynamics::Scenario;
+use npy_file::npy_v1;
 use proptest::prelude::*;
 
 fn valid_npy() -> Vec<u8> {
@@ -70,19 +74,6 @@ fn header_text() -> impl Strategy<Value = String> {
         })
 }
 
-fn npy_with(header: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = header.to_owned();
-    while !(10 + h.len() + 1).is_multiple_of(64) {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend_from_slice(&(h.len() as u16).to_le_bytes());
-    out.extend_from_slice(h.as_bytes());
-    out.extend_from_slice(data);
-    out
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
@@ -100,7 +91,7 @@ proptest! {
 
     #[test]
     fn npy_reader_checks_every_shape(h in header_text(), data in proptest::collection::vec(any::<u8>(), 0..64)) {
-        let b = npy_with(&h, &data);
+        let b = npy_v1(&h, &data);
         if let Ok(t) = read_npy(&b[..], Some(b.len() as u64)) {
             // What is read is what the header announced: rows x columns values of the data.
             let values: usize = t.columns.iter().map(Vec::len).sum();

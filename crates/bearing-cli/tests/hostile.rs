@@ -6,6 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use common::npy::npy_v1;
 use common::{bearing, data, list, run, s};
 
 fn read(p: &Path) -> String {
@@ -27,19 +28,6 @@ fn refused(args: &[&str], needles: &[&str]) -> String {
     err
 }
 
-fn npy_with_header(dict: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = dict.to_owned();
-    while !(10 + h.len() + 1).is_multiple_of(64) {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend_from_slice(&(h.len() as u16).to_le_bytes());
-    out.extend_from_slice(h.as_bytes());
-    out.extend_from_slice(data);
-    out
-}
-
 fn scenario(dir: &Path, name: &str, body: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, body).unwrap();
@@ -55,7 +43,7 @@ fn crashes_of_item_3_are_clear_errors() {
     let npy = dir.path().join("overflow.npy");
     std::fs::write(
         &npy,
-        npy_with_header(
+        npy_v1(
             "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967297), }",
             &[0u8; 64],
         ),
@@ -65,7 +53,7 @@ fn crashes_of_item_3_are_clear_errors() {
     // A shape that does not overflow but is larger than the file.
     std::fs::write(
         &npy,
-        npy_with_header(
+        npy_v1(
             "{'descr': '<f8', 'fortran_order': False, 'shape': (100000000000, 2), }",
             &[0u8; 64],
         ),
@@ -231,7 +219,7 @@ fn messages_of_item_8() {
         .collect();
     std::fs::write(
         &row,
-        npy_with_header(
+        npy_v1(
             &format!("{{'descr': '<f8', 'fortran_order': False, 'shape': (1, {n}), }}"),
             &data,
         ),
@@ -245,7 +233,7 @@ fn messages_of_item_8() {
         .collect();
     std::fs::write(
         &wide,
-        npy_with_header(
+        npy_v1(
             "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3000), }",
             &data,
         ),

@@ -13,6 +13,9 @@ pub enum ValidationError {
         /// The cause.
         source: std::io::Error,
     },
+    /// Writing an output failed.
+    #[error(transparent)]
+    Output(#[from] crate::io::OutputError),
     /// A RON document did not parse.
     #[error("parsing {path}: {message}")]
     Parse {

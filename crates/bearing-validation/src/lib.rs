@@ -10,12 +10,12 @@
 //! * An [`Experiment`] (one module per figure group in [`experiments`]) has an id, a title, what
 //!   the paper shows, and `run(&Config) -> ExperimentOutput` with figures ([`plot::Figure`]),
 //!   tables ([`table::Table`]), checked claims ([`claims::Claim`]) and golden data
-//!   ([`golden::GoldenData`]). [`experiment::registry`] lists them in report order.
+//!   ([`golden::GoldenData`]). [`experiments::registry`] lists them in report order.
 //! * A [`Config`] is `Full` (4 s records after a 0.2 s transient, model.md §6) or `Quick`
 //!   (0.5 s records, for tests and goldens). Simulations go through a shared cache
 //!   ([`sim::SimCache`]) so a scenario used by several experiments is simulated once.
 //! * [`runner::run`] runs experiments in parallel (rayon) and collects them in registry order, so
-//!   the output is the same for any number of threads; [`runner::write_outputs`] writes SVG + CSV
+//!   the output is the same for any number of threads; [`report::write_outputs`] writes SVG + CSV
 //!   per figure, the tables, `report.md` and a self-contained `report.html`, all atomically
 //!   ([`io::write_atomic`]).
 //! * [`runner::check`] compares a run with `fixtures/golden/<id>.ron` and returns a readable diff;
@@ -35,7 +35,7 @@
 //! # Example
 //!
 //! ```
-//! use bearing_validation::{experiment::select, claims::Verdict, Config, Profile};
+//! use bearing_validation::{experiments::select, claims::Verdict, Config, Profile};
 //!
 //! let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
 //! let cfg = Config::new(Profile::Quick, &root);

@@ -2,10 +2,14 @@
 //! SVG inline). A summary table of all claims comes first, then one section per experiment.
 
 use crate::claims::Verdict;
+use crate::error::ValidationError;
+use crate::golden::GoldenFile;
+use crate::io::write_atomic_creating_dirs;
 use crate::runner::RunSummary;
 use crate::table::{html_escape, Table};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// The summary table of all claims of the run (also `claims.csv`): one row per claim, with the
 /// verdict and, for a claim not evaluated, the reason.
@@ -325,4 +329,43 @@ pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String
     }
     m.push_str("</body></html>\n");
     m
+}
+/// Writes figures, tables, report and run goldens under `out_dir`; returns the paths written.
+pub fn write_outputs(
+    out_dir: &Path,
+    summary: &RunSummary,
+) -> Result<Vec<PathBuf>, ValidationError> {
+    let mut written = Vec::new();
+    let mut put = |p: PathBuf, bytes: &[u8]| -> Result<(), ValidationError> {
+        write_atomic_creating_dirs(&p, bytes)?;
+        written.push(p);
+        Ok(())
+    };
+    let mut svgs: BTreeMap<(String, String), String> = BTreeMap::new();
+    for r in &summary.runs {
+        let Ok(out) = &r.result else { continue };
+        let dir = out_dir.join(r.id);
+        for f in &out.figures {
+            let svg = f.to_svg()?;
+            put(dir.join(format!("{}.svg", f.id)), svg.as_bytes())?;
+            put(dir.join(format!("{}.csv", f.id)), f.to_csv().as_bytes())?;
+            svgs.insert((r.id.to_string(), f.id.clone()), svg);
+        }
+        for t in &out.tables {
+            put(dir.join(format!("{}.md", t.id)), t.to_markdown().as_bytes())?;
+            put(dir.join(format!("{}.csv", t.id)), t.to_csv().as_bytes())?;
+        }
+        let g = GoldenFile::new(r.id, summary.profile, out.golden.clone());
+        put(
+            out_dir.join("golden-run").join(format!("{}.ron", r.id)),
+            g.to_ron()?.as_bytes(),
+        )?;
+    }
+    put(
+        out_dir.join("claims.csv"),
+        claims_table(summary).to_csv().as_bytes(),
+    )?;
+    put(out_dir.join("report.md"), markdown(summary).as_bytes())?;
+    put(out_dir.join("report.html"), html(summary, &svgs).as_bytes())?;
+    Ok(written)
 }

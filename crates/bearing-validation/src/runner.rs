@@ -13,7 +13,7 @@
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::golden::{self, GoldenFile};
-use crate::io::write_atomic;
+use crate::io::write_atomic_creating_dirs;
 use crate::sim::SimRequest;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -127,52 +127,6 @@ pub fn run(
     }
 }
 
-/// Writes figures, tables, report and run goldens under `out_dir`; returns the paths written.
-pub fn write_outputs(
-    out_dir: &Path,
-    summary: &RunSummary,
-) -> Result<Vec<PathBuf>, ValidationError> {
-    let mut written = Vec::new();
-    let mut put = |p: PathBuf, bytes: &[u8]| -> Result<(), ValidationError> {
-        write_atomic(&p, bytes)?;
-        written.push(p);
-        Ok(())
-    };
-    let mut svgs: BTreeMap<(String, String), String> = BTreeMap::new();
-    for r in &summary.runs {
-        let Ok(out) = &r.result else { continue };
-        let dir = out_dir.join(r.id);
-        for f in &out.figures {
-            let svg = f.to_svg()?;
-            put(dir.join(format!("{}.svg", f.id)), svg.as_bytes())?;
-            put(dir.join(format!("{}.csv", f.id)), f.to_csv().as_bytes())?;
-            svgs.insert((r.id.to_string(), f.id.clone()), svg);
-        }
-        for t in &out.tables {
-            put(dir.join(format!("{}.md", t.id)), t.to_markdown().as_bytes())?;
-            put(dir.join(format!("{}.csv", t.id)), t.to_csv().as_bytes())?;
-        }
-        let g = GoldenFile::new(r.id, summary.profile, out.golden.clone());
-        put(
-            out_dir.join("golden-run").join(format!("{}.ron", r.id)),
-            g.to_ron()?.as_bytes(),
-        )?;
-    }
-    put(
-        out_dir.join("claims.csv"),
-        crate::report::claims_table(summary).to_csv().as_bytes(),
-    )?;
-    put(
-        out_dir.join("report.md"),
-        crate::report::markdown(summary).as_bytes(),
-    )?;
-    put(
-        out_dir.join("report.html"),
-        crate::report::html(summary, &svgs).as_bytes(),
-    )?;
-    Ok(written)
-}
-
 /// Result of comparing a run against the golden files.
 #[derive(Debug, Default)]
 pub struct CheckReport {
@@ -253,7 +207,7 @@ pub fn bless(summary: &RunSummary, golden_dir: &Path) -> Result<Vec<PathBuf>, Va
             message: format!("experiment failed, golden not written: {e}"),
         })?;
         let p = golden_dir.join(format!("{}.ron", r.id));
-        write_atomic(
+        write_atomic_creating_dirs(
             &p,
             GoldenFile::new(r.id, summary.profile, out.golden.clone())
                 .to_ron()?

@@ -96,7 +96,7 @@ impl Table {
         let mut s = String::new();
         let line = |v: &[String]| {
             v.iter()
-                .map(|c| crate::plot::csv_field(c))
+                .map(|c| crate::io::csv_field(c))
                 .collect::<Vec<_>>()
                 .join(",")
         };

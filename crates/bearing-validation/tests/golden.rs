@@ -7,7 +7,7 @@
 //! * `check_fails_when_the_mass_changes`: the same comparison with the outer-race mass + 1 % must
 //!   report differences, so the goldens do catch a model change.
 
-use bearing_validation::experiment::select;
+use bearing_validation::experiments::select;
 use bearing_validation::runner::{self, Progress};
 use bearing_validation::{Config, Profile};
 use std::path::{Path, PathBuf};
@@ -28,7 +28,7 @@ fn ids() -> Vec<String> {
         eprintln!("recordings absent ({why}): the experiments that use them are not checked");
     }
     let have_records = cfg.recordings_dir.path().is_some();
-    bearing_validation::experiment::registry()
+    bearing_validation::experiments::registry()
         .into_iter()
         .filter(|e| have_records || !e.uses_recordings())
         .map(|e| e.id().to_string())

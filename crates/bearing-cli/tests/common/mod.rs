@@ -1,6 +1,8 @@
 //! Helpers shared by the end-to-end tests: run the built `bearing` binary, locate fixtures.
 #![allow(dead_code)]
 
+pub mod npy;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -1,5 +1,6 @@
 //! One module per figure group of the paper.
 
+use crate::error::ValidationError;
 use crate::experiment::Experiment;
 
 pub mod common;
@@ -27,4 +28,32 @@ pub fn all() -> Vec<Box<dyn Experiment>> {
         Box::new(readings::Readings),
         Box::new(recordings::Recordings),
     ]
+}
+
+/// All experiments, in report order.
+pub fn registry() -> Vec<Box<dyn Experiment>> {
+    all()
+}
+
+/// Ids of all experiments, in report order.
+pub fn experiment_ids() -> Vec<&'static str> {
+    registry().iter().map(|e| e.id()).collect()
+}
+
+/// The experiments selected by `only` (all when empty); unknown ids are an error.
+pub fn select(only: &[String]) -> Result<Vec<Box<dyn Experiment>>, ValidationError> {
+    let all = registry();
+    if only.is_empty() {
+        return Ok(all);
+    }
+    let known = experiment_ids().join(", ");
+    for id in only {
+        if !all.iter().any(|e| e.id() == id) {
+            return Err(ValidationError::UnknownExperiment(id.clone(), known));
+        }
+    }
+    Ok(all
+        .into_iter()
+        .filter(|e| only.iter().any(|o| o == e.id()))
+        .collect())
 }

@@ -46,6 +46,7 @@ pub mod spectrum;
 mod style;
 
 use crate::error::ValidationError;
+use crate::io::csv_field;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -389,15 +390,6 @@ fn line_csv(out: &mut String, c: &LineChart, prefix: &str) {
             csv_field(&format!("{prefix}marker:{label}")),
             v.x
         );
-    }
-}
-
-/// Quotes a CSV field when needed.
-pub fn csv_field(s: &str) -> String {
-    if s.contains(',') || s.contains('"') || s.contains('\n') {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
     }
 }
 
