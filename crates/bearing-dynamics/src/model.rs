@@ -65,8 +65,6 @@ pub struct BearingModel {
     /// (t, cos ω_c t, sin ω_c t) of the last evaluation: the integrators evaluate the forces
     /// several times at one t (Newton iterations, internal + external force).
     trig: Cell<(f64, f64, f64)>,
-    /// The same for the time announced by `prepare` (computed ahead, off the critical path).
-    trig_next: Cell<(f64, f64, f64)>,
     fast: FastRotation,
 }
 
@@ -130,7 +128,6 @@ impl BearingModel {
             faults,
             seg: SegmentState::new(n),
             trig: Cell::new((0.0, 1.0, 0.0)),
-            trig_next: Cell::new((0.0, 1.0, 0.0)),
             fast: FastRotation::new(),
         };
         m.set_segment_from(0.0);
@@ -187,19 +184,14 @@ impl BearingModel {
             .set_contacts(|j| (k * seg.stiffness_factor[j], eps + seg.extra_clearance_m[j]));
     }
 
-    /// (cos ω_c t, sin ω_c t) from the cache (the last time evaluated, or the one announced by
-    /// [`prepare`](SecondOrderSystem::prepare)), else computed. A pure function of t: the cache
-    /// changes the speed, not the bits.
+    /// (cos ω_c t, sin ω_c t), from the cache if t is the time of the last evaluation, else
+    /// computed ([`FastRotation`]). A pure function of t: the cache changes the speed, not the
+    /// bits.
     #[inline(always)]
     fn rotation(&self, t: f64) -> [f64; 2] {
         let (tc, c, s) = self.trig.get();
         if tc.to_bits() == t.to_bits() {
             return [c, s];
-        }
-        let (tn, cn, sn) = self.trig_next.get();
-        if tn.to_bits() == t.to_bits() {
-            self.trig.set((tn, cn, sn));
-            return [cn, sn];
         }
         let (c, s) = self.fast.cos_sin(self.cage_rad_s * t);
         self.trig.set((t, c, s));
@@ -250,7 +242,12 @@ impl BearingModel {
     #[inline(always)]
     #[must_use]
     pub fn eval_external(&self, t: f64) -> [f64; 2] {
-        let [c, s] = self.rotation(t);
+        self.external_rotated(self.rotation(t))
+    }
+
+    /// [`eval_external`](Self::eval_external) with the rotation (cos ω_c t, sin ω_c t) given.
+    #[inline(always)]
+    fn external_rotated(&self, [c, s]: [f64; 2]) -> [f64; 2] {
         let f = self.faults.external_force_rotated(c, s);
         [self.weight_n + f[0], f[1]]
     }
@@ -259,11 +256,10 @@ impl BearingModel {
     #[inline(always)]
     #[must_use]
     pub fn acceleration(&self, t: f64, x: f64, y: f64, vx: f64, vy: f64) -> [f64; 2] {
-        let fi = self
-            .contacts
-            .resultant::<false>(self.rotation(t), x, y)
-            .force_n;
-        let fe = self.eval_external(t);
+        // One rotation for both forces.
+        let rot = self.rotation(t);
+        let fi = self.contacts.resultant::<false>(rot, x, y).force_n;
+        let fe = self.external_rotated(rot);
         let inv_m = self.inv_mass;
         [
             (fe[0] - self.damping * vx - fi[0]) * inv_m,
@@ -317,24 +313,11 @@ impl SecondOrderSystem for BearingModel {
     fn enter_segment(&mut self, t_start: f64, t_end: f64) {
         self.set_segment(t_start, t_end);
     }
-
-    /// Computes the ball-set rotation at `t` ahead of its use.
-    #[inline(always)]
-    fn prepare(&self, t: f64) {
-        let (c, s) = self.fast.cos_sin(self.cage_rad_s * t);
-        self.trig_next.set((t, c, s));
-    }
 }
 
 impl FirstOrderSystem for BearingModel {
     fn dim(&self) -> usize {
         4
-    }
-
-    /// Computes the ball-set rotation at `t` ahead of its use.
-    #[inline(always)]
-    fn prepare(&self, t: f64) {
-        SecondOrderSystem::prepare(self, t);
     }
 
     #[inline(always)]

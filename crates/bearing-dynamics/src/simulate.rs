@@ -152,6 +152,7 @@ pub struct Response {
 /// Runs a scenario and returns its recorded response (all channels preallocated once).
 pub fn simulate(scenario: &Scenario) -> Result<Response, SimulationError> {
     let plan = scenario.plan()?;
+    let frequencies = scenario.frequencies()?;
     let n = plan.samples;
     let nb = scenario.geometry.n_balls();
     let mut r = Response {
@@ -163,7 +164,7 @@ pub fn simulate(scenario: &Scenario) -> Result<Response, SimulationError> {
         ax_m_s2: Vec::with_capacity(n),
         ay_m_s2: Vec::with_capacity(n),
         sample_rate_hz: scenario.output_rate_hz,
-        frequencies: scenario.frequencies()?,
+        frequencies,
         stats: empty_stats(),
         initial_x_m: [0.0; 2],
         theta0_rad: 0.0,
@@ -198,7 +199,7 @@ pub fn simulate(scenario: &Scenario) -> Result<Response, SimulationError> {
                 }
             }
         };
-        simulate_with_sink(scenario, &mut sink)?
+        simulate_planned(scenario, plan, frequencies, &mut sink)?
     };
     r.stats = summary.stats;
     r.initial_x_m = summary.initial_x_m;
@@ -238,7 +239,15 @@ fn initial_state(
 
 /// Observer adapter: counts output points, keeps those of the record, computes ball forces.
 struct Tap<'s, K: SampleSink> {
+    /// A copy of the model (the integrator holds the original mutably) whose fault state
+    /// follows the samples, for the ball forces and [`Sample::model`].
     model: BearingModel,
+    /// The fault state of `model` is that at `state_t`, and no breakpoint lies in
+    /// (`state_t`, `state_until`).
+    state_t: f64,
+    state_until: f64,
+    /// Whether the state has been set inside (`state_t`, `state_until`), where it is constant.
+    state_inside: bool,
     sink: &'s mut K,
     next: usize,
     first: usize,
@@ -257,7 +266,7 @@ impl<K: SampleSink> Tap<'_, K> {
             return;
         }
         if self.want_forces {
-            self.model.set_state_at(t);
+            self.sync_state(t);
             self.model.contact_forces(t, x[0], x[1], &mut self.forces);
         }
         let s = Sample {
@@ -271,6 +280,25 @@ impl<K: SampleSink> Tap<'_, K> {
         };
         self.sink.sample(&s);
         self.recorded += 1;
+    }
+}
+
+impl<K: SampleSink> Tap<'_, K> {
+    /// Sets the fault state of `model` to its value at `t` (closed pulse intervals), deriving
+    /// it at most twice per smooth segment (at a sample on a breakpoint, and at the first
+    /// sample inside the segment) instead of at every sample.
+    fn sync_state(&mut self, t: f64) {
+        if t > self.state_t && t < self.state_until {
+            if !self.state_inside {
+                self.model.set_state_at(t);
+                self.state_inside = true;
+            }
+            return;
+        }
+        self.model.set_state_at(t);
+        self.state_t = t;
+        self.state_until = self.model.faults().next_breakpoint(t).unwrap_or(f64::INFINITY);
+        self.state_inside = false;
     }
 }
 
@@ -294,9 +322,17 @@ pub fn simulate_with_sink<K: SampleSink>(
     scenario: &Scenario,
     sink: &mut K,
 ) -> Result<RunSummary, SimulationError> {
-    let plan = scenario.plan()?;
+    simulate_planned(scenario, scenario.plan()?, scenario.frequencies()?, sink)
+}
+
+/// [`simulate_with_sink`] with the scenario's plan and frequencies already computed.
+fn simulate_planned<K: SampleSink>(
+    scenario: &Scenario,
+    plan: Plan,
+    frequencies: CharacteristicFrequencies,
+    sink: &mut K,
+) -> Result<RunSummary, SimulationError> {
     let mut model = scenario.model()?;
-    let frequencies = scenario.frequencies()?;
     let span = tracing::info_span!(
         "simulate",
         name = %scenario.name,
@@ -311,6 +347,9 @@ pub fn simulate_with_sink<K: SampleSink>(
     let theta0 = model.theta0_rad();
     let mut tap = Tap {
         model: model.clone(),
+        state_t: f64::NAN,
+        state_until: f64::NAN,
+        state_inside: false,
         sink,
         next: 0,
         first: plan.first_sample,
