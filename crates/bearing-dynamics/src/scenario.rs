@@ -335,14 +335,7 @@ impl Scenario {
 
     /// Kinematic rates for the faults.
     pub fn kinematic_rates(&self) -> Result<KinematicRates, ScenarioError> {
-        let sp = self.race_speeds()?;
-        let f = self.geometry.frequencies(&sp);
-        Ok(KinematicRates::from_hz(
-            self.geometry.cage_rate_hz(&sp),
-            sp.outer_hz,
-            sp.inner_hz,
-            f.ball_spin_hz,
-        ))
+        Ok(self.geometry.kinematic_rates(&self.race_speeds()?))
     }
 
     /// The resolved θ_0, rad.

@@ -49,6 +49,8 @@
 use std::f64::consts::{PI, TAU};
 
 use bearing_kinematics::ball_angle_rad;
+/// The rates the fault models run on; owned by `bearing-kinematics`.
+pub use bearing_kinematics::KinematicRates;
 use serde::{Deserialize, Serialize};
 
 /// Errors from validating or resolving faults. Each names the offending field.
@@ -121,32 +123,6 @@ impl Angle {
 impl Default for Angle {
     fn default() -> Self {
         Angle::Deg(0.0)
-    }
-}
-
-/// Angular rates the faults need, from the bearing kinematics (`model.md` §2). All in rad/s.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KinematicRates {
-    /// Cage (ball set) angular rate ω_c.
-    pub cage_rad_s: f64,
-    /// Outer race angular rate ω_o.
-    pub outer_race_rad_s: f64,
-    /// Inner race angular rate ω_i.
-    pub inner_race_rad_s: f64,
-    /// Ball spin rate relative to the cage, 2π f_b (the paper's f_b).
-    pub ball_spin_rad_s: f64,
-}
-
-impl KinematicRates {
-    /// From frequencies in Hz: cage f_c, outer race f_o, inner race f_i, ball spin f_b.
-    #[must_use]
-    pub fn from_hz(cage_hz: f64, outer_hz: f64, inner_hz: f64, ball_spin_hz: f64) -> Self {
-        Self {
-            cage_rad_s: TAU * cage_hz,
-            outer_race_rad_s: TAU * outer_hz,
-            inner_race_rad_s: TAU * inner_hz,
-            ball_spin_rad_s: TAU * ball_spin_hz,
-        }
     }
 }
 

@@ -351,6 +351,17 @@ impl Geometry {
         TAU * self.cage_rate_hz(speeds)
     }
 
+    /// The angular rates (rad/s) the fault models need at these race speeds: cage ω_c, the two
+    /// races ω_o and ω_i, and the ball spin 2π f_b (`model.md` §2).
+    pub fn kinematic_rates(&self, speeds: &RaceSpeeds) -> KinematicRates {
+        KinematicRates::from_hz(
+            self.cage_rate_hz(speeds),
+            speeds.outer_hz,
+            speeds.inner_hz,
+            self.frequencies(speeds).ball_spin_hz,
+        )
+    }
+
     /// Characteristic frequencies with a fixed load direction (f_load = 0, e.g. gravity).
     pub fn frequencies(&self, speeds: &RaceSpeeds) -> CharacteristicFrequencies {
         self.frequencies_with_load_rotation(speeds, 0.0)
@@ -510,6 +521,32 @@ impl RaceSpeeds {
     /// Relative race rate |f_o − f_i|, Hz.
     pub fn relative_hz(&self) -> f64 {
         (self.outer_hz - self.inner_hz).abs()
+    }
+}
+
+/// Angular rates of the bearing's parts, rad/s (`model.md` §2), as the fault models use them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinematicRates {
+    /// Cage (ball set) angular rate ω_c.
+    pub cage_rad_s: f64,
+    /// Outer race angular rate ω_o.
+    pub outer_race_rad_s: f64,
+    /// Inner race angular rate ω_i.
+    pub inner_race_rad_s: f64,
+    /// Ball spin rate relative to the cage, 2π f_b (the paper's f_b).
+    pub ball_spin_rad_s: f64,
+}
+
+impl KinematicRates {
+    /// From frequencies in Hz: cage f_c, outer race f_o, inner race f_i, ball spin f_b.
+    #[must_use]
+    pub fn from_hz(cage_hz: f64, outer_hz: f64, inner_hz: f64, ball_spin_hz: f64) -> Self {
+        Self {
+            cage_rad_s: TAU * cage_hz,
+            outer_race_rad_s: TAU * outer_hz,
+            inner_race_rad_s: TAU * inner_hz,
+            ball_spin_rad_s: TAU * ball_spin_hz,
+        }
     }
 }
 

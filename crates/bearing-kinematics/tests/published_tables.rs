@@ -114,6 +114,18 @@ fn paper_frequencies_at_3600_rpm() {
 }
 
 #[test]
+fn paper_kinematic_rates_at_3600_rpm() {
+    // model.md §2: ω_c = 2π · 36.058 rad/s, ω_o = 2π · 60 rad/s, ω_i = 0, 2π f_b = 2π · 142.506.
+    let g = Geometry::paper_mb_er_16k();
+    let r = g.kinematic_rates(&RaceSpeeds::outer_rotating_rpm(3600.0).unwrap());
+    let tau = std::f64::consts::TAU;
+    assert_to_digits("ω_c / 2π", r.cage_rad_s / tau, 36.058, 3);
+    assert_to_digits("ω_o / 2π", r.outer_race_rad_s / tau, 60.0, 6);
+    assert_eq!(r.inner_race_rad_s, 0.0);
+    assert_to_digits("2π f_b / 2π", r.ball_spin_rad_s / tau, 142.506, 3);
+}
+
+#[test]
 fn cwru_6205_published_multipliers_from_manifest() {
     // The excerpts' manifest always, the full one where ../shared is.
     check_cwru_multipliers(&excerpts_dir());
