@@ -9,7 +9,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(file) = SweepFile::from_ron_str(&text) else {
         return;
     };
-    let Ok(grid) = Grid::build(&file, std::path::Path::new("corpus/sweep.ron")) else {
+    let Ok(grid) = Grid::build(&file, std::path::Path::new("corpus")) else {
         return;
     };
     let n = grid.n_cases().expect("a built grid has a countable size");

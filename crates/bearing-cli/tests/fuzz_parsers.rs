@@ -184,7 +184,7 @@ proptest! {
         );
         let file = SweepFile::from_ron_str(&text).unwrap();
         let product = sizes.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
-        match Grid::build(&file, std::path::Path::new("sweep.ron")) {
+        match Grid::build(&file, std::path::Path::new(".")) {
             Ok(grid) => {
                 prop_assert!(product.is_some_and(|p| p <= 1_000_000), "{sizes:?}");
                 prop_assert_eq!(grid.n_cases(), product);

@@ -89,10 +89,10 @@ fn read_verified(table: &Path, meta: &TableMeta) -> Result<String> {
     Ok(text)
 }
 
-/// Runs `bearing sweep merge`.
-pub fn run(args: &MergeArgs) -> Result<()> {
+/// The tables named by the inputs (directories give their shard tables).
+fn input_tables(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut tables = Vec::new();
-    for input in &args.inputs {
+    for input in inputs {
         if input.is_dir() {
             tables.extend(shard_tables(input)?);
         } else if input.is_file() {
@@ -101,9 +101,48 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             bail!("{} does not exist", input.display());
         }
     }
+    Ok(tables)
+}
+
+/// Rows by case id, each with the table it came from.
+type Rows = BTreeMap<usize, (String, PathBuf)>;
+
+/// Adds the verified rows of `table` to `rows`; a case present twice must be identical.
+fn add_rows(table: &Path, text: &str, meta: &TableMeta, rows: &mut Rows) -> Result<()> {
+    for (i, line) in text.lines().skip(1).enumerate() {
+        let id: usize = line
+            .split(',')
+            .next()
+            .and_then(|s| s.parse().ok())
+            .with_context(|| format!("{}: line {}: no case id", table.display(), i + 2))?;
+        if id >= meta.n_cases {
+            bail!(
+                "{}: line {}: case {id} is outside 0..{}",
+                table.display(),
+                i + 2,
+                meta.n_cases
+            );
+        }
+        match rows.get(&id) {
+            Some((other, from)) if other != line => bail!(
+                "case {id} differs between {} and {}",
+                from.display(),
+                table.display()
+            ),
+            Some(_) => {}
+            None => {
+                rows.insert(id, (line.to_owned(), table.to_path_buf()));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Reads and cross-checks every table: the metadata of the first and all rows.
+fn collect(tables: &[PathBuf]) -> Result<(TableMeta, Rows)> {
     let mut reference: Option<(PathBuf, TableMeta)> = None;
-    let mut rows: BTreeMap<usize, (String, PathBuf)> = BTreeMap::new();
-    for table in &tables {
+    let mut rows = Rows::new();
+    for table in tables {
         let meta = read_meta(table)?;
         if let Some((first, r)) = &reference {
             if r.sweep_digest != meta.sweep_digest
@@ -119,32 +158,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             }
         }
         let text = read_verified(table, &meta)?;
-        for (i, line) in text.lines().skip(1).enumerate() {
-            let id: usize = line
-                .split(',')
-                .next()
-                .and_then(|s| s.parse().ok())
-                .with_context(|| format!("{}: line {}: no case id", table.display(), i + 2))?;
-            if id >= meta.n_cases {
-                bail!(
-                    "{}: line {}: case {id} is outside 0..{}",
-                    table.display(),
-                    i + 2,
-                    meta.n_cases
-                );
-            }
-            match rows.get(&id) {
-                Some((other, from)) if other != line => bail!(
-                    "case {id} differs between {} and {}",
-                    from.display(),
-                    table.display()
-                ),
-                Some(_) => {}
-                None => {
-                    rows.insert(id, (line.to_owned(), table.clone()));
-                }
-            }
-        }
+        add_rows(table, &text, &meta, &mut rows)?;
         if reference.is_none() {
             reference = Some((table.clone(), meta));
         }
@@ -165,6 +179,13 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             if missing.len() > 10 { ", ..." } else { "" }
         );
     }
+    Ok((meta, rows))
+}
+
+/// Runs `bearing sweep merge`.
+pub fn run(args: &MergeArgs) -> Result<()> {
+    let tables = input_tables(&args.inputs)?;
+    let (meta, rows) = collect(&tables)?;
     let mut out = String::with_capacity(64 * (rows.len() + 1));
     out.push_str(&meta.header);
     out.push('\n');

@@ -21,7 +21,6 @@
 //!   table's text (`table_digest`), which `merge` verifies. The digests are FNV-1a: they detect
 //!   accidental edits and mix-ups, they do not authenticate.
 
-mod grid;
 mod lock;
 mod merge;
 mod runner;
@@ -37,9 +36,9 @@ use serde::{Deserialize, Serialize};
 use crate::cli::{SweepAction, SweepArgs};
 use crate::io;
 pub use bearing_diagnosis::measure::context_without;
-pub use grid::{Case, Grid, SweepFile, MAX_CASES};
-pub use runner::estimator_name as runner_estimator_name;
-pub use runner::{CaseRunner, SimRunner};
+pub use bearing_validation::sweep::case::estimator_name as runner_estimator_name;
+pub use bearing_validation::sweep::{digest, Case, CaseRunner, Grid, SweepFile, MAX_CASES};
+pub use runner::SimRunner;
 
 /// Runs `bearing sweep` or `bearing sweep merge`.
 pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
@@ -72,7 +71,7 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
         std::slice::from_ref(sweep_path),
     )?;
     let runner = runner::SimRunner::new(&file, args.save_signals || file.save_signals)?;
-    let grid = Grid::build(&file, sweep_path)?;
+    let grid = Grid::build(&file, sweep_path.parent().unwrap_or_else(|| Path::new(".")))?;
     let cases = grid.cases(&runner)?;
     let progress = !(quiet || args.no_progress);
     let pool = {
@@ -540,15 +539,11 @@ fn run_case(runner: &runner::SimRunner, case: &Case, out: &Path) -> Result<()> {
     let values = runner
         .run(case, signal_path.as_deref())
         .with_context(|| format!("parameters {}", case.describe()))?;
-    let mut row = Vec::with_capacity(1 + case.params.len() + values.len());
-    row.push(case.id.to_string());
-    row.extend(case.params.iter().cloned());
-    row.extend(values);
     let mut rec = CaseRecord {
         case: case.id,
         digest: case.digest.clone(),
         params: case.params.clone(),
-        row: row.join(","),
+        row: bearing_validation::sweep::table::row_text(case.id, &case.params, &values),
         seconds: t0.elapsed().as_secs_f64(),
         check: String::new(),
     };
@@ -557,18 +552,6 @@ fn run_case(runner: &runner::SimRunner, case: &Case, out: &Path) -> Result<()> {
     io::write_atomic(&case_file(out, case.id), text.as_bytes())?;
     tracing::debug!(case = case.id, seconds = rec.seconds, "case done");
     Ok(())
-}
-
-/// FNV-1a, 64 bit, as 16 hex digits: a stable digest (not cryptographic) of a case definition.
-pub fn digest(parts: &[&str]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for p in parts {
-        for b in p.as_bytes().iter().chain(std::iter::once(&0xffu8)) {
-            h ^= u64::from(*b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    format!("{h:016x}")
 }
 
 #[cfg(test)]
@@ -584,13 +567,5 @@ mod tests {
         let s = Shard { index: 1, count: 3 };
         let owned: Vec<usize> = (0..8).filter(|&i| s.owns(i)).collect();
         assert_eq!(owned, vec![1, 4, 7]);
-    }
-
-    #[test]
-    fn digest_is_stable_and_separates_parts() {
-        assert_eq!(digest(&["a", "b"]), digest(&["a", "b"]));
-        assert_ne!(digest(&["ab", ""]), digest(&["a", "b"]));
-        // FNV-1a of the empty input is the offset basis xor 0xff times the prime.
-        assert_eq!(digest(&[]), "cbf29ce484222325");
     }
 }

@@ -1,0 +1,72 @@
+//! Parameter sweeps of the simulator: a grid of scenarios, each simulated and measured, as one
+//! table — the library part of `bearing sweep` and of Python's `bearing_dynamics.sweep()`.
+//!
+//! * [`SweepFile`] ([`definition`]): the SWEEP.ron format — a base scenario, grid axes (explicit
+//!   values, `linspace`, `logspace`) that set scenario fields by dotted path, and the per-case
+//!   analysis ([`AnalysisSpec`]).
+//! * [`Grid`] ([`grid`]): the axes checked on the base scenario, expanded into validated
+//!   [`Case`]s in grid order (first axis slowest), each with a digest of everything that
+//!   determines its row. The scenario is edited through a [`node::Node`] tree, which keeps the
+//!   enum-variant names serde's own value types forget.
+//! * [`SimAnalysis`] ([`case`]): one case — simulate, then statistics, the lines and the
+//!   sideband families of one channel by bearing-diagnosis's
+//!   [`measure`](bearing_diagnosis::measure) chain — as typed [`Value`]s.
+//! * [`run`] ([`table`]): every case in parallel, collected in case order into a
+//!   [`SweepTable`] (the same for any number of threads), whose [`SweepTable::to_csv`] is the
+//!   text `bearing sweep` writes to `results.csv`.
+//!
+//! What a command line adds — case files and resume, locks, shards and Slurm arrays, progress
+//! bars, saved signals, `merge` — lives in bearing-cli's `sweep` module.
+//!
+//! ```
+//! use bearing_validation::sweep::{self, Column, SweepFile};
+//! let def = SweepFile::from_ron_str(r#"(
+//!     base: Inline(name: "x", faults: [CageFriction(balls: [2, 4])], transient_s: 0.002,
+//!                  duration_s: 0.01, output_rate_hz: 20000.0),
+//!     grid: [(name: "xi", path: "faults.0.stiffness_change", values: [-0.1, 0.1])],
+//! )"#)?;
+//! let table = sweep::run(&def, std::path::Path::new("."), Some(1))?;
+//! assert_eq!(table.cases, vec![0, 1]);
+//! let Some(Column::Numbers(rms)) = table.column("rms") else { panic!() };
+//! assert!(rms.iter().all(|r| r.is_finite() && *r > 0.0));
+//! assert!(table.to_csv().starts_with("case,xi,rms,peak,kurtosis,"));
+//! # Ok::<(), bearing_validation::sweep::SweepError>(())
+//! ```
+
+pub mod case;
+pub mod definition;
+pub mod error;
+pub mod grid;
+pub mod node;
+pub mod table;
+
+pub use case::{CaseOutput, SimAnalysis, Value};
+pub use definition::{AnalysisSpec, Base, Param, Spacing, SweepFile, MAX_CASES, MAX_TEXT_BYTES};
+pub use error::{CaseCause, Result, SweepError};
+pub use grid::{Case, CaseRunner, Grid};
+pub use table::{run, Column, SweepTable};
+
+/// FNV-1a, 64 bit, as 16 hex digits: a stable digest (not cryptographic) of a case definition.
+pub fn digest(parts: &[&str]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in parts {
+        for b in p.as_bytes().iter().chain(std::iter::once(&0xffu8)) {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn digest_is_stable_and_separates_parts() {
+        assert_eq!(digest(&["a", "b"]), digest(&["a", "b"]));
+        assert_ne!(digest(&["ab", ""]), digest(&["a", "b"]));
+        // FNV-1a of the empty input is the offset basis xor 0xff times the prime.
+        assert_eq!(digest(&[]), "cbf29ce484222325");
+    }
+}

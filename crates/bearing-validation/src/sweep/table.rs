@@ -1,0 +1,195 @@
+//! A whole sweep run in memory: every case in parallel, collected in case order.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use super::case::{SimAnalysis, Value};
+use super::definition::SweepFile;
+use super::error::{Result, SweepError};
+use super::grid::{Case, CaseRunner, Grid};
+use super::node::Leaf;
+
+/// The results of a sweep: one row per case, in case order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTable {
+    /// Parameter names (the grid axes, in order).
+    pub parameters: Vec<String>,
+    /// Result column names.
+    pub columns: Vec<String>,
+    /// Case ids, 0-based, in grid order.
+    pub cases: Vec<usize>,
+    /// Each case's parameter values.
+    pub parameter_values: Vec<Vec<Leaf>>,
+    /// Each case's parameter values as written in the table (CSV fields).
+    pub parameter_text: Vec<Vec<String>>,
+    /// Each case's result values, one per column.
+    pub values: Vec<Vec<Value>>,
+    /// Number of cases in which a line or sideband estimate failed (NaN cells).
+    pub failed_estimates: usize,
+}
+
+/// One column of a [`SweepTable`], typed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    /// Numbers (NaN where an estimate failed).
+    Numbers(Vec<f64>),
+    /// Flags.
+    Bools(Vec<bool>),
+    /// Texts (a parameter column of mixed kinds is given as its texts).
+    Texts(Vec<String>),
+}
+
+impl Column {
+    fn of<'a>(cells: impl Iterator<Item = Cell<'a>> + Clone) -> Column {
+        if let Some(v) = cells
+            .clone()
+            .map(Cell::number)
+            .collect::<Option<Vec<f64>>>()
+        {
+            return Column::Numbers(v);
+        }
+        if let Some(v) = cells.clone().map(Cell::flag).collect::<Option<Vec<bool>>>() {
+            return Column::Bools(v);
+        }
+        Column::Texts(cells.map(Cell::text).collect())
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Cell<'a> {
+    Leaf(&'a Leaf),
+    Value(&'a Value),
+}
+
+impl Cell<'_> {
+    fn number(self) -> Option<f64> {
+        match self {
+            Cell::Leaf(Leaf::Number(x)) | Cell::Value(Value::Number(x)) => Some(*x),
+            _ => None,
+        }
+    }
+    fn flag(self) -> Option<bool> {
+        match self {
+            Cell::Leaf(Leaf::Bool(b)) | Cell::Value(Value::Bool(b)) => Some(*b),
+            _ => None,
+        }
+    }
+    fn text(self) -> String {
+        match self {
+            Cell::Leaf(l) => l.to_string(),
+            Cell::Value(Value::Text(s)) => s.clone(),
+            Cell::Value(v) => v.to_csv(),
+        }
+    }
+}
+
+impl SweepTable {
+    /// The header: `case`, the parameters, the result columns.
+    pub fn header(&self) -> Vec<String> {
+        let mut h = vec!["case".to_owned()];
+        h.extend(self.parameters.iter().cloned());
+        h.extend(self.columns.iter().cloned());
+        h
+    }
+
+    /// A parameter or result column by name (`None` if there is none of that name).
+    pub fn column(&self, name: &str) -> Option<Column> {
+        if let Some(k) = self.parameters.iter().position(|p| p == name) {
+            return Some(self.parameter_column(k));
+        }
+        let k = self.columns.iter().position(|c| c == name)?;
+        Some(self.result_column(k))
+    }
+
+    /// Every column after `case`, in the header's order: the parameters, then the results.
+    pub fn named_columns(&self) -> Vec<(&str, Column)> {
+        let params = (0..self.parameters.len())
+            .map(|k| (self.parameters[k].as_str(), self.parameter_column(k)));
+        let results =
+            (0..self.columns.len()).map(|k| (self.columns[k].as_str(), self.result_column(k)));
+        params.chain(results).collect()
+    }
+
+    fn parameter_column(&self, k: usize) -> Column {
+        Column::of(self.parameter_values.iter().map(move |r| Cell::Leaf(&r[k])))
+    }
+
+    fn result_column(&self, k: usize) -> Column {
+        Column::of(self.values.iter().map(move |r| Cell::Value(&r[k])))
+    }
+
+    /// The table as `bearing sweep` writes `results.csv` (header and one line per case).
+    pub fn to_csv(&self) -> String {
+        let mut out = self.header().join(",");
+        out.push('\n');
+        for ((id, params), values) in self
+            .cases
+            .iter()
+            .zip(&self.parameter_text)
+            .zip(&self.values)
+        {
+            out.push_str(&row_text(*id, params, values));
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// A row of `results.csv`: case id, parameters, values.
+pub fn row_text(id: usize, params: &[String], values: &[Value]) -> String {
+    let mut row = Vec::with_capacity(1 + params.len() + values.len());
+    row.push(id.to_string());
+    row.extend(params.iter().cloned());
+    row.extend(values.iter().map(Value::to_csv));
+    row.join(",")
+}
+
+impl CaseRunner for SimAnalysis {
+    fn columns(&self) -> Vec<String> {
+        SimAnalysis::columns(self)
+    }
+    fn definition(&self) -> String {
+        ron::to_string(self.spec()).unwrap_or_default()
+    }
+}
+
+/// Runs every case of `file` (relative base paths relative to `base_dir`) on `jobs` threads
+/// (`None`: one per core) and collects the rows in case order: the table is the same whatever
+/// `jobs` is. Saved signals are not part of a table.
+///
+/// # Errors
+/// [`SweepError::Definition`] for an invalid definition (found before any case runs),
+/// [`SweepError::NoJobs`] for `jobs = Some(0)`, [`SweepError::Threads`] when the threads cannot
+/// start, and the first failed case in case order ([`SweepError::Case`]).
+pub fn run(file: &SweepFile, base_dir: &Path, jobs: Option<usize>) -> Result<SweepTable> {
+    let analysis = SimAnalysis::new(&file.analysis)?;
+    let grid = Grid::build(file, base_dir)?;
+    let cases = grid.cases(&analysis)?;
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = jobs {
+        if j == 0 {
+            return Err(SweepError::NoJobs);
+        }
+        b = b.num_threads(j);
+    }
+    let pool = b.build().map_err(|e| SweepError::Threads(e.to_string()))?;
+    let outputs: Vec<Result<_>> =
+        pool.install(|| cases.par_iter().map(|c| analysis.run(c, &[])).collect());
+    let mut values = Vec::with_capacity(cases.len());
+    let mut failed_estimates = 0;
+    for o in outputs {
+        let o = o?;
+        failed_estimates += usize::from(o.failed_estimate);
+        values.push(o.values);
+    }
+    Ok(SweepTable {
+        parameters: grid.names().to_vec(),
+        columns: analysis.columns(),
+        cases: cases.iter().map(|c| c.id).collect(),
+        parameter_values: cases.iter().map(|c: &Case| c.values.clone()).collect(),
+        parameter_text: cases.iter().map(|c| c.params.clone()).collect(),
+        values,
+        failed_estimates,
+    })
+}
