@@ -36,13 +36,8 @@ pub enum ValidationError {
     #[error("rendering a figure: {0}")]
     Plot(String),
     /// A simulation failed.
-    #[error("simulating scenario `{scenario}`: {message}")]
-    Simulation {
-        /// The scenario label.
-        scenario: String,
-        /// What went wrong.
-        message: String,
-    },
+    #[error(transparent)]
+    Simulation(#[from] crate::simulate::SimError),
     /// A signal-analysis step failed.
     #[error("analysis `{step}`: {message}")]
     Analysis {
@@ -77,13 +72,6 @@ impl ValidationError {
     pub fn analysis(step: impl Into<String>, e: impl std::fmt::Display) -> Self {
         Self::Analysis {
             step: step.into(),
-            message: e.to_string(),
-        }
-    }
-    /// Shorthand for a simulation error.
-    pub fn simulation(scenario: impl Into<String>, e: impl std::fmt::Display) -> Self {
-        Self::Simulation {
-            scenario: scenario.into(),
             message: e.to_string(),
         }
     }

@@ -5,6 +5,7 @@ use crate::error::ValidationError;
 use crate::golden::GoldenData;
 use crate::plot::Figure;
 use crate::sim::SimCache;
+use crate::simulate::Simulation;
 use crate::table::Table;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
@@ -184,7 +185,7 @@ pub trait Experiment: Send + Sync {
     /// What the paper shows there, in our words.
     fn paper_shows(&self) -> &'static str;
     /// Simulations the experiment will request (so the runner can run them in parallel up front).
-    fn prefetch(&self, _cfg: &Config) -> Vec<crate::sim::SimRequest> {
+    fn prefetch(&self, _cfg: &Config) -> Vec<Simulation> {
         Vec::new()
     }
     /// True when the output depends on the full measured recordings ([`Config::recordings_dir`]):

@@ -12,8 +12,11 @@
 //!   tables ([`table::Table`]), checked claims ([`claims::Claim`]) and golden data
 //!   ([`golden::GoldenData`]). [`experiments::registry`] lists them in report order.
 //! * A [`Config`] is `Full` (4 s records after a 0.2 s transient, model.md §6) or `Quick`
-//!   (0.5 s records, for tests and goldens). Simulations go through a shared cache
-//!   ([`sim::SimCache`]) so a scenario used by several experiments is simulated once.
+//!   (0.5 s records, for tests and goldens). An experiment asks for a [`simulate::Simulation`]: a
+//!   `bearing_dynamics::Scenario` (built by [`experiments::scenarios`] from the paper's Table 1)
+//!   and the outputs to keep. Simulations go through a shared cache ([`sim::SimCache`]), keyed by
+//!   the scenario's canonical RON text, so a scenario used by several experiments is simulated
+//!   once.
 //! * [`runner::run`] runs experiments in parallel (rayon) and collects them in registry order, so
 //!   the output is the same for any number of threads; [`report::write_outputs`] writes SVG + CSV
 //!   per figure, the tables, `report.md` and a self-contained `report.html`, all atomically

@@ -14,7 +14,7 @@ use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::golden::{self, GoldenFile};
 use crate::io::write_atomic_creating_dirs;
-use crate::sim::SimRequest;
+use crate::simulate::Simulation;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -62,21 +62,20 @@ pub enum Progress {
     Experiment(&'static str),
 }
 
-/// Distinct simulations the experiments will prefetch, longest first.
-pub fn planned_simulations(cfg: &Config, exps: &[Box<dyn Experiment>]) -> Vec<SimRequest> {
+/// Distinct simulations the experiments will prefetch, longest first (ties in key order). A
+/// simulation without a key is left out here; the experiment that needs it reports the error.
+pub fn planned_simulations(cfg: &Config, exps: &[Box<dyn Experiment>]) -> Vec<Simulation> {
     let mut seen = BTreeMap::new();
     for e in exps {
-        for r in e.prefetch(cfg) {
-            seen.entry(r.key()).or_insert(r);
+        for s in e.prefetch(cfg) {
+            if let Ok(key) = s.key() {
+                seen.entry(key).or_insert(s);
+            }
         }
     }
-    let mut v: Vec<SimRequest> = seen.into_values().collect();
-    // Longest first for load balance; ties by key for a deterministic order.
-    v.sort_by(|a, b| {
-        let ca = a.transient_s + a.record_s;
-        let cb = b.transient_s + b.record_s;
-        cb.total_cmp(&ca).then_with(|| a.key().cmp(&b.key()))
-    });
+    let mut v: Vec<Simulation> = seen.into_values().collect();
+    // Longest first for load balance; the sort is stable, so ties keep the key order.
+    v.sort_by(|a, b| b.simulated_s().total_cmp(&a.simulated_s()));
     v
 }
 
@@ -90,9 +89,9 @@ pub fn run(
     let sims = planned_simulations(cfg, exps);
     sims.par_iter().with_max_len(1).for_each(|r| {
         if let Err(e) = cfg.cache.get(r) {
-            tracing::warn!("simulation {} failed: {e}", r.label);
+            tracing::warn!("simulation {} failed: {e}", r.label());
         }
-        progress(Progress::Simulation(r.label.clone()));
+        progress(Progress::Simulation(r.label().to_string()));
     });
     let runs: Vec<ExperimentRun> = exps
         .par_iter()

@@ -1,17 +1,14 @@
-//! Bridge from [`SimRequest`](crate::sim::SimRequest) to `bearing-dynamics`.
+//! One simulation an experiment asks for ([`Simulation`]: a `bearing_dynamics::Scenario` and the
+//! outputs to keep), how it is run, and what it returns.
 //!
-//! Every scenario starts from `bearing_dynamics::Scenario::default()` (Table 1 of the paper,
-//! 3600 rpm outer race, Newmark-β average acceleration with dt = 1 µs and Newton, static
-//! equilibrium start) and sets only what the request names: faults, load, reading, timing.
-//! The response is streamed through a sink at the integration rate (1 MHz); the accelerations are
-//! then decimated to [`ANALYSIS_RATE_HZ`] with the zero-phase anti-alias filter of
-//! `bearing_signal::decimate` (model.md §6 allows either), and ball forces/angles are sampled
-//! every [`FORCE_STRIDE`] steps.
+//! The scenario is simulated with `bearing-dynamics` and its response streamed through a sink at
+//! the integration rate (1 MHz); the accelerations are then decimated to [`ANALYSIS_RATE_HZ`] with
+//! the zero-phase anti-alias filter of `bearing_signal::decimate` (model.md §6 allows either), and
+//! ball forces/angles are sampled every [`FORCE_STRIDE`] steps. The experiments build their
+//! scenarios in [`experiments::scenarios`](crate::experiments::scenarios).
 
-use crate::error::ValidationError;
-use crate::sim::{LoadCase, PhiUnit, SignConvention, SimRequest, SimResult, Theta0};
-use bearing_dynamics::bearing_faults::{Angle, CageFriction, ConstantLoad, Fault, OutOfBalance};
-use bearing_dynamics::{simulate_with_sink, Sample, Scenario};
+use bearing_dynamics::{simulate_with_sink, Sample, Scenario, ScenarioError, SimulationError};
+use bearing_signal::SignalError;
 use std::time::Instant;
 
 /// Integration / output rate of the simulator (Hz): dt = 1 µs.
@@ -20,107 +17,214 @@ pub const SIM_RATE_HZ: f64 = 1e6;
 pub const ANALYSIS_RATE_HZ: f64 = 5e4;
 /// Ball forces and angles are kept every this many integration samples (20 kHz).
 pub const FORCE_STRIDE: usize = 50;
-/// Pulse width τ of the cage fault (s), Table 1.
-pub const PULSE_WIDTH_S: f64 = 1e-4;
-/// φ of Table 1 (unit chosen by the reading).
-pub const PHI_PRINTED: f64 = 5.0;
 
-/// The `bearing-dynamics` scenario of a request.
-pub fn scenario(req: &SimRequest) -> Scenario {
-    let mut sc = Scenario {
-        name: req.label.clone(),
-        ..Scenario::default()
-    };
-    sc.mass_kg *= req.mass_factor;
-    sc.sign_convention = match req.reading.sign {
-        SignConvention::OuterRace => bearing_dynamics::SignConvention::OuterRace,
-        SignConvention::AsPrinted => bearing_dynamics::SignConvention::Printed,
-    };
-    sc.theta0 = match req.reading.theta0 {
-        Theta0::OppositeFaultBalls => bearing_dynamics::Theta0::OppositeFaultBalls,
-        Theta0::Deg(d) => bearing_dynamics::Theta0::Explicit(Angle::Deg(d)),
-    };
-    let mut faults = Vec::new();
-    if let Some(xi) = req.xi {
-        faults.push(Fault::CageFriction(CageFriction::new(
-            req.fault_balls.clone(),
-            xi,
-            PULSE_WIDTH_S,
-        )));
+/// One simulation: a scenario and which of its outputs to keep. The ball forces and angles are
+/// kept when the scenario records them (`scenario.record.ball_forces`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// The scenario. Its `name` labels the simulation in figures, logs and errors; it is not part
+    /// of the [`key`](Self::key).
+    pub scenario: Scenario,
+    /// Also keep the horizontal acceleration ÿ (its anti-alias decimation costs as much as ẍ's).
+    pub keep_accel_y: bool,
+}
+
+/// The identity of a simulation: the canonical RON text of its scenario (name left out) and the
+/// outputs kept. Two simulations with equal keys give the same result bit for bit.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct SimKey(String);
+
+impl SimKey {
+    /// The key's text.
+    pub fn as_str(&self) -> &str {
+        &self.0
     }
-    match req.load {
-        LoadCase::GravityOnly => {}
-        LoadCase::Light { f_ce_n } => {
-            let phase = match req.reading.phi_unit {
-                PhiUnit::Degrees => Angle::Deg(PHI_PRINTED),
-                PhiUnit::Radians => Angle::Rad(PHI_PRINTED),
-            };
-            faults.push(Fault::OutOfBalance(OutOfBalance {
-                amplitude_n: f_ce_n,
-                phase,
-            }));
-        }
-        LoadCase::Heavy { fx_n, fy_n } => {
-            faults.push(Fault::ConstantLoad(ConstantLoad { fx_n, fy_n }))
+}
+
+impl Simulation {
+    /// The simulation of `scenario`, keeping ẍ (and the ball forces when the scenario records
+    /// them).
+    pub fn new(scenario: Scenario) -> Self {
+        Self {
+            scenario,
+            keep_accel_y: false,
         }
     }
-    sc.faults = faults;
-    sc.transient_s = req.transient_s;
-    sc.duration_s = req.record_s;
-    sc.output_rate_hz = SIM_RATE_HZ;
-    sc.record.ball_forces = req.record_forces;
-    sc
+
+    /// The label: the scenario's name.
+    pub fn label(&self) -> &str {
+        &self.scenario.name
+    }
+
+    /// The cache key: every field that changes the result, not the label. Exact (the scenario's
+    /// RON text, whose numbers round-trip), so distinct simulations never share a key.
+    pub fn key(&self) -> Result<SimKey, SimError> {
+        let unnamed = Scenario {
+            name: String::new(),
+            ..self.scenario.clone()
+        };
+        let text = unnamed.to_ron_string().map_err(|e| SimError::Key {
+            scenario: self.label().to_string(),
+            source: Box::new(e),
+        })?;
+        Ok(SimKey(format!(
+            "{text}\nkeep_accel_y: {}",
+            self.keep_accel_y
+        )))
+    }
+
+    /// Simulated time: transient + record (s).
+    pub fn simulated_s(&self) -> f64 {
+        self.scenario.transient_s + self.scenario.duration_s
+    }
+}
+
+/// A simulation that failed, and where. (The causes are boxed to keep the error small.)
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The scenario could not be written as RON for its cache key.
+    #[error("scenario `{scenario}`: no cache key: {source}")]
+    Key {
+        /// The scenario's label.
+        scenario: String,
+        /// What the serialiser said.
+        source: Box<ScenarioError>,
+    },
+    /// The scenario is invalid (its time plan could not be made).
+    #[error("scenario `{scenario}`: {source}")]
+    Scenario {
+        /// The scenario's label.
+        scenario: String,
+        /// Which field is invalid.
+        source: Box<ScenarioError>,
+    },
+    /// The simulation itself failed.
+    #[error("simulating scenario `{scenario}`: {source}")]
+    Simulation {
+        /// The scenario's label.
+        scenario: String,
+        /// What failed.
+        source: Box<SimulationError>,
+    },
+    /// Decimating an acceleration to [`ANALYSIS_RATE_HZ`] failed.
+    #[error("scenario `{scenario}`: decimating {channel}: {source}")]
+    Decimation {
+        /// The scenario's label.
+        scenario: String,
+        /// The channel (`ẍ` or `ÿ`).
+        channel: &'static str,
+        /// What the filter said.
+        source: Box<SignalError>,
+    },
+}
+
+/// Result of one simulation.
+#[derive(Debug, Clone)]
+pub struct SimResult {
+    /// Sampling rate of the recorded channels (Hz).
+    pub fs_hz: f64,
+    /// Vertical acceleration ẍ (m/s²), after the transient.
+    pub accel_x: Vec<f64>,
+    /// Horizontal acceleration ÿ (m/s²), when requested (else empty).
+    pub accel_y: Vec<f64>,
+    /// Contact force of each ball (N), `forces[j-1][k]`, when requested (else empty).
+    pub forces: Vec<Vec<f64>>,
+    /// Sampling rate of `forces` (Hz).
+    pub forces_fs_hz: f64,
+    /// Angle of each ball (rad, wrapped to [0, 2π)) at the force samples, when forces are recorded.
+    pub ball_angles: Vec<Vec<f64>>,
+    /// Cage frequency (Hz) of the scenario.
+    pub cage_hz: f64,
+    /// Ball spin frequency (Hz).
+    pub ball_spin_hz: f64,
+    /// Varying-compliance frequency (Hz).
+    pub vc_hz: f64,
+    /// Wall time of the simulation (s) — informative only, never in goldens.
+    pub wall_s: f64,
+}
+
+/// The channels kept at the integration rate while the scenario runs.
+struct Recorder {
+    accel_x: Vec<f64>,
+    accel_y: Option<Vec<f64>>,
+    forces: Vec<Vec<f64>>,
+    angles: Vec<Vec<f64>>,
+}
+
+impl Recorder {
+    /// Room for `samples` samples of the channels `sim` keeps.
+    fn new(sim: &Simulation, samples: usize) -> Self {
+        let balls = if sim.scenario.record.ball_forces {
+            sim.scenario.geometry.n_balls()
+        } else {
+            0
+        };
+        let per_ball = || Vec::with_capacity(samples / FORCE_STRIDE + 1);
+        Self {
+            accel_x: Vec::with_capacity(samples),
+            accel_y: sim.keep_accel_y.then(|| Vec::with_capacity(samples)),
+            forces: (0..balls).map(|_| per_ball()).collect(),
+            angles: (0..balls).map(|_| per_ball()).collect(),
+        }
+    }
+
+    fn push(&mut self, s: &Sample<'_>) {
+        self.accel_x.push(s.a_m_s2[0]);
+        if let Some(ay) = &mut self.accel_y {
+            ay.push(s.a_m_s2[1]);
+        }
+        if !self.forces.is_empty() && s.index.is_multiple_of(FORCE_STRIDE) {
+            for (j, (f, a)) in self.forces.iter_mut().zip(&mut self.angles).enumerate() {
+                f.push(s.ball_forces_n.get(j).copied().unwrap_or(0.0));
+                a.push(s.model.ball_angle_rad(j, s.t_s));
+            }
+        }
+    }
+}
+
+/// Decimates one acceleration channel to [`ANALYSIS_RATE_HZ`].
+fn decimate(
+    sim: &Simulation,
+    channel: &'static str,
+    x: &[f64],
+) -> Result<bearing_signal::Decimated, SimError> {
+    let factor = (SIM_RATE_HZ / ANALYSIS_RATE_HZ).round() as usize;
+    bearing_signal::decimate(x, SIM_RATE_HZ, factor).map_err(|e| SimError::Decimation {
+        scenario: sim.label().to_string(),
+        channel,
+        source: Box::new(e),
+    })
 }
 
 /// Runs one simulation and reduces it to what the analyses need.
-pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
+pub fn run(sim: &Simulation) -> Result<SimResult, SimError> {
     let t0 = Instant::now();
-    let sc = scenario(req);
-    let plan = sc
-        .plan()
-        .map_err(|e| ValidationError::simulation(&req.label, e))?;
-    let n = plan.samples;
-    let nb = sc.geometry.n_balls();
-    let mut ax = Vec::with_capacity(n);
-    let want_y = req.record_accel_y;
-    let mut ay = Vec::with_capacity(if want_y { n } else { 0 });
-    let nf = if req.record_forces {
-        n / FORCE_STRIDE + 1
-    } else {
-        0
-    };
-    let mut forces: Vec<Vec<f64>> = (0..if req.record_forces { nb } else { 0 })
-        .map(|_| Vec::with_capacity(nf))
-        .collect();
-    let mut angles: Vec<Vec<f64>> = (0..forces.len()).map(|_| Vec::with_capacity(nf)).collect();
-    let record_forces = req.record_forces;
-    let mut sink = |s: &Sample<'_>| {
-        ax.push(s.a_m_s2[0]);
-        if want_y {
-            ay.push(s.a_m_s2[1]);
-        }
-        if record_forces && s.index.is_multiple_of(FORCE_STRIDE) {
-            for j in 0..nb {
-                forces[j].push(s.ball_forces_n.get(j).copied().unwrap_or(0.0));
-                angles[j].push(s.model.ball_angle_rad(j, s.t_s));
-            }
-        }
-    };
-    let summary = simulate_with_sink(&sc, &mut sink)
-        .map_err(|e| ValidationError::simulation(&req.label, e))?;
-    let factor = (SIM_RATE_HZ / ANALYSIS_RATE_HZ).round() as usize;
-    let dx = bearing_signal::decimate(&ax, SIM_RATE_HZ, factor)
-        .map_err(|e| ValidationError::analysis("decimate ẍ", e))?;
-    drop(ax);
-    let accel_y = if want_y {
-        bearing_signal::decimate(&ay, SIM_RATE_HZ, factor)
-            .map_err(|e| ValidationError::analysis("decimate ÿ", e))?
-            .signal
-    } else {
-        Vec::new()
+    let label = || sim.label().to_string();
+    let plan = sim.scenario.plan().map_err(|e| SimError::Scenario {
+        scenario: label(),
+        source: Box::new(e),
+    })?;
+    let mut rec = Recorder::new(sim, plan.samples);
+    let mut sink = |s: &Sample<'_>| rec.push(s);
+    let summary =
+        simulate_with_sink(&sim.scenario, &mut sink).map_err(|e| SimError::Simulation {
+            scenario: label(),
+            source: Box::new(e),
+        })?;
+    let Recorder {
+        accel_x,
+        accel_y,
+        forces,
+        angles,
+    } = rec;
+    let dx = decimate(sim, "ẍ", &accel_x)?;
+    drop(accel_x);
+    let accel_y = match accel_y {
+        Some(ay) => decimate(sim, "ÿ", &ay)?.signal,
+        None => Vec::new(),
     };
     let f = summary.frequencies;
-    tracing::info!(label = %req.label, wall_s = t0.elapsed().as_secs_f64(), "simulated");
+    tracing::info!(label = %sim.label(), wall_s = t0.elapsed().as_secs_f64(), "simulated");
     Ok(SimResult {
         fs_hz: dx.sample_rate_hz,
         accel_x: dx.signal,
@@ -138,58 +242,19 @@ pub fn run(req: &SimRequest) -> Result<SimResult, ValidationError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiments::load_case::{heavy, light};
-    use crate::sim::SimRequest;
-    use crate::{Config, Profile};
-    use std::path::Path;
-
-    fn root() -> std::path::PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-    }
-
-    /// Our scenarios equal the project's RON fixtures of the same cases (independently written
-    /// by the bearing-dynamics side), apart from name and timing.
-    #[test]
-    fn requests_match_the_scenario_fixtures() {
-        let mut cfg = Config::new(Profile::Full, &root());
-        cfg.record_s = 4.0;
-        cfg.transient_s = 0.2;
-        let cases: Vec<(&str, SimRequest)> = vec![
-            ("healthy.ron", SimRequest::healthy("h", &cfg)),
-            ("heavy_load.ron", heavy(&cfg)),
-            ("light_load_fce_100.ron", light(&cfg, 100.0)),
-            ("light_load_fce_8.ron", light(&cfg, 8.0)),
-        ];
-        for (file, req) in cases {
-            let path = root().join("fixtures/scenarios").join(file);
-            let Ok(mut fixture) = Scenario::from_ron_file(&path) else {
-                eprintln!("{} not readable: skipped", path.display());
-                continue;
-            };
-            let mut ours = scenario(&req);
-            ours.name = fixture.name.clone();
-            fixture.record = ours.record;
-            assert_eq!(ours, fixture, "{file}");
-        }
-    }
 
     #[test]
-    fn mass_factor_and_readings_reach_the_scenario() {
-        let cfg = Config::new(Profile::Quick, &root());
-        let mut r = light(&cfg, 8.0);
-        r.mass_factor = 1.01;
-        r.reading.sign = crate::sim::SignConvention::AsPrinted;
-        r.reading.phi_unit = crate::sim::PhiUnit::Radians;
-        let sc = scenario(&r);
-        assert!((sc.mass_kg - 0.505).abs() < 1e-12);
-        assert_eq!(
-            sc.sign_convention,
-            bearing_dynamics::SignConvention::Printed
+    fn errors_name_the_scenario_and_what_failed() {
+        let sc = Scenario {
+            name: "too short".into(),
+            duration_s: -1.0,
+            ..Scenario::default()
+        };
+        let e = run(&Simulation::new(sc)).unwrap_err();
+        assert!(
+            matches!(&e, SimError::Scenario { scenario, .. } if scenario == "too short"),
+            "{e:?}"
         );
-        assert!(sc
-            .faults
-            .iter()
-            .any(|f| matches!(f, Fault::OutOfBalance(o) if o.phase == Angle::Rad(5.0))));
-        assert!((sc.duration_s - 0.5).abs() < 1e-12);
+        assert!(e.to_string().contains("duration_s"), "{e}");
     }
 }

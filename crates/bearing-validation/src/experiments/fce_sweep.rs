@@ -10,7 +10,7 @@ use crate::claims::{monotonicity, nums, spearman, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, LineChart, Series};
-use crate::sim::SimRequest;
+use crate::simulate::Simulation;
 use rayon::prelude::*;
 
 /// Waveforms and envelopes at three f_ce.
@@ -40,7 +40,7 @@ impl Experiment for Fig27_32 {
          ball-spin line become more and more dominant, which the paper links to the growing variation of the load \
          region."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         WAVEFORM_FCE.iter().map(|&f| light(cfg, f)).collect()
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
@@ -135,7 +135,7 @@ impl Experiment for Fig33_34 {
          for f_ce from 1 to 100 N, rises with f_ce: not linearly, but with a strong positive correlation, which the \
          paper proposes as an index of the severity of the cage friction fault."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         SWEEP_FCE.iter().map(|&f| light(cfg, f)).collect()
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {

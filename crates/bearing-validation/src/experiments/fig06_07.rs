@@ -5,7 +5,7 @@ use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::Figure;
-use crate::sim::SimRequest;
+use crate::simulate::Simulation;
 
 /// Healthy bearing.
 pub struct Fig06_07;
@@ -13,8 +13,8 @@ pub struct Fig06_07;
 /// "Only VC lines": every non-VC line below this fraction of A(f_VC).
 pub const ONLY_VC_FRACTION: f64 = 0.01;
 
-fn request(cfg: &Config) -> SimRequest {
-    SimRequest::healthy("healthy", cfg)
+fn request(cfg: &Config) -> Simulation {
+    super::scenarios::healthy(cfg, "healthy")
 }
 
 impl Experiment for Fig06_07 {
@@ -32,7 +32,7 @@ impl Experiment for Fig06_07 {
          vibration: its envelope spectrum contains the VC frequency (5.409 f_n) and lines related to it, and \
          nothing at the cage or ball-spin frequencies. The paper uses this to validate the integration."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         vec![request(cfg)]
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {

@@ -7,7 +7,7 @@ use crate::claims::{nums, spearman, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, LineChart, Series};
-use crate::sim::SimRequest;
+use crate::simulate::Simulation;
 use rayon::prelude::*;
 
 /// ξ sweep.
@@ -16,7 +16,7 @@ pub struct Fig12_15;
 /// Multiples of the paper's ξ = 0.1 swept (each with both signs).
 pub const MULTIPLES: [f64; 8] = [0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5];
 /// The paper's ξ.
-pub const XI: f64 = 0.1;
+pub const XI: f64 = super::scenarios::XI;
 /// "Grows": Spearman ρ(|ξ|, RMS) at least this, for each sign.
 pub const GROWS_RHO: f64 = 0.9;
 /// "Sign barely matters": |RMS(+ξ) − RMS(−ξ)| / RMS(+ξ) at most this.
@@ -32,11 +32,11 @@ fn xis() -> Vec<f64> {
     v
 }
 
-fn request(cfg: &Config, f_ce: f64, xi: f64) -> SimRequest {
-    let mut r = light(cfg, f_ce);
-    r.xi = Some(xi);
-    r.label = format!("light f_ce={f_ce} N, ξ={xi:+.3}");
-    r
+fn request(cfg: &Config, f_ce: f64, xi: f64) -> Simulation {
+    let mut s = light(cfg, f_ce);
+    super::scenarios::set_xi(&mut s.scenario, xi);
+    s.scenario.name = format!("light f_ce={f_ce} N, ξ={xi:+.3}");
+    s
 }
 
 struct Point {
@@ -60,7 +60,7 @@ impl Experiment for Fig12_15 {
          grows with |ξ| (a stronger friction fault puts more energy into the bearing), positive and negative ξ give \
          nearly the same RMS, and the pattern of the sideband family around 1× f_b hardly changes with ξ."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         F_CE.iter()
             .flat_map(|&f| xis().into_iter().map(move |x| (f, x)))
             .map(|(f, x)| request(cfg, f, x))

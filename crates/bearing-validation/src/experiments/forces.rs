@@ -12,11 +12,12 @@
 //!   record; *centre* = the Q-weighted circular mean of the loaded balls' angles.
 
 use super::load_case::{heavy, light};
+use super::scenarios::with_forces;
 use crate::claims::{num, nums, spearman, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, HeatMap, LineChart, Series};
-use crate::sim::{SimRequest, SimResult};
+use crate::simulate::{SimResult, Simulation};
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
@@ -36,28 +37,21 @@ pub const CONSTANT_FLUCT: f64 = 0.02;
 /// Angle bins of the areal map.
 pub const ANGLE_BINS: usize = 72;
 
-/// Force-recording request (short record).
-pub fn force_request(mut r: SimRequest, cfg: &Config) -> SimRequest {
-    r.record_forces = true;
-    r.record_s = cfg.short_record_s;
-    r.label = format!("{} (forces)", r.label);
-    r
-}
-
-fn cases(cfg: &Config) -> Vec<(String, SimRequest)> {
-    let mut v = vec![("heavy".to_string(), force_request(heavy(cfg), cfg))];
+fn cases(cfg: &Config) -> Vec<(String, Simulation)> {
+    let mut v = vec![("heavy".to_string(), with_forces(heavy(cfg), cfg))];
     v.extend(
         FCE.iter()
-            .map(|&f| (format!("f_ce={f} N"), force_request(light(cfg, f), cfg))),
+            .map(|&f| (format!("f_ce={f} N"), with_forces(light(cfg, f), cfg))),
     );
     v
 }
 
 fn get(cfg: &Config, f: Option<f64>) -> Result<Arc<SimResult>, ValidationError> {
-    match f {
-        None => cfg.cache.get(&force_request(heavy(cfg), cfg)),
-        Some(f) => cfg.cache.get(&force_request(light(cfg, f), cfg)),
-    }
+    let sim = match f {
+        None => with_forces(heavy(cfg), cfg),
+        Some(f) => with_forces(light(cfg, f), cfg),
+    };
+    Ok(cfg.cache.get(&sim)?)
 }
 
 /// Moving average over `w` samples (centred, shrinking at the ends).
@@ -170,7 +164,7 @@ impl Experiment for Fig16_21 {
          f_ce a second peak per revolution appears. Waterfalls of balls #2 and #7 over f_ce show the force amplitude \
          growing with f_ce."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         cases(cfg).into_iter().map(|c| c.1).collect()
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
@@ -429,7 +423,7 @@ impl Experiment for Fig22_26 {
          load; under light load it moves periodically with time, more so as f_ce grows, and its extent widens \
          towards the full 360° when the out-of-balance force is large."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         cases(cfg).into_iter().map(|c| c.1).collect()
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {

@@ -2,12 +2,13 @@
 //! waveform, envelope spectrum, sideband order.
 
 use super::common::{sideband_order_claims, zoom_figure};
+use super::scenarios::{self, constant_load, faulty, out_of_balance};
 use crate::analysis::{self, envelope_analysis, golden_spectrum, readout, Ratios};
 use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::Figure;
-use crate::sim::{LoadCase, SimRequest};
+use crate::simulate::Simulation;
 use bearing_signal::Estimator;
 
 /// Light-load case (Figs. 8–9).
@@ -19,35 +20,30 @@ pub struct Fig10_11;
 /// spectrum in 5–1000 Hz.
 pub const PRESENT_OVER_MEDIAN: f64 = 10.0;
 
-/// The light-load request at `f_ce`.
-pub fn light(cfg: &Config, f_ce_n: f64) -> SimRequest {
-    SimRequest::faulty(
-        format!("light f_ce={f_ce_n} N"),
-        LoadCase::Light { f_ce_n },
+/// The light-load case: the faulty bearing under gravity and the out-of-balance force `f_ce_n`
+/// (N) (model.md §5.2).
+pub fn light(cfg: &Config, f_ce_n: f64) -> Simulation {
+    faulty(
         cfg,
+        format!("light f_ce={f_ce_n} N"),
+        out_of_balance(f_ce_n),
     )
 }
-/// The heavy-load request.
-pub fn heavy(cfg: &Config) -> SimRequest {
-    SimRequest::faulty(
-        "heavy 100 N x,y",
-        LoadCase::Heavy {
-            fx_n: 100.0,
-            fy_n: 100.0,
-        },
-        cfg,
-    )
+/// The heavy-load case: the faulty bearing under gravity and 100 N in x and y, f_ce = 0
+/// (model.md §5.3).
+pub fn heavy(cfg: &Config) -> Simulation {
+    faulty(cfg, "heavy 100 N x,y", constant_load(100.0, 100.0))
 }
 
 fn run_case(
     cfg: &Config,
-    req: SimRequest,
+    sim: Simulation,
     light_case: bool,
     figs: (&str, &str),
     id: &str,
 ) -> Result<ExperimentOutput, ValidationError> {
     let mut out = ExperimentOutput::default();
-    let r = cfg.cache.get(&req)?;
+    let r = cfg.cache.get(&sim)?;
     let (fb, fc, fvc) = (r.ball_spin_hz, r.cage_hz, r.vc_hz);
     let ea = envelope_analysis(&r.accel_x, r.fs_hz)?;
     let ro = readout(&ea, fb, fc)?;
@@ -94,7 +90,7 @@ fn run_case(
          where a stronger neighbour sits inside the search window)."
             .into(),
     );
-    let reading = req.reading.describe();
+    let reading = scenarios::reading(&sim.scenario);
     if light_case {
         out.claims.extend(sideband_order_claims(
             &format!("{id}.second_above_first"),
@@ -178,7 +174,7 @@ fn run_case(
     ));
     out.golden
         .spectra
-        .push(golden_spectrum(&req.label, &ea, fb, fc, fvc)?);
+        .push(golden_spectrum(sim.label(), &ea, fb, fc, fvc)?);
     out.golden.scalar("rms_ax_m_s2", analysis::rms(&r.accel_x));
     out.golden.scalar("R_L lsq", ro.lsq.r_l);
     out.golden.scalar("R_U lsq", ro.lsq.r_u);
@@ -200,7 +196,7 @@ impl Experiment for Fig08_09 {
          the envelope spectrum carries the cage and ball-spin lines and sidebands spaced by f_c around f_b (and 2f_b, \
          3f_b); in this light-load case the second-order sidebands are higher than the first-order ones."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         vec![light(cfg, 100.0)]
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
@@ -223,7 +219,7 @@ impl Experiment for Fig10_11 {
          fault gives the opposite sideband pattern: the first-order sidebands f_b ± f_c are higher than the \
          second-order ones."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
         vec![heavy(cfg)]
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {

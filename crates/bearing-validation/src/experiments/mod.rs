@@ -11,6 +11,7 @@ pub mod forces;
 pub mod load_case;
 pub mod readings;
 pub mod recordings;
+pub mod scenarios;
 pub mod table2;
 
 /// All experiments in report order.

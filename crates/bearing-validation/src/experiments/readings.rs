@@ -9,13 +9,16 @@
 use super::common::fmt_ratios;
 use super::fce_sweep::{CORR_RHO, SWEEP_FCE};
 use super::load_case::light;
+use super::scenarios::{reading, set_phi};
 use crate::analysis::{envelope_analysis, readout, SidebandReadout, LSQ_NAME};
 use crate::claims::{monotonicity, nums, spearman};
 use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, HeatMap, LineChart, Series};
-use crate::sim::{PhiUnit, Reading, SignConvention, SimRequest, Theta0};
+use crate::simulate::Simulation;
+use bearing_dynamics::bearing_faults::Angle;
+use bearing_dynamics::{Scenario, SignConvention, Theta0};
 use rayon::prelude::*;
 
 /// The readings experiment.
@@ -24,82 +27,85 @@ pub struct Readings;
 /// f_ce of the light-load claim (N).
 pub const F_CE: f64 = 100.0;
 
+/// The number φ of Table 1 (5, read in degrees by default).
+const PHI_PRINTED: f64 = 5.0;
+
 /// θ_0 values of the sweep (deg).
 pub fn theta0_sweep_deg() -> Vec<f64> {
     (0..12).map(|k| 10.0 + 30.0 * k as f64).collect()
 }
 
-fn req_with(cfg: &Config, reading: Reading) -> SimRequest {
-    let mut r = light(cfg, F_CE);
-    r.label = format!("light f_ce={F_CE} N, {}", reading.describe());
-    r.reading = reading;
-    r
+/// The light-load case at `f_ce` under the reading `apply` makes, labelled by that reading; the
+/// default case itself (label and all, so the simulation is shared) when `apply` changes nothing.
+fn read_as(cfg: &Config, f_ce: f64, apply: impl Fn(&mut Scenario)) -> Simulation {
+    let default = light(cfg, f_ce);
+    let mut sim = default.clone();
+    apply(&mut sim.scenario);
+    if sim == default {
+        return default;
+    }
+    sim.scenario.name = format!("light f_ce={f_ce} N, {}", reading(&sim.scenario));
+    sim
 }
 
-fn sweep_req(cfg: &Config, deg: f64) -> SimRequest {
+fn sweep_req(cfg: &Config, deg: f64) -> Simulation {
     // 100° is the default θ_0 = π − μ: use the default reading so the simulation is shared.
     if (deg - 100.0).abs() < 1e-9 {
         light(cfg, F_CE)
     } else {
-        req_with(
-            cfg,
-            Reading {
-                theta0: Theta0::Deg(deg),
-                ..Reading::default()
-            },
-        )
+        read_as(cfg, F_CE, |sc| {
+            sc.theta0 = Theta0::Explicit(Angle::Deg(deg))
+        })
     }
 }
 
 /// The default light-load case at f_ce = 100 N, keeping ÿ as well.
-fn channel_y_req(cfg: &Config) -> SimRequest {
-    let mut r = light(cfg, F_CE);
-    r.record_accel_y = true;
-    r.label = format!("{} (with ÿ)", r.label);
-    r
+fn channel_y_req(cfg: &Config) -> Simulation {
+    let mut s = light(cfg, F_CE);
+    s.keep_accel_y = true;
+    s.scenario.name = format!("{} (with ÿ)", s.scenario.name);
+    s
 }
+
+/// The paper's printed δ sign.
+fn printed_sign(sc: &mut Scenario) {
+    sc.sign_convention = SignConvention::Printed;
+}
+
+/// φ = 5 rad instead of 5°.
+fn phi_radians(sc: &mut Scenario) {
+    set_phi(sc, Angle::Rad(PHI_PRINTED));
+}
+
+/// model.md's reading, unchanged.
+fn model_md(_: &mut Scenario) {}
 
 /// The light-load case at `f_ce` under the printed δ sign.
-fn printed_fce(cfg: &Config, f_ce: f64) -> SimRequest {
-    let reading = Reading {
-        sign: SignConvention::AsPrinted,
-        ..Reading::default()
-    };
-    let mut r = light(cfg, f_ce);
-    r.label = format!("light f_ce={f_ce} N, {}", reading.describe());
-    r.reading = reading;
-    r
+fn printed_fce(cfg: &Config, f_ce: f64) -> Simulation {
+    read_as(cfg, f_ce, printed_sign)
 }
 
-fn named_readings() -> Vec<(&'static str, Reading)> {
-    vec![
+/// A named reading: its claim-id suffix, its description, and what it changes in the scenario.
+type NamedReading = (&'static str, &'static str, fn(&mut Scenario));
+
+fn named_readings() -> [NamedReading; 3] {
+    [
         (
+            "default",
             "model.md default: outer-race δ sign, θ₀ = π − μ = 100°, φ = 5°",
-            Reading::default(),
+            model_md,
         ),
         (
+            "printed_sign",
             "paper's printed δ sign, θ₀ = π − μ = 100°, φ = 5°",
-            Reading {
-                sign: SignConvention::AsPrinted,
-                ..Reading::default()
-            },
+            printed_sign,
         ),
         (
+            "phi_radians",
             "outer-race δ sign, θ₀ = 100°, φ = 5 rad",
-            Reading {
-                phi_unit: PhiUnit::Radians,
-                ..Reading::default()
-            },
+            phi_radians,
         ),
     ]
-}
-
-fn named_req(cfg: &Config, r: Reading) -> SimRequest {
-    if r == Reading::default() {
-        light(cfg, F_CE)
-    } else {
-        req_with(cfg, r)
-    }
 }
 
 impl Experiment for Readings {
@@ -118,20 +124,24 @@ impl Experiment for Readings {
          a number, and gives φ = 5 without a unit. This section shows the light-load sideband claim (second-order \
          above first-order sidebands at f_ce = 100 N) under each reading, so the reader sees which readings reproduce it."
     }
-    fn prefetch(&self, cfg: &Config) -> Vec<SimRequest> {
-        let mut v: Vec<SimRequest> = theta0_sweep_deg()
+    fn prefetch(&self, cfg: &Config) -> Vec<Simulation> {
+        let mut v: Vec<Simulation> = theta0_sweep_deg()
             .into_iter()
             .map(|d| sweep_req(cfg, d))
             .collect();
-        v.extend(named_readings().into_iter().map(|(_, r)| named_req(cfg, r)));
+        v.extend(
+            named_readings()
+                .into_iter()
+                .map(|(_, _, apply)| read_as(cfg, F_CE, apply)),
+        );
         v.extend(SWEEP_FCE.iter().map(|&f| printed_fce(cfg, f)));
         v.push(channel_y_req(cfg));
         v
     }
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
-        let read = |req: SimRequest| -> Result<SidebandReadout, ValidationError> {
-            let r = cfg.cache.get(&req)?;
+        let read = |sim: Simulation| -> Result<SidebandReadout, ValidationError> {
+            let r = cfg.cache.get(&sim)?;
             let ea = envelope_analysis(&r.accel_x, r.fs_hz)?;
             readout(&ea, r.ball_spin_hz, r.cage_hz)
         };
@@ -215,8 +225,8 @@ impl Experiment for Readings {
             &["reading", "R_L", "R_U", "2nd-order above 1st"],
         );
         let mut per_reading = Vec::new();
-        for (name, rd) in named_readings() {
-            let s = read(named_req(cfg, rd))?;
+        for (id, name, apply) in named_readings() {
+            let s = read(read_as(cfg, F_CE, apply))?;
             let ok = s.lsq.r_l > 1.0 && s.lsq.r_u > 1.0;
             table.push(vec![
                 name.into(),
@@ -225,14 +235,7 @@ impl Experiment for Readings {
                 if ok { "yes" } else { "no" }.into(),
             ]);
             out.claims.push(Claim::new(
-                format!(
-                    "readings.{}",
-                    match (rd.sign, rd.phi_unit) {
-                        (SignConvention::AsPrinted, _) => "printed_sign",
-                        (_, PhiUnit::Radians) => "phi_radians",
-                        _ => "default",
-                    }
-                ),
+                format!("readings.{id}"),
                 "Light load (f_ce = 100 N): 2nd-order sidebands above 1st",
                 name,
                 "R_L > 1 and R_U > 1",
@@ -244,7 +247,7 @@ impl Experiment for Readings {
                     Verdict::NotEvaluated("not resolved".into())
                 },
             ));
-            per_reading.push((rd, s));
+            per_reading.push((id, s));
             out.golden.scalar(format!("{name}: R_L"), s.lsq.r_l);
             out.golden.scalar(format!("{name}: R_U"), s.lsq.r_u);
         }
@@ -287,9 +290,7 @@ impl Experiment for Readings {
         );
         // Consistency: the printed sign at θ₀ = 100° is the outer-race sign at θ₀ = 280°.
         if let (Some(p), Some(i)) = (
-            per_reading
-                .iter()
-                .find(|(r, _)| r.sign == SignConvention::AsPrinted),
+            per_reading.iter().find(|(id, _)| *id == "printed_sign"),
             th.iter().position(|d| (*d - 280.0).abs() < 1e-9),
         ) {
             let o = &sweep[i];
