@@ -36,32 +36,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Reproduce the paper: tables, figures, claims, report.
-    Reproduce {
-        /// Run only this experiment (repeatable). Ids: see `--list`.
-        #[arg(long = "only", value_name = "ID")]
-        only: Vec<String>,
-        /// Output directory (default: <workspace>/target/reproduce).
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// Short records (0.5 s): fast, sidebands not resolved (the estimators say so).
-        #[arg(long)]
-        quick: bool,
-        /// Compare with fixtures/golden and fail on differences (implies --quick).
-        #[arg(long)]
-        check: bool,
-        /// List experiment ids and exit.
-        #[arg(long)]
-        list: bool,
-        /// Multiply the outer-race mass of every scenario (demonstrates that --check catches a model change).
-        #[arg(long, value_name = "FACTOR", default_value_t = 1.0, hide = true)]
-        perturb_mass: f64,
-        /// Worker threads (default: all cores). The output does not depend on it.
-        #[arg(long, value_name = "N")]
-        threads: Option<usize>,
-        /// Exit with code 3 when any claim is not evaluated (missing data, unresolved lines).
-        #[arg(long)]
-        require_all: bool,
-    },
+    Reproduce(ReproduceArgs),
     /// Shell completions (bash, zsh, fish) and man pages of `bearing` into target/dist/.
     Dist {
         /// Output directory (default: <workspace>/target/dist).
@@ -87,6 +62,35 @@ enum Cmd {
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
     },
+}
+
+// The options of `cargo xtask reproduce`.
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// Run only this experiment (repeatable). Ids: see `--list`.
+    #[arg(long = "only", value_name = "ID")]
+    only: Vec<String>,
+    /// Output directory (default: <workspace>/target/reproduce).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Short records (0.5 s): fast, sidebands not resolved (the estimators say so).
+    #[arg(long)]
+    quick: bool,
+    /// Compare with fixtures/golden and fail on differences (implies --quick).
+    #[arg(long)]
+    check: bool,
+    /// List experiment ids and exit.
+    #[arg(long)]
+    list: bool,
+    /// Multiply the outer-race mass of every scenario (demonstrates that --check catches a model change).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.0, hide = true)]
+    perturb_mass: f64,
+    /// Worker threads (default: all cores). The output does not depend on it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Exit with code 3 when any claim is not evaluated (missing data, unresolved lines).
+    #[arg(long)]
+    require_all: bool,
 }
 
 fn workspace_root() -> PathBuf {
@@ -181,6 +185,104 @@ fn diagnose_benchmark(root: &Path, dirs: Vec<PathBuf>, out: &Path) -> Result<()>
     Ok(())
 }
 
+/// `cargo xtask reproduce`: runs, writes the report, prints the counts and (with `--check`) the
+/// golden comparison; returns the exit code.
+fn reproduce(root: &Path, args: &ReproduceArgs, t0: Instant) -> Result<i32> {
+    if args.list {
+        for id in experiment_ids() {
+            println!("{id}");
+        }
+        return Ok(0);
+    }
+    init_threads(args.threads)?;
+    let perturb_mass = args.perturb_mass;
+    if !(perturb_mass.is_finite() && perturb_mass > 0.0) {
+        bail!("--perturb-mass must be a positive number, got {perturb_mass}");
+    }
+    let profile = if args.quick || args.check {
+        Profile::Quick
+    } else {
+        Profile::Full
+    };
+    let mut cfg = Config::new(profile, root);
+    cfg.mass_factor = perturb_mass;
+    let out_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| root.join("target/reproduce"));
+    let summary = run_summary(&cfg, &args.only)?;
+    let written = report::write_outputs(&out_dir, &summary)?;
+    let failed = summary.runs.iter().filter(|r| r.result.is_err()).count();
+    for r in &summary.runs {
+        if let Err(e) = &r.result {
+            eprintln!("experiment {} failed: {e}", r.id);
+        }
+    }
+    let counts = bearing_validation::report::counts(&summary);
+    println!(
+        "{} experiments ({} configuration), {} simulations: {}{}",
+        summary.runs.len(),
+        profile.name(),
+        summary.n_simulations,
+        counts.summary(),
+        if failed > 0 {
+            format!(", {failed} experiment(s) failed")
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "wrote {} files; report: {}",
+        written.len(),
+        out_dir.join("report.html").display()
+    );
+    let mut exit_code = if failed > 0 { 1 } else { 0 };
+    if args.require_all && counts.not_evaluated > 0 && exit_code == 0 {
+        println!(
+            "--require-all: {} claim(s) not evaluated",
+            counts.not_evaluated
+        );
+        exit_code = 3;
+    }
+    if args.check && !check_goldens(&summary, &cfg) {
+        exit_code = 2;
+    }
+    println!("took {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(exit_code)
+}
+
+/// Compares the run with fixtures/golden and prints the result; true when every experiment
+/// matched.
+fn check_goldens(summary: &runner::RunSummary, cfg: &Config) -> bool {
+    let rep = runner::check(summary, &cfg.fixtures_dir.join("golden"));
+    for m in &rep.mismatches {
+        eprint!("{m}");
+        if !m.ends_with('\n') {
+            eprintln!();
+        }
+    }
+    for m in &rep.missing {
+        eprintln!("no golden: {m}");
+    }
+    for m in &rep.skipped {
+        println!("golden check skipped for {m}");
+    }
+    if rep.ok() {
+        println!(
+            "golden check: {} experiment(s) match fixtures/golden",
+            rep.matching.len()
+        );
+    } else {
+        println!(
+            "golden check FAILED: {} match, {} differ, {} without golden",
+            rep.matching.len(),
+            rep.mismatches.len(),
+            rep.missing.len()
+        );
+    }
+    rep.ok()
+}
+
 fn main() -> Result<()> {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -192,98 +294,8 @@ fn main() -> Result<()> {
     let root = workspace_root();
     let t0 = Instant::now();
     match cli.cmd {
-        Cmd::Reproduce {
-            only,
-            out,
-            quick,
-            check,
-            list,
-            perturb_mass,
-            threads,
-            require_all,
-        } => {
-            if list {
-                for id in experiment_ids() {
-                    println!("{id}");
-                }
-                return Ok(());
-            }
-            init_threads(threads)?;
-            if !(perturb_mass.is_finite() && perturb_mass > 0.0) {
-                bail!("--perturb-mass must be a positive number, got {perturb_mass}");
-            }
-            let profile = if quick || check {
-                Profile::Quick
-            } else {
-                Profile::Full
-            };
-            let mut cfg = Config::new(profile, &root);
-            cfg.mass_factor = perturb_mass;
-            let out_dir = out.unwrap_or_else(|| root.join("target/reproduce"));
-            let summary = run_summary(&cfg, &only)?;
-            let written = report::write_outputs(&out_dir, &summary)?;
-            let failed = summary.runs.iter().filter(|r| r.result.is_err()).count();
-            for r in &summary.runs {
-                if let Err(e) = &r.result {
-                    eprintln!("experiment {} failed: {e}", r.id);
-                }
-            }
-            let counts = bearing_validation::report::counts(&summary);
-            println!(
-                "{} experiments ({} configuration), {} simulations: {}{}",
-                summary.runs.len(),
-                profile.name(),
-                summary.n_simulations,
-                counts.summary(),
-                if failed > 0 {
-                    format!(", {failed} experiment(s) failed")
-                } else {
-                    String::new()
-                }
-            );
-            println!(
-                "wrote {} files; report: {}",
-                written.len(),
-                out_dir.join("report.html").display()
-            );
-            let mut exit_code = if failed > 0 { 1 } else { 0 };
-            if require_all && counts.not_evaluated > 0 && exit_code == 0 {
-                println!(
-                    "--require-all: {} claim(s) not evaluated",
-                    counts.not_evaluated
-                );
-                exit_code = 3;
-            }
-            if check {
-                let rep = runner::check(&summary, &cfg.fixtures_dir.join("golden"));
-                for m in &rep.mismatches {
-                    eprint!("{m}");
-                    if !m.ends_with('\n') {
-                        eprintln!();
-                    }
-                }
-                for m in &rep.missing {
-                    eprintln!("no golden: {m}");
-                }
-                for m in &rep.skipped {
-                    println!("golden check skipped for {m}");
-                }
-                if rep.ok() {
-                    println!(
-                        "golden check: {} experiment(s) match fixtures/golden",
-                        rep.matching.len()
-                    );
-                } else {
-                    println!(
-                        "golden check FAILED: {} match, {} differ, {} without golden",
-                        rep.matching.len(),
-                        rep.mismatches.len(),
-                        rep.missing.len()
-                    );
-                    exit_code = 2;
-                }
-            }
-            println!("took {:.1} s", t0.elapsed().as_secs_f64());
+        Cmd::Reproduce(args) => {
+            let exit_code = reproduce(&root, &args, t0)?;
             if exit_code != 0 {
                 std::process::exit(exit_code);
             }

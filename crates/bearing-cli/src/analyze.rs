@@ -585,171 +585,29 @@ fn analyze(
         )
         .context("envelope spectrum")?;
     let resolution = es.spectrum.resolution_hz();
-    // Unique frequencies (f_VC coincides with BPFO or BPFI when one race is fixed).
-    let mut uniq: Vec<f64> = Vec::new();
-    for l in lines {
-        if !uniq.iter().any(|&u| same_line(u, l.hz)) {
-            uniq.push(l.hz);
-        }
-    }
-    // Known lines. The characteristic lines are read against each other and the cage/shaft
-    // harmonics; a sideband family against every known line (also all families' members). A
-    // peak search window never reaches past half the distance to the nearest other known line;
-    // the least-squares model includes the known lines the record can separate.
-    let top_hz = uniq
-        .iter()
-        .copied()
-        .chain(families.iter().map(|(_, c, sp)| c + 2.0 * sp))
-        .fold(0.0, f64::max);
-    let extras = context_lines(
-        machine,
-        &fault_families,
-        top_hz,
+    let extras = |top_hz: f64, set: &[FaultFamily]| {
+        context_lines(
+            machine,
+            set,
+            top_hz,
+            fs,
+            resolution,
+            es.spectrum.axis.bin_width_hz(),
+        )
+    };
+    let set = KnownSet::new(lines, families, |top_hz| extras(top_hz, &fault_families));
+    let cx = LineContext {
+        estimator: args.estimator,
+        env: &env,
         fs,
+        set: &set,
+        ls_gap: Estimator::LeastSquares.resolution_limit_hz(n, fs),
+        slip: args.slip,
         resolution,
-        es.spectrum.axis.bin_width_hz(),
-    );
-    let mut line_set: Vec<f64> = uniq.clone();
-    for &f in &extras {
-        if !line_set.iter().any(|&u| same_line(u, f)) {
-            line_set.push(f);
-        }
-    }
-    let ls_gap = Estimator::LeastSquares.resolution_limit_hz(n, fs);
-    let mut known: Vec<f64> = line_set.clone();
-    for (_, c, sp) in families {
-        for k in -2i32..=2 {
-            let f = c + f64::from(k) * sp;
-            if f > 0.0 && !known.iter().any(|&u| same_line(u, f)) {
-                known.push(f);
-            }
-        }
-    }
-    let half_width = |targets: &[f64], set: &[f64]| -> f64 {
-        targets
-            .iter()
-            .map(|&f| {
-                let gap = set
-                    .iter()
-                    .filter(|&&g| !targets.iter().any(|&h| same_line(h, g)))
-                    .map(|&g| (g - f).abs())
-                    .fold(f64::INFINITY, f64::min);
-                (args.slip * f).min(0.5 * gap)
-            })
-            .fold(f64::INFINITY, f64::min)
-            .max(0.5 * resolution)
     };
-    let estimates: Vec<Option<LineEstimate>> = match args.estimator {
-        EstimatorChoice::Ls => {
-            let fit = analyzer
-                .estimate_lines(
-                    &env,
-                    fs,
-                    &uniq,
-                    &context_without(&known, &uniq, ls_gap),
-                    &Estimator::LeastSquares,
-                )
-                .context("least-squares line fit (try --estimator peak)")?;
-            uniq.iter()
-                .map(|f| {
-                    fit.lines
-                        .iter()
-                        .find(|l| same_line(l.nominal_hz, *f))
-                        .cloned()
-                })
-                .collect()
-        }
-        EstimatorChoice::Peak => uniq
-            .iter()
-            .map(|&f| {
-                let others: Vec<f64> = line_set
-                    .iter()
-                    .copied()
-                    .filter(|&o| !same_line(o, f))
-                    .collect();
-                let est = Estimator::hann_peak_search(half_width(&[f], &line_set));
-                analyzer
-                    .estimate_lines(&env, fs, &[f], &others, &est)
-                    .map(|fit| fit.lines.into_iter().next())
-            })
-            .collect::<std::result::Result<Vec<_>, _>>()
-            .context("peak search")?,
-    };
-    let mut line_reports = Vec::with_capacity(lines.len());
-    for l in lines {
-        let i = uniq.iter().position(|&u| same_line(u, l.hz)).unwrap_or(0);
-        let Some(e) = estimates[i].clone() else {
-            continue;
-        };
-        let half = half_width(&[l.hz], &line_set);
-        let peak = es
-            .spectrum
-            .peak_in(l.hz - half, l.hz + half)
-            .map(|(_, a)| a);
-        let median = es.spectrum.median_in(0.5 * l.hz, 1.5 * l.hz);
-        let ptm = match (peak, median) {
-            (Some(p), Some(m)) if m > 0.0 => Some(p / m),
-            _ => None,
-        };
-        line_reports.push(LineReport {
-            name: l.name.clone(),
-            nominal_hz: l.hz,
-            measured_hz: e.measured_hz,
-            amplitude: e.amplitude,
-            peak_to_median: ptm,
-            resolved: e.resolved,
-            nearest_neighbour_hz: e.nearest_neighbour_hz,
-            resolution_limit_hz: e.resolution_limit_hz,
-            estimator: estimator_name(&e.estimator),
-        });
-    }
-    let mut sidebands = Vec::new();
-    for (fname, carrier, spacing) in families {
-        if carrier - 2.0 * spacing <= 0.0 || carrier + 2.0 * spacing >= 0.5 * fs {
-            tracing::warn!(family = %fname, "sideband family skipped: carrier ± 2 spacing leaves (0, Nyquist)");
-            continue;
-        }
-        let members: Vec<f64> = (-2i32..=2)
-            .map(|k| carrier + f64::from(k) * spacing)
-            .collect();
-        let context: Vec<f64> = known
-            .iter()
-            .copied()
-            .filter(|&g| !members.iter().any(|&m| same_line(m, g)))
-            .collect();
-        let (est, context) = match args.estimator {
-            EstimatorChoice::Ls => (
-                Estimator::LeastSquares,
-                context_without(&context, &members, ls_gap),
-            ),
-            EstimatorChoice::Peak => (
-                Estimator::hann_peak_search(half_width(&members, &known)),
-                context,
-            ),
-        };
-        let fam = analyzer
-            .sideband_family(&env, fs, *carrier, *spacing, 2, &context, &est)
-            .and_then(|f| f.ratio().map(|r| (f, r)))
-            .with_context(|| format!("sideband family {fname}"))?;
-        let (f, r) = fam;
-        sidebands.push(SidebandReport {
-            name: fname.clone(),
-            carrier_hz: *carrier,
-            spacing_hz: *spacing,
-            carrier_amplitude: f.carrier.amplitude,
-            lower_amplitudes: r.lower_amplitudes,
-            upper_amplitudes: r.upper_amplitudes,
-            r_lower: r.lower,
-            r_upper: r.upper,
-            resolved: r.resolved && f.carrier.resolved,
-            unresolved: r
-                .unresolved
-                .iter()
-                .map(|u| (u.line_hz, u.neighbour_hz, u.resolution_limit_hz))
-                .collect(),
-            estimator: estimator_name(&r.estimator),
-        });
-    }
+    let estimates = cx.line_estimates(&mut analyzer)?;
+    let line_reports = cx.line_reports(lines, &estimates, &es);
+    let sidebands = cx.sideband_reports(&mut analyzer, families)?;
     Ok(AnalyzeReport {
         signal: args.signal.display().to_string(),
         column: column.to_owned(),
@@ -768,6 +626,250 @@ fn analyze(
         lines: line_reports,
         sidebands,
     })
+}
+
+/// The known lines of an analysis. The characteristic lines are read against each other and the
+/// cage/shaft harmonics; a sideband family against every known line (also all families'
+/// members). A peak search window never reaches past half the distance to the nearest other
+/// known line; the least-squares model includes the known lines the record can separate.
+struct KnownSet {
+    /// The characteristic lines' unique frequencies (f_VC coincides with BPFO or BPFI when one
+    /// race is fixed).
+    uniq: Vec<f64>,
+    /// `uniq` and the context lines (shaft and mains harmonics, the fault families' lines).
+    line_set: Vec<f64>,
+    /// `line_set` and every sideband family's members `carrier ± k spacing`, |k| ≤ 2.
+    known: Vec<f64>,
+}
+
+impl KnownSet {
+    /// The set of `lines` and `families`; `context(top_hz)` gives the context lines up to the
+    /// highest line `top_hz`.
+    fn new(
+        lines: &[Named],
+        families: &[(String, f64, f64)],
+        context: impl Fn(f64) -> Vec<f64>,
+    ) -> Self {
+        let mut uniq: Vec<f64> = Vec::new();
+        for l in lines {
+            if !uniq.iter().any(|&u| same_line(u, l.hz)) {
+                uniq.push(l.hz);
+            }
+        }
+        let top_hz = uniq
+            .iter()
+            .copied()
+            .chain(families.iter().map(|(_, c, sp)| c + 2.0 * sp))
+            .fold(0.0, f64::max);
+        let mut line_set: Vec<f64> = uniq.clone();
+        for f in context(top_hz) {
+            if !line_set.iter().any(|&u| same_line(u, f)) {
+                line_set.push(f);
+            }
+        }
+        let mut known: Vec<f64> = line_set.clone();
+        for (_, c, sp) in families {
+            for k in -2i32..=2 {
+                let f = c + f64::from(k) * sp;
+                if f > 0.0 && !known.iter().any(|&u| same_line(u, f)) {
+                    known.push(f);
+                }
+            }
+        }
+        Self {
+            uniq,
+            line_set,
+            known,
+        }
+    }
+}
+
+/// What the line and sideband estimates of one analysis share.
+struct LineContext<'a> {
+    estimator: EstimatorChoice,
+    /// The envelope of the demodulation band.
+    env: &'a [f64],
+    fs: f64,
+    set: &'a KnownSet,
+    /// Resolution limit of the least-squares fit, Hz.
+    ls_gap: f64,
+    /// Relative slip of the search windows (`--slip`).
+    slip: f64,
+    /// Resolution of the envelope spectrum, Hz.
+    resolution: f64,
+}
+
+impl LineContext<'_> {
+    /// Half-width of a peak-search window around `targets`: the slip, at most half the distance
+    /// to the nearest other line of `set`, at least half the resolution.
+    fn half_width(&self, targets: &[f64], set: &[f64]) -> f64 {
+        targets
+            .iter()
+            .map(|&f| {
+                let gap = set
+                    .iter()
+                    .filter(|&&g| !targets.iter().any(|&h| same_line(h, g)))
+                    .map(|&g| (g - f).abs())
+                    .fold(f64::INFINITY, f64::min);
+                (self.slip * f).min(0.5 * gap)
+            })
+            .fold(f64::INFINITY, f64::min)
+            .max(0.5 * self.resolution)
+    }
+
+    /// The estimate of each unique characteristic line (`None`: not estimated).
+    fn line_estimates(&self, analyzer: &mut SpectrumAnalyzer) -> Result<Vec<Option<LineEstimate>>> {
+        let (env, fs, set) = (self.env, self.fs, self.set);
+        Ok(match self.estimator {
+            EstimatorChoice::Ls => {
+                let fit = analyzer
+                    .estimate_lines(
+                        env,
+                        fs,
+                        &set.uniq,
+                        &context_without(&set.known, &set.uniq, self.ls_gap),
+                        &Estimator::LeastSquares,
+                    )
+                    .context("least-squares line fit (try --estimator peak)")?;
+                set.uniq
+                    .iter()
+                    .map(|f| {
+                        fit.lines
+                            .iter()
+                            .find(|l| same_line(l.nominal_hz, *f))
+                            .cloned()
+                    })
+                    .collect()
+            }
+            EstimatorChoice::Peak => set
+                .uniq
+                .iter()
+                .map(|&f| {
+                    let others: Vec<f64> = set
+                        .line_set
+                        .iter()
+                        .copied()
+                        .filter(|&o| !same_line(o, f))
+                        .collect();
+                    let est = Estimator::hann_peak_search(self.half_width(&[f], &set.line_set));
+                    analyzer
+                        .estimate_lines(env, fs, &[f], &others, &est)
+                        .map(|fit| fit.lines.into_iter().next())
+                })
+                .collect::<std::result::Result<Vec<_>, _>>()
+                .context("peak search")?,
+        })
+    }
+
+    /// The report of each characteristic line that has an estimate.
+    fn line_reports(
+        &self,
+        lines: &[Named],
+        estimates: &[Option<LineEstimate>],
+        es: &EnvelopeSpectrum,
+    ) -> Vec<LineReport> {
+        let mut line_reports = Vec::with_capacity(lines.len());
+        for l in lines {
+            let i = self
+                .set
+                .uniq
+                .iter()
+                .position(|&u| same_line(u, l.hz))
+                .unwrap_or(0);
+            let Some(e) = estimates[i].clone() else {
+                continue;
+            };
+            let half = self.half_width(&[l.hz], &self.set.line_set);
+            let peak = es
+                .spectrum
+                .peak_in(l.hz - half, l.hz + half)
+                .map(|(_, a)| a);
+            let median = es.spectrum.median_in(0.5 * l.hz, 1.5 * l.hz);
+            let ptm = match (peak, median) {
+                (Some(p), Some(m)) if m > 0.0 => Some(p / m),
+                _ => None,
+            };
+            line_reports.push(LineReport {
+                name: l.name.clone(),
+                nominal_hz: l.hz,
+                measured_hz: e.measured_hz,
+                amplitude: e.amplitude,
+                peak_to_median: ptm,
+                resolved: e.resolved,
+                nearest_neighbour_hz: e.nearest_neighbour_hz,
+                resolution_limit_hz: e.resolution_limit_hz,
+                estimator: estimator_name(&e.estimator),
+            });
+        }
+        line_reports
+    }
+
+    /// The report of each sideband family inside (0, Nyquist).
+    fn sideband_reports(
+        &self,
+        analyzer: &mut SpectrumAnalyzer,
+        families: &[(String, f64, f64)],
+    ) -> Result<Vec<SidebandReport>> {
+        let mut sidebands = Vec::new();
+        for (fname, carrier, spacing) in families {
+            if carrier - 2.0 * spacing <= 0.0 || carrier + 2.0 * spacing >= 0.5 * self.fs {
+                tracing::warn!(family = %fname, "sideband family skipped: carrier ± 2 spacing leaves (0, Nyquist)");
+                continue;
+            }
+            sidebands.push(self.sideband_report(analyzer, fname, *carrier, *spacing)?);
+        }
+        Ok(sidebands)
+    }
+
+    /// The report of the family `carrier ± k spacing`, k = 1, 2.
+    fn sideband_report(
+        &self,
+        analyzer: &mut SpectrumAnalyzer,
+        fname: &str,
+        carrier: f64,
+        spacing: f64,
+    ) -> Result<SidebandReport> {
+        let known = &self.set.known;
+        let members: Vec<f64> = (-2i32..=2)
+            .map(|k| carrier + f64::from(k) * spacing)
+            .collect();
+        let context: Vec<f64> = known
+            .iter()
+            .copied()
+            .filter(|&g| !members.iter().any(|&m| same_line(m, g)))
+            .collect();
+        let (est, context) = match self.estimator {
+            EstimatorChoice::Ls => (
+                Estimator::LeastSquares,
+                context_without(&context, &members, self.ls_gap),
+            ),
+            EstimatorChoice::Peak => (
+                Estimator::hann_peak_search(self.half_width(&members, known)),
+                context,
+            ),
+        };
+        let (f, r) = analyzer
+            .sideband_family(self.env, self.fs, carrier, spacing, 2, &context, &est)
+            .and_then(|f| f.ratio().map(|r| (f, r)))
+            .with_context(|| format!("sideband family {fname}"))?;
+        Ok(SidebandReport {
+            name: fname.to_string(),
+            carrier_hz: carrier,
+            spacing_hz: spacing,
+            carrier_amplitude: f.carrier.amplitude,
+            lower_amplitudes: r.lower_amplitudes,
+            upper_amplitudes: r.upper_amplitudes,
+            r_lower: r.lower,
+            r_upper: r.upper,
+            resolved: r.resolved && f.carrier.resolved,
+            unresolved: r
+                .unresolved
+                .iter()
+                .map(|u| (u.line_hz, u.neighbour_hz, u.resolution_limit_hz))
+                .collect(),
+            estimator: estimator_name(&r.estimator),
+        })
+    }
 }
 
 fn opt(x: Option<f64>, digits: usize) -> String {
@@ -812,88 +914,96 @@ fn table_text(r: &AnalyzeReport) -> String {
         r.envelope_resolution_hz
     ));
     if !r.lines.is_empty() {
-        let rows: Vec<Vec<String>> = r
-            .lines
-            .iter()
-            .map(|l| {
-                vec![
-                    l.name.clone(),
-                    format!("{:.3}", l.nominal_hz),
-                    format!("{:.3}", l.measured_hz),
-                    sig(l.amplitude),
-                    opt(l.peak_to_median, 1),
-                    if l.resolved {
-                        "yes".into()
-                    } else {
-                        "NO".into()
-                    },
-                    l.estimator.clone(),
-                ]
-            })
-            .collect();
-        s.push_str(&output::text_table(
-            &[
-                "line",
-                "nominal Hz",
-                "found Hz",
-                "amplitude",
-                "peak/median",
-                "resolved",
-                "estimator",
-            ],
-            &rows,
-            &[false, true, true, true, true, false, false],
-        ));
+        s.push_str(&lines_table(&r.lines));
     }
     if !r.sidebands.is_empty() {
         s.push('\n');
-        let rows: Vec<Vec<String>> = r
-            .sidebands
-            .iter()
-            .map(|f| {
-                vec![
-                    f.name.clone(),
-                    format!("{:.3}", f.carrier_hz),
-                    format!("{:.3}", f.spacing_hz),
-                    sig(f.lower_amplitudes[1]),
-                    sig(f.lower_amplitudes[0]),
-                    sig(f.carrier_amplitude),
-                    sig(f.upper_amplitudes[0]),
-                    sig(f.upper_amplitudes[1]),
-                    opt(f.r_lower, 3),
-                    opt(f.r_upper, 3),
-                    if f.resolved {
-                        "yes".into()
-                    } else {
-                        "NO".into()
-                    },
-                    f.estimator.clone(),
-                ]
-            })
-            .collect();
-        s.push_str(&output::text_table(
-            &[
-                "family",
-                "carrier Hz",
-                "spacing Hz",
-                "A(c-2s)",
-                "A(c-s)",
-                "A(c)",
-                "A(c+s)",
-                "A(c+2s)",
-                "R_L",
-                "R_U",
-                "resolved",
-                "estimator",
-            ],
-            &rows,
-            &[
-                false, true, true, true, true, true, true, true, true, true, false, false,
-            ],
-        ));
+        s.push_str(&sidebands_table(&r.sidebands));
         s.push_str("R_L = A(c-2s)/A(c-s), R_U = A(c+2s)/A(c+s) (Chen et al. 2022); a NO means a neighbouring known line lies within the resolution: do not trust that number.\n");
     }
     s
+}
+
+/// The table of the characteristic lines.
+fn lines_table(lines: &[LineReport]) -> String {
+    let rows: Vec<Vec<String>> = lines
+        .iter()
+        .map(|l| {
+            vec![
+                l.name.clone(),
+                format!("{:.3}", l.nominal_hz),
+                format!("{:.3}", l.measured_hz),
+                sig(l.amplitude),
+                opt(l.peak_to_median, 1),
+                if l.resolved {
+                    "yes".into()
+                } else {
+                    "NO".into()
+                },
+                l.estimator.clone(),
+            ]
+        })
+        .collect();
+    output::text_table(
+        &[
+            "line",
+            "nominal Hz",
+            "found Hz",
+            "amplitude",
+            "peak/median",
+            "resolved",
+            "estimator",
+        ],
+        &rows,
+        &[false, true, true, true, true, false, false],
+    )
+}
+
+/// The table of the sideband families.
+fn sidebands_table(sidebands: &[SidebandReport]) -> String {
+    let rows: Vec<Vec<String>> = sidebands
+        .iter()
+        .map(|f| {
+            vec![
+                f.name.clone(),
+                format!("{:.3}", f.carrier_hz),
+                format!("{:.3}", f.spacing_hz),
+                sig(f.lower_amplitudes[1]),
+                sig(f.lower_amplitudes[0]),
+                sig(f.carrier_amplitude),
+                sig(f.upper_amplitudes[0]),
+                sig(f.upper_amplitudes[1]),
+                opt(f.r_lower, 3),
+                opt(f.r_upper, 3),
+                if f.resolved {
+                    "yes".into()
+                } else {
+                    "NO".into()
+                },
+                f.estimator.clone(),
+            ]
+        })
+        .collect();
+    output::text_table(
+        &[
+            "family",
+            "carrier Hz",
+            "spacing Hz",
+            "A(c-2s)",
+            "A(c-s)",
+            "A(c)",
+            "A(c+s)",
+            "A(c+2s)",
+            "R_L",
+            "R_U",
+            "resolved",
+            "estimator",
+        ],
+        &rows,
+        &[
+            false, true, true, true, true, true, true, true, true, true, false, false,
+        ],
+    )
 }
 
 fn csv_text(r: &AnalyzeReport) -> String {

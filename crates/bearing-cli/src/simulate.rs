@@ -269,6 +269,16 @@ struct RunInfo<'a> {
     warnings: &'a [String],
 }
 
+/// A RON string literal.
+fn ron_str(s: &str) -> String {
+    ron::to_string(s).unwrap_or_else(|_| "\"\"".into())
+}
+
+/// A RON number.
+fn ron_f64(x: f64) -> String {
+    ron::to_string(&x).unwrap_or_else(|_| "0.0".into())
+}
+
 /// The `OUT.meta.ron` sidecar.
 fn metadata(
     scenario_path: &Path,
@@ -277,11 +287,8 @@ fn metadata(
     summary: &RunSummary,
     run: &RunInfo<'_>,
 ) -> Result<String> {
-    let seconds = run.seconds;
     use std::fmt::Write as _;
-    let q = |s: &str| ron::to_string(s).unwrap_or_else(|_| "\"\"".into());
-    let f = |x: f64| ron::to_string(&x).unwrap_or_else(|_| "0.0".into());
-    let v = env!("CARGO_PKG_VERSION");
+    let (q, f) = (ron_str, ron_f64);
     let mut m = String::new();
     let _ = writeln!(
         m,
@@ -318,6 +325,26 @@ fn metadata(
         );
     }
     let _ = writeln!(m, "    ],");
+    write_run_fields(&mut m, summary, run);
+    let text = scenario
+        .to_ron_string()
+        .context("cannot encode the scenario for the metadata")?;
+    let _ = write!(m, "    scenario: ");
+    for (i, line) in text.lines().enumerate() {
+        if i > 0 {
+            m.push_str("\n    ");
+        }
+        m.push_str(line);
+    }
+    let _ = writeln!(m, ",\n)");
+    Ok(m)
+}
+
+/// The sidecar's fields on the run: frequencies, integrator statistics, initial state, warnings
+/// and versions.
+fn write_run_fields(m: &mut String, summary: &RunSummary, run: &RunInfo<'_>) {
+    use std::fmt::Write as _;
+    let (q, f) = (ron_str, ron_f64);
     let fr = &summary.frequencies;
     let _ = writeln!(
         m,
@@ -338,7 +365,7 @@ fn metadata(
         st.rejected_steps,
         st.newton_iterations,
         st.breakpoints,
-        f(seconds)
+        f(run.seconds)
     );
     let _ = writeln!(
         m,
@@ -355,21 +382,9 @@ fn metadata(
     let _ = writeln!(
         m,
         "    versions: (bearing_cli: {}, bearing_dynamics: {}, bearing_signal: {}, bearing_kinematics: {}),",
-        q(v),
+        q(env!("CARGO_PKG_VERSION")),
         q(bearing_dynamics::VERSION),
         q(bearing_signal::VERSION),
         q(bearing_kinematics::VERSION)
     );
-    let text = scenario
-        .to_ron_string()
-        .context("cannot encode the scenario for the metadata")?;
-    let _ = write!(m, "    scenario: ");
-    for (i, line) in text.lines().enumerate() {
-        if i > 0 {
-            m.push_str("\n    ");
-        }
-        m.push_str(line);
-    }
-    let _ = writeln!(m, ",\n)");
-    Ok(m)
 }

@@ -293,82 +293,114 @@ pub fn compare(golden: &GoldenFile, actual: &GoldenData) -> Vec<Difference> {
             out.push(Difference::Missing(format!("spectra[\"{}\"]", g.name)));
             continue;
         };
-        // Line amplitudes: relative to the line, with a floor relative to the spectrum's largest
-        // line (tiny lines carry round-off of the large ones).
-        let line_max = g.lines.iter().fold(0.0f64, |m, l| m.max(l.amplitude.abs()));
-        for gl in &g.lines {
-            let p = format!("spectra[\"{}\"].lines[\"{}\"]", g.name, gl.label);
-            match a.lines.iter().find(|l| l.label == gl.label) {
-                None => out.push(Difference::Missing(p)),
-                Some(al) => {
-                    check(
-                        &mut out,
-                        format!("{p}.freq_hz"),
-                        gl.freq_hz,
-                        al.freq_hz,
-                        t.line_rel * gl.freq_hz.abs() + t.abs_floor,
-                    );
-                    check(
-                        &mut out,
-                        format!("{p}.amplitude"),
-                        gl.amplitude,
-                        al.amplitude,
-                        t.line_rel * gl.amplitude.abs().max(line_max) + t.abs_floor,
-                    );
-                }
-            }
-        }
-        for al in &a.lines {
-            if !g.lines.iter().any(|l| l.label == al.label) {
-                out.push(Difference::Extra(format!(
-                    "spectra[\"{}\"].lines[\"{}\"]",
-                    g.name, al.label
-                )));
-            }
-        }
-        let (gd, ad) = (&g.decimated, &a.decimated);
-        let p = format!("spectra[\"{}\"].decimated", g.name);
-        check(
-            &mut out,
-            format!("{p}.df_hz"),
-            gd.df_hz,
-            ad.df_hz,
-            t.line_rel * gd.df_hz.abs() + t.abs_floor,
-        );
-        if gd.values.len() != ad.values.len() {
-            out.push(Difference::Length {
-                path: format!("{p}.values"),
-                expected: gd.values.len(),
-                actual: ad.values.len(),
-            });
-        } else {
-            let max = gd.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let allowed = t.spectrum_rel_of_max * max + t.abs_floor;
-            for (i, (e, a)) in gd.values.iter().zip(&ad.values).enumerate() {
-                check(
-                    &mut out,
-                    format!(
-                        "{p}.values[{i}] ({:.1} Hz)",
-                        gd.f_start_hz + (i as f64 + 0.5) * gd.df_hz
-                    ),
-                    *e,
-                    *a,
-                    allowed,
-                );
-            }
-        }
+        compare_lines(&mut out, &t, g, a);
+        compare_decimated(&mut out, &t, g, a);
     }
     for a in &actual.spectra {
         if !golden.data.spectra.iter().any(|s| s.name == a.name) {
             out.push(Difference::Extra(format!("spectra[\"{}\"]", a.name)));
         }
     }
-    for g in &golden.data.scalars {
+    compare_scalars(&mut out, &t, &golden.data.scalars, &actual.scalars);
+    out
+}
+
+/// The lines of spectrum `a` against those of its golden `g`: amplitudes relative to the line,
+/// with a floor relative to the spectrum's largest line (tiny lines carry round-off of the large
+/// ones).
+fn compare_lines(
+    out: &mut Vec<Difference>,
+    t: &Tolerances,
+    g: &GoldenSpectrum,
+    a: &GoldenSpectrum,
+) {
+    let line_max = g.lines.iter().fold(0.0f64, |m, l| m.max(l.amplitude.abs()));
+    for gl in &g.lines {
+        let p = format!("spectra[\"{}\"].lines[\"{}\"]", g.name, gl.label);
+        match a.lines.iter().find(|l| l.label == gl.label) {
+            None => out.push(Difference::Missing(p)),
+            Some(al) => {
+                check(
+                    out,
+                    format!("{p}.freq_hz"),
+                    gl.freq_hz,
+                    al.freq_hz,
+                    t.line_rel * gl.freq_hz.abs() + t.abs_floor,
+                );
+                check(
+                    out,
+                    format!("{p}.amplitude"),
+                    gl.amplitude,
+                    al.amplitude,
+                    t.line_rel * gl.amplitude.abs().max(line_max) + t.abs_floor,
+                );
+            }
+        }
+    }
+    for al in &a.lines {
+        if !g.lines.iter().any(|l| l.label == al.label) {
+            out.push(Difference::Extra(format!(
+                "spectra[\"{}\"].lines[\"{}\"]",
+                g.name, al.label
+            )));
+        }
+    }
+}
+
+/// The decimated spectrum of `a` against that of its golden `g`, relative to the golden's largest
+/// value.
+fn compare_decimated(
+    out: &mut Vec<Difference>,
+    t: &Tolerances,
+    g: &GoldenSpectrum,
+    a: &GoldenSpectrum,
+) {
+    let (gd, ad) = (&g.decimated, &a.decimated);
+    let p = format!("spectra[\"{}\"].decimated", g.name);
+    check(
+        out,
+        format!("{p}.df_hz"),
+        gd.df_hz,
+        ad.df_hz,
+        t.line_rel * gd.df_hz.abs() + t.abs_floor,
+    );
+    if gd.values.len() != ad.values.len() {
+        out.push(Difference::Length {
+            path: format!("{p}.values"),
+            expected: gd.values.len(),
+            actual: ad.values.len(),
+        });
+        return;
+    }
+    let max = gd.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let allowed = t.spectrum_rel_of_max * max + t.abs_floor;
+    for (i, (e, a)) in gd.values.iter().zip(&ad.values).enumerate() {
+        check(
+            out,
+            format!(
+                "{p}.values[{i}] ({:.1} Hz)",
+                gd.f_start_hz + (i as f64 + 0.5) * gd.df_hz
+            ),
+            *e,
+            *a,
+            allowed,
+        );
+    }
+}
+
+/// The scalars of a run against the golden ones, each relative to its golden value.
+fn compare_scalars(
+    out: &mut Vec<Difference>,
+    t: &Tolerances,
+    golden: &[GoldenScalar],
+    actual: &[GoldenScalar],
+) {
+    for g in golden {
         let p = format!("scalars[\"{}\"]", g.name);
-        match actual.scalars.iter().find(|s| s.name == g.name) {
+        match actual.iter().find(|s| s.name == g.name) {
             None => out.push(Difference::Missing(p)),
             Some(a) => check(
-                &mut out,
+                out,
                 p,
                 g.value,
                 a.value,
@@ -376,12 +408,11 @@ pub fn compare(golden: &GoldenFile, actual: &GoldenData) -> Vec<Difference> {
             ),
         }
     }
-    for a in &actual.scalars {
-        if !golden.data.scalars.iter().any(|s| s.name == a.name) {
+    for a in actual {
+        if !golden.iter().any(|s| s.name == a.name) {
             out.push(Difference::Extra(format!("scalars[\"{}\"]", a.name)));
         }
     }
-    out
 }
 
 /// Renders differences as a readable diff (at most `max_lines` entries, then a count).

@@ -3,9 +3,10 @@
 
 use crate::claims::Verdict;
 use crate::error::ValidationError;
+use crate::experiment::ExperimentOutput;
 use crate::golden::GoldenFile;
 use crate::io::write_atomic_creating_dirs;
-use crate::runner::RunSummary;
+use crate::runner::{ExperimentRun, RunSummary};
 use crate::table::{html_escape, Table};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -257,78 +258,91 @@ pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String
     }
     m.push_str("</ul>\n");
     for r in &s.runs {
-        let _ = writeln!(
-            m,
-            "<h2 id=\"{}\">{} — {} (<code>{}</code>)</h2>",
-            r.id,
-            html_escape(r.paper_figures),
-            html_escape(r.title),
-            r.id
-        );
-        let _ = writeln!(
-            m,
-            "<p><b>What the paper shows.</b> {}</p>",
-            html_escape(r.paper_shows)
-        );
-        match &r.result {
-            Err(err) => {
-                let _ = writeln!(
-                    m,
-                    "<p><b>The experiment failed to run:</b> {}</p>",
-                    html_escape(err)
-                );
-            }
-            Ok(o) => {
-                for f in &o.figures {
-                    let svg = svgs
-                        .get(&(r.id.to_string(), f.id.clone()))
-                        .map(|s| inline_svg(s))
-                        .unwrap_or("");
-                    let _ = writeln!(
-                        m,
-                        "<figure>{svg}<figcaption>{} (data: {}/{}.csv)</figcaption></figure>",
-                        html_escape(&f.caption),
-                        r.id,
-                        f.id
-                    );
-                }
-                for t in &o.tables {
-                    let _ = writeln!(m, "<p><b>{}</b></p>{}", html_escape(&t.title), t.to_html());
-                }
-                if !o.claims.is_empty() {
-                    let mut t = Table::new(
-                        "c",
-                        "claims",
-                        &[
-                            "claim",
-                            "reading",
-                            "predicate",
-                            "measured",
-                            "estimator",
-                            "verdict",
-                        ],
-                    );
-                    for c in &o.claims {
-                        t.push(vec![
-                            c.statement.clone(),
-                            c.reading.clone(),
-                            c.predicate.clone(),
-                            c.measured.clone(),
-                            c.estimator.clone(),
-                            c.verdict.label(),
-                        ]);
-                    }
-                    let _ = writeln!(m, "<p><b>Claims</b></p>{}", t.to_html());
-                }
-                for note in &o.notes {
-                    let _ = writeln!(m, "<blockquote>{}</blockquote>", html_escape(note));
-                }
-            }
-        }
-        let _ = writeln!(m, "<p><small>ran in {:.2} s</small></p>", r.wall_s);
+        html_run(&mut m, r, svgs);
     }
     m.push_str("</body></html>\n");
     m
+}
+
+/// One experiment's section of the HTML report.
+fn html_run(m: &mut String, r: &ExperimentRun, svgs: &BTreeMap<(String, String), String>) {
+    let _ = writeln!(
+        m,
+        "<h2 id=\"{}\">{} — {} (<code>{}</code>)</h2>",
+        r.id,
+        html_escape(r.paper_figures),
+        html_escape(r.title),
+        r.id
+    );
+    let _ = writeln!(
+        m,
+        "<p><b>What the paper shows.</b> {}</p>",
+        html_escape(r.paper_shows)
+    );
+    match &r.result {
+        Err(err) => {
+            let _ = writeln!(
+                m,
+                "<p><b>The experiment failed to run:</b> {}</p>",
+                html_escape(err)
+            );
+        }
+        Ok(o) => html_output(m, r.id, o, svgs),
+    }
+    let _ = writeln!(m, "<p><small>ran in {:.2} s</small></p>", r.wall_s);
+}
+
+/// An experiment's figures (SVG inline), tables, claims and notes in HTML.
+fn html_output(
+    m: &mut String,
+    id: &str,
+    o: &ExperimentOutput,
+    svgs: &BTreeMap<(String, String), String>,
+) {
+    for f in &o.figures {
+        let svg = svgs
+            .get(&(id.to_string(), f.id.clone()))
+            .map(|s| inline_svg(s))
+            .unwrap_or("");
+        let _ = writeln!(
+            m,
+            "<figure>{svg}<figcaption>{} (data: {}/{}.csv)</figcaption></figure>",
+            html_escape(&f.caption),
+            id,
+            f.id
+        );
+    }
+    for t in &o.tables {
+        let _ = writeln!(m, "<p><b>{}</b></p>{}", html_escape(&t.title), t.to_html());
+    }
+    if !o.claims.is_empty() {
+        let mut t = Table::new(
+            "c",
+            "claims",
+            &[
+                "claim",
+                "reading",
+                "predicate",
+                "measured",
+                "estimator",
+                "verdict",
+            ],
+        );
+        for c in &o.claims {
+            t.push(vec![
+                c.statement.clone(),
+                c.reading.clone(),
+                c.predicate.clone(),
+                c.measured.clone(),
+                c.estimator.clone(),
+                c.verdict.label(),
+            ]);
+        }
+        let _ = writeln!(m, "<p><b>Claims</b></p>{}", t.to_html());
+    }
+    for note in &o.notes {
+        let _ = writeln!(m, "<blockquote>{}</blockquote>", html_escape(note));
+    }
 }
 /// Writes figures, tables, report and run goldens under `out_dir`; returns the paths written.
 pub fn write_outputs(

@@ -69,122 +69,18 @@ impl Experiment for Fig12_15 {
     fn run(&self, cfg: &Config) -> Result<ExperimentOutput, ValidationError> {
         let mut out = ExperimentOutput::default();
         for (fi, &f_ce) in F_CE.iter().enumerate() {
-            let pts: Vec<Point> = xis()
-                .par_iter()
-                .map(|&xi| {
-                    let r = cfg.cache.get(&request(cfg, f_ce, xi))?;
-                    let ea = envelope_analysis(&r.accel_x, r.fs_hz)?;
-                    let ro = readout(&ea, r.ball_spin_hz, r.cage_hz)?;
-                    Ok(Point {
-                        xi,
-                        rms: analysis::rms(&r.accel_x),
-                        ro,
-                    })
-                })
-                .collect::<Result<Vec<_>, ValidationError>>()?;
-            let pos: Vec<&Point> = pts.iter().filter(|p| p.xi > 0.0).collect();
-            let neg: Vec<&Point> = pts.iter().filter(|p| p.xi < 0.0).rev().collect();
-            let mags: Vec<f64> = pos.iter().map(|p| p.xi).collect();
-            let rms_pos: Vec<f64> = pos.iter().map(|p| p.rms).collect();
-            let rms_neg: Vec<f64> = neg.iter().map(|p| p.rms).collect();
-            let (fig_rms, fig_sb) = if fi == 0 {
+            let figs = if fi == 0 {
                 ("fig12", "fig14")
             } else {
                 ("fig13", "fig15")
             };
-            out.figures.push(Figure::line(
-                format!("{fig_rms}_rms_fce{f_ce}"),
-                format!("Fig. {} — RMS of ẍ vs |ξ|, f_ce = {f_ce} N", &fig_rms[3..]),
-                LineChart::new("|ξ| (-)", "RMS of ẍ (m/s²)")
-                    .with(Series::line_markers("+ξ", mags.clone(), rms_pos.clone()))
-                    .with(Series::line_markers("−ξ", mags.clone(), rms_neg.clone())),
-            ));
-            let x: Vec<f64> = pts.iter().map(|p| p.xi).collect();
-            let names = ["f_b−2f_c", "f_b−f_c", "f_b", "f_b+f_c", "f_b+2f_c"];
-            let pattern = |p: &Point| {
-                [
-                    p.ro.lsq.lower[1],
-                    p.ro.lsq.lower[0],
-                    p.ro.lsq.carrier,
-                    p.ro.lsq.upper[0],
-                    p.ro.lsq.upper[1],
-                ]
-            };
-            let mut chart = LineChart::new("ξ (-)", "envelope line amplitude (m/s²)").log_y(true);
-            // No ξ between −0.08 and +0.08 is simulated: the lines break there (steps are 0.01).
-            for (k, n) in names.iter().enumerate() {
-                chart = chart.with(
-                    Series::line_markers(
-                        *n,
-                        x.clone(),
-                        pts.iter().map(|p| pattern(p)[k]).collect(),
-                    )
-                    .max_gap(0.5 * XI),
-                );
-            }
-            out.figures.push(Figure::line(
-                format!("{fig_sb}_sidebands_fce{f_ce}"),
-                format!(
-                    "Fig. {} — 1× f_b sideband family vs ξ (least squares), f_ce = {f_ce} N",
-                    &fig_sb[3..]
-                ),
-                chart,
-            ));
-            let reading = format!("default (model.md), f_ce = {f_ce} N");
-            let rho_p = spearman(&mags, &rms_pos).unwrap_or(f64::NAN);
-            let rho_n = spearman(&mags, &rms_neg).unwrap_or(f64::NAN);
-            out.claims.push(Claim::new(
-                format!("fig{}.rms_grows_fce{f_ce}", &fig_rms[3..]),
-                "Acceleration RMS grows with |ξ|",
-                &reading,
-                format!("Spearman ρ(|ξ|, RMS) ≥ {GROWS_RHO} for +ξ and for −ξ"),
-                "RMS of ẍ (record decimated to 50 kHz)",
-                format!(
-                    "ρ(+ξ) = {rho_p:.3}, ρ(−ξ) = {rho_n:.3}; RMS(+ξ) = {}, RMS(−ξ) = {} m/s²",
-                    nums(&rms_pos),
-                    nums(&rms_neg)
-                ),
-                Verdict::from_bool(rho_p >= GROWS_RHO && rho_n >= GROWS_RHO),
-            ));
-            let rel: Vec<f64> = rms_pos
-                .iter()
-                .zip(&rms_neg)
-                .map(|(a, b)| (a - b).abs() / a)
-                .collect();
-            let worst = rel.iter().cloned().fold(0.0, f64::max);
-            out.claims.push(Claim::new(
-                format!("fig{}.sign_barely_matters_fce{f_ce}", &fig_rms[3..]),
-                "The sign of ξ barely changes the RMS",
-                &reading,
-                format!("max |RMS(+ξ) − RMS(−ξ)| / RMS(+ξ) ≤ {SIGN_REL}"),
-                "RMS of ẍ",
-                format!("relative differences {} (max {:.3})", nums(&rel), worst),
-                Verdict::from_bool(worst <= SIGN_REL),
-            ));
-            let reference = pts
-                .iter()
-                .find(|p| (p.xi - XI).abs() < 1e-12)
-                .map(pattern)
-                .unwrap_or([f64::NAN; 5]);
-            let rhos: Vec<f64> = pts
-                .iter()
-                .map(|p| spearman(&pattern(p), &reference).unwrap_or(f64::NAN))
-                .collect();
-            let min_rho = rhos.iter().cloned().fold(f64::INFINITY, f64::min);
-            let resolved = pts.iter().all(|p| p.ro.lsq.resolved);
-            out.claims.push(Claim::new(
-                format!("fig{}.pattern_unchanged_fce{f_ce}", &fig_sb[3..]),
-                "The sideband pattern around 1× f_b is almost unchanged by ξ",
-                &reading,
-                format!("Spearman ρ(family(ξ), family(+0.1)) ≥ {PATTERN_RHO} for every ξ (5 lines f_b−2f_c … f_b+2f_c)"),
-                LSQ_NAME,
-                format!("ρ per ξ {} (min {min_rho:.3}); ξ = {}", nums(&rhos), nums(&x)),
-                if resolved { Verdict::from_bool(min_rho >= PATTERN_RHO) } else { Verdict::NotEvaluated("sidebands not resolved".into()) },
-            ));
+            let pts = points(cfg, f_ce)?;
+            rms_figure_and_claims(&pts, f_ce, figs.0, &mut out);
+            pattern_figure_and_claim(&pts, f_ce, figs.1, &mut out);
             for p in &pts {
                 out.golden
                     .scalar(format!("f_ce={f_ce} ξ={:+.3} rms", p.xi), p.rms);
-                for (k, n) in names.iter().enumerate() {
+                for (k, n) in NAMES.iter().enumerate() {
                     out.golden
                         .scalar(format!("f_ce={f_ce} ξ={:+.3} A({n})", p.xi), pattern(p)[k]);
                 }
@@ -192,4 +88,128 @@ impl Experiment for Fig12_15 {
         }
         Ok(out)
     }
+}
+
+/// The lines of the 1× f_b sideband family, lowest first.
+const NAMES: [&str; 5] = ["f_b−2f_c", "f_b−f_c", "f_b", "f_b+f_c", "f_b+2f_c"];
+
+/// The amplitudes of the family [`NAMES`] at one ξ.
+fn pattern(p: &Point) -> [f64; 5] {
+    [
+        p.ro.lsq.lower[1],
+        p.ro.lsq.lower[0],
+        p.ro.lsq.carrier,
+        p.ro.lsq.upper[0],
+        p.ro.lsq.upper[1],
+    ]
+}
+
+/// RMS and sideband read-out at every ξ of the sweep, at `f_ce`.
+fn points(cfg: &Config, f_ce: f64) -> Result<Vec<Point>, ValidationError> {
+    xis()
+        .par_iter()
+        .map(|&xi| {
+            let r = cfg.cache.get(&request(cfg, f_ce, xi))?;
+            let ea = envelope_analysis(&r.accel_x, r.fs_hz)?;
+            let ro = readout(&ea, r.ball_spin_hz, r.cage_hz)?;
+            Ok(Point {
+                xi,
+                rms: analysis::rms(&r.accel_x),
+                ro,
+            })
+        })
+        .collect()
+}
+
+/// The claims' reading at `f_ce`.
+fn reading(f_ce: f64) -> String {
+    format!("default (model.md), f_ce = {f_ce} N")
+}
+
+/// Fig. 12 or 13 (`fig`): RMS against |ξ| for both signs, and its two claims.
+fn rms_figure_and_claims(pts: &[Point], f_ce: f64, fig: &str, out: &mut ExperimentOutput) {
+    let pos: Vec<&Point> = pts.iter().filter(|p| p.xi > 0.0).collect();
+    let neg: Vec<&Point> = pts.iter().filter(|p| p.xi < 0.0).rev().collect();
+    let mags: Vec<f64> = pos.iter().map(|p| p.xi).collect();
+    let rms_pos: Vec<f64> = pos.iter().map(|p| p.rms).collect();
+    let rms_neg: Vec<f64> = neg.iter().map(|p| p.rms).collect();
+    out.figures.push(Figure::line(
+        format!("{fig}_rms_fce{f_ce}"),
+        format!("Fig. {} — RMS of ẍ vs |ξ|, f_ce = {f_ce} N", &fig[3..]),
+        LineChart::new("|ξ| (-)", "RMS of ẍ (m/s²)")
+            .with(Series::line_markers("+ξ", mags.clone(), rms_pos.clone()))
+            .with(Series::line_markers("−ξ", mags.clone(), rms_neg.clone())),
+    ));
+    let reading = reading(f_ce);
+    let rho_p = spearman(&mags, &rms_pos).unwrap_or(f64::NAN);
+    let rho_n = spearman(&mags, &rms_neg).unwrap_or(f64::NAN);
+    out.claims.push(Claim::new(
+        format!("fig{}.rms_grows_fce{f_ce}", &fig[3..]),
+        "Acceleration RMS grows with |ξ|",
+        &reading,
+        format!("Spearman ρ(|ξ|, RMS) ≥ {GROWS_RHO} for +ξ and for −ξ"),
+        "RMS of ẍ (record decimated to 50 kHz)",
+        format!(
+            "ρ(+ξ) = {rho_p:.3}, ρ(−ξ) = {rho_n:.3}; RMS(+ξ) = {}, RMS(−ξ) = {} m/s²",
+            nums(&rms_pos),
+            nums(&rms_neg)
+        ),
+        Verdict::from_bool(rho_p >= GROWS_RHO && rho_n >= GROWS_RHO),
+    ));
+    let rel: Vec<f64> = rms_pos
+        .iter()
+        .zip(&rms_neg)
+        .map(|(a, b)| (a - b).abs() / a)
+        .collect();
+    let worst = rel.iter().cloned().fold(0.0, f64::max);
+    out.claims.push(Claim::new(
+        format!("fig{}.sign_barely_matters_fce{f_ce}", &fig[3..]),
+        "The sign of ξ barely changes the RMS",
+        &reading,
+        format!("max |RMS(+ξ) − RMS(−ξ)| / RMS(+ξ) ≤ {SIGN_REL}"),
+        "RMS of ẍ",
+        format!("relative differences {} (max {:.3})", nums(&rel), worst),
+        Verdict::from_bool(worst <= SIGN_REL),
+    ));
+}
+
+/// Fig. 14 or 15 (`fig`): the sideband family against ξ, and the claim that its pattern holds.
+fn pattern_figure_and_claim(pts: &[Point], f_ce: f64, fig: &str, out: &mut ExperimentOutput) {
+    let x: Vec<f64> = pts.iter().map(|p| p.xi).collect();
+    let mut chart = LineChart::new("ξ (-)", "envelope line amplitude (m/s²)").log_y(true);
+    // No ξ between −0.08 and +0.08 is simulated: the lines break there (steps are 0.01).
+    for (k, n) in NAMES.iter().enumerate() {
+        chart = chart.with(
+            Series::line_markers(*n, x.clone(), pts.iter().map(|p| pattern(p)[k]).collect())
+                .max_gap(0.5 * XI),
+        );
+    }
+    out.figures.push(Figure::line(
+        format!("{fig}_sidebands_fce{f_ce}"),
+        format!(
+            "Fig. {} — 1× f_b sideband family vs ξ (least squares), f_ce = {f_ce} N",
+            &fig[3..]
+        ),
+        chart,
+    ));
+    let reference = pts
+        .iter()
+        .find(|p| (p.xi - XI).abs() < 1e-12)
+        .map(pattern)
+        .unwrap_or([f64::NAN; 5]);
+    let rhos: Vec<f64> = pts
+        .iter()
+        .map(|p| spearman(&pattern(p), &reference).unwrap_or(f64::NAN))
+        .collect();
+    let min_rho = rhos.iter().cloned().fold(f64::INFINITY, f64::min);
+    let resolved = pts.iter().all(|p| p.ro.lsq.resolved);
+    out.claims.push(Claim::new(
+        format!("fig{}.pattern_unchanged_fce{f_ce}", &fig[3..]),
+        "The sideband pattern around 1× f_b is almost unchanged by ξ",
+        reading(f_ce),
+        format!("Spearman ρ(family(ξ), family(+0.1)) ≥ {PATTERN_RHO} for every ξ (5 lines f_b−2f_c … f_b+2f_c)"),
+        LSQ_NAME,
+        format!("ρ per ξ {} (min {min_rho:.3}); ξ = {}", nums(&rhos), nums(&x)),
+        if resolved { Verdict::from_bool(min_rho >= PATTERN_RHO) } else { Verdict::NotEvaluated("sidebands not resolved".into()) },
+    ));
 }

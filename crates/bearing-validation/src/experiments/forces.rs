@@ -175,145 +175,167 @@ impl Experiment for Fig16_21 {
              fluctuation = (largest − smallest peak) / largest peak; peaks per revolution = peaks / cage revolutions."
                 .into(),
         );
-        let hv = get(cfg, None)?;
-        let figs: [(u32, Option<f64>); 4] = [
-            (16, None),
-            (17, Some(1.2)),
-            (18, Some(8.0)),
-            (19, Some(100.0)),
-        ];
-        let mut stats = Vec::new();
-        for (fig, f) in figs {
-            let r = if f.is_none() {
-                hv.clone()
-            } else {
-                get(cfg, f)?
-            };
-            let label = case_label(f);
-            out.figures.push(Figure::line(
-                format!("fig{fig}_force_ball2"),
-                format!("Fig. {fig} — contact force of ball #2, {label} (three cage revolutions)"),
-                force_chart(&r, 1, 3.0, "Q_2"),
-            ));
-            stats.push((label, peak_stats(&r, 1)));
-        }
-        let fl: Vec<String> = stats
-            .iter()
-            .map(|(l, s)| format!("{l}: {:.3}", s.fluctuation))
-            .collect();
-        let pr: Vec<String> = stats
-            .iter()
-            .map(|(l, s)| format!("{l}: {:.2}", s.per_revolution))
-            .collect();
-        let h = stats[0].1;
-        out.claims.push(Claim::new(
-            "fig16.heavy_constant_peaks",
-            "Heavy load: the contact force of a ball repeats with constant peaks",
-            "default (model.md)",
-            format!("peak fluctuation of Q_2 (1 ms smoothed) ≤ {CONSTANT_FLUCT}"),
-            "hysteresis peak detector on the smoothed force",
-            format!("fluctuation {}", num(h.fluctuation)),
-            if h.fluctuation.is_nan() {
-                Verdict::NotEvaluated("fewer than 2 force peaks in the record".into())
-            } else {
-                Verdict::from_bool(h.fluctuation <= CONSTANT_FLUCT)
-            },
-        ));
-        let light_fluct = stats[1..]
-            .iter()
-            .all(|(_, s)| s.fluctuation > CONSTANT_FLUCT);
-        let light_nan = stats[1..].iter().any(|(_, s)| s.fluctuation.is_nan());
-        out.claims.push(Claim::new(
-            "fig17_19.light_peaks_fluctuate",
-            "Light load: the force peaks fluctuate (f_ce = 1.2, 8, 100 N)",
-            "default (model.md)",
-            format!("peak fluctuation of Q_2 > {CONSTANT_FLUCT} at 1.2, 8 and 100 N"),
-            "hysteresis peak detector on the smoothed force",
-            fl.join("; "),
-            if light_nan {
-                Verdict::NotEvaluated("fewer than 2 force peaks in a record".into())
-            } else {
-                Verdict::from_bool(light_fluct)
-            },
-        ));
-        let (p12, p100) = (stats[1].1.per_revolution, stats[3].1.per_revolution);
-        out.claims.push(Claim::new(
-            "fig19.second_peak",
-            "At large f_ce a second force peak per revolution appears",
-            "default (model.md)",
-            "peaks per cage revolution of Q_2: ≥ 1.5 at 100 N and < 1.5 at 1.2 N",
-            "hysteresis peak detector on the smoothed force",
-            pr.join("; "),
-            Verdict::from_bool(p100 >= 1.5 && p12 < 1.5),
-        ));
+        let stats = force_figures(cfg, &mut out)?;
+        peak_claims(&stats, &mut out);
         // Waterfalls of balls #2 and #7 over f_ce.
         let sweep: Vec<Arc<SimResult>> = FCE
             .iter()
             .map(|&f| get(cfg, Some(f)))
             .collect::<Result<_, _>>()?;
         for (ball, fig) in [(2usize, 20u32), (7, 21)] {
-            let j = ball - 1;
-            let periods = 3.0;
-            let r0 = &sweep[0];
-            let n = (((periods / r0.cage_hz) * r0.forces_fs_hz) as usize).min(r0.forces[j].len());
-            let step = (n / 300).max(1);
-            let idx: Vec<usize> = (0..n).step_by(step).collect();
-            let x: Vec<f64> = idx.iter().map(|&i| i as f64 / r0.forces_fs_hz).collect();
-            let y: Vec<f64> = FCE.iter().map(|f| f.log10()).collect();
-            let z: Vec<Vec<f64>> = sweep
-                .iter()
-                .map(|r| idx.iter().map(|&i| r.forces[j][i]).collect())
-                .collect();
-            out.figures.push(Figure::heat(
-                format!("fig{fig}_waterfall_ball{ball}"),
-                format!("Fig. {fig} — waterfall of the contact force of ball #{ball} over f_ce (three cage revolutions)"),
-                HeatMap {
-                    x_label: "time since start of record (s)".into(),
-                    y_label: "log10 of f_ce in N".into(),
-                    z_label: format!("Q_{ball} (N, log scale; 0 = lowest colour)"),
-                    x,
-                    y,
-                    z,
-                    log_z: true,
-                    y_ticks: Vec::new(),
-                    highlight: None,
-                },
-            ));
-            let maxes: Vec<f64> = sweep.iter().map(|r| peak_stats(r, j).max_n).collect();
-            out.figures.push(Figure::line(
-                format!("fig{fig}_max_force_ball{ball}"),
-                format!("Fig. {fig} (summary) — largest contact force of ball #{ball} vs f_ce"),
-                LineChart::new("out-of-balance amplitude f_ce (N, log scale)", "max Q (N)")
-                    .log_x(true)
-                    .with(Series::line_markers(
-                        format!("ball #{ball}"),
-                        FCE.to_vec(),
-                        maxes.clone(),
-                    )),
-            ));
-            let rho = spearman(&FCE, &maxes).unwrap_or(f64::NAN);
-            out.claims.push(Claim::new(
-                format!("fig{fig}.force_grows_ball{ball}"),
-                format!("The contact force amplitude of ball #{ball} grows with f_ce"),
-                "default (model.md)",
-                "Spearman ρ(f_ce, max Q) ≥ 0.9",
-                "maximum of the recorded force",
-                format!(
-                    "ρ = {rho:.3}; max Q = {} N at f_ce = {} N",
-                    nums(&maxes),
-                    nums(&FCE)
-                ),
-                Verdict::from_bool(rho >= 0.9),
-            ));
-            for (f, m) in FCE.iter().zip(&maxes) {
-                out.golden.scalar(format!("ball{ball} f_ce={f} max Q"), *m);
-            }
+            waterfall(&sweep, ball, fig, &mut out);
         }
         for (l, s) in &stats {
             out.golden
                 .scalar(format!("{l} Q2 fluctuation"), s.fluctuation);
         }
         Ok(out)
+    }
+}
+
+/// The heavy case and three light cases of Figs. 16 (heavy) and 17–19 (f_ce = 1.2, 8, 100 N).
+const FORCE_FIGURES: [(u32, Option<f64>); 4] = [
+    (16, None),
+    (17, Some(1.2)),
+    (18, Some(8.0)),
+    (19, Some(100.0)),
+];
+
+/// Figs. 16–19: the force of ball #2 in each case; returns each case's label and peak statistics.
+fn force_figures(
+    cfg: &Config,
+    out: &mut ExperimentOutput,
+) -> Result<Vec<(String, PeakStats)>, ValidationError> {
+    let hv = get(cfg, None)?;
+    let mut stats = Vec::new();
+    for (fig, f) in FORCE_FIGURES {
+        let r = if f.is_none() {
+            hv.clone()
+        } else {
+            get(cfg, f)?
+        };
+        let label = case_label(f);
+        out.figures.push(Figure::line(
+            format!("fig{fig}_force_ball2"),
+            format!("Fig. {fig} — contact force of ball #2, {label} (three cage revolutions)"),
+            force_chart(&r, 1, 3.0, "Q_2"),
+        ));
+        stats.push((label, peak_stats(&r, 1)));
+    }
+    Ok(stats)
+}
+
+/// The claims on the force peaks of Figs. 16–19 (`stats` in the order of [`FORCE_FIGURES`]).
+fn peak_claims(stats: &[(String, PeakStats)], out: &mut ExperimentOutput) {
+    let fl: Vec<String> = stats
+        .iter()
+        .map(|(l, s)| format!("{l}: {:.3}", s.fluctuation))
+        .collect();
+    let pr: Vec<String> = stats
+        .iter()
+        .map(|(l, s)| format!("{l}: {:.2}", s.per_revolution))
+        .collect();
+    let h = stats[0].1;
+    out.claims.push(Claim::new(
+        "fig16.heavy_constant_peaks",
+        "Heavy load: the contact force of a ball repeats with constant peaks",
+        "default (model.md)",
+        format!("peak fluctuation of Q_2 (1 ms smoothed) ≤ {CONSTANT_FLUCT}"),
+        "hysteresis peak detector on the smoothed force",
+        format!("fluctuation {}", num(h.fluctuation)),
+        if h.fluctuation.is_nan() {
+            Verdict::NotEvaluated("fewer than 2 force peaks in the record".into())
+        } else {
+            Verdict::from_bool(h.fluctuation <= CONSTANT_FLUCT)
+        },
+    ));
+    let light_fluct = stats[1..]
+        .iter()
+        .all(|(_, s)| s.fluctuation > CONSTANT_FLUCT);
+    let light_nan = stats[1..].iter().any(|(_, s)| s.fluctuation.is_nan());
+    out.claims.push(Claim::new(
+        "fig17_19.light_peaks_fluctuate",
+        "Light load: the force peaks fluctuate (f_ce = 1.2, 8, 100 N)",
+        "default (model.md)",
+        format!("peak fluctuation of Q_2 > {CONSTANT_FLUCT} at 1.2, 8 and 100 N"),
+        "hysteresis peak detector on the smoothed force",
+        fl.join("; "),
+        if light_nan {
+            Verdict::NotEvaluated("fewer than 2 force peaks in a record".into())
+        } else {
+            Verdict::from_bool(light_fluct)
+        },
+    ));
+    let (p12, p100) = (stats[1].1.per_revolution, stats[3].1.per_revolution);
+    out.claims.push(Claim::new(
+        "fig19.second_peak",
+        "At large f_ce a second force peak per revolution appears",
+        "default (model.md)",
+        "peaks per cage revolution of Q_2: ≥ 1.5 at 100 N and < 1.5 at 1.2 N",
+        "hysteresis peak detector on the smoothed force",
+        pr.join("; "),
+        Verdict::from_bool(p100 >= 1.5 && p12 < 1.5),
+    ));
+}
+
+/// Fig. 20 or 21: the waterfall of ball `ball`'s force over the f_ce sweep, its largest force
+/// against f_ce, the claim that it grows, and the golden numbers.
+fn waterfall(sweep: &[Arc<SimResult>], ball: usize, fig: u32, out: &mut ExperimentOutput) {
+    let j = ball - 1;
+    let periods = 3.0;
+    let r0 = &sweep[0];
+    let n = (((periods / r0.cage_hz) * r0.forces_fs_hz) as usize).min(r0.forces[j].len());
+    let step = (n / 300).max(1);
+    let idx: Vec<usize> = (0..n).step_by(step).collect();
+    let x: Vec<f64> = idx.iter().map(|&i| i as f64 / r0.forces_fs_hz).collect();
+    let y: Vec<f64> = FCE.iter().map(|f| f.log10()).collect();
+    let z: Vec<Vec<f64>> = sweep
+        .iter()
+        .map(|r| idx.iter().map(|&i| r.forces[j][i]).collect())
+        .collect();
+    out.figures.push(Figure::heat(
+        format!("fig{fig}_waterfall_ball{ball}"),
+        format!("Fig. {fig} — waterfall of the contact force of ball #{ball} over f_ce (three cage revolutions)"),
+        HeatMap {
+            x_label: "time since start of record (s)".into(),
+            y_label: "log10 of f_ce in N".into(),
+            z_label: format!("Q_{ball} (N, log scale; 0 = lowest colour)"),
+            x,
+            y,
+            z,
+            log_z: true,
+            y_ticks: Vec::new(),
+            highlight: None,
+        },
+    ));
+    let maxes: Vec<f64> = sweep.iter().map(|r| peak_stats(r, j).max_n).collect();
+    out.figures.push(Figure::line(
+        format!("fig{fig}_max_force_ball{ball}"),
+        format!("Fig. {fig} (summary) — largest contact force of ball #{ball} vs f_ce"),
+        LineChart::new("out-of-balance amplitude f_ce (N, log scale)", "max Q (N)")
+            .log_x(true)
+            .with(Series::line_markers(
+                format!("ball #{ball}"),
+                FCE.to_vec(),
+                maxes.clone(),
+            )),
+    ));
+    let rho = spearman(&FCE, &maxes).unwrap_or(f64::NAN);
+    out.claims.push(Claim::new(
+        format!("fig{fig}.force_grows_ball{ball}"),
+        format!("The contact force amplitude of ball #{ball} grows with f_ce"),
+        "default (model.md)",
+        "Spearman ρ(f_ce, max Q) ≥ 0.9",
+        "maximum of the recorded force",
+        format!(
+            "ρ = {rho:.3}; max Q = {} N at f_ce = {} N",
+            nums(&maxes),
+            nums(&FCE)
+        ),
+        Verdict::from_bool(rho >= 0.9),
+    ));
+    for (f, m) in FCE.iter().zip(&maxes) {
+        out.golden.scalar(format!("ball{ball} f_ce={f} max Q"), *m);
     }
 }
 
@@ -438,14 +460,8 @@ impl Experiment for Fig22_26 {
         );
         let hv = get(cfg, None)?;
         let hs = load_region(&hv);
-        let figs: [(u32, Option<f64>); 4] = [
-            (22, None),
-            (23, Some(1.2)),
-            (24, Some(8.0)),
-            (25, Some(100.0)),
-        ];
         let mut centre = Vec::new();
-        for (fig, f) in figs {
+        for (fig, f) in REGION_FIGURES {
             let r = if f.is_none() {
                 hv.clone()
             } else {
@@ -463,95 +479,11 @@ impl Experiment for Fig22_26 {
             .iter()
             .map(|&f| get(cfg, Some(f)).map(|r| load_region(&r)))
             .collect::<Result<_, _>>()?;
-        let bin = 360.0 / ANGLE_BINS as f64;
-        out.figures.push(Figure::heat(
-            "fig26_areal_map",
-            "Fig. 26 — areal map of the load region: fraction of time each angle lies in the load region, vs f_ce",
-            HeatMap {
-                x_label: "log10 of f_ce in N".into(),
-                y_label: "angle (deg)".into(),
-                z_label: "time fraction in load region".into(),
-                x: FCE.iter().map(|f| f.log10()).collect(),
-                y: (0..ANGLE_BINS).map(|b| (b as f64 + 0.5) * bin).collect(),
-                z: (0..ANGLE_BINS).map(|b| sweep.iter().map(|s| s.occupancy[b]).collect()).collect(),
-                log_z: false,
-                y_ticks: Vec::new(),
-                highlight: None,
-            },
-        ));
+        out.figures.push(areal_map(&sweep));
         let swept: Vec<f64> = sweep.iter().map(|s| s.swept_extent_deg).collect();
         let mean_ext: Vec<f64> = sweep.iter().map(|s| s.mean_extent_deg).collect();
-        out.figures.push(Figure::line(
-            "fig26_extent",
-            "Fig. 26 (summary) — extent of the load region vs f_ce",
-            LineChart::new(
-                "out-of-balance amplitude f_ce (N, log scale)",
-                "extent (deg)",
-            )
-            .log_x(true)
-            .with(Series::line_markers(
-                "swept over the record",
-                FCE.to_vec(),
-                swept.clone(),
-            ))
-            .with(Series::line_markers(
-                "instantaneous, time mean",
-                FCE.to_vec(),
-                mean_ext.clone(),
-            ))
-            .y_range(0.0, 380.0),
-        ));
-        let cs: Vec<String> = centre
-            .iter()
-            .map(|(l, c)| format!("{l}: {c:.1}°"))
-            .collect();
-        out.claims.push(Claim::new(
-            "fig22.heavy_constant",
-            "Heavy load: the load region is constant",
-            "default (model.md)",
-            "circular std of the load-zone centre ≤ 10°",
-            "Q-weighted circular mean of loaded-ball angles",
-            format!(
-                "heavy: {:.2}° (instantaneous extent {:.0}°, swept {:.0}°)",
-                hs.centre_std_deg, hs.mean_extent_deg, hs.swept_extent_deg
-            ),
-            Verdict::from_bool(hs.centre_std_deg <= 10.0),
-        ));
-        let fluct = centre[1..].iter().all(|(_, c)| *c > hs.centre_std_deg);
-        out.claims.push(Claim::new(
-            "fig23_25.light_fluctuates",
-            "Light load: the load region moves with time (f_ce = 1.2, 8, 100 N)",
-            "default (model.md)",
-            "circular std of the load-zone centre larger than under heavy load, at 1.2, 8 and 100 N",
-            "Q-weighted circular mean of loaded-ball angles",
-            cs.join("; "),
-            Verdict::from_bool(fluct),
-        ));
-        let rho_sw = spearman(&FCE, &swept).unwrap_or(f64::NAN);
-        let last = *swept.last().unwrap_or(&0.0);
-        out.claims.push(Claim::new(
-            "fig26.extent_towards_360",
-            "The extent of the load region grows towards 360° with f_ce (swept over the record)",
-            "default (model.md)",
-            "Spearman ρ(f_ce, swept extent) ≥ 0.9 and swept extent at 100 N ≥ 340°",
-            "load-region bins of 5° over the record",
-            format!(
-                "ρ = {rho_sw:.3}; swept extent = {} ° at f_ce = {} N",
-                nums(&swept),
-                nums(&FCE)
-            ),
-            Verdict::from_bool(rho_sw >= 0.9 && last >= 340.0),
-        ));
-        let rho_in = spearman(&FCE, &mean_ext).unwrap_or(f64::NAN);
-        out.claims.push(Claim::new(
-            "fig26.instantaneous_extent_grows",
-            "The instantaneous extent of the load region grows with f_ce",
-            "default (model.md)",
-            "Spearman ρ(f_ce, time-mean instantaneous extent) ≥ 0.9",
-            "load-region bins of 5°",
-            format!("ρ = {rho_in:.3}; mean extent = {} ° (zero clearance: a static radial load loads half the balls)", nums(&mean_ext)),
-            Verdict::from_bool(rho_in >= 0.9),
-        ));
+        out.figures.push(extent_figure(&swept, &mean_ext));
+        region_claims(&hs, &centre, &swept, &mean_ext, &mut out);
         for (f, s) in FCE.iter().zip(&sweep) {
             out.golden
                 .scalar(format!("f_ce={f} swept extent deg"), s.swept_extent_deg);
@@ -562,6 +494,120 @@ impl Experiment for Fig22_26 {
         }
         Ok(out)
     }
+}
+
+/// The heavy case and three light cases of Figs. 22 (heavy) and 23–25 (f_ce = 1.2, 8, 100 N).
+const REGION_FIGURES: [(u32, Option<f64>); 4] = [
+    (22, None),
+    (23, Some(1.2)),
+    (24, Some(8.0)),
+    (25, Some(100.0)),
+];
+
+/// Fig. 26: the fraction of time each angle lies in the load region, over the f_ce sweep.
+fn areal_map(sweep: &[LoadRegionStats]) -> Figure {
+    let bin = 360.0 / ANGLE_BINS as f64;
+    Figure::heat(
+        "fig26_areal_map",
+        "Fig. 26 — areal map of the load region: fraction of time each angle lies in the load region, vs f_ce",
+        HeatMap {
+            x_label: "log10 of f_ce in N".into(),
+            y_label: "angle (deg)".into(),
+            z_label: "time fraction in load region".into(),
+            x: FCE.iter().map(|f| f.log10()).collect(),
+            y: (0..ANGLE_BINS).map(|b| (b as f64 + 0.5) * bin).collect(),
+            z: (0..ANGLE_BINS).map(|b| sweep.iter().map(|s| s.occupancy[b]).collect()).collect(),
+            log_z: false,
+            y_ticks: Vec::new(),
+            highlight: None,
+        },
+    )
+}
+
+/// Fig. 26 (summary): the swept and the mean instantaneous extent against f_ce.
+fn extent_figure(swept: &[f64], mean_ext: &[f64]) -> Figure {
+    Figure::line(
+        "fig26_extent",
+        "Fig. 26 (summary) — extent of the load region vs f_ce",
+        LineChart::new(
+            "out-of-balance amplitude f_ce (N, log scale)",
+            "extent (deg)",
+        )
+        .log_x(true)
+        .with(Series::line_markers(
+            "swept over the record",
+            FCE.to_vec(),
+            swept.to_vec(),
+        ))
+        .with(Series::line_markers(
+            "instantaneous, time mean",
+            FCE.to_vec(),
+            mean_ext.to_vec(),
+        ))
+        .y_range(0.0, 380.0),
+    )
+}
+
+/// The claims of Figs. 22–26: `hs` is the heavy case, `centre` the centre spread of each case of
+/// [`REGION_FIGURES`], `swept` and `mean_ext` the extents over the f_ce sweep.
+fn region_claims(
+    hs: &LoadRegionStats,
+    centre: &[(String, f64)],
+    swept: &[f64],
+    mean_ext: &[f64],
+    out: &mut ExperimentOutput,
+) {
+    let cs: Vec<String> = centre
+        .iter()
+        .map(|(l, c)| format!("{l}: {c:.1}°"))
+        .collect();
+    out.claims.push(Claim::new(
+        "fig22.heavy_constant",
+        "Heavy load: the load region is constant",
+        "default (model.md)",
+        "circular std of the load-zone centre ≤ 10°",
+        "Q-weighted circular mean of loaded-ball angles",
+        format!(
+            "heavy: {:.2}° (instantaneous extent {:.0}°, swept {:.0}°)",
+            hs.centre_std_deg, hs.mean_extent_deg, hs.swept_extent_deg
+        ),
+        Verdict::from_bool(hs.centre_std_deg <= 10.0),
+    ));
+    let fluct = centre[1..].iter().all(|(_, c)| *c > hs.centre_std_deg);
+    out.claims.push(Claim::new(
+        "fig23_25.light_fluctuates",
+        "Light load: the load region moves with time (f_ce = 1.2, 8, 100 N)",
+        "default (model.md)",
+        "circular std of the load-zone centre larger than under heavy load, at 1.2, 8 and 100 N",
+        "Q-weighted circular mean of loaded-ball angles",
+        cs.join("; "),
+        Verdict::from_bool(fluct),
+    ));
+    let rho_sw = spearman(&FCE, swept).unwrap_or(f64::NAN);
+    let last = *swept.last().unwrap_or(&0.0);
+    out.claims.push(Claim::new(
+        "fig26.extent_towards_360",
+        "The extent of the load region grows towards 360° with f_ce (swept over the record)",
+        "default (model.md)",
+        "Spearman ρ(f_ce, swept extent) ≥ 0.9 and swept extent at 100 N ≥ 340°",
+        "load-region bins of 5° over the record",
+        format!(
+            "ρ = {rho_sw:.3}; swept extent = {} ° at f_ce = {} N",
+            nums(swept),
+            nums(&FCE)
+        ),
+        Verdict::from_bool(rho_sw >= 0.9 && last >= 340.0),
+    ));
+    let rho_in = spearman(&FCE, mean_ext).unwrap_or(f64::NAN);
+    out.claims.push(Claim::new(
+        "fig26.instantaneous_extent_grows",
+        "The instantaneous extent of the load region grows with f_ce",
+        "default (model.md)",
+        "Spearman ρ(f_ce, time-mean instantaneous extent) ≥ 0.9",
+        "load-region bins of 5°",
+        format!("ρ = {rho_in:.3}; mean extent = {} ° (zero clearance: a static radial load loads half the balls)", nums(mean_ext)),
+        Verdict::from_bool(rho_in >= 0.9),
+    ));
 }
 
 /// "f_ce = … N" for a light-load case, "heavy load" for the heavy-load one (`None`).

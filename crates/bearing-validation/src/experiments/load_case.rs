@@ -3,12 +3,14 @@
 
 use super::common::{sideband_order_claims, zoom_figure};
 use super::scenarios::{self, constant_load, faulty, out_of_balance};
-use crate::analysis::{self, envelope_analysis, golden_spectrum, readout, Ratios};
+use crate::analysis::{
+    self, envelope_analysis, golden_spectrum, readout, EnvelopeAnalysis, Ratios, SidebandReadout,
+};
 use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::Figure;
-use crate::simulate::Simulation;
+use crate::simulate::{SimResult, Simulation};
 use bearing_signal::Estimator;
 
 /// Light-load case (Figs. 8–9).
@@ -35,6 +37,7 @@ pub fn heavy(cfg: &Config) -> Simulation {
     faulty(cfg, "heavy 100 N x,y", constant_load(100.0, 100.0))
 }
 
+/// Figs. 8–11 for one load case: figures, the sideband-order claims and the golden data.
 fn run_case(
     cfg: &Config,
     sim: Simulation,
@@ -52,38 +55,7 @@ fn run_case(
     } else {
         "heavy load, 100 N in x and y"
     };
-    out.figures.push(Figure::line(
-        format!("{}_waveform", figs.0),
-        format!(
-            "Fig. {} — vertical acceleration ẍ, fault ξ = 0.1 on balls 2, 4, {case} (first 0.1 s)",
-            figs.0[3..].trim_start_matches('0')
-        ),
-        analysis::waveform_chart(&r.accel_x, r.fs_hz, 0.1, "ẍ (m/s²)", "ẍ"),
-    ));
-    out.figures.push(Figure::line(
-        format!("{}_envelope", figs.1),
-        format!(
-            "Fig. {} — envelope spectrum of ẍ, {case}",
-            figs.1[3..].trim_start_matches('0')
-        ),
-        analysis::envelope_chart(
-            &ea,
-            analysis::PLOT_MAX_HZ,
-            analysis::markers(fb, fc, fvc, true),
-            "envelope spectrum (Hann)",
-        ),
-    ));
-    out.figures.push(zoom_figure(
-        &format!("{}_zoom", figs.1),
-        &format!(
-            "Fig. {} (zoom) — sideband family f_b ± k f_c, {case}",
-            figs.1[3..].trim_start_matches('0')
-        ),
-        &ea,
-        fb,
-        fc,
-        &ro,
-    ));
+    push_figures(&mut out, figs, case, &r, &ea, &ro);
     out.notes.push(
         "Estimators: the least-squares lattice fit is the primary reading; the ±2 Hz peak search is shown as the contrast. \
          At f_b − 2f_c the peak search can read the 2f_c line 1.73 Hz away (see the zoom figure: the two marker sets differ \
@@ -99,31 +71,8 @@ fn run_case(
             &ro,
             true,
         ));
-        // Cage and ball lines present.
-        let median = ea
-            .spectrum
-            .median_in(5.0, analysis::PLOT_MAX_HZ)
-            .unwrap_or(f64::NAN);
-        let fit = analysis::lattice_fit(&ea, fb, fc, &[fc, fb])?;
-        let (afc, afb) = (fit.lines[0].amplitude, fit.lines[1].amplitude);
-        out.claims.push(Claim::new(
-            format!("{id}.cage_ball_lines"),
-            "Light load: the envelope spectrum shows the cage (f_c) and ball-spin (f_b) lines",
-            &reading,
-            format!(
-                "A(f_c) and A(f_b) > {PRESENT_OVER_MEDIAN} × median envelope spectrum (5–1000 Hz)"
-            ),
-            analysis::LSQ_NAME,
-            format!(
-                "A(f_c) = {}, A(f_b) = {}, median = {} m/s²",
-                num(afc),
-                num(afb),
-                num(median)
-            ),
-            Verdict::from_bool(
-                afc > PRESENT_OVER_MEDIAN * median && afb > PRESENT_OVER_MEDIAN * median,
-            ),
-        ));
+        out.claims
+            .push(cage_ball_lines_claim(id, &reading, &ea, fb, fc)?);
     } else {
         out.claims.extend(sideband_order_claims(
             &format!("{id}.first_above_second"),
@@ -133,12 +82,109 @@ fn run_case(
             false,
         ));
     }
-    // Same pattern around 2f_b and 3f_b (the paper: "similar regularities").
+    let harmonics = harmonics_claim(id, &reading, light_case, &ea, fb, fc, &mut out)?;
+    out.claims.push(harmonics);
+    out.golden
+        .spectra
+        .push(golden_spectrum(sim.label(), &ea, fb, fc, fvc)?);
+    out.golden.scalar("rms_ax_m_s2", analysis::rms(&r.accel_x));
+    out.golden.scalar("R_L lsq", ro.lsq.r_l);
+    out.golden.scalar("R_U lsq", ro.lsq.r_u);
+    Ok(out)
+}
+
+/// The waveform, the envelope spectrum and its zoom on the sideband family.
+fn push_figures(
+    out: &mut ExperimentOutput,
+    figs: (&str, &str),
+    case: &str,
+    r: &SimResult,
+    ea: &EnvelopeAnalysis,
+    ro: &SidebandReadout,
+) {
+    let (fb, fc, fvc) = (r.ball_spin_hz, r.cage_hz, r.vc_hz);
+    out.figures.push(Figure::line(
+        format!("{}_waveform", figs.0),
+        format!(
+            "Fig. {} — vertical acceleration ẍ, fault ξ = 0.1 on balls 2, 4, {case} (first 0.1 s)",
+            figs.0[3..].trim_start_matches('0')
+        ),
+        analysis::waveform_chart(&r.accel_x, r.fs_hz, 0.1, "ẍ (m/s²)", "ẍ"),
+    ));
+    out.figures.push(Figure::line(
+        format!("{}_envelope", figs.1),
+        format!(
+            "Fig. {} — envelope spectrum of ẍ, {case}",
+            figs.1[3..].trim_start_matches('0')
+        ),
+        analysis::envelope_chart(
+            ea,
+            analysis::PLOT_MAX_HZ,
+            analysis::markers(fb, fc, fvc, true),
+            "envelope spectrum (Hann)",
+        ),
+    ));
+    out.figures.push(zoom_figure(
+        &format!("{}_zoom", figs.1),
+        &format!(
+            "Fig. {} (zoom) — sideband family f_b ± k f_c, {case}",
+            figs.1[3..].trim_start_matches('0')
+        ),
+        ea,
+        fb,
+        fc,
+        ro,
+    ));
+}
+
+/// Light load: the cage and ball-spin lines stand out of the envelope spectrum.
+fn cage_ball_lines_claim(
+    id: &str,
+    reading: &str,
+    ea: &EnvelopeAnalysis,
+    fb: f64,
+    fc: f64,
+) -> Result<Claim, ValidationError> {
+    let median = ea
+        .spectrum
+        .median_in(5.0, analysis::PLOT_MAX_HZ)
+        .unwrap_or(f64::NAN);
+    let fit = analysis::lattice_fit(ea, fb, fc, &[fc, fb])?;
+    let (afc, afb) = (fit.lines[0].amplitude, fit.lines[1].amplitude);
+    Ok(Claim::new(
+        format!("{id}.cage_ball_lines"),
+        "Light load: the envelope spectrum shows the cage (f_c) and ball-spin (f_b) lines",
+        reading,
+        format!("A(f_c) and A(f_b) > {PRESENT_OVER_MEDIAN} × median envelope spectrum (5–1000 Hz)"),
+        analysis::LSQ_NAME,
+        format!(
+            "A(f_c) = {}, A(f_b) = {}, median = {} m/s²",
+            num(afc),
+            num(afb),
+            num(median)
+        ),
+        Verdict::from_bool(
+            afc > PRESENT_OVER_MEDIAN * median && afb > PRESENT_OVER_MEDIAN * median,
+        ),
+    ))
+}
+
+/// The same sideband order around 2f_b and 3f_b (the paper: "similar regularities"); the ratios
+/// go into the golden data.
+fn harmonics_claim(
+    id: &str,
+    reading: &str,
+    light_case: bool,
+    ea: &EnvelopeAnalysis,
+    fb: f64,
+    fc: f64,
+    out: &mut ExperimentOutput,
+) -> Result<Claim, ValidationError> {
     let mut rows = Vec::new();
     let mut same = true;
     let mut resolved = true;
     for h in [2u32, 3] {
-        let fam = analysis::sideband_family(&ea, fb, fc, h, &Estimator::LeastSquares)?;
+        let fam = analysis::sideband_family(ea, fb, fc, h, &Estimator::LeastSquares)?;
         let r = Ratios::of(&fam);
         resolved &= r.resolved;
         let holds = if light_case {
@@ -155,10 +201,10 @@ fn run_case(
         out.golden.scalar(format!("R_L at {h}f_b"), r.r_l);
         out.golden.scalar(format!("R_U at {h}f_b"), r.r_u);
     }
-    out.claims.push(Claim::new(
+    Ok(Claim::new(
         format!("{id}.harmonics_similar"),
         "The same sideband order holds around 2× and 3× f_b",
-        &reading,
+        reading,
         if light_case {
             "R_L > 1 and R_U > 1 at 2f_b and 3f_b"
         } else {
@@ -171,14 +217,7 @@ fn run_case(
         } else {
             Verdict::NotEvaluated("not resolved".into())
         },
-    ));
-    out.golden
-        .spectra
-        .push(golden_spectrum(sim.label(), &ea, fb, fc, fvc)?);
-    out.golden.scalar("rms_ax_m_s2", analysis::rms(&r.accel_x));
-    out.golden.scalar("R_L lsq", ro.lsq.r_l);
-    out.golden.scalar("R_U lsq", ro.lsq.r_u);
-    Ok(out)
+    ))
 }
 
 impl Experiment for Fig08_09 {

@@ -219,6 +219,12 @@ fn score_output(records: &[BenchmarkRecord], dirs: &[PathBuf], out: &mut Experim
         ),
         Verdict::from_bool(o.1 == o.0 && i.1 == i.0),
     ));
+    out.tables.push(confusion_table(records));
+    out.tables.push(verdict_table(records));
+}
+
+/// Records of each truth class with each fault type called present.
+fn confusion_table(records: &[BenchmarkRecord]) -> Table {
     let mut confusion = Table::new(
         "recordings_confusion",
         "Confusion table: records of each truth class with each fault type called present",
@@ -261,7 +267,11 @@ fn score_output(records: &[BenchmarkRecord], dirs: &[PathBuf], out: &mut Experim
         );
         confusion.push(row);
     }
-    out.tables.push(confusion);
+    confusion
+}
+
+/// The verdict of each record for each fault type.
+fn verdict_table(records: &[BenchmarkRecord]) -> Table {
     let mut per = Table::new(
         "recordings_verdicts",
         "Verdict per record and fault type (false-alarm probability of the agreeing harmonics)",
@@ -288,7 +298,7 @@ fn score_output(records: &[BenchmarkRecord], dirs: &[PathBuf], out: &mut Experim
         }));
         per.push(row);
     }
-    out.tables.push(per);
+    per
 }
 
 fn data_dirs(cfg: &Config, workspace_root: &Path) -> Result<Vec<PathBuf>, String> {
