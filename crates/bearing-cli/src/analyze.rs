@@ -353,7 +353,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         machine = Some(Machine {
             geometry,
             speed_rpm: speed,
-            rotating: crate::geometry::race(args.rotating),
+            rotating: args.rotating,
             mains_hz: None,
         });
         let lines: Vec<Named> = crate::geometry::lines(&geometry, &speeds)

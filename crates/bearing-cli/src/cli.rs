@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use bearing_kinematics::RotatingRace;
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Simulate rolling-bearing vibration and diagnose bearing faults from vibration records.
@@ -52,13 +54,15 @@ pub enum Format {
     Csv,
 }
 
-/// Which race the shaft turns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Rotating {
-    /// Inner race turns, outer race fixed (CWRU, MFPT, most machines).
-    Inner,
-    /// Outer race turns, inner race fixed (the paper's flywheel).
-    Outer,
+/// The values of `--rotating`: the names of [`RotatingRace`] (owned by bearing-kinematics).
+fn rotating_race() -> impl TypedValueParser<Value = RotatingRace> {
+    let help = |r: RotatingRace| match r {
+        RotatingRace::Inner => "Inner race turns, outer race fixed (CWRU, MFPT, most machines)",
+        RotatingRace::Outer => "Outer race turns, inner race fixed (the paper's flywheel)",
+    };
+    PossibleValuesParser::new(RotatingRace::ALL.map(|r| PossibleValue::new(r.name()).help(help(r))))
+        // The parser only lets the names through.
+        .map(|name| RotatingRace::from_name(&name).unwrap_or(RotatingRace::Inner))
 }
 
 /// Integrator override.
@@ -150,8 +154,8 @@ pub struct AnalyzeArgs {
     )]
     pub speed: Option<f64>,
     /// Which race turns.
-    #[arg(long, value_enum, default_value = "inner", requires = "bearing")]
-    pub rotating: Rotating,
+    #[arg(long, value_parser = rotating_race(), default_value = "inner", requires = "bearing")]
+    pub rotating: RotatingRace,
     /// Explicit lines instead of a bearing: NAME=HZ,NAME=HZ,...
     #[arg(long, value_delimiter = ',', value_name = "NAME=HZ")]
     pub lines: Vec<String>,
@@ -233,8 +237,8 @@ pub struct DiagnoseArgs {
     #[arg(long, value_name = "RPM", allow_negative_numbers = true)]
     pub speed: f64,
     /// Which race turns.
-    #[arg(long, value_enum, default_value = "inner")]
-    pub rotating: Rotating,
+    #[arg(long, value_parser = rotating_race(), default_value = "inner")]
+    pub rotating: RotatingRace,
     /// Column of a 2-D .npy (0-based index) or of a CSV (index or header name).
     #[arg(long, value_name = "K")]
     pub column: Option<String>,
@@ -274,8 +278,8 @@ pub struct FreqsArgs {
     #[arg(long, value_name = "RPM", allow_negative_numbers = true)]
     pub speed: f64,
     /// Which race turns.
-    #[arg(long, value_enum, default_value = "inner")]
-    pub rotating: Rotating,
+    #[arg(long, value_parser = rotating_race(), default_value = "inner")]
+    pub rotating: RotatingRace,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,

@@ -42,7 +42,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     let machine = Machine {
         geometry,
         speed_rpm: args.speed,
-        rotating: crate::geometry::race(args.rotating),
+        rotating: args.rotating,
         mains_hz: args.mains,
     };
     let options = options(args, record.fs_hz)?;
@@ -130,10 +130,7 @@ pub fn table_text(d: &Diagnosis, what: &str, machine: &Machine) -> String {
     s.push_str(&format!(
         "machine  {} rpm ({} race turning), shaft {:.2} Hz; BPFO {:.2}, BPFI {:.2}, BSF {:.2}, FTF {:.2} Hz{}\n",
         machine.speed_rpm,
-        match machine.rotating {
-            bearing_kinematics::RotatingRace::Inner => "inner",
-            bearing_kinematics::RotatingRace::Outer => "outer",
-        },
+        machine.rotating.name(),
         machine.shaft_hz(),
         f.bpfo_hz,
         f.bpfi_hz,

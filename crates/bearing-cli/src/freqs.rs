@@ -3,7 +3,7 @@
 use anyhow::Result;
 use serde::Serialize;
 
-use crate::cli::{Format, FreqsArgs, Rotating};
+use crate::cli::{Format, FreqsArgs};
 use crate::geometry::{self, GeometryFile, LineFreq};
 use crate::output;
 
@@ -25,10 +25,7 @@ pub fn run(args: &FreqsArgs) -> Result<()> {
     let report = FreqsReport {
         bearing: file,
         speed_rpm: args.speed,
-        rotating: match args.rotating {
-            Rotating::Inner => "inner",
-            Rotating::Outer => "outer",
-        },
+        rotating: args.rotating.name(),
         reference_hz: speeds.relative_hz(),
         lines,
     };

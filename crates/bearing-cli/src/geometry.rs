@@ -6,8 +6,6 @@ use anyhow::{Context, Result};
 use bearing_kinematics::{Geometry, RaceSpeeds, RotatingRace};
 use serde::Serialize;
 
-use crate::cli::Rotating;
-
 /// The RON form of a bearing (owned by bearing-kinematics).
 pub use bearing_kinematics::GeometryFile;
 
@@ -21,19 +19,11 @@ pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
 }
 
 /// Race speeds for `speed_rpm` of the `rotating` race.
-pub fn speeds(rotating: Rotating, speed_rpm: f64) -> Result<RaceSpeeds> {
+pub fn speeds(rotating: RotatingRace, speed_rpm: f64) -> Result<RaceSpeeds> {
     if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
         anyhow::bail!("--speed {speed_rpm} must be a positive number of rpm");
     }
-    Ok(RaceSpeeds::from_rpm(race(rotating), speed_rpm)?)
-}
-
-/// The kinematics crate's name of the turning race.
-pub fn race(rotating: Rotating) -> RotatingRace {
-    match rotating {
-        Rotating::Inner => RotatingRace::Inner,
-        Rotating::Outer => RotatingRace::Outer,
-    }
+    Ok(RaceSpeeds::from_rpm(rotating, speed_rpm)?)
 }
 
 /// One named characteristic line.

@@ -454,6 +454,26 @@ pub enum RotatingRace {
     Outer,
 }
 
+impl RotatingRace {
+    /// Both races, inner first.
+    pub const ALL: [RotatingRace; 2] = [RotatingRace::Inner, RotatingRace::Outer];
+
+    /// The name at the user interfaces (command line, Python, reports): `inner` or `outer`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RotatingRace::Inner => "inner",
+            RotatingRace::Outer => "outer",
+        }
+    }
+
+    /// The race called `name` ([`name`](Self::name), any case), if any.
+    pub fn from_name(name: &str) -> Option<RotatingRace> {
+        Self::ALL
+            .into_iter()
+            .find(|r| r.name().eq_ignore_ascii_case(name))
+    }
+}
+
 /// Rotation rates of the two races, Hz (signed: both measured in the same sense).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -60,14 +60,11 @@ pub fn geometry(value: &Bound<'_, PyAny>) -> PyResult<(GeometryFile, Geometry)> 
 
 /// The race named `name` ("inner" or "outer", case-insensitive).
 pub fn rotating(name: &str) -> PyResult<RotatingRace> {
-    [RotatingRace::Inner, RotatingRace::Outer]
-        .into_iter()
-        .find(|r| format!("{r:?}").eq_ignore_ascii_case(name))
-        .ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "rotating = {name:?}: expected \"inner\" or \"outer\""
-            ))
-        })
+    RotatingRace::from_name(name).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "rotating = {name:?}: expected \"inner\" or \"outer\""
+        ))
+    })
 }
 
 /// Kinematic (no-slip) characteristic frequencies of a bearing.
