@@ -77,6 +77,23 @@ pub enum IntegrationError {
         /// The limit from the settings.
         max_steps: usize,
     },
+    /// A stepper was asked for a step, but it has reached its stop time (move it with
+    /// `set_stop_time`).
+    #[error("the stop time t = {t} has been reached; set a later stop time to continue")]
+    StopTimeReached {
+        /// The stop time.
+        t: f64,
+    },
+    /// A stepper was asked to interpolate at a time outside its last step.
+    #[error("t = {t} is outside the last step [{t_start}, {t_end}]")]
+    OutsideLastStep {
+        /// The requested time.
+        t: f64,
+        /// Start of the last step.
+        t_start: f64,
+        /// End of the last step.
+        t_end: f64,
+    },
     /// A system's `next_breakpoint(t)` returned a value that is not strictly after `t` or not
     /// finite.
     #[error(

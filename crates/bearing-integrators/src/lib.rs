@@ -16,10 +16,14 @@
 //! * Settings structs are serde-(de)serialisable with defaults for every field; constructors
 //!   validate them and every failure is an [`IntegrationError`] naming the field or time.
 //! * After set-up (the first call per dimension) `integrate` does not allocate.
+//! * RK45 can also be driven one step at a time: [`Rk45::stepper`] returns an [`Rk45Stepper`]
+//!   with `step`, `interpolate` and a movable stop time (modelled on diffsol's
+//!   `OdeSolverMethod`); it gives the numbers of `integrate`, bit for bit.
 //! * Small dimensions (Newmark ≤ 4, RK45 ≤ 4) run in copies with the dimension fixed at compile
-//!   time; on x86-64 CPUs with AVX2, Newmark in dimension 2 and RK45 in dimension 4 run in copies
-//!   compiled for AVX2, chosen at run time. Every copy performs the same IEEE-754 operations in
-//!   the same order (no fused multiply-add), so the results are bit-identical whichever runs.
+//!   time; on x86-64 CPUs with AVX2 every copy runs as compiled for AVX2, chosen once at run
+//!   time. The code is written once, without intrinsics: the copies perform the same IEEE-754
+//!   operations in the same order (no fused multiply-add), so the results are bit-identical
+//!   whichever runs.
 //!
 //! # Example
 //!
@@ -66,6 +70,8 @@ pub mod observer;
 pub mod problem;
 pub mod rk45;
 mod simd;
+#[cfg(test)]
+mod test_systems;
 
 pub use error::IntegrationError;
 pub use newmark::{
@@ -76,7 +82,7 @@ pub use observer::{
     SecondOrderRecorder, SliceRecorder,
 };
 pub use problem::{FirstOrderSystem, SecondOrderSystem};
-pub use rk45::{DenseDerivative, OutputGrid, Rk45, Rk45Settings, Rk45Stats};
+pub use rk45::{DenseDerivative, OutputGrid, Rk45, Rk45Settings, Rk45Stats, Rk45Stepper};
 
 /// Version of this crate (`bearing-integrators`), e.g. for provenance records and `bearing --version`.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
