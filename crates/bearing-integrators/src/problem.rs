@@ -24,12 +24,6 @@ pub trait FirstOrderSystem {
     /// Called by the integrator before it integrates the smooth segment `[t_start, t_end]`.
     /// Default: nothing.
     fn enter_segment(&mut self, _t_start: f64, _t_end: f64) {}
-
-    /// A hint that `rhs` will soon be called at `t` (RK45 announces the next stage's time, or
-    /// the next output time, right after each evaluation): a system with costly terms that
-    /// depend on t alone can compute them here, where they overlap with the current
-    /// evaluation. It must not change any result. Default: nothing.
-    fn prepare(&self, _t: f64) {}
 }
 
 /// A second-order system M a + C v + f_int(t, x) = f_ext(t) with constant mass and damping.
@@ -60,10 +54,4 @@ pub trait SecondOrderSystem {
     /// Called by the integrator before it integrates the smooth segment `[t_start, t_end]`.
     /// Default: nothing.
     fn enter_segment(&mut self, _t_start: f64, _t_end: f64) {}
-
-    /// A hint that the forces will soon be evaluated at `t` (Newmark calls it with the next grid
-    /// time while it solves the current step): a system with costly terms that depend on t
-    /// alone can compute them here, where they overlap with the current step. It must not
-    /// change any result. Default: nothing.
-    fn prepare(&self, _t: f64) {}
 }

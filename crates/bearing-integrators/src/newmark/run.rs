@@ -315,9 +315,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
             };
             let full = at_grid_start && on_grid && stop == t_target;
             let h = if full { grid.dt } else { stop - *t };
-            // The next grid time, announced to the system during this step.
-            let t_next = (full && k < grid.k_last).then(|| grid.t0 + (k + 1) as f64 * grid.dt);
-            let iters = self.step(system, stop, h, full, t_next)?;
+            let iters = self.step(system, stop, h, full)?;
             stats.steps += 1;
             stats.substeps += usize::from(!full);
             stats.newton_iterations += iters;

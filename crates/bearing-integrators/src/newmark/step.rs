@@ -32,7 +32,6 @@ struct Step {
 
 impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
     /// One Newmark step of size `h` ending at `t_new`; returns the Newton iteration count.
-    /// `t_next` (the next grid time) is passed to the system's `prepare`.
     #[inline(always)]
     pub(super) fn step<S: SecondOrderSystem>(
         &mut self,
@@ -40,7 +39,6 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         t_new: f64,
         h: f64,
         grid_step: bool,
-        t_next: Option<f64>,
     ) -> Result<usize, IntegrationError> {
         let st = self.s;
         // Reused with refresh_steps = r: a tangent at most r − 1 steps old.
@@ -62,9 +60,6 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         self.predict(h, grid_step);
         let n = self.dim();
         system.external_force(t_new, &mut self.b.fext[..n]);
-        if let Some(tn) = t_next {
-            system.prepare(tn);
-        }
         let mut rnorm = f64::NAN;
         for iter in 1..st.max_iterations + 1 {
             let converged;

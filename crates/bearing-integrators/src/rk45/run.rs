@@ -238,7 +238,6 @@ impl Grid {
                 let theta = (s - t) * inv_h;
                 dense::sample::<N>(theta, y, bc, ys, None);
                 system.rhs(s, ys, dys);
-                system.prepare(self.start_s + (self.ks + 1.0) * self.interval_s);
                 core.stats.evaluations += 1;
                 observer.observe(s, ys, dys);
                 core.stats.samples += 1;

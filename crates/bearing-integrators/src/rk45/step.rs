@@ -390,16 +390,12 @@ fn stages<const N: usize, S: FirstOrderSystem>(
     let (y, yt, y1) = (&b.y[..n], &mut b.yt[..n], &mut b.y1[..n]);
     stage::<N, 2>([y, k1], h, &[], A[1][0], yt);
     system.rhs(t + C[1] * h, yt, k2);
-    system.prepare(t + C[2] * h);
     stage::<N, 3>([y, k1, k2], h, &A[2][..1], A[2][1], yt);
     system.rhs(t + C[2] * h, yt, k3);
-    system.prepare(t + C[3] * h);
     stage::<N, 4>([y, k1, k2, k3], h, &A[3][..2], A[3][2], yt);
     system.rhs(t + C[3] * h, yt, k4);
-    system.prepare(t + C[4] * h);
     stage::<N, 5>([y, k1, k2, k3, k4], h, &A[4][..3], A[4][3], yt);
     system.rhs(t + C[4] * h, yt, k5);
-    system.prepare(t_new);
     stage::<N, 6>([y, k1, k2, k3, k4, k5], h, &A[5][..4], A[5][4], yt);
     system.rhs(t_new, yt, k6);
     // The 5th-order solution (a_72 = 0: k2 does not enter).
