@@ -6,7 +6,7 @@ For each function: the wall time of the Python call and the time the library cal
 (`bearing_dynamics._core._last_core_seconds()`, measured inside the extension around the Rust
 call with the GIL released); their difference is the overhead of argument conversion, GIL
 hand-over and building the result (freeing the result afterwards is not counted). Median and
-95th percentile of 200 repeats, in microseconds.
+95th percentile of 100 repeats, in microseconds.
 """
 
 import pathlib
@@ -76,6 +76,14 @@ def main():
     print(f"{'simulate(10 ms, 7 channels)':38s} core {r['run']['wall_time_s'] * 1e6:10.1f} us"
           f"   overhead median {np.median(over) * 1e6:7.1f} us")
     worst = max(worst, float(np.median(over)))
+    # sweep(): a 4-case grid of 10 ms records; the core is the whole library run (grid expansion,
+    # threads, every case), the overhead parsing nothing (a dict in) and the dict of columns out.
+    sweep = {
+        "base": {"Inline": {"transient_s": 0.0, "duration_s": 0.01, "output_rate_hz": 1e5,
+                            "faults": [{"OutOfBalance": {"amplitude_n": 50.0}}]}},
+        "grid": [{"name": "f_ce_n", "path": "faults.0.amplitude_n", "values": [1.0, 10.0, 100.0, 200.0]}],
+    }
+    worst = max(worst, float(np.median(measure("sweep(4 cases, 10 ms, 2 jobs)", lambda: bd.sweep(sweep, jobs=2)))))
     print(f"largest median overhead: {worst * 1e6:.1f} us")
 
 

@@ -16,6 +16,7 @@
 //! | `kurtogram(x, fs, max_level)` | [`bearing_signal::fast_kurtogram`] |
 //! | `bandpass(x, fs, lo, hi, order)` | [`bearing_signal::bandpass_zero_phase`] |
 //! | `diagnose(x, fs, geometry, rpm, **options)` | [`bearing_diagnosis::diagnose`] |
+//! | `sweep(definition, *, jobs)` | [`bearing_validation::sweep::run`] |
 //!
 //! Conventions: input signals that are float64, 1-D and C-contiguous are borrowed without a copy
 //! (others are converted by `numpy.ascontiguousarray(x, dtype=float64)`; a non-real dtype is a
@@ -45,6 +46,7 @@ mod diag;
 mod kin;
 mod signal;
 mod sim;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -56,6 +58,7 @@ fn bearing_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(kin::frequencies, m)?)?;
     m.add_function(wrap_pyfunction!(diag::diagnose, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(signal::spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(signal::envelope_spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(signal::welch_psd, m)?)?;

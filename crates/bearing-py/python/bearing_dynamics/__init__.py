@@ -9,7 +9,9 @@ the ``bearing`` command line); this package has no numerics of its own.
 - :func:`spectrum`, :func:`envelope_spectrum`, :func:`welch_psd`, :func:`kurtogram` and
   :func:`bandpass` analyse a signal;
 - :func:`diagnose` gives a verdict per fault type (present / absent / inconclusive) with the
-  evidence, the same fields as ``bearing diagnose --format json``.
+  evidence, the same fields as ``bearing diagnose --format json``;
+- :func:`sweep` runs a parameter grid over a scenario (a SWEEP.ron definition) and returns the
+  table of ``bearing sweep`` as a dict of numpy arrays, one per column.
 
 Input arrays that are float64, 1-D and C-contiguous are read in place (no copy); others are
 converted with ``numpy.ascontiguousarray(x, dtype=numpy.float64)``. The GIL is released while
@@ -27,6 +29,7 @@ from ._core import (
     kurtogram,
     simulate,
     spectrum,
+    sweep,
     welch_psd,
 )
 
@@ -39,5 +42,6 @@ __all__ = [
     "kurtogram",
     "simulate",
     "spectrum",
+    "sweep",
     "welch_psd",
 ]

@@ -13,6 +13,7 @@ ArrayLike = npt.ArrayLike
 Window = Literal["hann", "rectangular", "flattop"]
 GeometryArg = Union[Mapping[str, Any], str, "os.PathLike[str]"]
 ScenarioArg = Union[Mapping[str, Any], str, "os.PathLike[str]"]
+SweepArg = Union[Mapping[str, Any], str, "os.PathLike[str]"]
 
 class ChannelInfo(TypedDict):
     name: str
@@ -158,4 +159,5 @@ def diagnose(
     fault_false_alarm: float = ...,
     min_harmonics: int = ...,
 ) -> Dict[str, Any]: ...
+def sweep(definition: SweepArg, *, jobs: Optional[int] = None) -> Dict[str, npt.NDArray[Any]]: ...
 def _last_core_seconds() -> float: ...

@@ -1,0 +1,101 @@
+//! `sweep`: a parameter grid over a scenario, each case simulated and measured by
+//! bearing-validation's sweep (the library of `bearing sweep`), as a dict of numpy arrays.
+
+use std::path::PathBuf;
+
+use bearing_validation::sweep::{self as lib, Column, SweepError, SweepFile};
+use numpy::PyArray1;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{array, core, existing_file, from_python, py_result, ToPyErr};
+use crate::kin::{source, Source};
+
+impl ToPyErr for SweepError {
+    fn to_py(&self) -> PyErr {
+        if self.is_input() {
+            PyValueError::new_err(self.to_string())
+        } else {
+            PyRuntimeError::new_err(self.to_string())
+        }
+    }
+}
+
+/// The definition of a `sweep` argument and the directory its relative `File(...)` base path is
+/// relative to: the sweep file's directory, else the current directory.
+fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
+    let here = PathBuf::from(".");
+    if value.cast::<PyDict>().is_ok() {
+        return Ok((from_python(value)?, here));
+    }
+    if let Some(path) = existing_file(value)? {
+        let dir = path
+            .parent()
+            .map_or_else(|| here.clone(), std::path::Path::to_path_buf);
+        return Ok((py_result(SweepFile::load(&path))?, dir));
+    }
+    match source(value, "sweep definition")? {
+        Source::Text(text) => Ok((py_result(SweepFile::from_ron_str(&text))?, here)),
+        Source::File(path, _) => Err(PyValueError::new_err(format!(
+            "cannot read sweep definition {}",
+            path.display()
+        ))),
+    }
+}
+
+/// Runs a parameter sweep: every case of a grid over a base scenario is simulated and its
+/// analysis channel measured, as `bearing sweep` does (the GIL is released while it runs).
+///
+/// Args:
+///     definition: a SWEEP.ron file (path), its RON text, or a dict with its fields (``base``
+///         as {"File": "path.ron"} or {"Inline": {scenario fields}}, ``grid`` as a list of
+///         {"name", "path", and one of "values", "linspace", "logspace"}, ``analysis``). A
+///         relative base path is relative to the sweep file, else to the current directory.
+///         ``output``, ``save_signals`` and ``signal_channels`` belong to the command line and
+///         are ignored.
+///     jobs: number of worker threads (default: one per core). The table is the same for any.
+///
+/// Returns:
+///     dict of numpy arrays, one per column of the results.csv that `bearing sweep` writes, in
+///     its order: "case" (int64, grid order, the first axis slowest), the parameters (float64,
+///     bool, or str for names), then the results: rms, peak, kurtosis, A_fc, A_fb, A_2fb, A_fvc,
+///     lines_resolved, for each carrier m the sidebands A_{m}fb-2fc … A_{m}fb+2fc, R_L, R_U and
+///     resolved, and estimator (str). Estimates the record cannot separate are NaN.
+///     ``pandas.DataFrame(result)`` makes a data frame of it.
+///
+/// Raises:
+///     ValueError: the definition does not parse or is invalid (naming the grid parameter,
+///         field or case), a file cannot be read, a case's settings are refused (an unknown
+///         channel), or ``jobs < 1``.
+///     RuntimeError: a case's simulation failed (no static equilibrium, integrator failure,
+///         divergence), naming the case and its parameters.
+#[pyfunction]
+#[pyo3(signature = (definition, *, jobs=None))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    definition: &Bound<'py, PyAny>,
+    jobs: Option<i64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (file, dir) = self::definition(definition)?;
+    // A negative count is refused by the library as 0 is.
+    let jobs = jobs.map(|j| usize::try_from(j).unwrap_or(0));
+    let table = py_result(core(py, || lib::run(&file, &dir, jobs)))?;
+    let out = PyDict::new(py);
+    let ids: Vec<i64> = table
+        .cases
+        .iter()
+        .map(|&id| i64::try_from(id).unwrap_or(i64::MAX))
+        .collect();
+    out.set_item("case", PyArray1::from_vec(py, ids))?;
+    let np = py.import("numpy")?;
+    for (name, column) in table.named_columns() {
+        let value = match column {
+            Column::Numbers(v) => array(py, v).into_any(),
+            Column::Bools(v) => PyArray1::from_vec(py, v).into_any(),
+            Column::Texts(v) => np.call_method1("array", (v,))?,
+        };
+        out.set_item(name, value)?;
+    }
+    Ok(out)
+}
