@@ -1,7 +1,7 @@
 //! The report: Markdown (`report.md`, figures linked) and self-contained HTML (`report.html`,
 //! SVG inline). A summary table of all claims comes first, then one section per experiment.
 
-use crate::claims::Verdict;
+use crate::claims::{Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::ExperimentOutput;
 use crate::golden::GoldenFile;
@@ -177,28 +177,7 @@ pub fn markdown(s: &RunSummary) -> String {
                     let _ = writeln!(m, "**{}**\n\n{}", t.title, t.to_markdown());
                 }
                 if !o.claims.is_empty() {
-                    let mut t = Table::new(
-                        "c",
-                        "claims",
-                        &[
-                            "claim",
-                            "reading",
-                            "predicate",
-                            "measured",
-                            "estimator",
-                            "verdict",
-                        ],
-                    );
-                    for c in &o.claims {
-                        t.push(vec![
-                            c.statement.clone(),
-                            c.reading.clone(),
-                            c.predicate.clone(),
-                            c.measured.clone(),
-                            c.estimator.clone(),
-                            c.verdict.label(),
-                        ]);
-                    }
+                    let t = experiment_claims_table(&o.claims);
                     let _ = writeln!(m, "**Claims**\n\n{}", t.to_markdown());
                 }
                 for note in &o.notes {
@@ -316,28 +295,7 @@ fn html_output(
         let _ = writeln!(m, "<p><b>{}</b></p>{}", html_escape(&t.title), t.to_html());
     }
     if !o.claims.is_empty() {
-        let mut t = Table::new(
-            "c",
-            "claims",
-            &[
-                "claim",
-                "reading",
-                "predicate",
-                "measured",
-                "estimator",
-                "verdict",
-            ],
-        );
-        for c in &o.claims {
-            t.push(vec![
-                c.statement.clone(),
-                c.reading.clone(),
-                c.predicate.clone(),
-                c.measured.clone(),
-                c.estimator.clone(),
-                c.verdict.label(),
-            ]);
-        }
+        let t = experiment_claims_table(&o.claims);
         let _ = writeln!(m, "<p><b>Claims</b></p>{}", t.to_html());
     }
     for note in &o.notes {
@@ -382,4 +340,32 @@ pub fn write_outputs(
     put(out_dir.join("report.md"), markdown(summary).as_bytes())?;
     put(out_dir.join("report.html"), html(summary, &svgs).as_bytes())?;
     Ok(written)
+}
+
+/// One experiment's claims as a table (claim, reading, predicate, measured, estimator, verdict),
+/// the same for the Markdown and the HTML report.
+fn experiment_claims_table(claims: &[Claim]) -> Table {
+    let mut t = Table::new(
+        "c",
+        "claims",
+        &[
+            "claim",
+            "reading",
+            "predicate",
+            "measured",
+            "estimator",
+            "verdict",
+        ],
+    );
+    for c in claims {
+        t.push(vec![
+            c.statement.clone(),
+            c.reading.clone(),
+            c.predicate.clone(),
+            c.measured.clone(),
+            c.estimator.clone(),
+            c.verdict.label(),
+        ]);
+    }
+    t
 }
