@@ -251,9 +251,11 @@ pub fn read_record_npy<R: std::io::Read>(
         let want = ((samples - x.len()) * 8).min(buf.len());
         r.read_exact(&mut buf[..want])
             .map_err(|e| format!("npy data after {} samples: {e}", x.len()))?;
-        x.extend(buf[..want].chunks_exact(8).map(|b| {
-            f64::from_le_bytes(b.try_into().expect("chunks of 8 bytes"))
-        }));
+        x.extend(
+            buf[..want]
+                .chunks_exact(8)
+                .map(|b| f64::from_le_bytes(b.try_into().expect("chunks of 8 bytes"))),
+        );
     }
     Ok(x)
 }
@@ -269,12 +271,14 @@ fn read_record_header<R: std::io::Read>(r: &mut R, samples: usize) -> Result<u64
     let (dict_len, pre_len) = match pre[6] {
         1 => {
             let mut b = [0u8; 2];
-            r.read_exact(&mut b).map_err(|e| format!("npy header: {e}"))?;
+            r.read_exact(&mut b)
+                .map_err(|e| format!("npy header: {e}"))?;
             (u64::from(u16::from_le_bytes(b)), 10)
         }
         2 | 3 => {
             let mut b = [0u8; 4];
-            r.read_exact(&mut b).map_err(|e| format!("npy header: {e}"))?;
+            r.read_exact(&mut b)
+                .map_err(|e| format!("npy header: {e}"))?;
             (u64::from(u32::from_le_bytes(b)), 12)
         }
         v => return Err(format!("npy header: unknown format version {v}")),
@@ -295,9 +299,16 @@ fn read_record_header<R: std::io::Read>(r: &mut R, samples: usize) -> Result<u64
         "'fortran_order':False".to_owned(),
         format!("'shape':({samples},)"),
     ];
-    let ok = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]]
-        .iter()
-        .any(|p| dict == format!("{{{},{},{}}}", pairs[p[0]], pairs[p[1]], pairs[p[2]]));
+    let ok = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ]
+    .iter()
+    .any(|p| dict == format!("{{{},{},{}}}", pairs[p[0]], pairs[p[1]], pairs[p[2]]));
     if !ok {
         return Err(format!(
             "npy header `{}`: expected a C-order 1-D little-endian float64 array of {samples} \
@@ -394,13 +405,13 @@ mod tests {
         let d = root().join("fixtures/recordings");
         for e in read_manifest(&d).unwrap() {
             let bytes = std::fs::read(d.join(&e.file)).unwrap();
-            let theirs: Vec<f64> = npyz::NpyFile::new(&bytes[..])
-                .unwrap()
-                .into_vec()
-                .unwrap();
+            let theirs: Vec<f64> = npyz::NpyFile::new(&bytes[..]).unwrap().into_vec().unwrap();
             let ours = read_record_npy(&bytes[..], Some(bytes.len() as u64), e.samples).unwrap();
             assert_eq!(ours.len(), theirs.len());
-            assert!(ours.iter().zip(&theirs).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(ours
+                .iter()
+                .zip(&theirs)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
         }
     }
 
@@ -421,7 +432,10 @@ mod tests {
         // Truncated data, with and without the length; a longer file; no magic.
         let short = &good[..good.len() - 1];
         let e = read_record_npy(short, Some(short.len() as u64), 3).unwrap_err();
-        assert!(e.contains("23 bytes after the header, 3 samples need 24"), "{e}");
+        assert!(
+            e.contains("23 bytes after the header, 3 samples need 24"),
+            "{e}"
+        );
         assert!(read_record_npy(short, None, 3).is_err());
         let mut long = good.clone();
         long.push(0);
@@ -431,7 +445,8 @@ mod tests {
     }
 
     fn entry(text: &str) -> Result<Vec<RecordEntry>, ValidationError> {
-        let base = std::fs::read_to_string(root().join("fixtures/recordings/manifest.ron")).unwrap();
+        let base =
+            std::fs::read_to_string(root().join("fixtures/recordings/manifest.ron")).unwrap();
         let one = &base[base.find("    (id").unwrap()..base.find("samples: 48000),").unwrap()];
         let (field, value) = text.split_once('=').unwrap();
         let start = one.find(&format!("{field}: ")).unwrap() + field.len() + 2;
@@ -448,8 +463,14 @@ mod tests {
             ("file=\"/tmp/x.npy\"", "relative .npy path"),
             ("file=\"x.csv\"", "relative .npy path"),
             ("sample_rate_hz=0.0", "sample_rate_hz = 0 must be positive"),
-            ("shaft_speed_rpm=inf", "shaft_speed_rpm = inf must be positive"),
-            ("n_balls=18446744073709551615", "n_balls = 18446744073709551615 must be at most 1000"),
+            (
+                "shaft_speed_rpm=inf",
+                "shaft_speed_rpm = inf must be positive",
+            ),
+            (
+                "n_balls=18446744073709551615",
+                "n_balls = 18446744073709551615 must be at most 1000",
+            ),
             ("n_balls=0", "recording"),
             ("ball_diameter_m=-1.0", "recording"),
             ("bpfi=NaN", "bpfi = NaN must be positive"),
