@@ -8,7 +8,8 @@ use bearing_diagnosis::{
     BandChoice, BandPlan, DiagnosisOptions, FaultFamily, FaultKind, LineSource, Machine,
 };
 use bearing_signal::{
-    same_line, Band, EnvelopeOptions, EnvelopeSpectrum, Estimator, LineEstimate, SpectrumAnalyzer,
+    same_line, sideband_family_in_spectrum, AmplitudeSpectrum, Band, EnvelopeOptions,
+    EnvelopeSpectrum, Estimator, LineEstimate, SpectrumAnalyzer, SpectrumOptions, Window,
 };
 use serde::{Deserialize, Serialize};
 
@@ -394,8 +395,21 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             );
         }
     }
-    let xc = preprocess(args, x)?;
-    let report = analyze(args, fs, &xc, x, &name, &lines, &families, machine.as_ref())?;
+    // The statistics of the record as given; then its buffer is pre-processed in place and
+    // becomes the work space of the envelope (memory about 4.6x the record, see the README).
+    let st = bearing_signal::statistics(x).context("statistics")?;
+    let mut xc = record.samples;
+    preprocess(args, &mut xc)?;
+    let (report, es) = analyze(
+        args,
+        fs,
+        xc,
+        &st,
+        &name,
+        &lines,
+        &families,
+        machine.as_ref(),
+    )?;
     let text = match args.format {
         Format::Table => table_text(&report),
         Format::Ron => output::ron_pretty(&report)?,
@@ -403,7 +417,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         Format::Csv => csv_text(&report),
     };
     if let Some(p) = &args.plot {
-        let es = report_spectrum(fs, &xc, &report)?;
         let families: Vec<Family<'_>> = report
             .sidebands
             .iter()
@@ -443,14 +456,19 @@ fn families_of(specs: &[String], lines: &[Named]) -> Result<Vec<(String, f64, f6
         .collect()
 }
 
-/// The record demodulated: mean removed, pre-whitened when asked (`bearing_diagnosis::preprocess`).
-fn preprocess(args: &AnalyzeArgs, x: &[f64]) -> Result<Vec<f64>> {
+/// The record demodulated in place: mean removed, pre-whitened when asked
+/// (`bearing_diagnosis::preprocess_in_place`).
+fn preprocess(args: &AnalyzeArgs, x: &mut [f64]) -> Result<()> {
     let prewhiten = match args.prewhiten {
         PrewhitenChoice::Cepstrum => bearing_diagnosis::Prewhiten::Cepstrum,
         PrewhitenChoice::None => bearing_diagnosis::Prewhiten::None,
     };
-    bearing_diagnosis::preprocess(x, prewhiten, &mut SpectrumAnalyzer::new())
-        .context("pre-processing")
+    bearing_diagnosis::preprocess_in_place(
+        x,
+        prewhiten,
+        &mut SpectrumAnalyzer::without_plan_cache(),
+    )
+    .context("pre-processing")
 }
 
 /// The families `select_band` sizes its bands by: the bearing's fault families, or for `--lines`
@@ -547,43 +565,47 @@ fn context_lines(
         .collect()
 }
 
-fn report_spectrum(fs: f64, xc: &[f64], r: &AnalyzeReport) -> Result<EnvelopeSpectrum> {
-    let band = Band::new(r.band.low_hz, r.band.high_hz)?;
-    let opts = EnvelopeOptions {
-        band: Some(band),
-        ..EnvelopeOptions::default()
-    };
-    Ok(SpectrumAnalyzer::new().envelope_spectrum(xc, fs, &opts)?)
-}
-
 #[allow(clippy::too_many_arguments)]
+/// The report, and the envelope spectrum it read (for the plot). `xc` (the pre-processed record)
+/// is consumed: its buffer is the envelope's work space.
 fn analyze(
     args: &AnalyzeArgs,
     fs: f64,
-    xc: &[f64],
-    x: &[f64],
+    xc: Vec<f64>,
+    st: &bearing_signal::Statistics,
     column: &str,
     lines: &[Named],
     families: &[(String, f64, f64)],
     machine: Option<&Machine>,
-) -> Result<AnalyzeReport> {
-    let st = bearing_signal::statistics(x).context("statistics")?;
-    let n = x.len();
+) -> Result<(AnalyzeReport, EnvelopeSpectrum)> {
+    let n = xc.len();
     let fault_families = band_families(machine, lines, families)?;
-    let band = demodulation_band(args, fs, xc, &fault_families)?;
+    let band = demodulation_band(args, fs, &xc, &fault_families)?;
     let b = Band::new(band.low_hz, band.high_hz)?;
-    let mut analyzer = SpectrumAnalyzer::new();
-    let env = analyzer.envelope(xc, fs, Some(&b)).context("envelope")?;
-    let es = analyzer
-        .envelope_spectrum(
-            xc,
-            fs,
-            &EnvelopeOptions {
-                band: Some(b),
-                ..EnvelopeOptions::default()
-            },
-        )
+    // The Hilbert envelope (the lines are read in it) and the envelope spectrum from one FFT of
+    // the record, in its buffer.
+    let (env, es) = SpectrumAnalyzer::without_plan_cache()
+        .envelope_and_spectrum_of(xc, fs, &b, &EnvelopeOptions::default())
         .context("envelope spectrum")?;
+    let mut analyzer = SpectrumAnalyzer::new();
+    // The peak search reads the envelope's amplitude spectrum (Hann, mean removed), computed once
+    // for every line and family.
+    let env_spectrum = match args.estimator {
+        EstimatorChoice::Peak => Some(
+            SpectrumAnalyzer::without_plan_cache()
+                .amplitude_spectrum_of(
+                    env.clone(),
+                    fs,
+                    &SpectrumOptions {
+                        window: Window::Hann,
+                        n_fft: None,
+                        remove_mean: true,
+                    },
+                )
+                .context("peak search")?,
+        ),
+        EstimatorChoice::Ls => None,
+    };
     let resolution = es.spectrum.resolution_hz();
     let extras = |top_hz: f64, set: &[FaultFamily]| {
         context_lines(
@@ -604,11 +626,12 @@ fn analyze(
         ls_gap: Estimator::LeastSquares.resolution_limit_hz(n, fs),
         slip: args.slip,
         resolution,
+        env_spectrum: env_spectrum.as_ref(),
     };
     let estimates = cx.line_estimates(&mut analyzer)?;
     let line_reports = cx.line_reports(lines, &estimates, &es);
     let sidebands = cx.sideband_reports(&mut analyzer, families)?;
-    Ok(AnalyzeReport {
+    let report = AnalyzeReport {
         signal: args.signal.display().to_string(),
         column: column.to_owned(),
         samples: n,
@@ -625,7 +648,14 @@ fn analyze(
         band,
         lines: line_reports,
         sidebands,
-    })
+    };
+    Ok((report, es))
+}
+
+/// The search half width and resolution factor of the Hann peak search of half width `hw`
+/// (those of `Estimator::hann_peak_search(hw)`).
+fn peak_search_of(hw: f64) -> (f64, f64) {
+    (hw, Window::Hann.default_resolution_factor())
 }
 
 /// The known lines of an analysis. The characteristic lines are read against each other and the
@@ -697,6 +727,9 @@ struct LineContext<'a> {
     slip: f64,
     /// Resolution of the envelope spectrum, Hz.
     resolution: f64,
+    /// The envelope's amplitude spectrum (Hann, mean removed) the peak search reads; `None` for
+    /// the least-squares fit.
+    env_spectrum: Option<&'a AmplitudeSpectrum>,
 }
 
 impl LineContext<'_> {
@@ -741,23 +774,24 @@ impl LineContext<'_> {
                     })
                     .collect()
             }
-            EstimatorChoice::Peak => set
-                .uniq
-                .iter()
-                .map(|&f| {
-                    let others: Vec<f64> = set
-                        .line_set
-                        .iter()
-                        .copied()
-                        .filter(|&o| !same_line(o, f))
-                        .collect();
-                    let est = Estimator::hann_peak_search(self.half_width(&[f], &set.line_set));
-                    analyzer
-                        .estimate_lines(env, fs, &[f], &others, &est)
-                        .map(|fit| fit.lines.into_iter().next())
-                })
-                .collect::<std::result::Result<Vec<_>, _>>()
-                .context("peak search")?,
+            EstimatorChoice::Peak => {
+                let spectrum = self.env_spectrum.context("peak search: no spectrum")?;
+                set.uniq
+                    .iter()
+                    .map(|&f| {
+                        let others: Vec<f64> = set
+                            .line_set
+                            .iter()
+                            .copied()
+                            .filter(|&o| !same_line(o, f))
+                            .collect();
+                        let (hw, rf) = peak_search_of(self.half_width(&[f], &set.line_set));
+                        bearing_signal::peak_search_lines(spectrum, &[f], &others, hw, rf)
+                            .map(|fit| fit.lines.into_iter().next())
+                    })
+                    .collect::<std::result::Result<Vec<_>, _>>()
+                    .context("peak search")?
+            }
         })
     }
 
@@ -838,18 +872,22 @@ impl LineContext<'_> {
             .copied()
             .filter(|&g| !members.iter().any(|&m| same_line(m, g)))
             .collect();
-        let (est, context) = match self.estimator {
-            EstimatorChoice::Ls => (
-                Estimator::LeastSquares,
-                context_without(&context, &members, self.ls_gap),
-            ),
-            EstimatorChoice::Peak => (
-                Estimator::hann_peak_search(self.half_width(&members, known)),
-                context,
+        let fam = match (self.estimator, self.env_spectrum) {
+            (EstimatorChoice::Peak, Some(spectrum)) => {
+                let (hw, rf) = peak_search_of(self.half_width(&members, known));
+                sideband_family_in_spectrum(spectrum, carrier, spacing, 2, &context, hw, rf)
+            }
+            _ => analyzer.sideband_family(
+                self.env,
+                self.fs,
+                carrier,
+                spacing,
+                2,
+                &context_without(&context, &members, self.ls_gap),
+                &Estimator::LeastSquares,
             ),
         };
-        let (f, r) = analyzer
-            .sideband_family(self.env, self.fs, carrier, spacing, 2, &context, &est)
+        let (f, r) = fam
             .and_then(|f| f.ratio().map(|r| (f, r)))
             .with_context(|| format!("sideband family {fname}"))?;
         Ok(SidebandReport {

@@ -46,7 +46,8 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         mains_hz: args.mains,
     };
     let options = options(args, record.fs_hz)?;
-    let d = bearing_diagnosis::diagnose(&record.samples, record.fs_hz, &machine, &options)
+    // The record's buffer is the chain's work space (memory about 3x the record).
+    let d = bearing_diagnosis::diagnose_record(record.samples, record.fs_hz, &machine, &options)
         .context("diagnosis")?;
     let what = format!("{} [{}]", args.signal.display(), record.column);
     let text = match args.format {

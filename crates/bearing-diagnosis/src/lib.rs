@@ -166,12 +166,26 @@ pub fn preprocess(
     prewhiten: Prewhiten,
     analyzer: &mut SpectrumAnalyzer,
 ) -> Result<Vec<f64>> {
+    let mut centred = x.to_vec();
+    preprocess_in_place(&mut centred, prewhiten, analyzer)?;
+    Ok(centred)
+}
+
+/// [`preprocess`] in place: `x` is replaced by the pre-processed record (the same bits), with no
+/// second copy of it (the pre-whitening needs its spectrum, about `x`'s bytes, in `analyzer`).
+pub fn preprocess_in_place(
+    x: &mut [f64],
+    prewhiten: Prewhiten,
+    analyzer: &mut SpectrumAnalyzer,
+) -> Result<()> {
     let mean = x.iter().sum::<f64>() / x.len() as f64;
-    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    for v in x.iter_mut() {
+        *v -= mean;
+    }
     match prewhiten {
-        Prewhiten::None => Ok(centred),
+        Prewhiten::None => Ok(()),
         Prewhiten::Cepstrum => analyzer
-            .cepstrum_prewhiten(&centred)
+            .cepstrum_prewhiten_in_place(x)
             .map_err(DiagnosisError::signal("cepstrum pre-whitening")),
     }
 }
@@ -184,16 +198,20 @@ pub fn envelope_spectrum(
     kind: EnvelopeKind,
     analyzer: &mut SpectrumAnalyzer,
 ) -> Result<AmplitudeSpectrum> {
-    let opts = EnvelopeOptions {
+    Ok(analyzer
+        .envelope_spectrum(x, fs_hz, &envelope_options(band, kind))
+        .map_err(DiagnosisError::signal("envelope spectrum"))?
+        .spectrum)
+}
+
+/// The envelope of the chain: in `band`, squared or not, Hann window, no zero padding.
+fn envelope_options(band: &BandReport, kind: EnvelopeKind) -> EnvelopeOptions {
+    EnvelopeOptions {
         band: Some(band.band()),
         squared: kind == EnvelopeKind::Squared,
         window: Window::Hann,
         n_fft: None,
-    };
-    Ok(analyzer
-        .envelope_spectrum(x, fs_hz, &opts)
-        .map_err(DiagnosisError::signal("envelope spectrum"))?
-        .spectrum)
+    }
 }
 
 fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
@@ -212,6 +230,9 @@ fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
 
 /// Diagnoses `record` sampled at `fs_hz` from `machine` (see the crate docs for the chain).
 ///
+/// Works on a copy of the record's analysed part; [`diagnose_record`] takes the record's buffer
+/// instead and needs a third less memory.
+///
 /// # Errors
 /// [`DiagnosisError`] naming the field: an empty, short or non-finite record, fs ≤ 0, speed ≤ 0,
 /// an option out of range, a fixed band above Nyquist or narrower than the fault lines.
@@ -221,20 +242,71 @@ pub fn diagnose(
     machine: &Machine,
     options: &DiagnosisOptions,
 ) -> Result<Diagnosis> {
+    let statistics = check_inputs(record, fs_hz, machine, options)?;
+    let used = record[..fast_fft_len(record.len())].to_vec();
+    diagnose_analysed(used, record.len(), statistics, fs_hz, machine, options)
+}
+
+/// [`diagnose`] of a record it takes: the same diagnosis, the record's buffer used as the work
+/// space of the chain. Peak memory is about three times the record's bytes: the pre-processed
+/// record and its spectrum while pre-whitening; the record and the fast kurtogram's band signals
+/// (about twice the record, [`bearing_signal::fast_kurtogram`]); then the record's spectrum,
+/// `Re z` and `Im z` of the envelope ([`SpectrumAnalyzer::envelope_spectrum_of`]).
+///
+/// # Errors
+/// As [`diagnose`].
+pub fn diagnose_record(
+    mut record: Vec<f64>,
+    fs_hz: f64,
+    machine: &Machine,
+    options: &DiagnosisOptions,
+) -> Result<Diagnosis> {
+    let statistics = check_inputs(&record, fs_hz, machine, options)?;
+    let samples = record.len();
+    record.truncate(fast_fft_len(samples));
+    diagnose_analysed(record, samples, statistics, fs_hz, machine, options)
+}
+
+/// The checks of [`diagnose`] before any work; the record's statistics.
+fn check_inputs(
+    record: &[f64],
+    fs_hz: f64,
+    machine: &Machine,
+    options: &DiagnosisOptions,
+) -> Result<Statistics> {
     options.check()?;
     machine.check()?;
-    let statistics = check_record(record, fs_hz)?;
-    let span = tracing::info_span!("diagnose", samples = record.len(), fs_hz);
+    check_record(record, fs_hz)
+}
+
+/// The chain on `x`, the first [`fast_fft_len`] samples of a record of `samples` samples (every
+/// FFT of the chain then avoids the slow prime-length path; ≥ 98 % of any record of 10⁴ samples
+/// or more). `x` is pre-processed in place and ends as the envelope's work space.
+fn diagnose_analysed(
+    mut x: Vec<f64>,
+    samples: usize,
+    statistics: Statistics,
+    fs_hz: f64,
+    machine: &Machine,
+    options: &DiagnosisOptions,
+) -> Result<Diagnosis> {
+    let span = tracing::info_span!("diagnose", samples, fs_hz);
     let _g = span.enter();
     let families = machine.fault_families()?;
-    // The analysis reads the first fast_fft_len(n) samples (≥ 98 % of any record of 10⁴ samples
-    // or more): every FFT of the chain then avoids the slow prime-length path.
-    let used = &record[..fast_fft_len(record.len())];
-    let mut an = SpectrumAnalyzer::new();
-    let x = preprocess(used, options.prewhiten, &mut an)?;
+    let used = x.len();
+    // One analyzer per FFT stage, each freeing its plans after every transform: its spectrum,
+    // scratch and plans are gone before the next stage.
+    preprocess_in_place(
+        &mut x,
+        options.prewhiten,
+        &mut SpectrumAnalyzer::without_plan_cache(),
+    )?;
     let (band, kurtogram) = select_band_with_kurtogram(&x, fs_hz, &families, options)?;
     tracing::debug!(low = band.low_hz, high = band.high_hz, "demodulation band");
-    let spectrum = envelope_spectrum(&x, fs_hz, &band, options.envelope, &mut an)?;
+    let spectrum = SpectrumAnalyzer::without_plan_cache()
+        .envelope_spectrum_of(x, fs_hz, &envelope_options(&band, options.envelope))
+        .map_err(DiagnosisError::signal("envelope spectrum"))?
+        .spectrum;
     let bin_hz = spectrum.axis.bin_width_hz();
     let resolution_hz = spectrum.resolution_hz();
     let plan = BandPlan {
@@ -281,10 +353,10 @@ pub fn diagnose(
         band,
         statistics,
         record: RecordInfo {
-            samples: record.len(),
-            samples_analysed: used.len(),
+            samples,
+            samples_analysed: used,
             sample_rate_hz: fs_hz,
-            duration_s: record.len() as f64 / fs_hz,
+            duration_s: samples as f64 / fs_hz,
             bin_hz,
             resolution_hz,
         },

@@ -14,6 +14,71 @@ use realfft::num_complex::Complex64;
 /// Outputs summed side by side.
 const LANES: usize = 8;
 
+/// Outputs computed per polyphase load in [`filter_decimate_chunked`]: the node signal is split
+/// into its polyphase components one window of about `CHUNK_OUTPUTS · step` samples at a time
+/// (a few hundred kB), never as a whole, so the filter needs no copy of the signal. (64 under
+/// test, so that the property tests cross many window borders with short signals.)
+const CHUNK_OUTPUTS: usize = if cfg!(test) { 64 } else { 1 << 13 };
+
+/// A band signal as the chunked filter reads it.
+#[derive(Clone, Copy)]
+pub(crate) enum Signal<'a> {
+    /// A real signal read as `x[i] − mean` (the centred record, without a centred copy).
+    Centred(&'a [f64], f64),
+    /// A complex band signal.
+    Complex(&'a [Complex64]),
+}
+
+impl Signal<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Signal::Centred(x, _) => x.len(),
+            Signal::Complex(x) => x.len(),
+        }
+    }
+
+    /// Loads samples `lo..hi` into `poly` for decimation by `step`.
+    fn load_window(&self, lo: usize, hi: usize, poly: &mut Polyphase, step: usize) {
+        match *self {
+            Signal::Centred(x, mean) => poly.load_centred(&x[lo..hi], mean, step),
+            Signal::Complex(x) => poly.load_complex(&x[lo..hi], step),
+        }
+    }
+}
+
+/// `y[p] = Σ_{i=0}^{min(p, l−1)} h[i]·s[p − i]` for `p = phase, phase + step, … < len` into
+/// `out` (cleared first, then reserved to the exact output count), [`CHUNK_OUTPUTS`] outputs per
+/// load of a window of `s` into `poly`. Every window starts `l − 1` samples before its first
+/// output (or at 0), so each output is the same tap-by-tap sum as in one load of the whole signal:
+/// the same bits.
+pub(crate) fn filter_decimate_chunked(
+    poly: &mut Polyphase,
+    s: Signal<'_>,
+    step: usize,
+    h: &[Complex64],
+    phase: usize,
+    out: &mut Vec<Complex64>,
+) {
+    out.clear();
+    let n = s.len();
+    if phase >= n || h.is_empty() {
+        return;
+    }
+    let total = (n - phase).div_ceil(step);
+    out.reserve_exact(total);
+    let back = h.len() - 1;
+    let mut k0 = 0;
+    while k0 < total {
+        let k1 = (k0 + CHUNK_OUTPUTS).min(total);
+        let p0 = phase + k0 * step;
+        let lo = p0.saturating_sub(back);
+        let hi = phase + (k1 - 1) * step + 1;
+        s.load_window(lo, hi, poly, step);
+        poly.filter_decimate_append(h, p0 - lo, out);
+        k0 = k1;
+    }
+}
+
 /// A signal split into its `step` polyphase components, real and imaginary parts apart
 /// (component `q` holds samples `q, q + step, q + 2·step, …`), so that the samples one tap
 /// needs for consecutive decimated outputs lie next to each other in memory.
@@ -46,12 +111,24 @@ impl Polyphase {
     }
 
     /// Loads a real signal for decimation by `step` (≥ 1).
+    #[cfg(test)]
     pub(crate) fn load_real(&mut self, x: &[f64], step: usize) {
         self.reset(x.len(), step, false);
         let c = self.comp_len;
         for q in 0..step.min(x.len()) {
             for (r, v) in self.re[q * c..].iter_mut().zip(x[q..].iter().step_by(step)) {
                 *r = *v;
+            }
+        }
+    }
+
+    /// Loads the real signal `x[i] − mean` for decimation by `step` (≥ 1).
+    pub(crate) fn load_centred(&mut self, x: &[f64], mean: f64, step: usize) {
+        self.reset(x.len(), step, false);
+        let c = self.comp_len;
+        for q in 0..step.min(x.len()) {
+            for (r, v) in self.re[q * c..].iter_mut().zip(x[q..].iter().step_by(step)) {
+                *r = *v - mean;
             }
         }
     }
@@ -124,11 +201,23 @@ impl Polyphase {
 
     /// `y[p] = Σ_{i=0}^{min(p, l−1)} h[i]·x[p − i]` for `p = phase, phase + step, … < len`
     /// (see the module docs) into `out`, which is cleared first.
+    #[cfg(test)]
+    pub(crate) fn filter_decimate(&self, h: &[Complex64], phase: usize, out: &mut Vec<Complex64>) {
+        out.clear();
+        self.filter_decimate_append(h, phase, out);
+    }
+
+    /// [`Self::filter_decimate`] appending to `out`.
     ///
     /// On x86-64 CPUs with AVX the same code is compiled a second time for AVX (4 lanes per
     /// register instead of SSE2's 2) and chosen at run time. Without FMA the products and sums
     /// are the same IEEE operations in the same order, so both give the same bits.
-    pub(crate) fn filter_decimate(&self, h: &[Complex64], phase: usize, out: &mut Vec<Complex64>) {
+    pub(crate) fn filter_decimate_append(
+        &self,
+        h: &[Complex64],
+        phase: usize,
+        out: &mut Vec<Complex64>,
+    ) {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx") {
             // SAFETY: the running CPU supports AVX, checked on the line above.
@@ -149,9 +238,9 @@ impl Polyphase {
         self.filter_decimate_portable(h, phase, out);
     }
 
+    /// The outputs appended to `out`.
     #[inline(always)]
     fn filter_decimate_portable(&self, h: &[Complex64], phase: usize, out: &mut Vec<Complex64>) {
-        out.clear();
         let (n, step, l) = (self.len, self.step, h.len());
         let mut p = phase;
         // Start-up: fewer samples than taps.
@@ -222,8 +311,41 @@ mod tests {
             poly.load_complex(&x, step);
             poly.filter_decimate(&h, phase, &mut out);
             prop_assert_eq!(bits(&out), bits(&reference(&x, &h, step, phase)));
+            out.clear();
             poly.filter_decimate_portable(&h, phase, &mut out);
             prop_assert_eq!(bits(&out), bits(&reference(&x, &h, step, phase)));
+        }
+
+        #[test]
+        fn chunked_form_equals_the_reference_to_the_bit(
+            x in complex_vec(5 * CHUNK_OUTPUTS + 20),
+            h in complex_vec(30).prop_filter("taps", |h| !h.is_empty()),
+            step in 1usize..4,
+            phase in 0usize..4,
+        ) {
+            // Several windows: outputs across window borders are the full sums.
+            let (mut poly, mut out) = (Polyphase::default(), Vec::new());
+            filter_decimate_chunked(&mut poly, Signal::Complex(&x), step, &h, phase, &mut out);
+            prop_assert_eq!(bits(&out), bits(&reference(&x, &h, step, phase)));
+            prop_assert_eq!(out.capacity(), out.len());
+        }
+
+        #[test]
+        fn centred_chunked_form_equals_the_centred_copy(
+            x in prop::collection::vec(-1e3f64..1e3, 0..5 * CHUNK_OUTPUTS + 20),
+            mean in -10.0f64..10.0,
+            h in complex_vec(30).prop_filter("taps", |h| !h.is_empty()),
+            step in 1usize..4,
+            phase in 0usize..4,
+        ) {
+            // The mean subtracted while loading = the filter of a centred copy, loaded at once.
+            let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            let (mut poly, mut whole) = (Polyphase::default(), Vec::new());
+            poly.load_real(&xc, step);
+            poly.filter_decimate(&h, phase, &mut whole);
+            let mut out = Vec::new();
+            filter_decimate_chunked(&mut poly, Signal::Centred(&x, mean), step, &h, phase, &mut out);
+            prop_assert_eq!(bits(&out), bits(&whole));
         }
 
         #[test]

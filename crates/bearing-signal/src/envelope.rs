@@ -260,6 +260,10 @@ impl SpectrumAnalyzer {
     }
 
     /// Envelope spectrum following model.md §7 (see the module docs).
+    ///
+    /// Memory besides `x`: a copy of it, its spectrum and a second spectrum, `Re z`, `Im z` and
+    /// the window, all kept in the analyzer for reuse; [`Self::envelope_spectrum_of`] needs a
+    /// third of that.
     pub fn envelope_spectrum(
         &mut self,
         x: &[f64],
@@ -317,6 +321,187 @@ impl SpectrumAnalyzer {
             options: *options,
             envelope_mean: env_mean,
         })
+    }
+}
+
+impl SpectrumAnalyzer {
+    /// [`Self::envelope_spectrum`] of the signal `x`, whose buffer it takes as work space: the
+    /// same bits, in memory of at most three buffers of `x`'s size at any time, counting `x`
+    /// (the signal's spectrum, `Re z` and `Im z` in a band; the window is computed as it is
+    /// applied), besides the FFT plans ([`Self::without_plan_cache`]). A full-band envelope
+    /// needs `x` itself as `Re z` and is [`Self::envelope_spectrum`] of it.
+    pub fn envelope_spectrum_of(
+        &mut self,
+        mut x: Vec<f64>,
+        sample_rate_hz: f64,
+        options: &EnvelopeOptions,
+    ) -> Result<EnvelopeSpectrum> {
+        check_signal("signal", &x, 2)?;
+        check_sample_rate(sample_rate_hz)?;
+        let Some(band) = &options.band else {
+            return self.envelope_spectrum(&x, sample_rate_hz, options);
+        };
+        let n = x.len();
+        let n_fft = dft_length(options.n_fft, n)?;
+        let (lo, hi) = self.band_bins(n, sample_rate_hz, band)?;
+        let in_band = |k: usize| k >= lo && k <= hi;
+        let zero = Complex64::new(0.0, 0.0);
+        let inv_n = 1.0 / n as f64;
+        // The spectrum of x, DC removed (the mean); x's buffer becomes Re z.
+        self.forward_of(&mut x)?;
+        let mut spec = std::mem::take(&mut self.spec_buf);
+        spec[0] = zero;
+        let mut band_spec = std::mem::take(&mut self.spec_buf2);
+        band_spec.clear();
+        band_spec.reserve_exact(spec.len());
+        band_spec.extend(spec.iter().enumerate().map(
+            |(k, &c)| {
+                if in_band(k) {
+                    c * inv_n
+                } else {
+                    zero
+                }
+            },
+        ));
+        self.inverse_of(&mut band_spec, &mut x)?;
+        drop(band_spec);
+        // Im z: spectrum −j X_k for 0 < k < n/2 in the band, 0 at DC and Nyquist, built in place.
+        for (k, c) in spec.iter_mut().enumerate() {
+            let nyq = n.is_multiple_of(2) && k == n / 2;
+            *c = if k == 0 || nyq || !in_band(k) {
+                zero
+            } else {
+                Complex64::new(c.im, -c.re) * inv_n
+            };
+        }
+        let mut env = vec![0.0; n];
+        self.inverse_of(&mut spec, &mut env)?;
+        self.spec_buf = spec;
+        // Envelope into env (overwriting Im z), then its mean.
+        let squared = options.squared;
+        for (e, &r) in env.iter_mut().zip(&x) {
+            let p = r * r + *e * *e;
+            *e = if squared { p } else { p.sqrt() };
+        }
+        drop(x);
+        let env_mean = env.iter().sum::<f64>() / n as f64;
+        let win_sum = crate::spectrum::apply_window(options.window, &mut env, env_mean);
+        env.resize(n_fft, 0.0);
+        self.forward_of(&mut env)?;
+        drop(env);
+        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
+        Ok(EnvelopeSpectrum {
+            spectrum: AmplitudeSpectrum {
+                axis: FrequencyAxis {
+                    sample_rate_hz,
+                    n_fft,
+                },
+                n_signal: n,
+                window: options.window,
+                amplitude,
+            },
+            options: *options,
+            envelope_mean: env_mean,
+        })
+    }
+}
+
+impl SpectrumAnalyzer {
+    /// The Hilbert envelope `|z|` of `x` in `band` (as [`Self::envelope`]) and the envelope
+    /// spectrum of `x` in `band` with `options` (as [`Self::envelope_spectrum`] with
+    /// `options.band = Some(band)`), both from one FFT of `x`, whose buffer they take as work
+    /// space. The same bits as the two calls, in memory of at most three buffers of `x`'s size
+    /// at any time, counting `x` and the envelope returned (one more when the band holds DC,
+    /// where the two differ: the envelope spectrum removes the mean first), besides the FFT
+    /// plans ([`Self::without_plan_cache`]). The window is computed as it is applied.
+    pub fn envelope_and_spectrum_of(
+        &mut self,
+        mut x: Vec<f64>,
+        sample_rate_hz: f64,
+        band: &Band,
+        options: &EnvelopeOptions,
+    ) -> Result<(Vec<f64>, EnvelopeSpectrum)> {
+        check_signal("signal", &x, 2)?;
+        check_sample_rate(sample_rate_hz)?;
+        let n = x.len();
+        let n_fft = dft_length(options.n_fft, n)?;
+        let (lo, hi) = self.band_bins(n, sample_rate_hz, band)?;
+        let in_band = |k: usize| k >= lo && k <= hi;
+        let zero = Complex64::new(0.0, 0.0);
+        let inv_n = 1.0 / n as f64;
+        self.forward_of(&mut x)?;
+        let mut spec = std::mem::take(&mut self.spec_buf);
+        // Re z of the envelope (DC kept) into x's buffer.
+        let mut band_spec = std::mem::take(&mut self.spec_buf2);
+        let band_of = |spec: &[Complex64], out: &mut Vec<Complex64>, dc: Complex64| {
+            out.clear();
+            out.reserve_exact(spec.len());
+            out.extend(spec.iter().enumerate().map(|(k, &c)| {
+                let c = if k == 0 { dc } else { c };
+                if in_band(k) {
+                    c * inv_n
+                } else {
+                    zero
+                }
+            }));
+        };
+        band_of(&spec, &mut band_spec, spec[0]);
+        self.inverse_of(&mut band_spec, &mut x)?;
+        // Re z of the envelope spectrum (DC removed first): the same unless the band holds DC.
+        let re_without_dc = if lo == 0 {
+            band_of(&spec, &mut band_spec, zero);
+            let mut r = vec![0.0; n];
+            self.inverse_of(&mut band_spec, &mut r)?;
+            Some(r)
+        } else {
+            None
+        };
+        drop(band_spec);
+        // Im z (the same for both: zero at DC), its spectrum built in place.
+        for (k, c) in spec.iter_mut().enumerate() {
+            let nyq = n.is_multiple_of(2) && k == n / 2;
+            *c = if k == 0 || nyq || !in_band(k) {
+                zero
+            } else {
+                Complex64::new(c.im, -c.re) * inv_n
+            };
+        }
+        let mut env = vec![0.0; n];
+        self.inverse_of(&mut spec, &mut env)?;
+        self.spec_buf = spec;
+        // |z| into x's buffer; the envelope of the spectrum into env (overwriting Im z).
+        let squared = options.squared;
+        for (i, (r, e)) in x.iter_mut().zip(env.iter_mut()).enumerate() {
+            let im = *e;
+            let re = re_without_dc.as_ref().map_or(*r, |v| v[i]);
+            let p = re * re + im * im;
+            *e = if squared { p } else { p.sqrt() };
+            *r = r.hypot(im);
+        }
+        drop(re_without_dc);
+        let env_mean = env.iter().sum::<f64>() / n as f64;
+        let win_sum = crate::spectrum::apply_window(options.window, &mut env, env_mean);
+        env.resize(n_fft, 0.0);
+        self.forward_of(&mut env)?;
+        drop(env);
+        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
+        let spectrum = EnvelopeSpectrum {
+            spectrum: AmplitudeSpectrum {
+                axis: FrequencyAxis {
+                    sample_rate_hz,
+                    n_fft,
+                },
+                n_signal: n,
+                window: options.window,
+                amplitude,
+            },
+            options: EnvelopeOptions {
+                band: Some(*band),
+                ..*options
+            },
+            envelope_mean: env_mean,
+        };
+        Ok((x, spectrum))
     }
 }
 

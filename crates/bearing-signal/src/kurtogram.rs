@@ -20,7 +20,7 @@
 //! **STFT spectral kurtosis** (Antoni 2006, MSSP 20, 282–307): `SK(f) = ⟨|X(t,f)|⁴⟩/⟨|X(t,f)|²⟩² − 2`
 //! over Hann-windowed segments (`− 3` at the real DC and Nyquist bins), 0 for Gaussian noise.
 
-use crate::decimating_fir::Polyphase;
+use crate::decimating_fir::{filter_decimate_chunked, Polyphase, Signal};
 use crate::envelope::Band;
 use crate::error::{check_sample_rate, check_signal, Result, SignalError};
 use crate::spectrum::{FrequencyAxis, SpectrumAnalyzer};
@@ -178,23 +178,6 @@ impl Filters {
     }
 }
 
-/// A node's band signal: the real record at the root, complex band signals below it.
-#[derive(Clone, Copy)]
-enum NodeSignal<'a> {
-    Real(&'a [f64]),
-    Complex(&'a [Complex64]),
-}
-
-impl NodeSignal<'_> {
-    /// Splits the signal into `poly` for decimation by `step`.
-    fn load_into(self, poly: &mut Polyphase, step: usize) {
-        match self {
-            NodeSignal::Real(x) => poly.load_real(x, step),
-            NodeSignal::Complex(x) => poly.load_complex(x, step),
-        }
-    }
-}
-
 /// Kurtosis of a complex band signal (K − 2) after skipping `skip` samples; 0 if degenerate.
 fn complex_kurtosis(c: &[Complex64], skip: usize) -> f64 {
     let c = if skip < c.len() { &c[skip..] } else { &[][..] };
@@ -217,11 +200,13 @@ fn complex_kurtosis(c: &[Complex64], skip: usize) -> f64 {
     m4 / (m2 * m2) - 2.0
 }
 
-fn real_excess_kurtosis(x: &[f64]) -> f64 {
+/// Excess kurtosis of the real signal `x[i] − mean0` (the centred record, read without a copy).
+fn real_excess_kurtosis(x: &[f64], mean0: f64) -> f64 {
     let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
+    let mean = x.iter().map(|v| v - mean0).sum::<f64>() / n;
     let (mut m2, mut m4) = (0.0, 0.0);
     for v in x {
+        let v = v - mean0;
         let d = (v - mean) * (v - mean);
         m2 += d;
         m4 += d * d;
@@ -246,46 +231,42 @@ struct Tree<'a> {
     f: &'a Filters,
     max_level: usize,
     rows: Vec<Vec<f64>>,
-    /// The current node's signal in polyphase form (reloaded at every node).
+    /// A window of the current node's signal in polyphase form ([`filter_decimate_chunked`]).
     poly: Polyphase,
-    /// Band-signal buffers not in use, reused from node to node (the depth-first walk holds at
-    /// most two per level), so the walk allocates O(levels) buffers instead of one per node.
-    spare: Vec<Vec<Complex64>>,
+    /// `bufs[d]`: the band signal a node at depth `d` computes for its children, one child at a
+    /// time. The walk is depth first, so it holds one band signal per level: n/2 + n/4 + … complex
+    /// samples, twice the record's f64 bytes, the bound of the kurtogram's memory.
+    bufs: Vec<Vec<Complex64>>,
 }
 
 impl Tree<'_> {
     /// Visits a node at integer `depth`, band `band`, with its full (untrimmed) signal `s`.
-    fn visit(&mut self, s: NodeSignal<'_>, depth: usize, band: usize) {
+    fn visit(&mut self, s: Signal<'_>, depth: usize, band: usize) {
         if depth >= self.max_level {
             return;
         }
         let f = self.f;
-        let mut buf = self.spare.pop().unwrap_or_default();
+        let mut buf = std::mem::take(&mut self.bufs[depth]);
         if depth + 2 <= self.max_level {
             let row = 2 * depth + 2;
-            s.load_into(&mut self.poly, 3);
             for (i, h) in f.h3.iter().enumerate() {
-                self.poly.filter_decimate(h, 2, &mut buf);
+                filter_decimate_chunked(&mut self.poly, s, 3, h, 2, &mut buf);
                 self.rows[row][3 * band + i] = complex_kurtosis(&buf, h.len() - 1);
             }
         }
         let child_row = row_of_integer_level(depth + 1);
-        s.load_into(&mut self.poly, 2);
-        self.poly.filter_decimate(&f.h, 1, &mut buf);
+        filter_decimate_chunked(&mut self.poly, s, 2, &f.h, 1, &mut buf);
         self.rows[child_row][2 * band] = complex_kurtosis(&buf, f.h.len() - 1);
-        let a = std::mem::replace(&mut buf, self.spare.pop().unwrap_or_default());
-        self.poly.filter_decimate(&f.g, 1, &mut buf);
+        self.visit(Signal::Complex(&buf), depth + 1, 2 * band);
+        filter_decimate_chunked(&mut self.poly, s, 2, &f.g, 1, &mut buf);
         for (m, v) in buf.iter_mut().enumerate() {
             if m % 2 == 0 {
                 *v = -*v;
             }
         }
         self.rows[child_row][2 * band + 1] = complex_kurtosis(&buf, f.g.len() - 1);
-        let d = buf;
-        self.visit(NodeSignal::Complex(&a), depth + 1, 2 * band);
-        self.spare.push(a);
-        self.visit(NodeSignal::Complex(&d), depth + 1, 2 * band + 1);
-        self.spare.push(d);
+        self.visit(Signal::Complex(&buf), depth + 1, 2 * band + 1);
+        self.bufs[depth] = buf;
     }
 }
 
@@ -303,6 +284,9 @@ pub fn kurtogram_levels(max_level: usize) -> Vec<f64> {
 }
 
 /// Antoni's fast kurtogram of `x` (mean removed) to depth `options.max_level`.
+///
+/// Memory besides `x`: one band signal per level of the tree (n/2 + n/4 + … complex samples,
+/// about twice the bytes of `x`) and a window of a few hundred kB; no copy of `x` is made.
 pub fn fast_kurtogram(
     x: &[f64],
     sample_rate_hz: f64,
@@ -335,17 +319,17 @@ pub fn fast_kurtogram(
         })
         .collect();
     let mean = x.iter().sum::<f64>() / n as f64;
-    let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
     let filters = Filters::new();
     let mut tree = Tree {
         f: &filters,
         max_level: options.max_level,
         rows,
         poly: Polyphase::default(),
-        spare: Vec::new(),
+        bufs: vec![Vec::new(); options.max_level],
     };
-    tree.rows[0][0] = real_excess_kurtosis(&xc);
-    tree.visit(NodeSignal::Real(&xc), 0, 0);
+    // The root is the record minus its mean, read as such (no centred copy).
+    tree.rows[0][0] = real_excess_kurtosis(x, mean);
+    tree.visit(Signal::Centred(x, mean), 0, 0);
     let rows = tree.rows;
     let mut kg = Kurtogram {
         sample_rate_hz,

@@ -73,7 +73,8 @@ pub use lines::{
 pub use prewhiten::cepstrum_prewhiten;
 pub use realfft::num_complex::Complex64;
 pub use sidebands::{
-    sideband_family, sideband_ratio, SidebandFamily, SidebandRatio, UnresolvedLine,
+    sideband_family, sideband_family_in_spectrum, sideband_ratio, SidebandFamily, SidebandRatio,
+    UnresolvedLine,
 };
 pub use spectrum::{
     amplitude_spectrum, resolution_hz, welch_psd, AmplitudeSpectrum, FrequencyAxis,

@@ -23,28 +23,38 @@ impl SpectrumAnalyzer {
     /// normalised to unit RMS over the kept bins.
     pub fn cepstrum_prewhiten(&mut self, x: &[f64]) -> Result<Vec<f64>> {
         check_signal("signal", x, 2)?;
+        let mut out = x.to_vec();
+        self.cepstrum_prewhiten_in_place(&mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::cepstrum_prewhiten`] in place: `x` is replaced by its pre-whitened signal (the
+    /// same bits). Memory besides `x`: its spectrum (n/2 + 1 complex, about the bytes of `x`),
+    /// kept in the analyzer for reuse, and the FFT's scratch.
+    pub fn cepstrum_prewhiten_in_place(&mut self, x: &mut [f64]) -> Result<()> {
+        check_signal("signal", x, 2)?;
         let n = x.len();
-        self.real_buf.clear();
-        self.real_buf.extend_from_slice(x);
-        self.forward_in_place(n)?;
+        self.forward_of(x)?;
+        let mut spec = std::mem::take(&mut self.spec_buf);
         let bins = n / 2 + 1;
-        self.spec_buf2.clear();
-        self.spec_buf2
-            .extend(self.spec_buf[..bins].iter().map(|&c| unit_phasor(c)));
-        self.spec_buf2[0] = Complex64::new(0.0, 0.0);
+        for c in spec.iter_mut() {
+            *c = unit_phasor(*c);
+        }
+        spec[0] = Complex64::new(0.0, 0.0);
         if n.is_multiple_of(2) {
-            self.spec_buf2[bins - 1] = Complex64::new(0.0, 0.0);
+            spec[bins - 1] = Complex64::new(0.0, 0.0);
         }
         // Parseval: Σ|x|² = (1/n) Σ_full |X|²; with |X_k| = 1 on the kept bins the mean square is
         // 2·kept / n² (each single-sided bin stands for two), so scale to unit RMS.
-        let kept = self.spec_buf2.iter().filter(|c| c.norm_sqr() > 0.0).count();
-        let mut out = vec![0.0; n];
-        self.inverse_from_buf2(n, &mut out)?;
+        let kept = spec.iter().filter(|c| c.norm_sqr() > 0.0).count();
+        let r = self.inverse_of(&mut spec, x);
+        self.spec_buf = spec;
+        r?;
         if kept > 0 {
             let scale = 1.0 / (2.0 * kept as f64).sqrt();
-            out.iter_mut().for_each(|v| *v *= scale);
+            x.iter_mut().for_each(|v| *v *= scale);
         }
-        Ok(out)
+        Ok(())
     }
 }
 

@@ -5,7 +5,7 @@
 //! e.g. the cage harmonics `k·f_c` that lie 1.73 Hz from `f_b ± k f_c` at 3600 rpm).
 
 use crate::error::{Result, SignalError};
-use crate::lines::{Estimator, LineEstimate};
+use crate::lines::{Estimator, LineEstimate, LineFit};
 use crate::spectrum::SpectrumAnalyzer;
 use serde::{Deserialize, Serialize};
 
@@ -129,53 +129,94 @@ impl SpectrumAnalyzer {
         context_hz: &[f64],
         estimator: &Estimator,
     ) -> Result<SidebandFamily> {
-        if !(spacing_hz.is_finite() && spacing_hz > 0.0) {
-            return Err(SignalError::InvalidParameter {
-                field: "spacing_hz",
-                value: spacing_hz,
-                reason: "must be finite and > 0",
-            });
-        }
-        if orders == 0 {
-            return Err(SignalError::InvalidParameter {
-                field: "orders",
-                value: 0.0,
-                reason: "must be >= 1",
-            });
-        }
-        let lowest = carrier_hz - orders as f64 * spacing_hz;
-        if lowest.is_nan() || lowest <= 0.0 {
-            return Err(SignalError::InvalidParameter {
-                field: "carrier_hz",
-                value: carrier_hz,
-                reason: "carrier − orders·spacing must be > 0 Hz",
-            });
-        }
-        let mut lines = vec![carrier_hz];
-        lines.extend((1..=orders).map(|k| carrier_hz - k as f64 * spacing_hz));
-        lines.extend((1..=orders).map(|k| carrier_hz + k as f64 * spacing_hz));
-        let fit = self.estimate_lines(x, sample_rate_hz, &lines, context_hz, estimator)?;
-        let mut it = fit.lines.into_iter();
-        let carrier = it.next().ok_or(SignalError::TooShort {
-            field: "lines_hz",
-            len: 0,
-            min: 1,
-        })?;
-        let lower: Vec<LineEstimate> = it.by_ref().take(orders).collect();
-        let upper: Vec<LineEstimate> = it.take(orders).collect();
-        let all_resolved = carrier.resolved
-            && lower.iter().all(|l| l.resolved)
-            && upper.iter().all(|l| l.resolved);
-        Ok(SidebandFamily {
-            carrier_hz,
-            spacing_hz,
-            carrier,
-            lower,
-            upper,
-            estimator: *estimator,
-            all_resolved,
+        family_from(carrier_hz, spacing_hz, orders, *estimator, |lines| {
+            self.estimate_lines(x, sample_rate_hz, lines, context_hz, estimator)
         })
     }
+}
+
+/// [`SpectrumAnalyzer::sideband_family`] with a peak search (`search_half_width_hz`,
+/// `resolution_factor`) in a precomputed amplitude spectrum of the signal (mean removed; the
+/// window is the spectrum's), as [`peak_search_lines`](crate::peak_search_lines) reads it: the
+/// same estimates without computing the spectrum again for every family.
+pub fn sideband_family_in_spectrum(
+    spectrum: &crate::AmplitudeSpectrum,
+    carrier_hz: f64,
+    spacing_hz: f64,
+    orders: usize,
+    context_hz: &[f64],
+    search_half_width_hz: f64,
+    resolution_factor: f64,
+) -> Result<SidebandFamily> {
+    let estimator = Estimator::PeakSearch {
+        window: spectrum.window,
+        search_half_width_hz,
+        resolution_factor,
+    };
+    family_from(carrier_hz, spacing_hz, orders, estimator, |lines| {
+        crate::peak_search_lines(
+            spectrum,
+            lines,
+            context_hz,
+            search_half_width_hz,
+            resolution_factor,
+        )
+    })
+}
+
+/// The family `carrier_hz ± k·spacing_hz` from `fit` of its lines (carrier, lower, upper).
+fn family_from(
+    carrier_hz: f64,
+    spacing_hz: f64,
+    orders: usize,
+    estimator: Estimator,
+    fit: impl FnOnce(&[f64]) -> Result<LineFit>,
+) -> Result<SidebandFamily> {
+    if !(spacing_hz.is_finite() && spacing_hz > 0.0) {
+        return Err(SignalError::InvalidParameter {
+            field: "spacing_hz",
+            value: spacing_hz,
+            reason: "must be finite and > 0",
+        });
+    }
+    if orders == 0 {
+        return Err(SignalError::InvalidParameter {
+            field: "orders",
+            value: 0.0,
+            reason: "must be >= 1",
+        });
+    }
+    let lowest = carrier_hz - orders as f64 * spacing_hz;
+    if lowest.is_nan() || lowest <= 0.0 {
+        return Err(SignalError::InvalidParameter {
+            field: "carrier_hz",
+            value: carrier_hz,
+            reason: "carrier − orders·spacing must be > 0 Hz",
+        });
+    }
+    let mut lines = vec![carrier_hz];
+    lines.extend((1..=orders).map(|k| carrier_hz - k as f64 * spacing_hz));
+    lines.extend((1..=orders).map(|k| carrier_hz + k as f64 * spacing_hz));
+    let fit = fit(&lines)?;
+    let mut it = fit.lines.into_iter();
+    let carrier = it.next().ok_or(SignalError::TooShort {
+        field: "lines_hz",
+        len: 0,
+        min: 1,
+    })?;
+    let lower: Vec<LineEstimate> = it.by_ref().take(orders).collect();
+    let upper: Vec<LineEstimate> = it.take(orders).collect();
+    let all_resolved =
+        carrier.resolved && lower.iter().all(|l| l.resolved) && upper.iter().all(|l| l.resolved);
+    Ok(SidebandFamily {
+        carrier_hz,
+        spacing_hz,
+        carrier,
+        lower,
+        upper,
+        estimator,
+        all_resolved,
+    })
 }
 
 /// [`SpectrumAnalyzer::sideband_family`] with a temporary analyzer.

@@ -215,6 +215,8 @@ pub struct SpectrumAnalyzer {
     pub(crate) spec_buf2: Vec<Complex64>,
     scratch: Vec<Complex64>,
     window_cache: Option<(Window, usize, Vec<f64>)>,
+    /// Keep FFT plans (and the FFT scratch) for reuse; see [`Self::without_plan_cache`].
+    cache_plans: bool,
 }
 
 impl Default for SpectrumAnalyzer {
@@ -240,6 +242,27 @@ impl SpectrumAnalyzer {
             spec_buf2: Vec::new(),
             scratch: Vec::new(),
             window_cache: None,
+            cache_plans: true,
+        }
+    }
+
+    /// An analyzer that frees every FFT plan and the FFT scratch as soon as the transform is
+    /// done, for records so long that memory matters more than planning time: a plan of a real
+    /// FFT of length n holds twiddle factors of about 1.5 × 8n bytes (n/4 of realfft's, n/2 of
+    /// the inner complex FFT's), and a cached forward and inverse plan together take three times
+    /// the record's bytes. Results are the same bits (a plan is deterministic).
+    pub fn without_plan_cache() -> Self {
+        Self {
+            cache_plans: false,
+            ..Self::new()
+        }
+    }
+
+    /// Drops the cached plans and scratch unless plans are cached.
+    fn after_transform(&mut self) {
+        if !self.cache_plans {
+            self.planner = RealFftPlanner::new();
+            self.scratch = Vec::new();
         }
     }
 
@@ -260,38 +283,60 @@ impl SpectrumAnalyzer {
     /// Forward real FFT of `self.real_buf` (length `n`) into `self.spec_buf` (n/2+1 bins).
     /// `real_buf` is destroyed.
     pub(crate) fn forward_in_place(&mut self, n: usize) -> Result<()> {
+        let mut input = std::mem::take(&mut self.real_buf);
+        let r = self.forward_of(&mut input[..n]);
+        self.real_buf = input;
+        r
+    }
+
+    /// Forward real FFT of `input` into `self.spec_buf` (`input.len()/2 + 1` bins, allocated to
+    /// that size exactly). `input` is destroyed.
+    pub(crate) fn forward_of(&mut self, input: &mut [f64]) -> Result<()> {
+        let n = input.len();
         let plan = self.planner.plan_fft_forward(n);
+        self.spec_buf.clear();
+        self.spec_buf.reserve_exact(n / 2 + 1);
         self.spec_buf.resize(n / 2 + 1, Complex64::new(0.0, 0.0));
         let need = plan.get_scratch_len();
         if self.scratch.len() < need {
             self.scratch.resize(need, Complex64::new(0.0, 0.0));
         }
-        plan.process_with_scratch(
-            &mut self.real_buf[..n],
-            &mut self.spec_buf[..n / 2 + 1],
-            &mut self.scratch[..need],
-        )
-        .map_err(|e| SignalError::Fft(e.to_string()))
+        let r = plan
+            .process_with_scratch(input, &mut self.spec_buf, &mut self.scratch[..need])
+            .map_err(|e| SignalError::Fft(e.to_string()));
+        drop(plan);
+        self.after_transform();
+        r
     }
 
     /// Inverse real FFT (unnormalised) of `self.spec_buf2` (n/2+1 bins) into `out` (length n).
     /// The imaginary parts of DC (and Nyquist for even n) are zeroed first. `spec_buf2` is destroyed.
     pub(crate) fn inverse_from_buf2(&mut self, n: usize, out: &mut [f64]) -> Result<()> {
+        let mut spec = std::mem::take(&mut self.spec_buf2);
+        let r = self.inverse_of(&mut spec[..n / 2 + 1], &mut out[..n]);
+        self.spec_buf2 = spec;
+        r
+    }
+
+    /// Inverse real FFT (unnormalised) of `spec` (`out.len()/2 + 1` bins) into `out`. The
+    /// imaginary parts of DC (and Nyquist for even lengths) are zeroed first. `spec` is destroyed.
+    pub(crate) fn inverse_of(&mut self, spec: &mut [Complex64], out: &mut [f64]) -> Result<()> {
+        let n = out.len();
         let plan = self.planner.plan_fft_inverse(n);
-        self.spec_buf2[0].im = 0.0;
+        spec[0].im = 0.0;
         if n.is_multiple_of(2) {
-            self.spec_buf2[n / 2].im = 0.0;
+            spec[n / 2].im = 0.0;
         }
         let need = plan.get_scratch_len();
         if self.scratch.len() < need {
             self.scratch.resize(need, Complex64::new(0.0, 0.0));
         }
-        plan.process_with_scratch(
-            &mut self.spec_buf2[..n / 2 + 1],
-            out,
-            &mut self.scratch[..need],
-        )
-        .map_err(|e| SignalError::Fft(e.to_string()))
+        let r = plan
+            .process_with_scratch(spec, out, &mut self.scratch[..need])
+            .map_err(|e| SignalError::Fft(e.to_string()));
+        drop(plan);
+        self.after_transform();
+        r
     }
 
     /// Unnormalised single-sided DFT `X_k = Σ x_i e^{-j2πik/n}`, k = 0..=n/2.
@@ -329,6 +374,40 @@ impl SpectrumAnalyzer {
         self.put_window(options.window, n, w);
         self.real_buf.resize(n_fft, 0.0);
         self.forward_in_place(n_fft)?;
+        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
+        Ok(AmplitudeSpectrum {
+            axis: FrequencyAxis {
+                sample_rate_hz,
+                n_fft,
+            },
+            n_signal: n,
+            window: options.window,
+            amplitude,
+        })
+    }
+
+    /// [`Self::amplitude_spectrum`] of the signal `x`, whose buffer it takes as work space: the
+    /// same bits, with no copy of `x` and no stored window (its coefficients are computed as they
+    /// are applied); memory besides `x` is its spectrum.
+    pub fn amplitude_spectrum_of(
+        &mut self,
+        mut x: Vec<f64>,
+        sample_rate_hz: f64,
+        options: &SpectrumOptions,
+    ) -> Result<AmplitudeSpectrum> {
+        check_signal("signal", &x, 1)?;
+        check_sample_rate(sample_rate_hz)?;
+        let n = x.len();
+        let n_fft = dft_length(options.n_fft, n)?;
+        let mean = if options.remove_mean {
+            x.iter().sum::<f64>() / n as f64
+        } else {
+            0.0
+        };
+        let win_sum = apply_window(options.window, &mut x, mean);
+        x.resize(n_fft, 0.0);
+        self.forward_of(&mut x)?;
+        drop(x);
         let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
         Ok(AmplitudeSpectrum {
             axis: FrequencyAxis {
@@ -402,6 +481,18 @@ impl SpectrumAnalyzer {
             psd: acc,
         })
     }
+}
+
+/// `x[i] ← (x[i] − offset) · w[i]` for the periodic `window` of `x`'s length, its coefficients
+/// computed as they are applied ([`Window::value`], the values of [`Window::coefficients`]);
+/// returns `Σ w[i]`, summed in the order `Σ` of the stored coefficients is.
+pub(crate) fn apply_window(window: Window, x: &mut [f64], offset: f64) -> f64 {
+    let n = x.len();
+    let win_sum: f64 = (0..n).map(|i| window.value(i, n)).sum();
+    for (i, v) in x.iter_mut().enumerate() {
+        *v = (*v - offset) * window.value(i, n);
+    }
+    win_sum
 }
 
 /// Amplitude scaling of a single-sided DFT (see module docs).

@@ -958,3 +958,64 @@ fn decimation_by_large_factors_from_1_mhz() {
         assert!(worst < 1e-4, "factor {q}: {worst}");
     }
 }
+
+#[test]
+fn memory_lean_forms_give_the_same_bits_as_the_caching_forms() {
+    // envelope_and_spectrum_of / envelope_spectrum_of / amplitude_spectrum_of take the signal's
+    // buffer and free their FFT plans; the caching forms of the same quantities (their original
+    // implementation) are the reference, bit for bit. Even and odd lengths; a band away from DC
+    // and one holding DC (where the envelope and the envelope spectrum differ).
+    let fs = 10_000.0;
+    let mut rng = Rng(11);
+    for n in [4096usize, 3001] {
+        let x: Vec<f64> = am_signal(n, fs, 2000.0, 0.5, 37.0)
+            .iter()
+            .map(|v| v + 0.1 * rng.gauss() + 0.25)
+            .collect();
+        let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+        for band in [
+            Band::new(1500.0, 2500.0).unwrap(),
+            Band::new(0.0, 2500.0).unwrap(),
+        ] {
+            for squared in [false, true] {
+                let opts = EnvelopeOptions {
+                    band: Some(band),
+                    squared,
+                    ..EnvelopeOptions::default()
+                };
+                let mut reference = SpectrumAnalyzer::new();
+                let env = reference.envelope(&x, fs, Some(&band)).unwrap();
+                let es = reference.envelope_spectrum(&x, fs, &opts).unwrap();
+                let (env2, es2) = SpectrumAnalyzer::without_plan_cache()
+                    .envelope_and_spectrum_of(x.clone(), fs, &band, &opts)
+                    .unwrap();
+                assert_eq!(bits(&env), bits(&env2), "n {n} band {band:?}");
+                assert_eq!(es, es2, "n {n} band {band:?} squared {squared}");
+                assert_eq!(bits(&es.spectrum.amplitude), bits(&es2.spectrum.amplitude));
+                let es3 = SpectrumAnalyzer::without_plan_cache()
+                    .envelope_spectrum_of(x.clone(), fs, &opts)
+                    .unwrap();
+                assert_eq!(bits(&es.spectrum.amplitude), bits(&es3.spectrum.amplitude));
+                assert_eq!(es.envelope_mean.to_bits(), es3.envelope_mean.to_bits());
+            }
+        }
+        let so = SpectrumOptions {
+            remove_mean: true,
+            ..SpectrumOptions::default()
+        };
+        let a = SpectrumAnalyzer::new()
+            .amplitude_spectrum(&x, fs, &so)
+            .unwrap();
+        let b = SpectrumAnalyzer::without_plan_cache()
+            .amplitude_spectrum_of(x.clone(), fs, &so)
+            .unwrap();
+        assert_eq!(bits(&a.amplitude), bits(&b.amplitude));
+        // The in-place pre-whitening is the pre-whitening.
+        let w = cepstrum_prewhiten(&x).unwrap();
+        let mut v = x.clone();
+        SpectrumAnalyzer::without_plan_cache()
+            .cepstrum_prewhiten_in_place(&mut v)
+            .unwrap();
+        assert_eq!(bits(&w), bits(&v));
+    }
+}
