@@ -396,7 +396,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         }
     }
     // The statistics of the record as given; then its buffer is pre-processed in place and
-    // becomes the work space of the envelope (memory about 4.6x the record, see the README).
+    // becomes the work space of the envelope (memory about 4.5x the record, see the README).
     let st = bearing_signal::statistics(x).context("statistics")?;
     let mut xc = record.samples;
     preprocess(args, &mut xc)?;

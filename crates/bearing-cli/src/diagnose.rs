@@ -46,7 +46,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         mains_hz: args.mains,
     };
     let options = options(args, record.fs_hz)?;
-    // The record's buffer is the chain's work space (memory about 3x the record).
+    // The record's buffer is the chain's work space (memory about 4.5x the record, README).
     let d = bearing_diagnosis::diagnose_record(record.samples, record.fs_hz, &machine, &options)
         .context("diagnosis")?;
     let what = format!("{} [{}]", args.signal.display(), record.column);

@@ -231,7 +231,7 @@ fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
 /// Diagnoses `record` sampled at `fs_hz` from `machine` (see the crate docs for the chain).
 ///
 /// Works on a copy of the record's analysed part; [`diagnose_record`] takes the record's buffer
-/// instead and needs a third less memory.
+/// instead and needs one record size less.
 ///
 /// # Errors
 /// [`DiagnosisError`] naming the field: an empty, short or non-finite record, fs ≤ 0, speed ≤ 0,
@@ -248,10 +248,11 @@ pub fn diagnose(
 }
 
 /// [`diagnose`] of a record it takes: the same diagnosis, the record's buffer used as the work
-/// space of the chain. Peak memory is about three times the record's bytes: the pre-processed
-/// record and its spectrum while pre-whitening; the record and the fast kurtogram's band signals
-/// (about twice the record, [`bearing_signal::fast_kurtogram`]); then the record's spectrum,
-/// `Re z` and `Im z` of the envelope ([`SpectrumAnalyzer::envelope_spectrum_of`]).
+/// space of the chain. Memory at each stage, in record sizes: the pre-processed record and its
+/// spectrum while pre-whitening (2); the record and the fast kurtogram's band signals (3,
+/// [`bearing_signal::fast_kurtogram`]); the record's spectrum, `Re z` and `Im z` of the envelope
+/// (3, [`SpectrumAnalyzer::envelope_spectrum_of`]); plus, during each FFT, its plan (about 1.5).
+/// Measured peak: about 4.5 times the record's f64 bytes.
 ///
 /// # Errors
 /// As [`diagnose`].
