@@ -65,6 +65,23 @@ fn scenario_round_trips_through_ron() {
     assert_eq!(Scenario::from_ron_str(&text).unwrap(), s);
 }
 
+#[test]
+fn scenario_with_a_contact_angle_of_1_5_degrees_round_trips() {
+    // The scenario_ron fuzz target's first crash (2026-12-16): a fixture scenario with
+    // `contact_angle_deg: 1.5` wrote degrees that read back to radians one unit in the last place
+    // off, so the written scenario was not the scenario.
+    let text = std::fs::read_to_string(common::fixture("light_load_fce_60.ron"))
+        .unwrap()
+        .replace("contact_angle_deg: 0.0", "contact_angle_deg: 1.5");
+    assert!(
+        text.contains("contact_angle_deg: 1.5"),
+        "the fixture names its contact angle"
+    );
+    let s = Scenario::from_ron_str(&text).unwrap();
+    let back = Scenario::from_ron_str(&s.to_ron_string().unwrap()).unwrap();
+    assert_eq!(back, s);
+}
+
 fn err(text: &str) -> ScenarioError {
     Scenario::from_ron_str(text).expect_err("must be rejected")
 }

@@ -410,8 +410,7 @@ impl TryFrom<GeometrySpec> for Geometry {
                 reason: "must lie in [0, 90)",
             });
         }
-        // 89.999... degrees may round to exactly pi/2 in radians; clamp below it.
-        let rad = deg.to_radians().min(FRAC_PI_2.next_down_compat());
+        let rad = contact_angle_rad_of_deg(deg);
         Geometry::new(
             spec.n_balls,
             spec.ball_diameter_m,
@@ -420,6 +419,30 @@ impl TryFrom<GeometrySpec> for Geometry {
             spec.radial_clearance_m,
         )
     }
+}
+
+/// The contact angle in radians of `deg` degrees, as a scenario reads it.
+fn contact_angle_rad_of_deg(deg: f64) -> f64 {
+    // 89.999... degrees may round to exactly pi/2 in radians; clamp below it.
+    deg.to_radians().min(FRAC_PI_2.next_down_compat())
+}
+
+/// The degrees a scenario writes for the contact angle `rad`: of `rad.to_degrees()` and its
+/// nearest neighbours (up to 8 units in the last place either side), the one nearest to it that
+/// reads back to exactly `rad`, so that a written scenario reads back bit for bit. A `rad` that
+/// came from degrees always has one (`1.5°` is such a case: `to_degrees` of its radians is one
+/// unit off); otherwise `rad.to_degrees()`.
+fn contact_angle_deg_reading_back(rad: f64) -> f64 {
+    let d0 = rad.to_degrees();
+    if !(d0.is_finite() && d0 > 0.0) || contact_angle_rad_of_deg(d0) == rad {
+        return d0;
+    }
+    let bits = d0.to_bits();
+    (1..=8u64)
+        .flat_map(|k| [bits + k, bits.saturating_sub(k)])
+        .map(f64::from_bits)
+        .find(|&d| contact_angle_rad_of_deg(d) == rad)
+        .unwrap_or(d0)
 }
 
 /// `f64::next_down` is not stable on the MSRV; a local equivalent for positive finite values.
@@ -439,7 +462,7 @@ impl From<Geometry> for GeometrySpec {
             n_balls: g.n_balls,
             ball_diameter_m: g.ball_diameter_m,
             pitch_diameter_m: g.pitch_diameter_m,
-            contact_angle_deg: g.contact_angle_rad.to_degrees(),
+            contact_angle_deg: contact_angle_deg_reading_back(g.contact_angle_rad),
             radial_clearance_m: g.radial_clearance_m,
         }
     }

@@ -82,8 +82,8 @@ proptest! {
         prop_assert_eq!(back.ball_diameter_m(), g.ball_diameter_m());
         prop_assert_eq!(back.pitch_diameter_m(), g.pitch_diameter_m());
         prop_assert_eq!(back.radial_clearance_m(), g.radial_clearance_m());
-        // Degrees at the interface: the angle survives rad → deg → rad to a few ulps.
-        prop_assert!((back.contact_angle_rad() - g.contact_angle_rad()).abs() <= 4.0 * f64::EPSILON);
+        // Degrees at the interface: the angle survives rad → deg → rad bit for bit.
+        prop_assert_eq!(back.contact_angle_rad().to_bits(), g.contact_angle_rad().to_bits());
     }
 
     #[test]
@@ -256,4 +256,41 @@ fn ball_index_and_angles() {
     assert!((a - base_angle_rad(3, 9) - 0.3 - TAU).abs() < 1e-12);
     assert_eq!(wrap_angle_rad(-1e-20), 0.0);
     assert!((wrap_angle_rad(-0.5) - (TAU - 0.5)).abs() < 1e-15);
+}
+
+/// The geometry of `deg` degrees read from RON, then written and read again.
+fn deg_round_trip(deg: f64) -> (Geometry, Geometry) {
+    let text = format!(
+        "(n_balls: 9, ball_diameter_m: 0.00794, pitch_diameter_m: 0.03932, contact_angle_deg: {deg:?}, radial_clearance_m: 0.0)"
+    );
+    let g: Geometry = ron::from_str(&text).unwrap();
+    let back: Geometry = ron::from_str(&ron::to_string(&g).unwrap()).unwrap();
+    (g, back)
+}
+
+#[test]
+fn contact_angle_of_one_and_a_half_degrees_reads_back_bit_for_bit() {
+    // Found by the scenario_ron fuzz target: 1.5° -> rad -> to_degrees() is one unit in the last
+    // place off, and read again gave other radians.
+    let rad = 1.5f64.to_radians();
+    assert_ne!(
+        rad.to_degrees().to_radians(),
+        rad,
+        "the case this test is for"
+    );
+    let (g, back) = deg_round_trip(1.5);
+    assert_eq!(g.contact_angle_rad(), rad);
+    assert_eq!(back.contact_angle_rad().to_bits(), rad.to_bits());
+    assert_eq!(back, g);
+}
+
+proptest! {
+    #[test]
+    fn a_written_geometry_reads_back_bit_for_bit(deg in 0.0f64..90.0) {
+        let (g, back) = deg_round_trip(deg);
+        prop_assert_eq!(back.contact_angle_rad().to_bits(), g.contact_angle_rad().to_bits());
+        // The degrees written are those read, to within a few units in the last place.
+        let written = GeometrySpec::from(g).contact_angle_deg;
+        prop_assert!((written - deg).abs() <= 8.0 * f64::EPSILON * deg.max(1.0));
+    }
 }
