@@ -22,7 +22,7 @@
 use crate::error::{
     check_frequency, check_sample_rate, check_signal, dft_length, Result, SignalError,
 };
-use crate::spectrum::{scale_amplitude, AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
+use crate::spectrum::{AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
 use crate::window::Window;
 use realfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -307,17 +307,8 @@ impl SpectrumAnalyzer {
         env.resize(n_fft, 0.0);
         self.real_buf = env;
         self.forward_in_place(n_fft)?;
-        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
         Ok(EnvelopeSpectrum {
-            spectrum: AmplitudeSpectrum {
-                axis: FrequencyAxis {
-                    sample_rate_hz,
-                    n_fft,
-                },
-                n_signal: n,
-                window: options.window,
-                amplitude,
-            },
+            spectrum: self.amplitude_of_spec_buf(sample_rate_hz, n, n_fft, options.window, win_sum),
             options: *options,
             envelope_mean: env_mean,
         })
@@ -344,36 +335,15 @@ impl SpectrumAnalyzer {
         let n = x.len();
         let n_fft = dft_length(options.n_fft, n)?;
         let (lo, hi) = self.band_bins(n, sample_rate_hz, band)?;
-        let in_band = |k: usize| k >= lo && k <= hi;
-        let zero = Complex64::new(0.0, 0.0);
-        let inv_n = 1.0 / n as f64;
         // The spectrum of x, DC removed (the mean); x's buffer becomes Re z.
         self.forward_of(&mut x)?;
         let mut spec = std::mem::take(&mut self.spec_buf);
-        spec[0] = zero;
         let mut band_spec = std::mem::take(&mut self.spec_buf2);
-        band_spec.clear();
-        band_spec.reserve_exact(spec.len());
-        band_spec.extend(spec.iter().enumerate().map(
-            |(k, &c)| {
-                if in_band(k) {
-                    c * inv_n
-                } else {
-                    zero
-                }
-            },
-        ));
+        band_spectrum_into(&spec, &mut band_spec, n, (lo, hi), Complex64::new(0.0, 0.0));
         self.inverse_of(&mut band_spec, &mut x)?;
         drop(band_spec);
         // Im z: spectrum −j X_k for 0 < k < n/2 in the band, 0 at DC and Nyquist, built in place.
-        for (k, c) in spec.iter_mut().enumerate() {
-            let nyq = n.is_multiple_of(2) && k == n / 2;
-            *c = if k == 0 || nyq || !in_band(k) {
-                zero
-            } else {
-                Complex64::new(c.im, -c.re) * inv_n
-            };
-        }
+        hilbert_spectrum_in_place(&mut spec, n, lo, hi);
         let mut env = vec![0.0; n];
         self.inverse_of(&mut spec, &mut env)?;
         self.spec_buf = spec;
@@ -385,21 +355,14 @@ impl SpectrumAnalyzer {
         }
         drop(x);
         let env_mean = env.iter().sum::<f64>() / n as f64;
-        let win_sum = crate::spectrum::apply_window(options.window, &mut env, env_mean);
-        env.resize(n_fft, 0.0);
-        self.forward_of(&mut env)?;
-        drop(env);
-        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
         Ok(EnvelopeSpectrum {
-            spectrum: AmplitudeSpectrum {
-                axis: FrequencyAxis {
-                    sample_rate_hz,
-                    n_fft,
-                },
-                n_signal: n,
-                window: options.window,
-                amplitude,
-            },
+            spectrum: self.windowed_amplitude_of(
+                env,
+                sample_rate_hz,
+                n_fft,
+                options.window,
+                env_mean,
+            )?,
             options: *options,
             envelope_mean: env_mean,
         })
@@ -426,30 +389,15 @@ impl SpectrumAnalyzer {
         let n = x.len();
         let n_fft = dft_length(options.n_fft, n)?;
         let (lo, hi) = self.band_bins(n, sample_rate_hz, band)?;
-        let in_band = |k: usize| k >= lo && k <= hi;
-        let zero = Complex64::new(0.0, 0.0);
-        let inv_n = 1.0 / n as f64;
         self.forward_of(&mut x)?;
         let mut spec = std::mem::take(&mut self.spec_buf);
         // Re z of the envelope (DC kept) into x's buffer.
         let mut band_spec = std::mem::take(&mut self.spec_buf2);
-        let band_of = |spec: &[Complex64], out: &mut Vec<Complex64>, dc: Complex64| {
-            out.clear();
-            out.reserve_exact(spec.len());
-            out.extend(spec.iter().enumerate().map(|(k, &c)| {
-                let c = if k == 0 { dc } else { c };
-                if in_band(k) {
-                    c * inv_n
-                } else {
-                    zero
-                }
-            }));
-        };
-        band_of(&spec, &mut band_spec, spec[0]);
+        band_spectrum_into(&spec, &mut band_spec, n, (lo, hi), spec[0]);
         self.inverse_of(&mut band_spec, &mut x)?;
         // Re z of the envelope spectrum (DC removed first): the same unless the band holds DC.
         let re_without_dc = if lo == 0 {
-            band_of(&spec, &mut band_spec, zero);
+            band_spectrum_into(&spec, &mut band_spec, n, (lo, hi), Complex64::new(0.0, 0.0));
             let mut r = vec![0.0; n];
             self.inverse_of(&mut band_spec, &mut r)?;
             Some(r)
@@ -458,14 +406,7 @@ impl SpectrumAnalyzer {
         };
         drop(band_spec);
         // Im z (the same for both: zero at DC), its spectrum built in place.
-        for (k, c) in spec.iter_mut().enumerate() {
-            let nyq = n.is_multiple_of(2) && k == n / 2;
-            *c = if k == 0 || nyq || !in_band(k) {
-                zero
-            } else {
-                Complex64::new(c.im, -c.re) * inv_n
-            };
-        }
+        hilbert_spectrum_in_place(&mut spec, n, lo, hi);
         let mut env = vec![0.0; n];
         self.inverse_of(&mut spec, &mut env)?;
         self.spec_buf = spec;
@@ -480,21 +421,14 @@ impl SpectrumAnalyzer {
         }
         drop(re_without_dc);
         let env_mean = env.iter().sum::<f64>() / n as f64;
-        let win_sum = crate::spectrum::apply_window(options.window, &mut env, env_mean);
-        env.resize(n_fft, 0.0);
-        self.forward_of(&mut env)?;
-        drop(env);
-        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
         let spectrum = EnvelopeSpectrum {
-            spectrum: AmplitudeSpectrum {
-                axis: FrequencyAxis {
-                    sample_rate_hz,
-                    n_fft,
-                },
-                n_signal: n,
-                window: options.window,
-                amplitude,
-            },
+            spectrum: self.windowed_amplitude_of(
+                env,
+                sample_rate_hz,
+                n_fft,
+                options.window,
+                env_mean,
+            )?,
             options: EnvelopeOptions {
                 band: Some(*band),
                 ..*options
@@ -502,6 +436,42 @@ impl SpectrumAnalyzer {
             envelope_mean: env_mean,
         };
         Ok((x, spectrum))
+    }
+}
+
+/// The spectrum of `Re z` of the band `lo..=hi` of the spectrum `spec` of a length-`n` signal,
+/// into `out`: `X_k / n` in the band (`dc` in place of `X_0`), zero outside.
+fn band_spectrum_into(
+    spec: &[Complex64],
+    out: &mut Vec<Complex64>,
+    n: usize,
+    (lo, hi): (usize, usize),
+    dc: Complex64,
+) {
+    let inv_n = 1.0 / n as f64;
+    out.clear();
+    out.reserve_exact(spec.len());
+    out.extend(spec.iter().enumerate().map(|(k, &c)| {
+        let c = if k == 0 { dc } else { c };
+        if k >= lo && k <= hi {
+            c * inv_n
+        } else {
+            Complex64::new(0.0, 0.0)
+        }
+    }));
+}
+
+/// The spectrum of `Im z` over the spectrum `spec` of a length-`n` signal, in place: `−j X_k / n`
+/// for the bins `lo..=hi` of the band with 0 < k < n/2, zero elsewhere (DC, Nyquist, outside).
+fn hilbert_spectrum_in_place(spec: &mut [Complex64], n: usize, lo: usize, hi: usize) {
+    let inv_n = 1.0 / n as f64;
+    for (k, c) in spec.iter_mut().enumerate() {
+        let nyq = n.is_multiple_of(2) && k == n / 2;
+        *c = if k == 0 || nyq || k < lo || k > hi {
+            Complex64::new(0.0, 0.0)
+        } else {
+            Complex64::new(c.im, -c.re) * inv_n
+        };
     }
 }
 

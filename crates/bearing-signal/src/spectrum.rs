@@ -374,16 +374,7 @@ impl SpectrumAnalyzer {
         self.put_window(options.window, n, w);
         self.real_buf.resize(n_fft, 0.0);
         self.forward_in_place(n_fft)?;
-        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
-        Ok(AmplitudeSpectrum {
-            axis: FrequencyAxis {
-                sample_rate_hz,
-                n_fft,
-            },
-            n_signal: n,
-            window: options.window,
-            amplitude,
-        })
+        Ok(self.amplitude_of_spec_buf(sample_rate_hz, n, n_fft, options.window, win_sum))
     }
 
     /// [`Self::amplitude_spectrum`] of the signal `x`, whose buffer it takes as work space: the
@@ -391,7 +382,7 @@ impl SpectrumAnalyzer {
     /// are applied); memory besides `x` is its spectrum.
     pub fn amplitude_spectrum_of(
         &mut self,
-        mut x: Vec<f64>,
+        x: Vec<f64>,
         sample_rate_hz: f64,
         options: &SpectrumOptions,
     ) -> Result<AmplitudeSpectrum> {
@@ -404,20 +395,47 @@ impl SpectrumAnalyzer {
         } else {
             0.0
         };
-        let win_sum = apply_window(options.window, &mut x, mean);
+        self.windowed_amplitude_of(x, sample_rate_hz, n_fft, options.window, mean)
+    }
+
+    /// The amplitude spectrum of `x − offset` weighted in place by the periodic `window` (its
+    /// coefficients computed as applied) and zero-padded to `n_fft ≥ x.len()`. No checks: the
+    /// callers check their inputs.
+    pub(crate) fn windowed_amplitude_of(
+        &mut self,
+        mut x: Vec<f64>,
+        sample_rate_hz: f64,
+        n_fft: usize,
+        window: Window,
+        offset: f64,
+    ) -> Result<AmplitudeSpectrum> {
+        let n = x.len();
+        let win_sum = apply_window(window, &mut x, offset);
         x.resize(n_fft, 0.0);
         self.forward_of(&mut x)?;
         drop(x);
-        let amplitude = scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum);
-        Ok(AmplitudeSpectrum {
+        Ok(self.amplitude_of_spec_buf(sample_rate_hz, n, n_fft, window, win_sum))
+    }
+
+    /// The amplitude spectrum held in `spec_buf`: the DFT of length `n_fft` of `n` samples
+    /// weighted by `window`, whose coefficients sum to `win_sum`.
+    pub(crate) fn amplitude_of_spec_buf(
+        &self,
+        sample_rate_hz: f64,
+        n: usize,
+        n_fft: usize,
+        window: Window,
+        win_sum: f64,
+    ) -> AmplitudeSpectrum {
+        AmplitudeSpectrum {
             axis: FrequencyAxis {
                 sample_rate_hz,
                 n_fft,
             },
             n_signal: n,
-            window: options.window,
-            amplitude,
-        })
+            window,
+            amplitude: scale_amplitude(&self.spec_buf[..n_fft / 2 + 1], n_fft, win_sum),
+        }
     }
 
     /// Welch power spectral density (one-sided, density scaling units²/Hz).
