@@ -437,28 +437,14 @@ pub fn measure_sidebands(
             "carrier − orders·f_c must be > 0 Hz",
         ));
     }
-    let mut lines = vec![carrier_hz];
-    lines.extend((1..=orders).map(|k| carrier_hz - k as f64 * spacing_hz));
-    lines.extend((1..=orders).map(|k| carrier_hz + k as f64 * spacing_hz));
+    let lines = SidebandFamily::nominal_lines_hz(carrier_hz, spacing_hz, orders);
     let context = model_context(env, family, &lines, options);
     let fit = estimate(env, &lines, &context, &options.estimator, analyzer)?;
-    let mut it = fit.lines.into_iter();
-    let carrier = it
-        .next()
-        .ok_or(bad("lines", 0.0, "no carrier estimate (bug)"))?;
-    let lower: Vec<LineEstimate> = it.by_ref().take(orders).collect();
-    let upper: Vec<LineEstimate> = it.take(orders).collect();
-    let all_resolved =
-        carrier.resolved && lower.iter().all(|l| l.resolved) && upper.iter().all(|l| l.resolved);
-    Ok(SidebandFamily {
-        carrier_hz,
-        spacing_hz,
-        carrier,
-        lower,
-        upper,
-        estimator: options.estimator,
-        all_resolved,
-    })
+    SidebandFamily::from_fit(carrier_hz, spacing_hz, orders, fit, options.estimator).ok_or(bad(
+        "lines",
+        0.0,
+        "no carrier estimate (bug)",
+    ))
 }
 
 #[cfg(test)]

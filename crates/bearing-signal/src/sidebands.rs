@@ -194,29 +194,54 @@ fn family_from(
             reason: "carrier − orders·spacing must be > 0 Hz",
         });
     }
-    let mut lines = vec![carrier_hz];
-    lines.extend((1..=orders).map(|k| carrier_hz - k as f64 * spacing_hz));
-    lines.extend((1..=orders).map(|k| carrier_hz + k as f64 * spacing_hz));
+    let lines = SidebandFamily::nominal_lines_hz(carrier_hz, spacing_hz, orders);
     let fit = fit(&lines)?;
-    let mut it = fit.lines.into_iter();
-    let carrier = it.next().ok_or(SignalError::TooShort {
-        field: "lines_hz",
-        len: 0,
-        min: 1,
-    })?;
-    let lower: Vec<LineEstimate> = it.by_ref().take(orders).collect();
-    let upper: Vec<LineEstimate> = it.take(orders).collect();
-    let all_resolved =
-        carrier.resolved && lower.iter().all(|l| l.resolved) && upper.iter().all(|l| l.resolved);
-    Ok(SidebandFamily {
-        carrier_hz,
-        spacing_hz,
-        carrier,
-        lower,
-        upper,
-        estimator,
-        all_resolved,
-    })
+    SidebandFamily::from_fit(carrier_hz, spacing_hz, orders, fit, estimator).ok_or(
+        SignalError::TooShort {
+            field: "lines_hz",
+            len: 0,
+            min: 1,
+        },
+    )
+}
+
+impl SidebandFamily {
+    /// The nominal lines of the family `carrier ± k·spacing`, k = 1..=`orders`, in the order
+    /// [`Self::from_fit`] reads a fit of them: the carrier, the lower sidebands (nearest first),
+    /// then the upper ones.
+    pub fn nominal_lines_hz(carrier_hz: f64, spacing_hz: f64, orders: usize) -> Vec<f64> {
+        let mut lines = vec![carrier_hz];
+        lines.extend((1..=orders).map(|k| carrier_hz - k as f64 * spacing_hz));
+        lines.extend((1..=orders).map(|k| carrier_hz + k as f64 * spacing_hz));
+        lines
+    }
+
+    /// The family read from `fit`, a fit of [`Self::nominal_lines_hz`] made with `estimator`;
+    /// `None` when the fit holds no line.
+    pub fn from_fit(
+        carrier_hz: f64,
+        spacing_hz: f64,
+        orders: usize,
+        fit: LineFit,
+        estimator: Estimator,
+    ) -> Option<SidebandFamily> {
+        let mut it = fit.lines.into_iter();
+        let carrier = it.next()?;
+        let lower: Vec<LineEstimate> = it.by_ref().take(orders).collect();
+        let upper: Vec<LineEstimate> = it.take(orders).collect();
+        let all_resolved = carrier.resolved
+            && lower.iter().all(|l| l.resolved)
+            && upper.iter().all(|l| l.resolved);
+        Some(SidebandFamily {
+            carrier_hz,
+            spacing_hz,
+            carrier,
+            lower,
+            upper,
+            estimator,
+            all_resolved,
+        })
+    }
 }
 
 /// [`SpectrumAnalyzer::sideband_family`] with a temporary analyzer.
