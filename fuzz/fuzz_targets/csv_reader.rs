@@ -3,7 +3,7 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(t) = bearing_cli::io::read_csv(data) {
+    if let Ok(t) = bearing_io::read_csv(data) {
         let rows = t.rows();
         assert!(t.columns.iter().all(|c| c.len() == rows));
     }

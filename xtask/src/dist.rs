@@ -10,7 +10,7 @@
 //! Every file is written atomically; a failed run leaves the previous files intact.
 
 use anyhow::{Context, Result};
-use bearing_validation::io::write_atomic_creating_dirs;
+use bearing_io::write_atomic_creating_dirs;
 use clap_complete::{Generator, Shell};
 use std::path::{Path, PathBuf};
 

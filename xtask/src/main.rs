@@ -169,15 +169,15 @@ fn diagnose_benchmark(root: &Path, dirs: Vec<PathBuf>, out: &Path) -> Result<()>
         bm::confusion_markdown(&records),
         bm::records_markdown(&records)
     );
-    bearing_validation::io::write_atomic_creating_dirs(&out.join("report.md"), md.as_bytes())?;
-    bearing_validation::io::write_atomic_creating_dirs(
+    bearing_io::write_atomic_creating_dirs(&out.join("report.md"), md.as_bytes())?;
+    bearing_io::write_atomic_creating_dirs(
         &out.join("report.csv"),
         bm::records_csv(&records).as_bytes(),
     )?;
     for r in &records {
         let json = serde_json::to_string_pretty(&r.diagnosis).context("diagnosis to JSON")?;
         let path = out.join("records").join(format!("{}.json", r.entry.id));
-        bearing_validation::io::write_atomic_creating_dirs(&path, json.as_bytes())?;
+        bearing_io::write_atomic_creating_dirs(&path, json.as_bytes())?;
     }
     println!("{}", bm::summary_line(&score));
     print!("{}", bm::confusion_markdown(&records));

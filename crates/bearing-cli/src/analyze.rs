@@ -11,7 +11,7 @@ use bearing_signal::{
     same_line, sideband_family_in_spectrum, AmplitudeSpectrum, Band, EnvelopeOptions,
     EnvelopeSpectrum, Estimator, LineEstimate, SpectrumAnalyzer, SpectrumOptions, Window,
 };
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice};
 use crate::io::{self, format_f64};
@@ -127,23 +127,27 @@ pub struct AnalyzeReport {
     pub sidebands: Vec<SidebandReport>,
 }
 
-#[derive(Debug, Deserialize)]
-struct SidecarChannel {
-    name: String,
-}
-
-#[derive(Debug, Deserialize)]
-struct Sidecar {
-    sample_rate_hz: f64,
-    channels: Vec<SidecarChannel>,
-}
-
-/// Reads the `.meta.ron` of a `bearing simulate` output, if there is one.
-fn sidecar(signal: &Path) -> Option<Sidecar> {
-    let text = io::read_text(&io::meta_path(signal), "sidecar").ok()?;
-    let opts = ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
-    opts.from_str(&text).ok()
+/// Reads the `.meta.ron` of a `bearing simulate` output, if there is one, checked against the
+/// signal. With `--fs` given, a sidecar that cannot be read or does not match is only warned
+/// about (the rate is the user's); without it, it is an error naming the sidecar and the field.
+fn sidecar(
+    signal: &Path,
+    table: &io::Table,
+    fs_given: bool,
+) -> Result<Option<bearing_io::Sidecar>> {
+    let path = io::meta_path(signal);
+    let checked = bearing_io::Sidecar::read(&path).and_then(|m| match m {
+        Some(m) => m.check_matches(table, &path).map(|()| Some(m)),
+        None => Ok(None),
+    });
+    match checked {
+        Ok(m) => Ok(m),
+        Err(e) if fs_given => {
+            tracing::warn!("{e}; the sidecar is ignored (--fs is given)");
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// Picks the analysed column.
@@ -287,7 +291,7 @@ pub fn read_record(
     min_samples: usize,
 ) -> Result<Record> {
     let mut table = io::read_table(signal)?;
-    let meta = sidecar(signal);
+    let meta = sidecar(signal, &table, fs.is_some())?;
     if let Some(m) = &meta {
         if m.channels.len() == table.columns.len() {
             table.names = m.channels.iter().map(|c| c.name.clone()).collect();

@@ -1,4 +1,4 @@
-//! Atomic output (owned by [`bearing_validation::io`], shared with the report) and what only the
+//! Atomic output (owned by [`bearing_io::atomic`], shared with the report) and what only the
 //! command line adds: SIGINT / SIGTERM remove the temporary files, and an output never
 //! overwrites an input.
 //!
@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 
-use bearing_validation::io::atomic as shared;
-pub use bearing_validation::io::atomic::{parent_dir, remove_all_temps, write_atomic, TempFile};
+use bearing_io::atomic as shared;
+pub use bearing_io::atomic::{parent_dir, remove_all_temps, write_atomic, TempFile};
 
-/// [`bearing_validation::io::AtomicFiles`] with the command line's error type (anyhow), so a
+/// [`bearing_io::AtomicFiles`] with the command line's error type (anyhow), so a
 /// subcommand can end in `files.commit()`; see there for the commit order.
 #[derive(Default)]
 pub struct AtomicFiles(shared::AtomicFiles);

@@ -314,9 +314,14 @@ pub struct SweepArgs {
     /// K = (SLURM_ARRAY_TASK_ID − MIN) / STEP, N = SLURM_ARRAY_TASK_COUNT; else 0/1.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads (default: all cores; capped at the number of cases of this shard and at
+    /// 4 per core). Results do not depend on it.
     #[arg(short, long)]
     pub jobs: Option<usize>,
+    /// Write into an output directory that holds other files and no sweep of this project
+    /// (by default such a directory is refused, so no user file is overwritten).
+    #[arg(long)]
+    pub force: bool,
     /// Also write each case's signal to OUT/signals/case-NNNNNN.npy.
     #[arg(long)]
     pub save_signals: bool,

@@ -11,21 +11,21 @@
 //! against the file length before anything is allocated, data decoded in 64 kB chunks), a CSV
 //! file record by record; the memory is that of the record as f64 columns, once.
 
-use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 
 pub use crate::atomic::{write_atomic, AtomicFiles, TempFile};
 pub use crate::output::excerpt;
-pub use bearing_validation::io::signal::{
-    csv_bytes, format_f64, npy_bytes, table_bytes, SignalFormat, SignalWriter, Table,
+pub use bearing_io::{
+    csv_bytes, format_f64, npy_bytes, read_csv, table_bytes, SignalFormat, SignalWriter, Table,
 };
 
 /// Largest text input read (scenario, geometry, sweep, sidecar and case files), bytes.
-pub const MAX_TEXT_BYTES: u64 = bearing_dynamics::scenario::MAX_SCENARIO_FILE_BYTES;
+pub const MAX_TEXT_BYTES: u64 = bearing_io::MAX_TEXT_BYTES;
 
-/// Reads a text input of at most [`MAX_TEXT_BYTES`]; `what` names it in the error.
+/// Reads a text input of at most [`MAX_TEXT_BYTES`] (a regular file; see
+/// [`bearing_io::read_text_bounded`]); `what` names it in the error.
 pub fn read_text(path: &Path, what: &str) -> Result<String> {
     bearing_dynamics::scenario::read_bounded(path, MAX_TEXT_BYTES)
         .map_err(|e| anyhow::anyhow!("cannot read {what} {}: {e}", path.display()))
@@ -36,83 +36,12 @@ pub fn read_text(path: &Path, what: &str) -> Result<String> {
 pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e70;
 
 /// Reads a signal table from a `.npy` (1-D or 2-D float or integer array) or `.csv` file, in
-/// a stream (memory: the record as f64 columns).
+/// a stream (memory: the record as f64 columns); see [`bearing_io::read_table`].
 pub fn read_table(path: &Path) -> Result<Table> {
-    let format = SignalFormat::from_path(path)?;
-    let file = fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let meta = file
-        .metadata()
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    if meta.is_dir() {
-        bail!("{} is a directory, not a signal file", path.display());
-    }
-    let len = meta.is_file().then_some(meta.len());
-    let reader = std::io::BufReader::with_capacity(1 << 16, file);
-    match format {
-        SignalFormat::Npy => read_npy(reader, len)
-            .with_context(|| format!("{}: not a valid .npy file", path.display())),
-        SignalFormat::Csv => {
-            read_csv(reader).with_context(|| format!("{}: not a valid CSV table", path.display()))
-        }
-    }
+    Ok(bearing_io::read_table(path)?)
 }
 
-/// Reads a `.npy` stream as a table (`len`: the file length, checked against the shape).
-pub fn read_npy<R: std::io::Read>(r: R, len: Option<u64>) -> Result<Table> {
-    let columns = crate::npy::read_columns(r, len)?;
-    let names = (0..columns.len()).map(|c| format!("col{c}")).collect();
-    Ok(Table { names, columns })
-}
-
-/// Reads a CSV stream with a header line as a table.
-pub fn read_csv<R: std::io::Read>(r: R) -> Result<Table> {
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .from_reader(r);
-    let headers = reader.headers()?.clone();
-    let names: Vec<String> = headers.iter().map(str::to_owned).collect();
-    if names.is_empty() || names.iter().all(String::is_empty) {
-        bail!("the header line is empty");
-    }
-    if names.len() > crate::npy::MAX_COLUMNS as usize {
-        bail!(
-            "the header has {} columns; at most {} are supported",
-            names.len(),
-            crate::npy::MAX_COLUMNS
-        );
-    }
-    if names.iter().all(|n| n.parse::<f64>().is_ok()) {
-        bail!(
-            "the first line ({}) holds numbers, not column names: add a header line, e.g. \
-             `t,ax` (a CSV signal needs one)",
-            excerpt(&names.join(","))
-        );
-    }
-    let mut columns = vec![Vec::new(); names.len()];
-    for (i, record) in reader.records().enumerate() {
-        let record = record?;
-        let line = record.position().map_or(i as u64 + 2, |p| p.line());
-        for (c, field) in record.iter().enumerate() {
-            let value: f64 = field.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "line {line}, column {} ({}): \"{}\" is not a number",
-                    c + 1,
-                    excerpt(&names[c]),
-                    excerpt(field)
-                )
-            })?;
-            columns[c].push(value);
-        }
-    }
-    Ok(Table { names, columns })
-}
-
-/// The metadata sidecar path for an output: `OUT.npy` → `OUT.meta.ron`.
-pub fn meta_path(out: &Path) -> PathBuf {
-    out.with_extension("meta.ron")
-}
+pub use bearing_io::meta_path;
 
 /// Checks that a signal is finite and within [`MAX_SAMPLE_MAGNITUDE`]; names the first bad
 /// sample.
@@ -173,8 +102,8 @@ mod tests {
             columns: vec![vec![1.0, -2.5, 1e-300], vec![0.1, 0.2, f64::MAX]],
         };
         let bytes = npy_bytes(&t).unwrap();
-        let back = read_npy(&bytes[..], Some(bytes.len() as u64)).unwrap();
-        assert_eq!(back.columns, t.columns);
+        let back = bearing_io::read_columns(&bytes[..], Some(bytes.len() as u64)).unwrap();
+        assert_eq!(back, t.columns);
     }
 
     #[test]

@@ -44,7 +44,8 @@ pub mod diagnose;
 pub mod freqs;
 pub mod geometry;
 pub mod io;
-pub mod npy;
+/// The `.npy` reader (moved to `bearing_io::npy`; this path is kept for one release).
+pub use bearing_io::npy;
 pub mod output;
 pub mod plan;
 pub mod plot;

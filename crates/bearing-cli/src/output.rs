@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::ronnode::{to_node, Node};
-pub use bearing_validation::io::csv_field;
+pub use bearing_io::{csv_field, excerpt};
 
 /// Writes a report to stdout. A closed pipe (`bearing ... | head`) is not an error.
 pub fn emit(text: &str) -> Result<()> {
@@ -154,16 +154,6 @@ fn write_fields(fields: &[(&'static str, Node)], out: &mut String, level: usize)
         indent(out, level);
     }
     out.push('}');
-}
-
-/// A short, escaped excerpt of an input for an error message (at most 40 characters).
-pub fn excerpt(s: &str) -> String {
-    let limit = bearing_dynamics::error::MAX_EXCERPT_CHARS;
-    let mut out: String = s.chars().take(limit).flat_map(char::escape_debug).collect();
-    if s.chars().count() > limit {
-        out.push_str("...");
-    }
-    out
 }
 
 /// An aligned text table; `right[i]` right-aligns column i (numbers).

@@ -7,11 +7,18 @@
 #[path = "common/npy.rs"]
 mod npy_file;
 
-use bearing_cli::io::{npy_bytes, read_csv, read_npy, Table};
+use bearing_cli::io::{npy_bytes, read_csv, Table};
 use bearing_cli::sweep::{Grid, SweepFile};
 use bearing_dynamics::Scenario;
 use npy_file::npy_v1;
 use proptest::prelude::*;
+
+/// The `.npy` reader as the command line calls it, as a table.
+fn read_npy(bytes: &[u8], len: Option<u64>) -> Result<Table, bearing_io::NpyError> {
+    let columns = bearing_io::read_columns(bytes, len)?;
+    let names = (0..columns.len()).map(|c| format!("col{c}")).collect();
+    Ok(Table { names, columns })
+}
 
 fn valid_npy() -> Vec<u8> {
     let t = Table {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use common::npy::npy_v1;
-use common::{bearing, data, list, run, s};
+use common::{bearing, data, is_char_device, list, make_char_device, make_fifo, run, s};
 
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -205,12 +205,16 @@ fn messages_of_item_8() {
         &["not a RON value"],
     );
     assert!(!e.contains("root"), "{e}");
-    // A sweep whose base is /dev/zero is read only up to a bound.
-    let sweep = scenario(dir.path(), "zero.ron", "(base: File(\"/dev/zero\"))");
-    refused(
-        &["sweep", s(&sweep), "-o", s(&dir.path().join("z"))],
-        &["/dev/zero", "larger than"],
-    );
+    // A sweep whose base is a FIFO is refused before it is opened (it would block).
+    let fifo = dir.path().join("base.fifo");
+    if make_fifo(&fifo) {
+        let text = format!("(base: File({:?}))", fifo.display().to_string());
+        let sweep = scenario(dir.path(), "zero.ron", &text);
+        refused(
+            &["sweep", s(&sweep), "-o", s(&dir.path().join("z"))],
+            &["base.fifo", "FIFO", "not a regular file"],
+        );
+    }
     // A 1 x N array is one signal, and a many-column error lists only a few names.
     let row = dir.path().join("row.npy");
     let n = 30_000usize;
@@ -447,4 +451,327 @@ fn two_sweeps_do_not_mix_and_results_are_verified() {
         &["results.shard-1-of-2.csv", "digest"],
     );
     assert!(!shards.join("results.csv").exists());
+}
+
+// ---- Issue 27: hostile inputs, second round -------------------------------------------------
+
+/// A short healthy CSV record at 12 kHz (analyze/diagnose input) in `dir`.
+fn small_record(dir: &Path) -> PathBuf {
+    let p = dir.join("rec.csv");
+    let mut text = String::from("ax\n");
+    for i in 0..4096 {
+        let t = i as f64 / 12000.0;
+        text.push_str(&format!(
+            "{}\n",
+            (2.0 * std::f64::consts::PI * 157.0 * t).sin() + 0.1 * ((i * 7919) % 13) as f64
+        ));
+    }
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Names left in `dir` that an interrupted or refused run might have left.
+fn temporaries(dir: &Path) -> Vec<String> {
+    list(dir)
+        .into_iter()
+        .filter(|n| n.starts_with(".bearing-tmp") || n.starts_with(".bearing-old"))
+        .collect()
+}
+
+#[test]
+fn devices_and_fifos_are_never_replaced() {
+    let geometry = data("cwru_6205.ron");
+    let dir = tempfile::tempdir().unwrap();
+    let rec = small_record(dir.path());
+    let null = dir.path().join("null.csv");
+    let full = dir.path().join("full");
+    if make_char_device(&null, 1, 3) && make_char_device(&full, 1, 7) {
+        // A plot into a null device is written in place: the device stays a device.
+        common::ok(&["analyze", s(&rec), "--fs", "12000", "--plot", s(&null)]);
+        assert!(is_char_device(&null), "the device was replaced");
+        common::ok(&[
+            "diagnose",
+            s(&rec),
+            "--fs",
+            "12000",
+            "--bearing",
+            s(&geometry),
+            "--speed",
+            "1797",
+            "--plot",
+            s(&null),
+        ]);
+        assert!(is_char_device(&null));
+        // A full device fails the write, and stays a device.
+        refused(
+            &["analyze", s(&rec), "--fs", "12000", "--plot", s(&full)],
+            &["full"],
+        );
+        assert!(is_char_device(&full));
+        // A simulation streams into a file renamed into place: a device is refused up front.
+        let sc = scenario(dir.path(), "s.ron", &format!("({SHORT})"));
+        refused(
+            &["simulate", s(&sc), "-o", s(&null)],
+            &["character device", "regular file"],
+        );
+        assert!(is_char_device(&null));
+        assert!(
+            !dir.path().join("null.meta.ron").exists(),
+            "no sidecar beside the device"
+        );
+        assert_eq!(temporaries(dir.path()), Vec::<String>::new());
+    }
+    let fifo = dir.path().join("out.fifo");
+    if make_fifo(&fifo) {
+        // An output FIFO is refused at once (never blocked on, never replaced).
+        refused(
+            &["analyze", s(&rec), "--fs", "12000", "--plot", s(&fifo)],
+            &["FIFO"],
+        );
+        let sc = scenario(dir.path(), "s2.ron", &format!("({SHORT})"));
+        let fifo_csv = dir.path().join("o.csv");
+        assert!(make_fifo(&fifo_csv));
+        refused(&["simulate", s(&sc), "-o", s(&fifo_csv)], &["FIFO"]);
+        // An input FIFO without a writer is refused before it is opened (it would block).
+        let t0 = Instant::now();
+        let in_fifo = dir.path().join("in.csv");
+        assert!(make_fifo(&in_fifo));
+        refused(
+            &[
+                "diagnose",
+                s(&in_fifo),
+                "--fs",
+                "12000",
+                "--bearing",
+                s(&geometry),
+                "--speed",
+                "1797",
+            ],
+            &["FIFO", "not a regular file"],
+        );
+        let geo = dir.path().join("geo.ron");
+        assert!(make_fifo(&geo));
+        refused(
+            &[
+                "diagnose",
+                s(&rec),
+                "--fs",
+                "12000",
+                "--bearing",
+                s(&geo),
+                "--speed",
+                "1797",
+            ],
+            &["FIFO"],
+        );
+        assert!(t0.elapsed() < Duration::from_secs(60));
+    }
+}
+
+#[test]
+fn symlinks_are_followed_and_modes_kept() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "s.ron", &format!("({SHORT})"));
+    let real = dir.path().join("real.csv");
+    std::fs::write(&real, "old").unwrap();
+    std::fs::set_permissions(&real, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink("real.csv", &link).unwrap();
+    common::ok(&["simulate", s(&sc), "-o", s(&link), "-q"]);
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink(),
+        "the link stays"
+    );
+    assert!(
+        read(&real).starts_with("t,"),
+        "the link's target holds the output"
+    );
+    let mode = std::fs::metadata(&real).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600, "the replaced file keeps its mode");
+    // A dangling link is refused.
+    let dangling = dir.path().join("dangling.csv");
+    std::os::unix::fs::symlink("nowhere/x.csv", &dangling).unwrap();
+    refused(
+        &["simulate", s(&sc), "-o", s(&dangling)],
+        &["symbolic link"],
+    );
+}
+
+#[test]
+fn inputs_that_cannot_be_bounded_are_refused() {
+    let geometry = data("cwru_6205.ron");
+    let dir = tempfile::tempdir().unwrap();
+    let args = |p: &Path| -> Vec<String> {
+        [
+            "diagnose",
+            s(p),
+            "--fs",
+            "12000",
+            "--bearing",
+            s(&geometry),
+            "--speed",
+            "1797",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .collect()
+    };
+    // A CSV that is a symlink to a zero device.
+    let zero = dir.path().join("zero");
+    if make_char_device(&zero, 1, 5) {
+        let link = dir.path().join("z.csv");
+        std::os::unix::fs::symlink(&zero, &link).unwrap();
+        let a = args(&link);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        refused(&a, &["character device", "not a regular file"]);
+    }
+    // A 6 GB sparse CSV (one endless line of NUL bytes) stops at the line limit, at once.
+    let sparse = dir.path().join("sparse.csv");
+    std::fs::File::create(&sparse)
+        .unwrap()
+        .set_len(6_000_000_000)
+        .unwrap();
+    let a = args(&sparse);
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    refused(&a, &["line 1 is longer than 1048576 bytes"]);
+    // An empty cell, and an empty line in a one-column CSV, are errors with their place.
+    let gap = dir.path().join("gap.csv");
+    std::fs::write(&gap, "ax\n1\n\n2\n").unwrap();
+    refused(&["analyze", s(&gap), "--fs", "1000"], &["line 3 is empty"]);
+    std::fs::write(&gap, "t,ax\n0,1\n1,\n").unwrap();
+    refused(
+        &["analyze", s(&gap), "--fs", "1000"],
+        &["line 3, column 2 (ax): the cell is empty"],
+    );
+}
+
+#[test]
+fn a_sidecar_that_does_not_match_its_signal_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let sig = dir.path().join("r.npy");
+    let data: Vec<u8> = (0..30000)
+        .flat_map(|i| ((i as f64 * 0.37).sin()).to_le_bytes())
+        .collect();
+    std::fs::write(
+        &sig,
+        npy_v1(
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (30000,), }",
+            &data,
+        ),
+    )
+    .unwrap();
+    let meta = dir.path().join("r.meta.ron");
+    std::fs::write(
+        &meta,
+        "(sample_rate_hz: 50000.0, samples: 50000, channels: [(name: \"ax\")])",
+    )
+    .unwrap();
+    refused(
+        &["analyze", s(&sig)],
+        &["r.meta.ron", "`samples: 50000`", "holds 30000 samples"],
+    );
+    std::fs::write(
+        &meta,
+        "(sample_rate_hz: 0.0, samples: 30000, channels: [(name: \"ax\")])",
+    )
+    .unwrap();
+    let e = refused(
+        &["analyze", s(&sig)],
+        &["r.meta.ron", "`sample_rate_hz: 0e0`"],
+    );
+    assert!(!e.contains("--fs 0"), "{e}");
+    // With --fs the user's rate wins and the mismatch is a warning.
+    std::fs::write(
+        &meta,
+        "(sample_rate_hz: 50000.0, samples: 50000, channels: [(name: \"ax\")])",
+    )
+    .unwrap();
+    let (code, _, err) = run(&["analyze", s(&sig), "--fs", "50000"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("ignored"), "{err}");
+}
+
+#[test]
+fn sweeps_write_only_into_their_own_directories() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = sweep_file(dir.path(), "a.ron", 200.0, 0.01);
+    // A directory with the user's own results is refused; the files are untouched.
+    let user = dir.path().join("user");
+    std::fs::create_dir(&user).unwrap();
+    std::fs::write(user.join("results.csv"), "mine").unwrap();
+    std::fs::write(user.join("results.meta.ron"), "mine too").unwrap();
+    refused(
+        &["sweep", s(&a), "-o", s(&user), "-q"],
+        &["no sweep wrote", "results.csv", "--force"],
+    );
+    assert_eq!(read(&user.join("results.csv")), "mine");
+    assert_eq!(read(&user.join("results.meta.ron")), "mine too");
+    common::ok(&["sweep", s(&a), "-o", s(&user), "-q", "--force"]);
+    assert!(read(&user.join("results.csv")).starts_with("case,"));
+    // Its own directory is accepted again (the claim is the marker).
+    common::ok(&["sweep", s(&a), "-o", s(&user), "-q"]);
+    // `output:` in the file may not leave the sweep file's directory.
+    for bad in ["../../../x", ".", "", "/tmp/x"] {
+        let text = read(&a).replacen("(\n", &format!("(\n    output: {bad:?},\n"), 1);
+        let p = dir.path().join("bad.ron");
+        std::fs::write(&p, text).unwrap();
+        let (code, _, err) = run(&["sweep", s(&p), "-q"]);
+        assert_eq!(code, 1, "{bad}: {err}");
+        assert!(err.contains("output"), "{bad}: {err}");
+    }
+    // --jobs far beyond the cases is capped: 8 cases with 100000 requested run as 8 threads.
+    let many = dir.path().join("many");
+    let mut child = bearing()
+        .args(["sweep", s(&a), "-o", s(&many), "--jobs", "100000", "-q"])
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break st;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("--jobs 100000 did not finish in 120 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success());
+    assert_eq!(
+        read(&many.join("results.csv")),
+        read(&user.join("results.csv"))
+    );
+}
+
+#[test]
+fn reruns_continue_and_misplaced_case_files_are_recomputed() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = sweep_file(dir.path(), "a.ron", 200.0, 0.01);
+    let out = dir.path().join("out");
+    common::ok(&["sweep", s(&a), "-o", s(&out), "-q", "--save-signals"]);
+    let table = read(&out.join("results.csv"));
+    // A rerun without --save-signals continues the same sweep: nothing to run.
+    let (code, _, err) = run(&["sweep", s(&a), "-o", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("0 run, 8 already done"), "{err}");
+    // A case file copied over another is recomputed (as the README says), not refused.
+    let cases = out.join("cases");
+    std::fs::copy(cases.join("case-000001.ron"), cases.join("case-000005.ron")).unwrap();
+    let (code, _, err) = run(&["sweep", s(&a), "-o", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("1 run, 7 already done") && err.contains("recomputed"),
+        "{err}"
+    );
+    assert_eq!(read(&out.join("results.csv")), table);
+    // A signal asked for but missing is made again.
+    std::fs::remove_file(out.join("signals").join("case-000002.npy")).unwrap();
+    let (code, _, err) = run(&["sweep", s(&a), "-o", s(&out), "--save-signals"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("1 run, 7 already done"), "{err}");
+    assert!(out.join("signals").join("case-000002.npy").is_file());
 }

@@ -211,24 +211,16 @@ pub struct Plan {
     pub steps: u64,
 }
 
-/// Reads a UTF-8 text file of at most `limit` bytes; the error says which limit was exceeded.
+/// Reads a UTF-8 text file of at most `limit` bytes, a regular file only (a FIFO or device is
+/// refused before it is opened). Kept for one release: the owner is
+/// [`bearing_io::read_text_bounded`], whose typed error this flattens to its message without
+/// the path.
 pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
-    use std::io::Read as _;
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut bytes = Vec::new();
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > limit {
-        return Err(format!(
-            "larger than {limit} bytes (not a scenario, geometry or sweep file)"
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        )
+    bearing_io::read_text_bounded(path, limit).map_err(|e| {
+        let full = e.to_string();
+        let prefix = format!("cannot read {}: ", path.display());
+        full.strip_prefix(&prefix)
+            .map_or(full.clone(), str::to_owned)
     })
 }
 

@@ -60,7 +60,17 @@ pub mod error;
 pub mod experiment;
 pub mod experiments;
 pub mod golden;
-pub mod io;
+/// File output moved to the `bearing-io` crate; this path is kept for one release (use
+/// `bearing_io` directly).
+pub mod io {
+    #[doc(no_inline)]
+    pub use bearing_io::*;
+    /// Moved to `bearing_io::write` (deprecated path).
+    pub mod signal {
+        #[doc(no_inline)]
+        pub use bearing_io::write::*;
+    }
+}
 pub mod plot;
 pub mod recordings;
 pub mod report;

@@ -119,6 +119,44 @@ fn running_holder(out: &Path, mine: &Path) -> Result<Option<String>> {
     Ok(None)
 }
 
+/// Refuses an output directory that holds files of someone else: it must not exist yet, be
+/// empty (but for the `.bearing-*` lock files a sweep creates just before its claim), or carry
+/// this project's claim (`sweep-claim.ron`, the marker every sweep writes first). `force`
+/// accepts any directory (an older version's output without a claim needs it). Refused as
+/// well: an output that is not a directory.
+pub fn check_output_dir(out: &Path, force: bool) -> Result<()> {
+    let meta = match std::fs::metadata(out) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => bail!("cannot use the output directory {}: {e}", out.display()),
+    };
+    if !meta.is_dir() {
+        bail!("the output {} exists and is not a directory", out.display());
+    }
+    if force || out.join("sweep-claim.ron").is_file() {
+        return Ok(());
+    }
+    let rd = std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    let mut foreign = Vec::new();
+    for entry in rd {
+        let name = entry?.file_name().to_string_lossy().into_owned();
+        if !name.starts_with(".bearing-") {
+            foreign.push(io::excerpt(&name));
+        }
+    }
+    if foreign.is_empty() {
+        return Ok(());
+    }
+    foreign.sort();
+    bail!(
+        "{} holds files that no sweep wrote ({}{}) and no sweep-claim.ron: refusing to write \
+         there (use an empty or new directory, or --force)",
+        out.display(),
+        foreign[..foreign.len().min(3)].join(", "),
+        if foreign.len() > 3 { ", ..." } else { "" }
+    );
+}
+
 /// Claims `out` for the sweep `claim` and locks `shard` in it (see the module documentation).
 pub fn acquire(out: &Path, shard: Shard, claim: &Claim) -> Result<ShardLock> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;

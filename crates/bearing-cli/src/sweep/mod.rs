@@ -49,17 +49,8 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
         bail!("give a sweep file: bearing sweep SWEEP.ron -o OUT");
     };
     let file = SweepFile::load(sweep_path)?;
-    let out_dir = match (&args.output, &file.output) {
-        (Some(o), _) => o.clone(),
-        (None, Some(o)) => sweep_path
-            .parent()
-            .unwrap_or_else(|| Path::new("."))
-            .join(o),
-        (None, None) => bail!(
-            "no output directory: give -o DIR or `output: \"DIR\"` in {}",
-            sweep_path.display()
-        ),
-    };
+    let out_dir = output_dir(args, &file, sweep_path)?;
+    lock::check_output_dir(&out_dir, args.force)?;
     let shard = Shard::resolve(args.shard.as_deref())?;
     let table_path = out_dir.join(format!("{}.csv", shard.table_stem()));
     crate::atomic::refuse_overwriting_inputs(
@@ -74,13 +65,11 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
     let grid = Grid::build(&file, sweep_path.parent().unwrap_or_else(|| Path::new(".")))?;
     let cases = grid.cases(&runner)?;
     let progress = !(quiet || args.no_progress);
+    let mine = cases.iter().filter(|c| shard.owns(c.id)).count();
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(j) = args.jobs {
-            if j == 0 {
-                bail!("--jobs must be at least 1");
-            }
-            b = b.num_threads(j);
+            b = b.num_threads(capped_jobs(j, mine)?);
         }
         b.build().context("cannot start the worker threads")?
     };
@@ -89,6 +78,55 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
         max_bytes: args.max_bytes,
     };
     pool.install(|| execute(&runner, &grid, &cases, &out_dir, shard, progress, &limits))
+}
+
+/// The output directory: `-o`, else the sweep file's `output`, which must stay below the sweep
+/// file's directory (a relative path without `..`; a path elsewhere must be given with `-o`).
+fn output_dir(args: &SweepArgs, file: &SweepFile, sweep_path: &Path) -> Result<PathBuf> {
+    use std::path::Component;
+    let o = match (&args.output, &file.output) {
+        (Some(o), _) => return Ok(o.clone()),
+        (None, Some(o)) => o,
+        (None, None) => bail!(
+            "no output directory: give -o DIR or `output: \"DIR\"` in {}",
+            sweep_path.display()
+        ),
+    };
+    let below =
+        !o.as_os_str().is_empty() && o.components().all(|c| matches!(c, Component::Normal(_)));
+    if !below {
+        bail!(
+            "{}: `output: {:?}` must name a directory below the sweep file's directory (a \
+             relative path without `..` or `.`); give any other directory with -o",
+            sweep_path.display(),
+            io::excerpt(&o.display().to_string())
+        );
+    }
+    Ok(sweep_path
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join(o))
+}
+
+/// Largest number of worker threads per core (`--jobs` is capped there: more threads than
+/// that only add switching, the work is CPU-bound).
+pub const MAX_JOBS_PER_CORE: usize = 4;
+
+/// `--jobs j` for `cases` cases: at least 1, at most the number of cases and
+/// [`MAX_JOBS_PER_CORE`] per core (a note says when it is capped).
+fn capped_jobs(j: usize, cases: usize) -> Result<usize> {
+    if j == 0 {
+        bail!("--jobs must be at least 1");
+    }
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let cap = cases.max(1).min(MAX_JOBS_PER_CORE * cores);
+    if j > cap {
+        tracing::info!(
+            "--jobs {j} capped at {cap} ({cases} case(s) to run, {cores} core(s), at most \
+             {MAX_JOBS_PER_CORE} threads per core)"
+        );
+    }
+    Ok(j.min(cap))
 }
 
 /// Which part of the grid this process runs: cases i with i % count == index.
@@ -281,21 +319,23 @@ fn case_state(out: &Path, case: &Case, n_fields: usize) -> CaseState {
     }
 }
 
-/// Cases whose file does not verify; warns about the invalid ones. A case file of a different
-/// definition (a directory written by an older version, without a claim) is refused as before.
-fn to_run<'c>(out: &Path, cases: &[&'c Case], n_fields: usize) -> Result<Vec<&'c Case>> {
+/// Cases to run: no case file, a case file that does not verify (edited, damaged, copied from
+/// another case, or left by another definition in a directory this sweep has claimed:
+/// recomputed with a warning, as the README says), or a verified case whose signal is wanted
+/// (`signals`) but missing.
+fn to_run<'c>(
+    out: &Path,
+    cases: &[&'c Case],
+    n_fields: usize,
+    signals: bool,
+) -> Result<Vec<&'c Case>> {
     let mut pending = Vec::new();
     let mut invalid = Vec::new();
     for c in cases {
         match case_state(out, c, n_fields) {
+            CaseState::Done(_) if signals && !signal_file(out, c.id).is_file() => pending.push(*c),
             CaseState::Done(_) => {}
             CaseState::Missing => pending.push(*c),
-            CaseState::Invalid(why) if why == FOREIGN => bail!(
-                "{} was written by a different sweep definition (scenario, grid, analysis or \
-                 version changed); use a new output directory or delete {}",
-                case_file(out, c.id).display(),
-                out.join("cases").display()
-            ),
             CaseState::Invalid(why) => {
                 invalid.push(format!("{}: {why}", case_file(out, c.id).display()));
                 pending.push(*c);
@@ -478,7 +518,7 @@ fn execute(
         std::fs::create_dir_all(out.join("signals"))
             .with_context(|| format!("cannot create {}", out.join("signals").display()))?;
     }
-    let pending = to_run(out, &mine, n_fields)?;
+    let pending = to_run(out, &mine, n_fields, runner.saves_signals())?;
     let skipped = mine.len() - pending.len();
     tracing::info!(
         total = cases.len(),

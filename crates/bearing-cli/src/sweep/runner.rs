@@ -75,12 +75,11 @@ impl CaseRunner for SimRunner {
         self.analysis.columns()
     }
 
+    /// The analysis alone, as [`SimAnalysis`] gives it (so the command line and the Python
+    /// package give the same digests): saving signals changes no result, so a rerun with or
+    /// without `--save-signals` continues the same sweep (a case whose signal is wanted but
+    /// missing is run again, see `sweep::to_run`).
     fn definition(&self) -> String {
-        format!(
-            "{}|{:?}|{:?}",
-            ron::to_string(self.analysis.spec()).unwrap_or_default(),
-            self.save_signals,
-            self.signal_channels
-        )
+        self.analysis.definition()
     }
 }

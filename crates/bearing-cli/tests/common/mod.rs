@@ -149,3 +149,39 @@ pub fn list(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// Makes a FIFO at `path` (`mkfifo`); false, with a note, where that is not possible.
+pub fn make_fifo(path: &Path) -> bool {
+    let ok = Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        eprintln!("mkfifo {} failed: the FIFO case is skipped", path.display());
+    }
+    ok
+}
+
+/// Makes a private character device `major:minor` at `path` (`mknod`, needs root; 1:3 behaves
+/// as /dev/null, 1:5 as /dev/zero, 1:7 as /dev/full) — never the machine's own /dev nodes.
+/// False, with a note, where that is not permitted.
+pub fn make_char_device(path: &Path, major: u32, minor: u32) -> bool {
+    let ok = Command::new("mknod")
+        .arg(path)
+        .args(["c", &major.to_string(), &minor.to_string()])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        eprintln!(
+            "mknod {} c {major} {minor} is not permitted here: the device case is skipped",
+            path.display()
+        );
+    }
+    ok
+}
+
+/// Whether `path` is (still) a character device.
+pub fn is_char_device(path: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_char_device())
+}

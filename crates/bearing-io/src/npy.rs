@@ -9,15 +9,135 @@
 
 use std::io::Read;
 
-use anyhow::{bail, Context, Result};
-
-use crate::output::excerpt;
+use crate::input::excerpt;
 
 /// Largest header accepted, bytes (numpy writes 64–128; a megabyte is not a header).
 pub const MAX_HEADER_BYTES: usize = 1 << 16;
 
 /// Largest number of channels (columns) of a 2-D array.
 pub const MAX_COLUMNS: u64 = 4096;
+
+/// What is wrong with a `.npy` file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NpyError {
+    /// Reading the stream failed.
+    #[error("{0}")]
+    Io(String),
+    /// No magic string.
+    #[error("no .npy magic (the file does not start with \\x93NUMPY)")]
+    NoMagic,
+    /// A version other than 1.0–3.0.
+    #[error("unsupported .npy version {major}.{minor} (1.0 to 3.0 are read)")]
+    Version {
+        /// Major version.
+        major: u8,
+        /// Minor version.
+        minor: u8,
+    },
+    /// The header length field is beyond [`MAX_HEADER_BYTES`].
+    #[error("header length {0} bytes exceeds {MAX_HEADER_BYTES}")]
+    HeaderTooLong(usize),
+    /// The stream ends inside the header.
+    #[error("truncated header ({0})")]
+    TruncatedHeader(&'static str),
+    /// The header dict is not text.
+    #[error("header is not text")]
+    HeaderNotText,
+    /// The header dict cannot be parsed.
+    #[error("header: {0}")]
+    Dict(DictError),
+    /// An element type that is not read.
+    #[error("unsupported element type \"{0}\" (float64, float32 or an integer type is read)")]
+    ElementType(String),
+    /// The shape's product overflows.
+    #[error("shape {0} overflows: too many elements")]
+    ShapeOverflow(String),
+    /// More than two dimensions.
+    #[error("expected a 1-D or 2-D array, found {0} dimensions")]
+    Dimensions(usize),
+    /// Too many columns.
+    #[error(
+        "the array has {0} columns (channels); at most {MAX_COLUMNS} are supported (is it \
+         transposed? rows must be samples)"
+    )]
+    TooManyColumns(u64),
+    /// More rows than this machine can index.
+    #[error("too many rows for this machine")]
+    TooManyRows,
+    /// The file length does not match the shape.
+    #[error("shape {shape} needs {needs} bytes of data, the file holds {holds}")]
+    Length {
+        /// The shape, as written.
+        shape: String,
+        /// Bytes the shape needs.
+        needs: u64,
+        /// Bytes the file holds after the header.
+        holds: u64,
+    },
+    /// The columns cannot be allocated.
+    #[error("cannot allocate {0} samples per channel (out of memory)")]
+    OutOfMemory(usize),
+    /// The stream ends inside the data.
+    #[error("truncated data: {present} of {count} values present (shape {shape})")]
+    TruncatedData {
+        /// Values read.
+        present: u64,
+        /// Values the shape announces.
+        count: u64,
+        /// The shape.
+        shape: String,
+    },
+    /// A stream continues past the shape.
+    #[error("data continue past the shape {0}")]
+    TrailingData(String),
+}
+
+/// What is wrong with the header dict (`{'descr': ..., 'fortran_order': ..., 'shape': ...}`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DictError {
+    /// Not a dict.
+    #[error("expected a dict `{{...}}`")]
+    NotADict,
+    /// A key or value that should be a quoted string.
+    #[error("expected a quoted string at byte {0}")]
+    ExpectedString(usize),
+    /// A string without its closing quote.
+    #[error("unterminated string")]
+    UnterminatedString,
+    /// No `:` after a key.
+    #[error("expected `:` after \"{0}\"")]
+    ExpectedColon(String),
+    /// Neither `,` nor `}` after an entry.
+    #[error("expected `,` or `}}` at byte {0}")]
+    ExpectedComma(usize),
+    /// A key that is not one of the three.
+    #[error("unknown key \"{0}\"")]
+    UnknownKey(String),
+    /// A required key is missing.
+    #[error("no {0:?}")]
+    MissingKey(&'static str),
+    /// `fortran_order` is not `True` or `False`.
+    #[error("fortran_order \"{0}\" is not True/False")]
+    FortranOrder(String),
+    /// `shape` is not a tuple.
+    #[error("'shape' must be a tuple, found \"{0}\"")]
+    ShapeNotTuple(String),
+    /// More than 32 dimensions.
+    #[error("more than 32 dimensions")]
+    TooManyDimensions,
+    /// A shape entry that is not a non-negative integer.
+    #[error("shape entry \"{0}\" is not a size (a non-negative integer)")]
+    ShapeEntry(String),
+    /// Neither `,` nor `)` in the shape.
+    #[error("expected `,` or `)` in the shape")]
+    ShapeSeparator,
+}
+
+impl From<DictError> for NpyError {
+    fn from(e: DictError) -> Self {
+        NpyError::Dict(e)
+    }
+}
 
 /// Element types the reader converts to f64.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,70 +181,65 @@ pub struct Header {
 impl Header {
     /// (rows, columns) of the table the array is read as: 1-D `(n,)` and a single row `(1, n)`
     /// are one column of n samples; `(r, c)` is r samples of c channels.
-    pub fn table_shape(&self) -> Result<(usize, usize)> {
+    pub fn table_shape(&self) -> Result<(usize, usize), NpyError> {
         let (r, c) = match self.shape.as_slice() {
             [n] => (*n, 1),
             [1, n] => (*n, 1),
             [r, c] => (*r, *c),
-            other => bail!(
-                "expected a 1-D or 2-D array, found {} dimensions",
-                other.len()
-            ),
+            other => return Err(NpyError::Dimensions(other.len())),
         };
         if c > MAX_COLUMNS {
-            bail!(
-                "the array has {c} columns (channels); at most {MAX_COLUMNS} are supported \
-                 (is it transposed? rows must be samples)"
-            );
+            return Err(NpyError::TooManyColumns(c));
         }
-        let r = usize::try_from(r).context("too many rows for this machine")?;
+        let r = usize::try_from(r).map_err(|_| NpyError::TooManyRows)?;
         Ok((r, c as usize))
     }
 }
 
 /// Parses the header at the start of `bytes` (which must hold at least the whole header).
 /// `file_len`, when known, must equal the header plus the data the shape needs.
-pub fn parse_header(bytes: &[u8], file_len: Option<u64>) -> Result<Header> {
+pub fn parse_header(bytes: &[u8], file_len: Option<u64>) -> Result<Header, NpyError> {
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        bail!("no .npy magic (the file does not start with \\x93NUMPY)");
+        return Err(NpyError::NoMagic);
     }
     let (major, minor) = (bytes[6], bytes[7]);
     let (len, start) = match major {
         1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10),
         2 | 3 => {
             if bytes.len() < 12 {
-                bail!("truncated header");
+                return Err(NpyError::TruncatedHeader("no length field"));
             }
             let n = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
             (usize::try_from(n).unwrap_or(usize::MAX), 12)
         }
-        _ => bail!("unsupported .npy version {major}.{minor} (1.0 to 3.0 are read)"),
+        _ => return Err(NpyError::Version { major, minor }),
     };
     if len > MAX_HEADER_BYTES {
-        bail!("header length {len} bytes exceeds {MAX_HEADER_BYTES}");
+        return Err(NpyError::HeaderTooLong(len));
     }
     let end = start + len;
     let Some(dict) = bytes.get(start..end) else {
-        bail!("truncated header ({len} bytes announced)");
+        return Err(NpyError::TruncatedHeader("shorter than its length field"));
     };
-    let text = std::str::from_utf8(dict).map_err(|_| anyhow::anyhow!("header is not text"))?;
+    let text = std::str::from_utf8(dict).map_err(|_| NpyError::HeaderNotText)?;
     let (descr, fortran_order, shape) = parse_dict(text)?;
     let (elem, big_endian) = parse_descr(&descr)?;
     let count = shape
         .iter()
         .try_fold(1u64, |acc, &d| acc.checked_mul(d))
-        .with_context(|| format!("shape {} overflows: too many elements", show_shape(&shape)))?;
+        .ok_or_else(|| NpyError::ShapeOverflow(show_shape(&shape)))?;
     let data_bytes = count
         .checked_mul(elem.size() as u64)
-        .with_context(|| format!("shape {} overflows: too many bytes", show_shape(&shape)))?;
+        .ok_or_else(|| NpyError::ShapeOverflow(show_shape(&shape)))?;
     let data_offset = end as u64;
     if let Some(n) = file_len {
         let have = n.saturating_sub(data_offset);
         if have != data_bytes {
-            bail!(
-                "shape {} needs {data_bytes} bytes of data, the file holds {have}",
-                show_shape(&shape)
-            );
+            return Err(NpyError::Length {
+                shape: show_shape(&shape),
+                needs: data_bytes,
+                holds: have,
+            });
         }
     }
     Ok(Header {
@@ -146,7 +261,7 @@ fn show_shape(shape: &[u64]) -> String {
     format!("({})", parts.join(", "))
 }
 
-fn parse_descr(d: &str) -> Result<(Elem, bool)> {
+fn parse_descr(d: &str) -> Result<(Elem, bool), NpyError> {
     let mut chars = d.chars();
     let (order, rest) = match chars.next() {
         Some(c @ ('<' | '>' | '=' | '|')) => (c, chars.as_str()),
@@ -163,10 +278,7 @@ fn parse_descr(d: &str) -> Result<(Elem, bool)> {
         "u4" => Elem::Uint(4),
         "u2" => Elem::Uint(2),
         "u1" => Elem::Uint(1),
-        _ => bail!(
-            "unsupported element type {:?} (float64, float32 or an integer type is read)",
-            excerpt(d)
-        ),
+        _ => return Err(NpyError::ElementType(excerpt(d))),
     };
     Ok((elem, order == '>' && elem.size() > 1))
 }
@@ -195,33 +307,39 @@ impl Dict<'_> {
         }
     }
 
-    fn string(&mut self) -> Result<String> {
+    fn string(&mut self) -> Result<String, DictError> {
         self.ws();
         let q = match self.s.get(self.i) {
             Some(&q @ (b'\'' | b'"')) => q,
-            _ => bail!("header: expected a quoted string at byte {}", self.i),
+            _ => return Err(DictError::ExpectedString(self.i)),
         };
         let start = self.i + 1;
         let len = self.s[start..]
             .iter()
             .position(|&c| c == q)
-            .context("header: unterminated string")?;
+            .ok_or(DictError::UnterminatedString)?;
         self.i = start + len + 1;
         Ok(String::from_utf8_lossy(&self.s[start..start + len]).into_owned())
     }
 
-    fn word(&mut self) -> &str {
+    /// The next bare token: everything up to whitespace or a delimiter (`,`, `)`, `}`), so an
+    /// error quotes what is there (`-5`, `'yes'`) rather than nothing.
+    fn token(&mut self) -> &str {
         self.ws();
         let start = self.i;
-        while self.s.get(self.i).is_some_and(u8::is_ascii_alphanumeric) {
+        while self
+            .s
+            .get(self.i)
+            .is_some_and(|c| !c.is_ascii_whitespace() && !b",)}".contains(c))
+        {
             self.i += 1;
         }
         std::str::from_utf8(&self.s[start..self.i]).unwrap_or("")
     }
 
-    fn shape(&mut self) -> Result<Vec<u64>> {
+    fn shape(&mut self) -> Result<Vec<u64>, DictError> {
         if !self.eat(b'(') {
-            bail!("header: 'shape' must be a tuple");
+            return Err(DictError::ShapeNotTuple(excerpt(self.token())));
         }
         let mut dims = Vec::new();
         loop {
@@ -229,12 +347,13 @@ impl Dict<'_> {
                 return Ok(dims);
             }
             if dims.len() >= 32 {
-                bail!("header: more than 32 dimensions");
+                return Err(DictError::TooManyDimensions);
             }
-            let w = self.word();
-            let d: u64 = w.trim_end_matches('L').parse().map_err(|_| {
-                anyhow::anyhow!("header: shape entry {:?} is not a size", excerpt(w))
-            })?;
+            let w = self.token();
+            let d: u64 = w
+                .trim_end_matches('L')
+                .parse()
+                .map_err(|_| DictError::ShapeEntry(excerpt(w)))?;
             dims.push(d);
             if self.eat(b',') {
                 continue;
@@ -242,18 +361,18 @@ impl Dict<'_> {
             if self.eat(b')') {
                 return Ok(dims);
             }
-            bail!("header: expected `,` or `)` in the shape");
+            return Err(DictError::ShapeSeparator);
         }
     }
 }
 
-fn parse_dict(text: &str) -> Result<(String, bool, Vec<u64>)> {
+fn parse_dict(text: &str) -> Result<(String, bool, Vec<u64>), DictError> {
     let mut p = Dict {
         s: text.as_bytes(),
         i: 0,
     };
     if !p.eat(b'{') {
-        bail!("header: expected a dict `{{...}}`");
+        return Err(DictError::NotADict);
     }
     let (mut descr, mut fortran, mut shape) = (None, None, None);
     loop {
@@ -262,44 +381,44 @@ fn parse_dict(text: &str) -> Result<(String, bool, Vec<u64>)> {
         }
         let key = p.string()?;
         if !p.eat(b':') {
-            bail!("header: expected `:` after {:?}", excerpt(&key));
+            return Err(DictError::ExpectedColon(excerpt(&key)));
         }
         match key.as_str() {
             "descr" => descr = Some(p.string()?),
             "fortran_order" => {
-                fortran = Some(match p.word() {
+                fortran = Some(match p.token() {
                     "True" => true,
                     "False" => false,
-                    w => bail!("header: fortran_order {:?} is not True/False", excerpt(w)),
+                    w => return Err(DictError::FortranOrder(excerpt(w))),
                 })
             }
             "shape" => shape = Some(p.shape()?),
-            other => bail!("header: unknown key {:?}", excerpt(other)),
+            other => return Err(DictError::UnknownKey(excerpt(other))),
         }
         if !p.eat(b',') {
             if p.eat(b'}') {
                 break;
             }
-            bail!("header: expected `,` or `}}` at byte {}", p.i);
+            return Err(DictError::ExpectedComma(p.i));
         }
     }
     Ok((
-        descr.context("header: no 'descr'")?,
-        fortran.context("header: no 'fortran_order'")?,
-        shape.context("header: no 'shape'")?,
+        descr.ok_or(DictError::MissingKey("descr"))?,
+        fortran.ok_or(DictError::MissingKey("fortran_order"))?,
+        shape.ok_or(DictError::MissingKey("shape"))?,
     ))
 }
 
 /// Reads an `.npy` stream into columns (rows = samples). `file_len` (when known) is checked
 /// against the shape before any column is allocated.
-pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<f64>>> {
+pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<f64>>, NpyError> {
     // The header: the fixed prefix, then the announced dict.
     let mut head = vec![0u8; 12];
     r.read_exact(&mut head[..10])
-        .context("truncated: no .npy header")?;
+        .map_err(|_| NpyError::TruncatedHeader("no .npy header"))?;
     if head.starts_with(b"\x93NUMPY") && head[6] >= 2 {
         r.read_exact(&mut head[10..12])
-            .context("truncated .npy header")?;
+            .map_err(|_| NpyError::TruncatedHeader("shorter than its length field"))?;
     } else {
         head.truncate(10);
     }
@@ -312,23 +431,22 @@ pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<
         parse_header(&head, file_len)?; // the magic error
     }
     if len > MAX_HEADER_BYTES {
-        bail!("header length {len} bytes exceeds {MAX_HEADER_BYTES}");
+        return Err(NpyError::HeaderTooLong(len));
     }
     let prefix = head.len();
     head.resize(prefix + len, 0);
     r.read_exact(&mut head[prefix..])
-        .context("truncated .npy header")?;
+        .map_err(|_| NpyError::TruncatedHeader("shorter than its length field"))?;
     let h = parse_header(&head, file_len)?;
     let (rows, cols) = h.table_shape()?;
     let mut columns: Vec<Vec<f64>> = Vec::new();
     columns
         .try_reserve_exact(cols)
-        .context("out of memory for the columns")?;
+        .map_err(|_| NpyError::OutOfMemory(rows))?;
     for _ in 0..cols {
         let mut c = Vec::new();
-        c.try_reserve_exact(rows).with_context(|| {
-            format!("cannot allocate {rows} samples per channel (out of memory)")
-        })?;
+        c.try_reserve_exact(rows)
+            .map_err(|_| NpyError::OutOfMemory(rows))?;
         columns.push(c);
     }
     let size = h.elem.size();
@@ -337,13 +455,13 @@ pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<
     let mut carry = 0usize;
     while index < h.count {
         let want = (h.data_bytes - index * size as u64).min((buf.len() - carry) as u64) as usize;
-        let got = r.read(&mut buf[carry..carry + want])?;
+        let got = read_some(&mut r, &mut buf[carry..carry + want])?;
         if got == 0 {
-            bail!(
-                "truncated data: {index} of {} values present (shape {})",
-                h.count,
-                show_shape(&h.shape)
-            );
+            return Err(NpyError::TruncatedData {
+                present: index,
+                count: h.count,
+                shape: show_shape(&h.shape),
+            });
         }
         let avail = carry + got;
         let whole = avail / size * size;
@@ -363,11 +481,22 @@ pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<
     }
     if file_len.is_none() {
         let mut extra = [0u8; 1];
-        if r.read(&mut extra)? != 0 {
-            bail!("data continue past the shape {}", show_shape(&h.shape));
+        if read_some(&mut r, &mut extra)? != 0 {
+            return Err(NpyError::TrailingData(show_shape(&h.shape)));
         }
     }
     Ok(columns)
+}
+
+/// One `read` call, retried on interruption; errors become [`NpyError::Io`].
+fn read_some<R: Read>(r: &mut R, buf: &mut [u8]) -> Result<usize, NpyError> {
+    loop {
+        match r.read(buf) {
+            Ok(n) => return Ok(n),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(NpyError::Io(e.to_string())),
+        }
+    }
 }
 
 fn decode(b: &[u8], elem: Elem, big: bool) -> f64 {
@@ -390,18 +519,30 @@ fn decode(b: &[u8], elem: Elem, big: bool) -> f64 {
     }
 }
 
-/// The tests' `.npy` builder, shared with the integration tests.
-#[cfg(test)]
-#[path = "../tests/common/npy.rs"]
-mod npy_test_file;
+/// A version 1.0 `.npy` file with any header dict text, valid or not: the magic, `dict` padded
+/// with spaces and a newline so the data starts on a 64-byte boundary (as numpy writes it),
+/// then `data`. For tests and tools that need hand-made files; real outputs use
+/// [`crate::npy_bytes`] or [`crate::SignalWriter`].
+pub fn npy_v1_with_header(dict: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = dict.to_owned();
+    while !(10 + h.len() + 1).is_multiple_of(64) {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(h.len().min(usize::from(u16::MAX)) as u16).to_le_bytes());
+    out.extend_from_slice(h.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    use super::npy_test_file::npy_v1 as npy;
+    use super::npy_v1_with_header as npy;
 
-    fn read(bytes: &[u8]) -> Result<Vec<Vec<f64>>> {
+    fn read(bytes: &[u8]) -> Result<Vec<Vec<f64>>, NpyError> {
         read_columns(bytes, Some(bytes.len() as u64))
     }
 
@@ -417,7 +558,7 @@ mod tests {
                 &format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}"),
                 &[0u8; 16],
             );
-            let e = format!("{:#}", read(&b).unwrap_err());
+            let e = read(&b).unwrap_err().to_string();
             assert!(
                 e.contains("overflows") || e.contains("needs") || e.contains("columns"),
                 "{shape}: {e}"
@@ -462,12 +603,32 @@ mod tests {
     }
 
     #[test]
+    fn bad_header_values_are_quoted_in_the_error() {
+        let e = read(&npy(
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (-5,), }",
+            &[],
+        ));
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            "header: shape entry \"-5\" is not a size (a non-negative integer)"
+        );
+        let e = read(&npy(
+            "{'descr': '<f8', 'fortran_order': 'yes', 'shape': (0,), }",
+            &[],
+        ));
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            "header: fortran_order \"'yes'\" is not True/False"
+        );
+    }
+
+    #[test]
     fn npyz_output_is_read_identically() {
-        let t = crate::io::Table {
+        let t = crate::Table {
             names: vec!["a".into(), "b".into()],
             columns: vec![vec![1.0, -2.5, 1e-300], vec![0.1, 0.2, f64::MAX]],
         };
-        let bytes = crate::io::npy_bytes(&t).unwrap();
+        let bytes = crate::npy_bytes(&t).unwrap();
         assert_eq!(read(&bytes).unwrap(), t.columns);
     }
 }

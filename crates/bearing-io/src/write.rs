@@ -6,7 +6,7 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::{OutputError, TempFile};
+use crate::{OutputError, TempFile};
 
 /// A table of equally long float64 columns (samples × channels).
 #[derive(Debug, Clone, PartialEq)]
@@ -232,7 +232,7 @@ fn npy_header(rows: u64, cols: u64) -> Result<Vec<u8>, OutputError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::AtomicFiles;
+    use crate::AtomicFiles;
 
     #[test]
     fn streamed_files_equal_the_in_memory_encoding() {
