@@ -87,6 +87,14 @@ pub enum NpyError {
         /// The shape.
         shape: String,
     },
+    /// Not one channel of the expected number of samples.
+    #[error("shape {shape}: expected one channel of {samples} values")]
+    NotOneChannel {
+        /// The shape, as written.
+        shape: String,
+        /// Samples expected.
+        samples: u64,
+    },
     /// A stream continues past the shape.
     #[error("data continue past the shape {0}")]
     TrailingData(String),
@@ -412,7 +420,31 @@ fn parse_dict(text: &str) -> Result<(String, bool, Vec<u64>), DictError> {
 /// Reads an `.npy` stream into columns (rows = samples). `file_len` (when known) is checked
 /// against the shape before any column is allocated.
 pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<f64>>, NpyError> {
-    // The header: the fixed prefix, then the announced dict.
+    let h = read_header(&mut r, file_len)?;
+    read_data(r, &h, file_len)
+}
+
+/// Reads an `.npy` stream that must hold one channel of exactly `samples` values (1-D, or a
+/// single row or column): the shape is checked against `samples` before anything is allocated.
+pub fn read_one_channel<R: Read>(
+    mut r: R,
+    file_len: Option<u64>,
+    samples: u64,
+) -> Result<Vec<f64>, NpyError> {
+    let h = read_header(&mut r, file_len)?;
+    let (rows, cols) = h.table_shape()?;
+    if cols != 1 || rows as u64 != samples {
+        return Err(NpyError::NotOneChannel {
+            shape: show_shape(&h.shape),
+            samples,
+        });
+    }
+    let mut columns = read_data(r, &h, file_len)?;
+    Ok(columns.pop().unwrap_or_default())
+}
+
+/// Reads and checks the header at the start of a stream (the fixed prefix, then the dict).
+pub fn read_header<R: Read>(r: &mut R, file_len: Option<u64>) -> Result<Header, NpyError> {
     let mut head = vec![0u8; 12];
     r.read_exact(&mut head[..10])
         .map_err(|_| NpyError::TruncatedHeader("no .npy header"))?;
@@ -437,7 +469,16 @@ pub fn read_columns<R: Read>(mut r: R, file_len: Option<u64>) -> Result<Vec<Vec<
     head.resize(prefix + len, 0);
     r.read_exact(&mut head[prefix..])
         .map_err(|_| NpyError::TruncatedHeader("shorter than its length field"))?;
-    let h = parse_header(&head, file_len)?;
+    parse_header(&head, file_len)
+}
+
+/// Reads the data after a header into columns (`file_len`, when known, was checked against the
+/// shape by [`read_header`]; otherwise a stream that continues past the shape is an error).
+fn read_data<R: Read>(
+    mut r: R,
+    h: &Header,
+    file_len: Option<u64>,
+) -> Result<Vec<Vec<f64>>, NpyError> {
     let (rows, cols) = h.table_shape()?;
     let mut columns: Vec<Vec<f64>> = Vec::new();
     columns

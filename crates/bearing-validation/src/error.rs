@@ -16,6 +16,9 @@ pub enum ValidationError {
     /// Writing an output failed.
     #[error(transparent)]
     Output(#[from] crate::io::OutputError),
+    /// An input could not be read (it names the file and what is wrong).
+    #[error(transparent)]
+    Read(#[from] bearing_io::ReadError),
     /// A RON document did not parse.
     #[error("parsing {path}: {message}")]
     Parse {

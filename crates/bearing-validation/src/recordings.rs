@@ -210,12 +210,8 @@ pub const MAX_RECORD_SAMPLES: usize = 1 << 31;
 /// of exactly `entry.samples` values ([`read_record_npy`]).
 pub fn load_samples(dir: &Path, entry: &RecordEntry) -> Result<Vec<f64>, ValidationError> {
     let path = dir.join(&entry.file);
-    let file = std::fs::File::open(&path).map_err(|e| ValidationError::Io {
-        path: path.clone(),
-        source: e,
-    })?;
-    let len = file.metadata().ok().map(|m| m.len());
-    read_record_npy(std::io::BufReader::new(file), len, entry.samples).map_err(|message| {
+    let (file, len) = bearing_io::open_regular(&path)?;
+    read_record_npy(std::io::BufReader::new(file), Some(len), entry.samples).map_err(|message| {
         ValidationError::Recording {
             id: excerpt(&entry.id),
             message,
@@ -223,100 +219,19 @@ pub fn load_samples(dir: &Path, entry: &RecordEntry) -> Result<Vec<f64>, Validat
     })
 }
 
-/// Reads a record `.npy` stream: the header must be that of a C-order 1-D `<f8` array of
-/// `samples` values (as `numpy.save` writes it, versions 1–3), the data exactly `8·samples`
-/// bytes (checked against `len`, the stream length, when known, before anything is allocated).
-/// The error says what does not match.
+/// Reads a record `.npy` stream of exactly `samples` values in one channel (any dtype and
+/// version the reader of `bearing_io::npy` takes; the shape checked against `samples`, and the
+/// data against `len`, the stream length, when known, before anything is allocated). The error
+/// says what does not match.
 pub fn read_record_npy<R: std::io::Read>(
-    mut r: R,
+    r: R,
     len: Option<u64>,
     samples: usize,
 ) -> Result<Vec<f64>, String> {
     if samples > MAX_RECORD_SAMPLES {
         return Err(format!("{samples} samples: more than {MAX_RECORD_SAMPLES}"));
     }
-    let header_len = read_record_header(&mut r, samples)?;
-    let data_len = 8 * samples as u64;
-    if let Some(len) = len {
-        if len != header_len + data_len {
-            return Err(format!(
-                "npy data: the file has {} bytes after the header, {samples} samples need {data_len}",
-                len.saturating_sub(header_len)
-            ));
-        }
-    }
-    let mut x = Vec::with_capacity(if len.is_some() { samples } else { 0 });
-    let mut buf = vec![0u8; 1 << 16];
-    while x.len() < samples {
-        let want = ((samples - x.len()) * 8).min(buf.len());
-        r.read_exact(&mut buf[..want])
-            .map_err(|e| format!("npy data after {} samples: {e}", x.len()))?;
-        x.extend(
-            buf[..want]
-                .chunks_exact(8)
-                .map(|b| f64::from_le_bytes(b.try_into().expect("chunks of 8 bytes"))),
-        );
-    }
-    Ok(x)
-}
-
-/// Reads and checks the `.npy` header; returns its length in bytes (magic to end of padding).
-fn read_record_header<R: std::io::Read>(r: &mut R, samples: usize) -> Result<u64, String> {
-    let mut pre = [0u8; 8];
-    r.read_exact(&mut pre)
-        .map_err(|e| format!("npy header: {e}"))?;
-    if &pre[..6] != b"\x93NUMPY" {
-        return Err("npy header: not a .npy file (no \\x93NUMPY magic)".into());
-    }
-    let (dict_len, pre_len) = match pre[6] {
-        1 => {
-            let mut b = [0u8; 2];
-            r.read_exact(&mut b)
-                .map_err(|e| format!("npy header: {e}"))?;
-            (u64::from(u16::from_le_bytes(b)), 10)
-        }
-        2 | 3 => {
-            let mut b = [0u8; 4];
-            r.read_exact(&mut b)
-                .map_err(|e| format!("npy header: {e}"))?;
-            (u64::from(u32::from_le_bytes(b)), 12)
-        }
-        v => return Err(format!("npy header: unknown format version {v}")),
-    };
-    if dict_len > 1 << 16 {
-        return Err(format!("npy header: {dict_len} bytes, more than 65536"));
-    }
-    let mut dict = vec![0u8; dict_len as usize];
-    r.read_exact(&mut dict)
-        .map_err(|e| format!("npy header: {e}"))?;
-    let dict: String = String::from_utf8_lossy(&dict)
-        .chars()
-        .filter(|c| !c.is_whitespace())
-        .collect();
-    let dict = dict.replace(",}", "}");
-    let pairs = [
-        "'descr':'<f8'".to_owned(),
-        "'fortran_order':False".to_owned(),
-        format!("'shape':({samples},)"),
-    ];
-    let ok = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ]
-    .iter()
-    .any(|p| dict == format!("{{{},{},{}}}", pairs[p[0]], pairs[p[1]], pairs[p[2]]));
-    if !ok {
-        return Err(format!(
-            "npy header `{}`: expected a C-order 1-D little-endian float64 array of {samples} \
-             values ({{'descr': '<f8', 'fortran_order': False, 'shape': ({samples},)}})",
-            excerpt(&dict)
-        ));
-    }
-    Ok(pre_len + dict_len)
+    bearing_io::npy::read_one_channel(r, len, samples as u64).map_err(|e| format!("npy: {e}"))
 }
 
 #[cfg(test)]
@@ -425,15 +340,15 @@ mod tests {
         // The shape of issue 14 whose product overflows, a 2-D shape, a wrong count.
         let overflow = npy_of(&x, "(4294967296, 4294967296)");
         let e = read_record_npy(&overflow[..], None, 3).unwrap_err();
-        assert!(e.contains("expected a C-order 1-D"), "{e}");
-        assert!(read_record_npy(&npy_of(&x, "(3, 1)")[..], None, 3).is_err());
+        assert!(e.contains("overflows"), "{e}");
+        assert!(read_record_npy(&npy_of(&x, "(3, 2)")[..], None, 3).is_err());
         let e = read_record_npy(&good[..], len, 4).unwrap_err();
-        assert!(e.contains("of 4 values"), "{e}");
+        assert!(e.contains("expected one channel of 4 values"), "{e}");
         // Truncated data, with and without the length; a longer file; no magic.
         let short = &good[..good.len() - 1];
         let e = read_record_npy(short, Some(short.len() as u64), 3).unwrap_err();
         assert!(
-            e.contains("23 bytes after the header, 3 samples need 24"),
+            e.contains("needs 24 bytes of data, the file holds 23"),
             "{e}"
         );
         assert!(read_record_npy(short, None, 3).is_err());
