@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use bearing_diagnosis::{
     BandChoice, Diagnosis, DiagnosisOptions, EnvelopeKind, Machine, Prewhiten, Status, Verdict,
 };
-use bearing_validation::plot::{Figure, LineChart, Series, VLine};
+use bearing_plot::{Figure, LineChart, Series, VLine};
 
 use crate::cli::{DiagnoseArgs, EnvelopeChoice, Format, PrewhitenChoice};
 use crate::io::format_f64;

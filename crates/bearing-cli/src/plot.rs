@@ -1,12 +1,12 @@
 //! `--plot`: the envelope spectrum as an SVG figure of the project's one plotting layer
-//! ([`bearing_validation::plot`]), in the style of the report's figures: log amplitude, every
+//! ([`bearing_plot`]), in the style of the report's figures: log amplitude, every
 //! characteristic line and its second harmonic dashed and labelled (lines at one frequency share
 //! a label, "BPFO = FVC"), the sideband families dotted, a legend below the plot, and an x axis
 //! that reaches past the highest marked line.
 
 use anyhow::{bail, Result};
+use bearing_plot::{spectrum, Figure, VLine};
 use bearing_signal::EnvelopeSpectrum;
-use bearing_validation::plot::{spectrum, Figure, VLine};
 
 /// Sideband orders drawn per family (the orders `bearing analyze` reads: k = 1, 2).
 const SIDEBAND_ORDERS: u32 = 2;

@@ -37,7 +37,7 @@ pub enum ValidationError {
     },
     /// Rendering a figure failed.
     #[error("rendering a figure: {0}")]
-    Plot(String),
+    Plot(#[from] bearing_plot::PlotError),
     /// A simulation failed.
     #[error(transparent)]
     Simulation(#[from] crate::simulate::SimError),

@@ -60,6 +60,10 @@ pub mod error;
 pub mod experiment;
 pub mod experiments;
 pub mod golden;
+/// The plotting layer moved to the `bearing-plot` crate; this path is kept for one release (use
+/// `bearing_plot` directly).
+pub use bearing_plot as plot;
+
 /// File output moved to the `bearing-io` crate; this path is kept for one release (use
 /// `bearing_io` directly).
 pub mod io {
@@ -71,7 +75,6 @@ pub mod io {
         pub use bearing_io::write::*;
     }
 }
-pub mod plot;
 pub mod recordings;
 pub mod report;
 pub mod runner;

@@ -6,7 +6,7 @@ use super::style::{
     X_AREA, Y_AREA,
 };
 use super::{draw_err, HeatMap};
-use crate::error::ValidationError;
+use crate::PlotError;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -82,7 +82,7 @@ impl Scale {
 }
 
 /// Renders a heat map under `caption` as an SVG document.
-pub(crate) fn render(caption: &str, h: &HeatMap) -> Result<String, ValidationError> {
+pub(crate) fn render(caption: &str, h: &HeatMap) -> Result<String, PlotError> {
     let (cap, cap_h) = caption_block(caption);
     let mut buf = String::new();
     {
@@ -104,7 +104,7 @@ fn draw_cells(
     main: &Area<'_>,
     h: &HeatMap,
     scale: &Scale,
-) -> Result<(), ValidationError> {
+) -> Result<(), PlotError> {
     let xe = cell_edges(&h.x);
     let ye = cell_edges(&h.y);
     let mut chart = ChartBuilder::on(main)
@@ -157,7 +157,7 @@ fn draw_y_ticks(
     chart: &Chart<'_, '_>,
     h: &HeatMap,
     x_left: f64,
-) -> Result<(), ValidationError> {
+) -> Result<(), PlotError> {
     let font = (FONT, TICK_SIZE)
         .into_font()
         .color(&BLACK)
@@ -172,7 +172,7 @@ fn draw_y_ticks(
     Ok(())
 }
 
-fn draw_colour_bar(bar: &Area<'_>, h: &HeatMap, s: &Scale) -> Result<(), ValidationError> {
+fn draw_colour_bar(bar: &Area<'_>, h: &HeatMap, s: &Scale) -> Result<(), PlotError> {
     let mut cb = ChartBuilder::on(bar)
         .margin_top(MARGIN)
         .margin_bottom(MARGIN + X_AREA)

@@ -27,7 +27,7 @@
 //! # Example
 //!
 //! ```
-//! use bearing_validation::plot::{Figure, LineChart, Series, VLine};
+//! use bearing_plot::{Figure, LineChart, Series, VLine};
 //!
 //! let f: Vec<f64> = (0..200).map(|k| k as f64).collect();
 //! let a: Vec<f64> = f.iter().map(|x| 1.0 + (x / 10.0).sin().abs()).collect();
@@ -36,8 +36,19 @@
 //!     .with_vlines(vec![VLine::new(50.0, "BPFO"), VLine::new(50.0, "FVC")]);
 //! let svg = Figure::line("demo", "A demo spectrum", chart).to_svg()?;
 //! assert!(svg.contains("BPFO = FVC"));
-//! # Ok::<(), bearing_validation::error::ValidationError>(())
+//! # Ok::<(), bearing_plot::PlotError>(())
 //! ```
+
+/// Rendering a figure failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PlotError {
+    /// The drawing backend (plotters' SVG backend) refused a drawing operation.
+    #[error("cannot draw the figure: {backend_message}")]
+    Render {
+        /// What the backend said (its error type carries only a debug description).
+        backend_message: String,
+    },
+}
 
 mod heat;
 mod layout;
@@ -45,8 +56,7 @@ mod line;
 pub mod spectrum;
 mod style;
 
-use crate::error::ValidationError;
-use crate::io::csv_field;
+use bearing_io::csv_field;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -292,8 +302,10 @@ pub struct Figure {
     pub kind: FigureKind,
 }
 
-pub(crate) fn draw_err<E: std::fmt::Debug>(e: E) -> ValidationError {
-    ValidationError::Plot(format!("{e:?}"))
+pub(crate) fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Render {
+        backend_message: format!("{e:?}"),
+    }
 }
 
 impl Figure {
@@ -327,7 +339,7 @@ impl Figure {
     }
 
     /// Renders the figure as a standalone SVG document.
-    pub fn to_svg(&self) -> Result<String, ValidationError> {
+    pub fn to_svg(&self) -> Result<String, PlotError> {
         match &self.kind {
             FigureKind::Line(c) => line::render(&self.caption, std::slice::from_ref(c)),
             FigureKind::Panels(cs) => line::render(&self.caption, cs),

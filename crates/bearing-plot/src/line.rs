@@ -12,7 +12,7 @@ use super::style::{
     WIDTH, X_AREA, Y_AREA,
 };
 use super::{draw_err, LineChart, MarkStyle, Series, SeriesStyle};
-use crate::error::ValidationError;
+use crate::PlotError;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -285,7 +285,7 @@ impl<'c> Plan<'c> {
     }
 
     /// Draws the chart with its top edge at canvas row `y0`.
-    fn draw(&self, root: &Root<'_>, y0: u32) -> Result<(), ValidationError> {
+    fn draw(&self, root: &Root<'_>, y0: u32) -> Result<(), PlotError> {
         let body = root
             .clone()
             .shrink((0, y0 + self.header_h()), (WIDTH, self.body_h));
@@ -313,7 +313,7 @@ impl<'c> Plan<'c> {
         draw_legend(root, &self.legend, legend_top)
     }
 
-    fn draw_mesh(&self, chart: &mut Chart<'_, '_>) -> Result<(), ValidationError> {
+    fn draw_mesh(&self, chart: &mut Chart<'_, '_>) -> Result<(), PlotError> {
         let a = self.axes;
         let xfmt = |v: &f64| axis_tick(*v, a.log_x, a.xr.1 - a.xr.0);
         let yfmt = |v: &f64| axis_tick(*v, a.log_y, a.yr.1 - a.yr.0);
@@ -335,7 +335,7 @@ impl<'c> Plan<'c> {
     }
 
     /// The marker lines across the plot (drawn first, so the data lies over them).
-    fn draw_marks(&self, chart: &mut Chart<'_, '_>) -> Result<(), ValidationError> {
+    fn draw_marks(&self, chart: &mut Chart<'_, '_>) -> Result<(), PlotError> {
         let a = self.axes;
         for v in self
             .chart
@@ -362,7 +362,7 @@ impl<'c> Plan<'c> {
 
     /// Labels in their rows above the plot, each with a vertical leader from the plot's top
     /// edge (where its marker line ends) to the label.
-    fn draw_labels(&self, root: &Root<'_>, chart: &Chart<'_, '_>) -> Result<(), ValidationError> {
+    fn draw_labels(&self, root: &Root<'_>, chart: &Chart<'_, '_>) -> Result<(), PlotError> {
         let a = self.axes;
         let leader = ShapeStyle::from(&RGBColor(150, 150, 150)).stroke_width(1);
         let font = (FONT, LABEL_SIZE).into_font().color(&LABEL_GREY);
@@ -425,7 +425,7 @@ fn draw_series(
     a: &Axes,
     col: RGBColor,
     s: &Series,
-) -> Result<(), ValidationError> {
+) -> Result<(), PlotError> {
     let runs = runs(s, a);
     match s.style {
         SeriesStyle::Line | SeriesStyle::LineMarkers => {
@@ -465,7 +465,7 @@ fn draw_series(
 }
 
 /// The legend below the plot, aligned with the plot's left edge, starting at canvas row `top`.
-fn draw_legend(root: &Root<'_>, items: &[LegendItem], top: f64) -> Result<(), ValidationError> {
+fn draw_legend(root: &Root<'_>, items: &[LegendItem], top: f64) -> Result<(), PlotError> {
     let font = (FONT, LABEL_SIZE)
         .into_font()
         .color(&BLACK)
@@ -484,7 +484,7 @@ fn draw_legend(root: &Root<'_>, items: &[LegendItem], top: f64) -> Result<(), Va
     Ok(())
 }
 
-fn draw_swatch(root: &Root<'_>, sw: Swatch, x0: i32, yc: i32) -> Result<(), ValidationError> {
+fn draw_swatch(root: &Root<'_>, sw: Swatch, x0: i32, yc: i32) -> Result<(), PlotError> {
     let w = SWATCH_W as i32;
     match sw {
         Swatch::Series(style, col) => {
@@ -577,7 +577,7 @@ fn caption_lines(caption: &str) -> (Vec<String>, u32) {
 }
 
 /// Draws the caption centred at the top of `root`.
-pub(crate) fn draw_caption(root: &Root<'_>, lines: &[String]) -> Result<(), ValidationError> {
+pub(crate) fn draw_caption(root: &Root<'_>, lines: &[String]) -> Result<(), PlotError> {
     let font = (FONT, CAPTION_SIZE)
         .into_font()
         .color(&BLACK)
@@ -594,7 +594,7 @@ pub(crate) fn draw_caption(root: &Root<'_>, lines: &[String]) -> Result<(), Vali
 }
 
 /// Renders one chart (or panels sharing the x axis) under `caption` as an SVG document.
-pub(crate) fn render(caption: &str, charts: &[LineChart]) -> Result<String, ValidationError> {
+pub(crate) fn render(caption: &str, charts: &[LineChart]) -> Result<String, PlotError> {
     let shared = shared_x(charts);
     let body_h = if charts.len() > 1 {
         PANEL_BODY_H
