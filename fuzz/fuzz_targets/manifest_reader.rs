@@ -2,7 +2,7 @@
 //! checked entries or a typed error; a checked entry has a machine with fault families. Input
 //! starting with the `.npy` magic goes to the record reader instead, against a few sample counts.
 #![no_main]
-use bearing_validation::recordings::{parse_manifest, read_record_npy};
+use bearing_datasets::manifest::{parse_manifest, read_record_npy};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -21,7 +21,7 @@ fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("manifest.ron");
     if let Ok(entries) = parse_manifest(&text, path) {
         for e in &entries {
-            let machine = bearing_validation::benchmark::machine_of(e)
+            let machine = bearing_datasets::benchmark::machine_of(e)
                 .expect("a checked entry has a valid geometry");
             let _ = machine.fault_families();
         }

@@ -35,6 +35,9 @@ pub enum ValidationError {
         /// What the serialiser said.
         message: String,
     },
+    /// A set of records (manifest, record file) is not valid.
+    #[error(transparent)]
+    Dataset(#[from] bearing_datasets::DatasetError),
     /// Rendering a figure failed.
     #[error("rendering a figure: {0}")]
     Plot(#[from] bearing_plot::PlotError),

@@ -54,12 +54,15 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod benchmark;
 pub mod claims;
 pub mod error;
 pub mod experiment;
 pub mod experiments;
 pub mod golden;
+/// Manifests of record sets and the diagnosis benchmark moved to the `bearing-datasets`
+/// crate; these paths are kept for one release.
+pub use bearing_datasets::{benchmark, manifest as recordings};
+
 /// The plotting layer moved to the `bearing-plot` crate; this path is kept for one release (use
 /// `bearing_plot` directly).
 pub use bearing_plot as plot;
@@ -75,7 +78,6 @@ pub mod io {
         pub use bearing_io::write::*;
     }
 }
-pub mod recordings;
 pub mod report;
 pub mod runner;
 pub mod sim;

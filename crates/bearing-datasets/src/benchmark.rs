@@ -7,8 +7,8 @@
 //! The confusion table counts, per truth class, the records whose verdicts put each fault type
 //! present, and the records with no fault present.
 
-use crate::error::ValidationError;
-use crate::recordings::{load_samples, read_manifest, RecordEntry, RecordFault};
+use crate::manifest::{load_samples, read_manifest, RecordEntry, RecordFault};
+use crate::DatasetError;
 use bearing_diagnosis::{diagnose, Diagnosis, DiagnosisOptions, FaultKind, Machine, Status};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -59,7 +59,7 @@ pub fn truth_kind(f: RecordFault) -> Option<FaultKind> {
 }
 
 /// The machine of a manifest entry (the bearing under that channel, its speed; no mains).
-pub fn machine_of(entry: &RecordEntry) -> Result<Machine, ValidationError> {
+pub fn machine_of(entry: &RecordEntry) -> Result<Machine, DatasetError> {
     Ok(Machine {
         geometry: entry.bearing.geometry()?,
         speed_rpm: entry.shaft_speed_rpm,
@@ -73,7 +73,7 @@ pub fn machine_of(entry: &RecordEntry) -> Result<Machine, ValidationError> {
 pub fn run_benchmark(
     dirs: &[PathBuf],
     options: &DiagnosisOptions,
-) -> Result<Vec<BenchmarkRecord>, ValidationError> {
+) -> Result<Vec<BenchmarkRecord>, DatasetError> {
     let mut out = Vec::new();
     for dir in dirs {
         if !dir.join("manifest.ron").exists() {
@@ -92,14 +92,14 @@ pub fn diagnose_entry(
     dir: &Path,
     entry: RecordEntry,
     options: &DiagnosisOptions,
-) -> Result<BenchmarkRecord, ValidationError> {
+) -> Result<BenchmarkRecord, DatasetError> {
     let x = load_samples(dir, &entry)?;
     let machine = machine_of(&entry)?;
     let t0 = Instant::now();
     let diagnosis = diagnose(&x, entry.sample_rate_hz, &machine, options).map_err(|e| {
-        ValidationError::Recording {
-            id: entry.id.clone(),
-            message: e.to_string(),
+        DatasetError::Record {
+            id: bearing_io::excerpt(&entry.id),
+            problem: crate::RecordProblem::Diagnosis(e),
         }
     })?;
     Ok(BenchmarkRecord {

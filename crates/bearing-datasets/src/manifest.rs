@@ -1,10 +1,10 @@
 //! The measured recordings (CWRU, MFPT): manifest and `.npy` loading.
 //!
 //! The manifest is `manifest.ron` in the recordings directory (see
-//! [`default_recordings_dir`](crate::experiment::default_recordings_dir)); each record is a 1-D
-//! little-endian float64 `.npy` in units of g.
+//! [`default_recordings_dir`](crate::lookup::default_recordings_dir)); each record is a 1-D
+//! float64 `.npy` in the units of the manifest (g).
 
-use crate::error::ValidationError;
+use crate::{DatasetError, RecordProblem};
 use bearing_kinematics::{Geometry, RotatingRace};
 use serde::Deserialize;
 use std::path::Path;
@@ -39,7 +39,7 @@ pub struct RecordBearing {
 
 impl RecordBearing {
     /// Validated geometry.
-    pub fn geometry(&self) -> Result<Geometry, ValidationError> {
+    pub fn geometry(&self) -> Result<Geometry, DatasetError> {
         Geometry::new(
             self.n_balls,
             self.ball_diameter_m,
@@ -47,9 +47,9 @@ impl RecordBearing {
             self.contact_angle_deg.to_radians(),
             0.0,
         )
-        .map_err(|e| ValidationError::Recording {
-            id: self.name.clone(),
-            message: e.to_string(),
+        .map_err(|e| DatasetError::Record {
+            id: excerpt(&self.name),
+            problem: RecordProblem::Geometry(e),
         })
     }
 }
@@ -103,32 +103,16 @@ pub const MAX_MANIFEST_BYTES: u64 = 4 << 20;
 
 /// Reads `manifest.ron` from `dir` (at most [`MAX_MANIFEST_BYTES`]) and checks every entry
 /// ([`parse_manifest`]).
-pub fn read_manifest(dir: &Path) -> Result<Vec<RecordEntry>, ValidationError> {
-    use std::io::Read;
+pub fn read_manifest(dir: &Path) -> Result<Vec<RecordEntry>, DatasetError> {
     let path = dir.join("manifest.ron");
-    let io = |source| ValidationError::Io {
-        path: path.clone(),
-        source,
-    };
-    let mut text = String::new();
-    std::fs::File::open(&path)
-        .map_err(io)?
-        .take(MAX_MANIFEST_BYTES + 1)
-        .read_to_string(&mut text)
-        .map_err(io)?;
-    if text.len() as u64 > MAX_MANIFEST_BYTES {
-        return Err(ValidationError::Parse {
-            path,
-            message: format!("larger than {MAX_MANIFEST_BYTES} bytes: not a manifest"),
-        });
-    }
-    parse_manifest(&text, &path)
+    let text = bearing_io::read_text_bounded(&path, MAX_MANIFEST_BYTES)?;
+    parse_manifest(bearing_io::strip_bom(&text), &path)
 }
 
 /// Parses the text of a manifest (`path` names it in errors) and checks every entry
 /// ([`RecordEntry::validate`]).
-pub fn parse_manifest(text: &str, path: &Path) -> Result<Vec<RecordEntry>, ValidationError> {
-    let entries: Vec<RecordEntry> = ron::from_str(text).map_err(|e| ValidationError::Parse {
+pub fn parse_manifest(text: &str, path: &Path) -> Result<Vec<RecordEntry>, DatasetError> {
+    let entries: Vec<RecordEntry> = ron::from_str(text).map_err(|e| DatasetError::Parse {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -138,49 +122,36 @@ pub fn parse_manifest(text: &str, path: &Path) -> Result<Vec<RecordEntry>, Valid
     Ok(entries)
 }
 
-/// The first 40 characters of a manifest string, escaped (for error messages).
-fn excerpt(s: &str) -> String {
-    let mut out: String = s.chars().take(40).flat_map(char::escape_debug).collect();
-    if s.chars().count() > 40 {
-        out.push_str("...");
-    }
-    out
-}
+use bearing_io::excerpt;
 
 impl RecordEntry {
     /// Checks the entry: a relative `.npy` file name inside the directory, a positive finite
     /// sample rate and speed, at least one sample, a valid bearing geometry (at most
     /// [`MAX_BALLS`](bearing_dynamics::scenario::MAX_BALLS) balls) and positive finite published
     /// multipliers.
-    pub fn validate(&self) -> Result<(), ValidationError> {
-        let fail = |message: String| ValidationError::Recording {
+    pub fn validate(&self) -> Result<(), DatasetError> {
+        let fail = |problem: RecordProblem| DatasetError::Record {
             id: excerpt(&self.id),
-            message,
+            problem,
         };
         let file = Path::new(&self.file);
         let inside = file
             .components()
             .all(|c| matches!(c, std::path::Component::Normal(_)));
         if self.file.is_empty() || !inside || file.extension().is_none_or(|e| e != "npy") {
-            return Err(fail(format!(
-                "file `{}` must be a relative .npy path inside the manifest's directory",
-                excerpt(&self.file)
-            )));
+            return Err(fail(RecordProblem::File(excerpt(&self.file))));
         }
-        let positive = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+        let positive = |field: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(fail(format!("{name} = {v} must be positive and finite")))
+                Err(fail(RecordProblem::NotPositive { field, value }))
             }
         };
         positive("sample_rate_hz", self.sample_rate_hz)?;
         positive("shaft_speed_rpm", self.shaft_speed_rpm)?;
         if self.samples == 0 || self.samples > MAX_RECORD_SAMPLES {
-            return Err(fail(format!(
-                "samples = {} must lie in [1, {MAX_RECORD_SAMPLES}]",
-                self.samples
-            )));
+            return Err(fail(RecordProblem::Samples(self.samples)));
         }
         if let Some(m) = &self.published_multipliers {
             for (name, v) in [
@@ -194,10 +165,7 @@ impl RecordEntry {
         }
         let max_balls = bearing_dynamics::scenario::MAX_BALLS;
         if self.bearing.n_balls > max_balls {
-            return Err(fail(format!(
-                "bearing.n_balls = {} must be at most {max_balls}",
-                self.bearing.n_balls
-            )));
+            return Err(fail(RecordProblem::TooManyBalls(self.bearing.n_balls)));
         }
         self.bearing.geometry().map(drop)
     }
@@ -208,13 +176,13 @@ pub const MAX_RECORD_SAMPLES: usize = 1 << 31;
 
 /// Loads the samples of a record (units of the manifest, g): a 1-D little-endian float64 `.npy`
 /// of exactly `entry.samples` values ([`read_record_npy`]).
-pub fn load_samples(dir: &Path, entry: &RecordEntry) -> Result<Vec<f64>, ValidationError> {
+pub fn load_samples(dir: &Path, entry: &RecordEntry) -> Result<Vec<f64>, DatasetError> {
     let path = dir.join(&entry.file);
     let (file, len) = bearing_io::open_regular(&path)?;
     read_record_npy(std::io::BufReader::new(file), Some(len), entry.samples).map_err(|message| {
-        ValidationError::Recording {
+        DatasetError::Record {
             id: excerpt(&entry.id),
-            message,
+            problem: RecordProblem::Npy(message),
         }
     })
 }
@@ -244,7 +212,7 @@ mod tests {
 
     #[test]
     fn manifest_parses_and_records_load() {
-        let found = crate::experiment::default_recordings_dir(&root());
+        let found = crate::lookup::default_recordings_dir(&root());
         let Some(d) = found.path() else {
             eprintln!("full recordings absent ({found:?}): skipped");
             return;
@@ -286,7 +254,7 @@ mod tests {
         }
         // The first sample of the inner-race excerpt is the first sample of CWRU record 105.
         let ir = load_samples(&d, &m[1]).unwrap();
-        if let Some(full) = crate::experiment::default_recordings_dir(&root()).path() {
+        if let Some(full) = crate::lookup::default_recordings_dir(&root()).path() {
             let entries = read_manifest(full).unwrap();
             let src = entries.iter().find(|e| e.id == m[1].id).unwrap();
             let y = load_samples(full, src).unwrap();
@@ -359,7 +327,7 @@ mod tests {
         assert!(read_record_npy(&good[..], None, usize::MAX).is_err());
     }
 
-    fn entry(text: &str) -> Result<Vec<RecordEntry>, ValidationError> {
+    fn entry(text: &str) -> Result<Vec<RecordEntry>, DatasetError> {
         let base =
             std::fs::read_to_string(root().join("fixtures/recordings/manifest.ron")).unwrap();
         let one = &base[base.find("    (id").unwrap()..base.find("samples: 48000),").unwrap()];
