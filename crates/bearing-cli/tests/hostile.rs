@@ -9,9 +9,7 @@ use std::time::{Duration, Instant};
 use common::npy::npy_v1;
 use common::{bearing, data, is_char_device, list, make_char_device, make_fifo, run, s};
 
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
+use common::read;
 
 /// Asserts a clean failure: exit code 1 (not a panic's 101 or an abort's signal), exactly one
 /// `error:` line that contains every needle, and a short message.

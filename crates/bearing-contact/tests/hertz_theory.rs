@@ -10,9 +10,7 @@ use bearing_contact::{
 use bearing_kinematics::Geometry;
 use std::f64::consts::{FRAC_PI_2, PI};
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use bearing_testkit::rel;
 
 /// ∫_0^∞ h(s) ds by s = c tan φ and the midpoint rule on φ ∈ (0, π/2); exponentially
 /// convergent for the smooth, even integrands used here.

@@ -1,13 +1,15 @@
 //! Proof that the step loop of `simulate_with_sink` allocates nothing: a counting global
-//! allocator (`bearing-integrators/tests/support/counting_alloc.rs`) shows the same number of
+//! allocator (`bearing_testkit::counting_alloc`) shows the same number of
 //! allocations for a run of 0.01 s and one of 0.05 s (five times the steps, breakpoints,
 //! segment changes and samples); set-up (model, faults, equilibrium, integrator) is all that
 //! allocates. Both integrators, with ball forces recorded, and with a spall (its entries and
 //! exits are breakpoints too).
 mod common;
-#[path = "../../bearing-integrators/tests/support/counting_alloc.rs"]
-mod counting_alloc;
 
+use bearing_testkit::counting_alloc::{count, CountingAlloc};
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
 use bearing_dynamics::bearing_faults::{Angle, DefectLocation, Fault, LocalizedDefect};
 use bearing_dynamics::{simulate_with_sink, Integrator, Record, Sample, Scenario};
 use bearing_integrators::{DenseDerivative, Rk45Settings};
@@ -22,7 +24,7 @@ fn allocations_of_run(s: &Scenario, duration_s: f64) -> (usize, usize) {
         acc += x.a_m_s2[0] + x.ball_forces_n.iter().sum::<f64>();
         samples += 1;
     };
-    let (summary, n) = counting_alloc::count(|| simulate_with_sink(&s, &mut sink));
+    let (summary, n) = count(|| simulate_with_sink(&s, &mut sink));
     let summary = summary.expect("runs");
     assert!(acc.is_finite());
     assert_eq!(summary.stats.samples, samples);

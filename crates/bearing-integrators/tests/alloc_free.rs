@@ -4,14 +4,15 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
-#[path = "support/counting_alloc.rs"]
-mod counting_alloc;
 
 use bearing_integrators::{
     FirstOrderRecorder, LinearSolver, Newmark, NewmarkSettings, NullObserver, OutputGrid, Rk45,
     Rk45Settings, SecondOrderRecorder, SecondOrderSystem,
 };
-use counting_alloc::count;
+use bearing_testkit::counting_alloc::{count, CountingAlloc};
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
 /// 2-DOF oscillator with a Hertzian δ^{3/2} contact and stiffness-modulating breakpoints.
 struct Hertz {
     factor: f64,

@@ -20,6 +20,9 @@
 //!   existing file keeps its mode, a symbolic link is followed, a character device is written in
 //!   place and never renamed over, other special files are refused ([`output_target`]).
 //!
+//! * Finding data: [`data_dir`] is the one lookup of the measured data sets in `../shared/data`
+//!   (`BEARING_RECORDINGS_DIR`, switched off by `BEARING_NO_SHARED`).
+//!
 //! Errors are typed: [`ReadError`] (naming the input and what is wrong, with [`NpyError`] and
 //! [`CsvError`] inside) and [`OutputError`] (naming the output).
 //!
@@ -39,6 +42,7 @@
 
 pub mod atomic;
 pub mod csv_table;
+pub mod data_dir;
 pub mod input;
 pub mod npy;
 pub mod sidecar;

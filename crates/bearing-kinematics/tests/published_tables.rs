@@ -3,40 +3,7 @@
 
 use bearing_kinematics::{Geometry, GeometrySpec, RaceSpeeds, RotatingRace};
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
-
-/// The CWRU excerpts committed in `fixtures/recordings/` (their manifest carries the published
-/// multipliers of the SKF 6205).
-fn excerpts_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/recordings")
-}
-
-/// The one lookup of `../shared` in these tests: the full recordings' directory, or `None` (with
-/// a note) when it is absent or `BEARING_NO_SHARED` is set (to anything but "" or "0").
-fn shared_dir() -> Option<PathBuf> {
-    if std::env::var_os("BEARING_NO_SHARED").is_some_and(|v| !v.is_empty() && v != "0") {
-        eprintln!("BEARING_NO_SHARED is set: shared manifest skipped");
-        return None;
-    }
-    let dir = std::env::var_os("BEARING_RECORDINGS_DIR")
-        .filter(|p| !p.is_empty())
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/data/bearing-recordings"
-            ))
-        });
-    if dir.join("manifest.ron").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "no manifest.ron in {}: shared manifest skipped",
-            dir.display()
-        );
-        None
-    }
-}
+use std::path::Path;
 
 /// The part of a manifest.ron entry this test needs (other fields are ignored).
 #[derive(Debug, Deserialize)]
@@ -128,8 +95,8 @@ fn paper_kinematic_rates_at_3600_rpm() {
 #[test]
 fn cwru_6205_published_multipliers_from_manifest() {
     // The excerpts' manifest always, the full one where ../shared is.
-    check_cwru_multipliers(&excerpts_dir());
-    if let Some(dir) = shared_dir() {
+    check_cwru_multipliers(&bearing_testkit::excerpts_dir());
+    if let Some(dir) = bearing_testkit::shared_recordings("the shared manifest") {
         check_cwru_multipliers(&dir);
     }
 }
@@ -187,7 +154,8 @@ fn check_cwru_multipliers(dir: &Path) {
 fn mfpt_nice_bearing_frequencies_at_25_hz() {
     // MFPT data set documentation: shaft 25 Hz, BPFO 81.125 Hz, BPFI 118.875 Hz. The preset is
     // compared with the shared manifest's geometry where ../shared is (MFPT is not excerpted).
-    let manifest = shared_dir().map(|d| read_manifest(&d));
+    let manifest =
+        bearing_testkit::shared_recordings("the shared manifest").map(|d| read_manifest(&d));
     let mut checked = 0;
     for entry in manifest
         .iter()

@@ -30,9 +30,7 @@ fn am_signal(n: usize, fs: f64, fc: f64, depth: f64, fm: f64) -> Vec<f64> {
         .collect()
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use bearing_testkit::rel;
 
 #[test]
 fn am_envelope_spectrum_bin_centred_even_and_odd() {

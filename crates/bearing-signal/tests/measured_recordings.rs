@@ -18,7 +18,7 @@
 
 use bearing_signal::{fast_kurtogram, EnvelopeOptions, KurtogramOptions, SpectrumAnalyzer, Window};
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 #[derive(Debug, Deserialize)]
 #[allow(dead_code)]
@@ -107,38 +107,6 @@ impl Lines {
     }
 }
 
-/// The CWRU excerpts committed with the repository.
-fn excerpts_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/recordings")
-}
-
-/// The one lookup of `../shared` in these tests: the full recordings, or `None` (with a note)
-/// when they are absent or `BEARING_NO_SHARED` is set (to anything but "" or "0").
-fn shared_dir() -> Option<PathBuf> {
-    if std::env::var_os("BEARING_NO_SHARED").is_some_and(|v| !v.is_empty() && v != "0") {
-        eprintln!("BEARING_NO_SHARED is set: full recordings skipped");
-        return None;
-    }
-    let dir = std::env::var_os("BEARING_RECORDINGS_DIR")
-        .filter(|p| !p.is_empty())
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/data/bearing-recordings"
-            ))
-        });
-    if dir.join("manifest.ron").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "no recordings at {} (set BEARING_RECORDINGS_DIR): full recordings skipped",
-            dir.display()
-        );
-        None
-    }
-}
-
 fn load(dir: &Path, r: &Record) -> Vec<f64> {
     let path = dir.join(&r.file);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| {
@@ -170,14 +138,14 @@ fn line_check(es: &bearing_signal::AmplitudeSpectrum, f: f64) -> (f64, f64) {
 
 #[test]
 fn envelope_in_kurtogram_band_shows_the_fault_lines() {
-    if let Some(dir) = shared_dir() {
+    if let Some(dir) = bearing_testkit::shared_recordings("the full recordings") {
         check_records(&dir, 6);
     }
 }
 
 #[test]
 fn excerpts_show_the_fault_lines() {
-    check_records(&excerpts_dir(), 4);
+    check_records(&bearing_testkit::excerpts_dir(), 4);
 }
 
 /// Applies the rule of the module documentation to every record of `dir/manifest.ron`.

@@ -8,9 +8,7 @@ use bearing_signal::{
 };
 use std::f64::consts::PI;
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use bearing_testkit::rel;
 
 /// `c + Σ a cos(2π f t + φ)` sampled at `fs` for `n` samples.
 fn lines_signal(n: usize, fs: f64, mean: f64, lines: &[(f64, f64, f64)]) -> Vec<f64> {

@@ -14,38 +14,8 @@ pub fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// The CWRU excerpts committed in `fixtures/recordings/` (see its PROVENANCE.md).
-pub fn excerpts() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/recordings")
-}
-
-/// The one lookup of `../shared` in these tests: the full measured recordings
-/// (`BEARING_RECORDINGS_DIR`, else `../shared/data/bearing-recordings`), or `None` with a note on
-/// stderr when they are absent or `BEARING_NO_SHARED` is set (to anything but "" or "0").
-pub fn shared_recordings(what: &str) -> Option<PathBuf> {
-    if std::env::var_os("BEARING_NO_SHARED").is_some_and(|v| !v.is_empty() && v != "0") {
-        eprintln!("BEARING_NO_SHARED is set: {what} skipped");
-        return None;
-    }
-    let dir = std::env::var_os("BEARING_RECORDINGS_DIR")
-        .filter(|p| !p.is_empty())
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/data/bearing-recordings"
-            ))
-        });
-    if dir.join("manifest.ron").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "no measured recordings at {} (set BEARING_RECORDINGS_DIR): {what} skipped",
-            dir.display()
-        );
-        None
-    }
-}
+#[allow(unused_imports)]
+pub use bearing_testkit::{excerpts_dir as excerpts, read, shared_recordings};
 
 /// A `bearing` command with logging quiet unless asked for.
 pub fn bearing() -> Command {

@@ -1,12 +1,20 @@
-//! A counting global allocator for allocation-free proofs, shared by the test crates that
-//! include this file (`#[path]`): bearing-integrators' and bearing-dynamics' `alloc_free` tests.
-//! The counter is per thread, so parallel tests do not interfere.
+//! A counting global allocator for allocation-free proofs (bearing-integrators' and
+//! bearing-dynamics' `alloc_free` tests). A test binary opts in with
+//!
+//! ```ignore
+//! #[global_allocator]
+//! static GLOBAL: bearing_testkit::counting_alloc::CountingAlloc =
+//!     bearing_testkit::counting_alloc::CountingAlloc;
+//! ```
+//!
+//! and measures with [`count`]. The counter is per thread, so parallel tests do not interfere.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-struct Counting;
+/// The system allocator, counting allocations and reallocations per thread.
+pub struct CountingAlloc;
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
@@ -14,7 +22,7 @@ thread_local! {
 
 // SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
 // `Cell` that never allocates.
-unsafe impl GlobalAlloc for Counting {
+unsafe impl GlobalAlloc for CountingAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         // SAFETY: same contract as the caller's.
@@ -30,9 +38,6 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 /// Runs `f` and returns its result with the number of allocations (and reallocations) it made
 /// on this thread.
