@@ -251,9 +251,26 @@ fn a_file_that_is_not_ron_is_not_echoed() {
 }
 
 #[test]
-fn a_device_or_huge_file_is_read_only_up_to_the_limit() {
-    let e = Scenario::from_ron_file("/dev/zero")
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("/dev/zero") && e.contains("larger than"), "{e}");
+fn a_fifo_or_huge_file_is_refused_without_reading_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // A file over the limit (sparse: nothing is written) is refused by its size.
+    let big = dir.path().join("big.ron");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(bearing_dynamics::scenario::MAX_SCENARIO_FILE_BYTES + 1)
+        .unwrap();
+    let e = Scenario::from_ron_file(&big).unwrap_err().to_string();
+    assert!(e.contains("big.ron") && e.contains("larger than"), "{e}");
+    // A FIFO without a writer is refused before it is opened (opening it would block).
+    let fifo = dir.path().join("s.ron");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let e = Scenario::from_ron_file(&fifo).unwrap_err().to_string();
+        assert!(e.contains("FIFO") && e.contains("not a regular file"), "{e}");
+    } else {
+        eprintln!("mkfifo failed: the FIFO case is skipped");
+    }
 }
