@@ -105,6 +105,13 @@ pub fn sanitize_message(message: &str) -> String {
     out
 }
 
+/// `text` without a leading UTF-8 byte-order mark (U+FEFF), which ron does not accept: every RON
+/// reading entry point (scenarios, sweep definitions) calls it first, so that a file saved "with
+/// BOM" reads like the same file without it.
+pub fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
 /// Refuses a text that cannot be a RON value: after whitespace and comments it must open with
 /// `(`, `#![enable(...)]` or a struct name followed by `(`. The error quotes nothing of the
 /// input (a file given by mistake, say `/etc/shadow`, is not echoed).
@@ -146,6 +153,11 @@ pub fn check_looks_like_ron(text: &str) -> Result<(), ScenarioError> {
             .into(),
     })
 }
+
+/// How a field check run while deserialising (the scenario's geometry) words its error, so that
+/// [`ScenarioError::from_ron`] turns it into [`ScenarioError::Invalid`] naming the field:
+/// ``invalid `FIELD`: MESSAGE``.
+pub(crate) const FIELD_ERROR_PREFIX: &str = "invalid `";
 
 fn file_prefix(file: &Option<String>) -> String {
     file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default()
@@ -191,6 +203,13 @@ impl ScenarioError {
                 line,
                 column,
             },
+            ron::Error::Message(m) if m.starts_with(FIELD_ERROR_PREFIX) => {
+                let rest = &m[FIELD_ERROR_PREFIX.len()..];
+                match rest.split_once("`: ") {
+                    Some((field, message)) => ScenarioError::invalid(field, message),
+                    None => ScenarioError::invalid("scenario", sanitize_message(&m)),
+                }
+            }
             code => ScenarioError::Syntax {
                 file: None,
                 line,

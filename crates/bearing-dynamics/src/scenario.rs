@@ -6,10 +6,10 @@ use bearing_faults::{
     first_cage_fault_balls, opposite_fault_balls_theta0, Angle, Fault, FaultModel, KinematicRates,
 };
 use bearing_integrators::{NewmarkSettings, Rk45Settings};
-use bearing_kinematics::{CharacteristicFrequencies, Geometry, RaceSpeeds};
+use bearing_kinematics::{CharacteristicFrequencies, Geometry, GeometrySpec, Num, RaceSpeeds};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ScenarioError;
+use crate::error::{ScenarioError, FIELD_ERROR_PREFIX};
 use crate::model::{BearingModel, ModelParams, SignConvention};
 use crate::simulate::IntegratorKind;
 
@@ -119,7 +119,10 @@ pub struct Scenario {
     pub name: String,
     /// Bearing geometry, RON fields `n_balls`, `ball_diameter_m`, `pitch_diameter_m`,
     /// `contact_angle_deg`, `radial_clearance_m` (default: MB-ER-16K, N = 9, D_b = 7.94 mm,
-    /// D = 39.32 mm, α = 0, ε = 0).
+    /// D = 39.32 mm, α = 0, ε = 0). Within a scenario `contact_angle_deg` may be left out (0,
+    /// the deep-groove bearing of the model); a geometry *file* must give it
+    /// ([`bearing_kinematics::GeometryFile`]). An invalid value names `geometry.FIELD`.
+    #[serde(deserialize_with = "geometry_of_scenario")]
     pub geometry: Geometry,
     /// Race speeds (default outer 3600 rpm, inner fixed).
     pub speed: Speed,
@@ -179,6 +182,42 @@ impl Default for Scenario {
 /// (large slewing rings); the limit keeps the per-ball arrays and the per-step work bounded.
 pub const MAX_BALLS: usize = 1000;
 
+/// The scenario form of a geometry: [`GeometrySpec`]'s fields with the contact angle optional
+/// (0 when left out).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename = "GeometrySpec")]
+struct ScenarioGeometry {
+    n_balls: usize,
+    ball_diameter_m: f64,
+    pitch_diameter_m: f64,
+    #[serde(default)]
+    contact_angle_deg: f64,
+    #[serde(default)]
+    radial_clearance_m: f64,
+}
+
+/// Reads the `geometry` of a scenario: the ball count is held to [`MAX_BALLS`] first (a count of
+/// 10^9 is refused for what it is, not for the overlap it implies), then the geometry is
+/// validated; the error names `geometry.FIELD`.
+fn geometry_of_scenario<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Geometry, D::Error> {
+    use serde::de::Error as _;
+    let g = ScenarioGeometry::deserialize(d)?;
+    if g.n_balls > MAX_BALLS {
+        return Err(D::Error::custom(format!(
+            "{FIELD_ERROR_PREFIX}geometry.n_balls`: must be at most {MAX_BALLS}, got {}",
+            g.n_balls
+        )));
+    }
+    Geometry::try_from(GeometrySpec {
+        n_balls: g.n_balls,
+        ball_diameter_m: g.ball_diameter_m,
+        pitch_diameter_m: g.pitch_diameter_m,
+        contact_angle_deg: g.contact_angle_deg,
+        radial_clearance_m: g.radial_clearance_m,
+    })
+    .map_err(|e| D::Error::custom(format!("{FIELD_ERROR_PREFIX}geometry.{}`: {e}", e.field())))
+}
+
 /// Largest |θ_0| accepted, rad (1000 turns): beyond it θ_j = 2π (j−1)/N + θ_0 loses the ball
 /// spacing to round-off (the ulp of 10^18 rad is 256 rad).
 pub const MAX_THETA0_RAD: f64 = 1000.0 * std::f64::consts::TAU;
@@ -186,6 +225,11 @@ pub const MAX_THETA0_RAD: f64 = 1000.0 * std::f64::consts::TAU;
 /// Largest number of integration steps any scenario may plan (a hard limit that keeps the step
 /// counters exact; the command line applies much lower, adjustable limits).
 pub const MAX_PLANNED_STEPS: u64 = 1_000_000_000_000_000_000;
+
+/// Largest number of output-grid samples from t = 0 to the end of the record (transient plus
+/// record): 10^10 samples are 80 GB of one channel, and beyond 2^53 the grid index loses
+/// exactness.
+pub const MAX_GRID_SAMPLES: f64 = 1e10;
 
 /// Largest scenario file read, bytes (a scenario is a few kB; `/dev/zero` is not one).
 pub const MAX_SCENARIO_FILE_BYTES: u64 = 16 << 20;
@@ -243,7 +287,7 @@ fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
     } else {
         Err(ScenarioError::invalid(
             field,
-            format!("must be finite, got {v}"),
+            format!("must be finite, got {}", Num(v)),
         ))
     }
 }
@@ -255,7 +299,7 @@ fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
     } else {
         Err(ScenarioError::invalid(
             field,
-            format!("must be > 0, got {v}"),
+            format!("must be > 0, got {}", Num(v)),
         ))
     }
 }
@@ -267,7 +311,7 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     } else {
         Err(ScenarioError::invalid(
             field,
-            format!("must be >= 0, got {v}"),
+            format!("must be >= 0, got {}", Num(v)),
         ))
     }
 }
@@ -277,7 +321,10 @@ impl Scenario {
     ///
     /// Errors: [`ScenarioError::Syntax`] with line and column, [`ScenarioError::UnknownField`]
     /// naming the field, [`ScenarioError::Invalid`] naming the field of a bad value.
+    ///
+    /// A leading UTF-8 byte-order mark (written by some Windows editors) is skipped.
     pub fn from_ron_str(text: &str) -> Result<Self, ScenarioError> {
+        let text = crate::error::strip_bom(text);
         crate::error::check_looks_like_ron(text)?;
         let s: Scenario = ron_options()
             .from_str(text)
@@ -403,6 +450,10 @@ impl Scenario {
         }
         let rates = self.kinematic_rates()?;
         let theta0 = self.theta0_rad()?;
+        for (i, f) in self.faults.iter().enumerate() {
+            f.validate_for(&self.geometry)
+                .map_err(|e| ScenarioError::from_fault(e.prefixed(&format!("faults[{i}]"))))?;
+        }
         let faults = FaultModel::resolve(&self.faults, self.geometry.n_balls(), &rates, theta0)
             .map_err(ScenarioError::from_fault)?;
         if let InitialState::Displaced { x_m, y_m } = self.initial_state {
@@ -440,10 +491,21 @@ impl Scenario {
                 ),
             ));
         }
-        if first + samples > 1e10 {
+        if first + samples > MAX_GRID_SAMPLES {
+            // Blame the field that holds most of the samples: a long transient is not a long
+            // record.
+            let (field, value, n) = if first > samples {
+                ("transient_s", self.transient_s, first)
+            } else {
+                ("duration_s", self.duration_s, samples)
+            };
             return Err(ScenarioError::invalid(
-                "duration_s",
-                "too many output samples (more than 1e10)",
+                field,
+                format!(
+                    "{field} = {value:e} s is {n:.3e} samples at output_rate_hz = {rate:e}; the \
+                     transient and the record together may span at most {MAX_GRID_SAMPLES:e} \
+                     samples of the output grid"
+                ),
             ));
         }
         let (stride, steps) = match &self.integrator {

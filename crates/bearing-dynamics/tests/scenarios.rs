@@ -257,3 +257,47 @@ fn a_device_or_huge_file_is_read_only_up_to_the_limit() {
         .to_string();
     assert!(e.contains("/dev/zero") && e.contains("larger than"), "{e}");
 }
+
+/// Issue "hostile inputs, second round": a long transient is blamed on `transient_s`, not on
+/// `duration_s`; a huge value is echoed short; a UTF-8 byte-order mark is skipped; the
+/// scenario's geometry errors name `geometry.FIELD`, overlapping balls among them.
+#[test]
+fn second_round_messages_name_the_right_field() {
+    let e = err("(transient_s: 1e6, duration_s: 0.01)");
+    assert!(
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "transient_s"),
+        "{e:?}"
+    );
+    let msg = e.to_string();
+    assert!(
+        msg.contains("transient_s = 1e6 s") && msg.len() < 300,
+        "{msg}"
+    );
+    let e = err("(duration_s: 1e6)");
+    assert!(
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "duration_s"),
+        "{e:?}"
+    );
+    let msg = err("(mass_kg: -1e300)").to_string();
+    assert!(msg.contains("got -1e300") && msg.len() < 100, "{msg}");
+    // A byte-order mark before the value.
+    let s = Scenario::from_ron_str("\u{feff}(mass_kg: 0.25)").unwrap();
+    assert_eq!(s.mass_kg, 0.25);
+    let dir = tempdir();
+    let p = dir.join("bom.ron");
+    std::fs::write(&p, "\u{feff}// comment\n(mass_kg: 0.25)").unwrap();
+    assert_eq!(Scenario::from_ron_file(&p).unwrap().mass_kg, 0.25);
+    // 40 balls of 7.94 mm on a 39.32 mm pitch circle overlap.
+    let e = err("(geometry: (n_balls: 40, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3))");
+    assert!(
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "geometry.n_balls"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("overlap"), "{e}");
+    // Within a scenario the contact angle may be left out (0).
+    let s = Scenario::from_ron_str(
+        "(geometry: (n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3))",
+    )
+    .unwrap();
+    assert_eq!(s.geometry, bearing_kinematics::Geometry::paper_mb_er_16k());
+}

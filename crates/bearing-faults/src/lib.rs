@@ -48,9 +48,9 @@
 
 use std::f64::consts::{PI, TAU};
 
-use bearing_kinematics::ball_angle_rad;
 /// The rates the fault models run on; owned by `bearing-kinematics`.
 pub use bearing_kinematics::KinematicRates;
+use bearing_kinematics::{ball_angle_rad, Geometry, Num};
 use serde::{Deserialize, Serialize};
 
 /// Errors from validating or resolving faults. Each names the offending field.
@@ -90,7 +90,10 @@ fn check_finite(field: &str, v: f64) -> Result<(), FaultError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(FaultError::field(field, format!("must be finite, got {v}")))
+        Err(FaultError::field(
+            field,
+            format!("must be finite, got {}", Num(v)),
+        ))
     }
 }
 
@@ -219,7 +222,7 @@ impl CageFriction {
                 "stiffness_change",
                 format!(
                     "K (1 + ξ) must stay > 0, got ξ = {} (need ξ > -1)",
-                    self.stiffness_change
+                    Num(self.stiffness_change)
                 ),
             ));
         }
@@ -227,7 +230,7 @@ impl CageFriction {
         if self.pulse_width_s <= 0.0 {
             return Err(FaultError::field(
                 "pulse_width_s",
-                format!("must be > 0 s, got {}", self.pulse_width_s),
+                format!("must be > 0 s, got {}", Num(self.pulse_width_s)),
             ));
         }
         if let PulsePeriod::Seconds(p) = self.period {
@@ -236,8 +239,9 @@ impl CageFriction {
                 return Err(FaultError::field(
                     "period",
                     format!(
-                        "must exceed pulse_width_s = {} s, got {p} s",
-                        self.pulse_width_s
+                        "must exceed pulse_width_s = {} s, got {} s",
+                        Num(self.pulse_width_s),
+                        Num(p)
                     ),
                 ));
             }
@@ -304,7 +308,7 @@ impl OutOfBalance {
         if self.amplitude_n < 0.0 {
             return Err(FaultError::field(
                 "amplitude_n",
-                format!("must be >= 0 N, got {}", self.amplitude_n),
+                format!("must be >= 0 N, got {}", Num(self.amplitude_n)),
             ));
         }
         check_finite("phase", self.phase.raw())
@@ -409,7 +413,7 @@ impl LocalizedDefect {
         if self.depth_m < 0.0 {
             return Err(FaultError::field(
                 "depth_m",
-                format!("must be >= 0 m, got {}", self.depth_m),
+                format!("must be >= 0 m, got {}", Num(self.depth_m)),
             ));
         }
         check_finite("width", self.width.raw())?;
@@ -438,6 +442,42 @@ impl LocalizedDefect {
             ));
         }
         Ok(())
+    }
+}
+
+impl LocalizedDefect {
+    /// Checks the defect against the bearing's dimensions: a spall is a shallow pit (tens to a few
+    /// hundred µm deep on a real bearing), so a depth of the ball diameter or more is refused (a
+    /// ball would sink into the "defect" entirely; a 1 m depth is a unit error). The angular
+    /// width is bounded by [`validate`](Self::validate) (less than the whole race or half the
+    /// ball), which also bounds the arc length by the circumference.
+    pub fn validate_for(&self, geometry: &Geometry) -> Result<(), FaultError> {
+        let ball_m = geometry.ball_diameter_m();
+        if self.depth_m >= ball_m {
+            return Err(FaultError::field(
+                "depth_m",
+                format!(
+                    "{} m is not smaller than the ball diameter {} m: a spall is a shallow pit \
+                     (typically 10 to 500 µm deep); check the unit (metres)",
+                    Num(self.depth_m),
+                    Num(ball_m)
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Fault {
+    /// The checks of a fault that need the bearing's dimensions (see
+    /// [`LocalizedDefect::validate_for`]); [`validate`](Self::validate) first. Field paths are
+    /// relative to the fault.
+    pub fn validate_for(&self, geometry: &Geometry) -> Result<(), FaultError> {
+        self.validate(geometry.n_balls())?;
+        match self {
+            Fault::LocalizedDefect(d) => d.validate_for(geometry),
+            _ => Ok(()),
+        }
     }
 }
 

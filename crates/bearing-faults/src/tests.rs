@@ -281,3 +281,31 @@ proptest! {
         }
     }
 }
+
+/// A 1 m spall on a 7.94 mm ball bearing is refused naming `depth_m`; a 100 µm one is fine.
+#[test]
+fn implausible_defect_depth_is_refused_for_the_geometry() {
+    let g = bearing_kinematics::Geometry::paper_mb_er_16k();
+    let defect = |depth_m: f64| {
+        Fault::LocalizedDefect(LocalizedDefect {
+            location: DefectLocation::OuterRace,
+            depth_m,
+            width: Angle::Deg(2.0),
+            initial_angle: Angle::Deg(0.0),
+        })
+    };
+    defect(1e-4).validate_for(&g).unwrap();
+    for depth in [1.0, 7.94e-3, 1e300] {
+        let e = defect(depth).validate_for(&g).unwrap_err();
+        let FaultError::InvalidField { field, message } = &e;
+        assert_eq!(field, "depth_m");
+        assert!(message.contains("ball diameter 0.00794 m"), "{message}");
+        assert!(message.len() < 200, "{message}");
+    }
+    // The geometry-free checks still run first.
+    let e = defect(-1.0).validate_for(&g).unwrap_err();
+    assert!(
+        e.to_string().contains("depth_m") && e.to_string().contains(">= 0"),
+        "{e}"
+    );
+}

@@ -54,11 +54,29 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
+/// A number as the error messages of the workspace print it: the shortest decimal that reads back
+/// (`0.5`, `-2`, `39.32`) when 10⁻⁴ ≤ |v| < 10⁹ or v = 0, scientific (`1e300`, `-1.5e-20`)
+/// otherwise, so that a hostile `1e300` is echoed as 5 characters, not as 301 digits; NaN and
+/// infinities as Rust prints them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if !v.is_finite() || v == 0.0 || (1e-4..1e9).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 /// Error for an invalid bearing geometry or ball index. Every variant names the offending field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GeometryError {
     /// A real-valued field has a value outside its admissible range.
-    #[error("{field} = {value} {reason}")]
+    #[error("{field} = {} {reason}", Num(*value))]
     Invalid {
         /// Name of the field (as in [`GeometrySpec`]).
         field: &'static str,
@@ -68,7 +86,7 @@ pub enum GeometryError {
         reason: &'static str,
     },
     /// A field must be strictly smaller than another field.
-    #[error("{field} = {value} must be smaller than {limit_field} = {limit}")]
+    #[error("{field} = {} must be smaller than {limit_field} = {}", Num(*value), Num(*limit))]
     NotSmaller {
         /// Name of the field that is too large.
         field: &'static str,
@@ -85,6 +103,27 @@ pub enum GeometryError {
         /// The rejected number of balls.
         n_balls: usize,
     },
+    /// The balls do not fit on the pitch circle: adjacent balls, whose centres lie
+    /// D sin(π/N) apart, would overlap (D sin(π/N) < D_b).
+    #[error(
+        "n_balls = {n_balls} balls of ball_diameter_m = {} m do not fit on pitch_diameter_m = \
+         {} m: adjacent balls overlap (their centres are D sin(pi/N) = {spacing_m:.4e} m apart, \
+         less than the ball diameter; at most {max_balls} such balls fit)",
+        Num(*ball_diameter_m),
+        Num(*pitch_diameter_m)
+    )]
+    BallsOverlap {
+        /// The number of balls N.
+        n_balls: usize,
+        /// Ball diameter D_b, m.
+        ball_diameter_m: f64,
+        /// Pitch diameter D, m.
+        pitch_diameter_m: f64,
+        /// Distance between adjacent ball centres D sin(π/N), m.
+        spacing_m: f64,
+        /// The largest N whose balls fit.
+        max_balls: usize,
+    },
     /// A ball index outside 1..=N.
     #[error("ball index j = {j} is out of range 1..={n_balls} (ball indices are 1-based)")]
     BallIndex {
@@ -100,7 +139,7 @@ impl GeometryError {
     pub fn field(&self) -> &'static str {
         match self {
             GeometryError::Invalid { field, .. } | GeometryError::NotSmaller { field, .. } => field,
-            GeometryError::TooFewBalls { .. } => "n_balls",
+            GeometryError::TooFewBalls { .. } | GeometryError::BallsOverlap { .. } => "n_balls",
             GeometryError::BallIndex { .. } => "j",
         }
     }
@@ -110,7 +149,7 @@ impl GeometryError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpeedError {
     /// A speed is NaN or infinite.
-    #[error("{field} = {value} must be finite")]
+    #[error("{field} = {} must be finite", Num(*value))]
     NonFinite {
         /// Name of the field (`inner_hz`, `outer_hz` or `speed_rpm`).
         field: &'static str,
@@ -131,8 +170,9 @@ pub struct GeometrySpec {
     pub ball_diameter_m: f64,
     /// Pitch diameter D, m.
     pub pitch_diameter_m: f64,
-    /// Contact angle α in degrees, in [0, 90). Default 0.
-    #[serde(default)]
+    /// Contact angle α in degrees, in [0, 90). Required: a deep-groove bearing writes 0
+    /// explicitly (a file that gives the other fields but forgets the angle is refused rather
+    /// than read as 0).
     pub contact_angle_deg: f64,
     /// Radial clearance ε, m (≥ 0). Default 0.
     #[serde(default)]
@@ -154,8 +194,8 @@ pub struct GeometryFile {
     pub ball_diameter_m: f64,
     /// Pitch diameter D, m.
     pub pitch_diameter_m: f64,
-    /// Contact angle, degrees (default 0).
-    #[serde(default)]
+    /// Contact angle, degrees (required; 0 for a deep-groove bearing, see
+    /// [`GeometrySpec::contact_angle_deg`]).
     pub contact_angle_deg: f64,
     /// Radial clearance, m (default 0).
     #[serde(default)]
@@ -186,7 +226,8 @@ impl GeometryFile {
 /// A validated rolling-bearing geometry.
 ///
 /// Invariants (checked by [`Geometry::new`] and on deserialisation): N ≥ 3, all values finite,
-/// 0 < D_b < D, 0 ≤ α < 90°, ε ≥ 0.
+/// 0 < D_b < D, the balls fit on the pitch circle (D_b ≤ D sin(π/N): adjacent balls do not
+/// overlap), 0 ≤ α < 90°, ε ≥ 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "GeometrySpec", into = "GeometrySpec")]
 pub struct Geometry {
@@ -209,12 +250,40 @@ fn check_finite(field: &'static str, value: f64) -> Result<(), GeometryError> {
     }
 }
 
+/// Refuses N balls of diameter D_b on a pitch circle of diameter D when adjacent balls overlap:
+/// their centres are D sin(π/N) apart (the chord), so they fit when D_b ≤ D sin(π/N) (touching is
+/// allowed: a full-complement bearing). Called after 0 < D_b < D is checked.
+fn check_balls_fit(n: usize, ball_m: f64, pitch_m: f64) -> Result<(), GeometryError> {
+    let spacing = |n: usize| pitch_m * (std::f64::consts::PI / n as f64).sin();
+    let spacing_m = spacing(n);
+    if ball_m <= spacing_m {
+        return Ok(());
+    }
+    // The largest count that fits: N ≤ π / asin(D_b / D) (D_b < D, so asin is defined);
+    // corrected by one either way against round-off.
+    let mut max_balls = (std::f64::consts::PI / (ball_m / pitch_m).asin()).floor() as usize;
+    while max_balls > 1 && ball_m > spacing(max_balls) {
+        max_balls -= 1;
+    }
+    while ball_m <= spacing(max_balls + 1) {
+        max_balls += 1;
+    }
+    Err(GeometryError::BallsOverlap {
+        n_balls: n,
+        ball_diameter_m: ball_m,
+        pitch_diameter_m: pitch_m,
+        spacing_m,
+        max_balls,
+    })
+}
+
 impl Geometry {
     /// Builds a validated geometry. Angles in radians.
     ///
     /// # Errors
     /// [`GeometryError`] naming the field if N < 3, a value is not finite, D_b ≤ 0, D ≤ 0,
-    /// D_b ≥ D, α outside [0, π/2) or ε < 0.
+    /// D_b ≥ D, the balls overlap (D_b > D sin(π/N), [`GeometryError::BallsOverlap`]), α outside
+    /// [0, π/2) or ε < 0.
     pub fn new(
         n_balls: usize,
         ball_diameter_m: f64,
@@ -251,6 +320,7 @@ impl Geometry {
                 limit: pitch_diameter_m,
             });
         }
+        check_balls_fit(n_balls, ball_diameter_m, pitch_diameter_m)?;
         if !(0.0..FRAC_PI_2).contains(&contact_angle_rad) {
             return Err(GeometryError::Invalid {
                 field: "contact_angle_rad",

@@ -10,6 +10,8 @@ use std::f64::consts::{PI, TAU};
 fn geometry_strategy() -> impl Strategy<Value = Geometry> {
     (3usize..40, 1e-3f64..0.5, 0.0f64..80.0, 0.0f64..1e-4).prop_map(|(n, ratio, alpha_deg, eps)| {
         let d = 0.05;
+        // Balls that fit on the pitch circle: D_b ≤ D sin(π/N).
+        let ratio = ratio.min((PI / n as f64).sin());
         Geometry::new(n, ratio * d, d, alpha_deg.to_radians(), eps).unwrap()
     })
 }
@@ -166,7 +168,7 @@ fn bad_geometry_names_the_field() {
 
 #[test]
 fn ron_file_with_bad_value_gives_the_validation_error() {
-    let bad = "(n_balls: 9, ball_diameter_m: 0.05, pitch_diameter_m: 0.039)";
+    let bad = "(n_balls: 9, ball_diameter_m: 0.05, pitch_diameter_m: 0.039, contact_angle_deg: 0)";
     let err = ron::from_str::<Geometry>(bad).unwrap_err().to_string();
     assert!(
         err.contains("ball_diameter_m = 0.05 must be smaller than pitch_diameter_m = 0.039"),
@@ -189,9 +191,10 @@ fn ron_file_with_bad_value_gives_the_validation_error() {
 
 #[test]
 fn ron_defaults_and_degrees() {
-    let g: Geometry =
-        ron::from_str("(n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3)")
-            .unwrap();
+    let g: Geometry = ron::from_str(
+        "(n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3, contact_angle_deg: 0.0)",
+    )
+    .unwrap();
     assert_eq!(g, Geometry::paper_mb_er_16k());
     let g: Geometry = ron::from_str(
         "(n_balls: 12, ball_diameter_m: 0.01, pitch_diameter_m: 0.06, contact_angle_deg: 60.0, radial_clearance_m: 1e-5)",
@@ -293,4 +296,65 @@ proptest! {
         let written = GeometrySpec::from(g).contact_angle_deg;
         prop_assert!((written - deg).abs() <= 8.0 * f64::EPSILON * deg.max(1.0));
     }
+}
+
+/// A geometry that gives the other fields but not the contact angle is refused naming the field
+/// (it used to read as 0 silently); a deep-groove bearing writes `contact_angle_deg: 0.0`.
+#[test]
+fn a_missing_contact_angle_is_an_error_naming_it() {
+    let text = "(n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3)";
+    let err = ron::from_str::<Geometry>(text).unwrap_err().to_string();
+    assert!(err.contains("contact_angle_deg"), "{err}");
+    let file = format!("(name: \"x\", {})", &text[1..]);
+    let err = ron::from_str::<bearing_kinematics::GeometryFile>(&file)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("contact_angle_deg"), "{err}");
+}
+
+/// Balls that cannot fit on the pitch circle (adjacent balls overlap, D_b > D sin(π/N)) are
+/// refused with the numbers; a full complement that just fits is accepted.
+#[test]
+fn overlapping_balls_are_refused_with_the_numbers() {
+    for n in [40, 1000] {
+        let err = Geometry::new(n, 7.94e-3, 39.32e-3, 0.0, 0.0).unwrap_err();
+        assert_eq!(err.field(), "n_balls");
+        let msg = err.to_string();
+        assert!(msg.contains(&format!("n_balls = {n}")), "{msg}");
+        assert!(msg.contains("0.00794") && msg.contains("0.03932"), "{msg}");
+        assert!(
+            msg.contains("overlap") && msg.contains("at most 15"),
+            "{msg}"
+        );
+    }
+    // 15 balls fit (D sin(π/15) = 8.18 mm ≥ 7.94 mm), 16 do not (7.67 mm).
+    assert!(Geometry::new(15, 7.94e-3, 39.32e-3, 0.0, 0.0).is_ok());
+    assert!(Geometry::new(16, 7.94e-3, 39.32e-3, 0.0, 0.0).is_err());
+    // Touching balls (D_b = D sin(π/N) exactly) fit.
+    let d = 0.04;
+    let touching = d * (PI / 12.0).sin();
+    assert!(Geometry::new(12, touching, d, 0.0, 0.0).is_ok());
+    // Through RON too.
+    let text =
+        "(n_balls: 40, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3, contact_angle_deg: 0)";
+    let err = ron::from_str::<Geometry>(text).unwrap_err().to_string();
+    assert!(err.contains("overlap"), "{err}");
+}
+
+/// Huge values are echoed in scientific notation, not as hundreds of digits.
+#[test]
+fn huge_values_print_short() {
+    use bearing_kinematics::Num;
+    assert_eq!(Num(0.5).to_string(), "0.5");
+    assert_eq!(Num(-2.0).to_string(), "-2");
+    assert_eq!(Num(0.0).to_string(), "0");
+    assert_eq!(Num(1e300).to_string(), "1e300");
+    assert_eq!(Num(-1.5e-20).to_string(), "-1.5e-20");
+    let msg = Geometry::new(9, 1e300, 0.04, 0.0, 0.0)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        msg,
+        "ball_diameter_m = 1e300 must be smaller than pitch_diameter_m = 0.04"
+    );
 }

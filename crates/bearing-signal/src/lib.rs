@@ -61,7 +61,10 @@ pub mod window;
 pub use envelope::{
     analytic_signal, envelope_spectrum, hilbert_envelope, Band, EnvelopeOptions, EnvelopeSpectrum,
 };
-pub use error::{Result, SignalError};
+pub use error::{
+    check_has_signal, check_sample_rate_named, Result, SignalError, MAX_SAMPLE_RATE_HZ,
+    NO_SIGNAL_RELATIVE_RANGE,
+};
 pub use filter::{bandpass_zero_phase, decimate, Biquad, Decimated, SosFilter};
 pub use kurtogram::{
     fast_kurtogram, kurtogram_levels, Kurtogram, KurtogramBand, KurtogramOptions, SpectralKurtosis,

@@ -45,7 +45,7 @@
 //!   `main-lobe half width · fs / N` away. The residual reported is the weighted RMS
 //!   `√(Σ w r² / Σ w)`.
 
-use crate::error::{check_sample_rate, check_signal, Result, SignalError};
+use crate::error::{check_sample_rate, check_signal, Result, SignalError, MAX_SAMPLE_RATE_HZ};
 use crate::spectrum::{AmplitudeSpectrum, SpectrumAnalyzer, SpectrumOptions};
 use crate::window::Window;
 use serde::{Deserialize, Serialize};
@@ -104,7 +104,16 @@ impl Estimator {
         }
     }
 
-    fn check(&self) -> Result<()> {
+    /// Checks the estimator's parameters, naming the field: peak search needs a finite
+    /// `search_half_width_hz` in [0, [`MAX_SAMPLE_RATE_HZ`]/2] (no record has a wider spectrum;
+    /// −2 gave NaN for every line, 10³⁰⁰ a "peak" anywhere in the spectrum) and a finite
+    /// `resolution_factor` in (0, [`MAX_RESOLUTION_FACTOR`]] (0 would call lines 1 bin apart
+    /// resolved); the weighted fit a window with non-negative weights. Every estimating function
+    /// calls it; call it where an estimator is read from a file to refuse it there.
+    ///
+    /// # Errors
+    /// [`SignalError::InvalidParameter`] naming `estimator.FIELD`.
+    pub fn validate(&self) -> Result<()> {
         if let Estimator::WeightedLeastSquares { window } = self {
             let w_min = min_weight(*window);
             if w_min < -1e-12 {
@@ -123,24 +132,33 @@ impl Estimator {
             ..
         } = self
         {
-            if !(search_half_width_hz.is_finite() && *search_half_width_hz >= 0.0) {
+            let hw = *search_half_width_hz;
+            if !(hw.is_finite() && (0.0..=0.5 * MAX_SAMPLE_RATE_HZ).contains(&hw)) {
                 return Err(SignalError::InvalidParameter {
                     field: "estimator.search_half_width_hz",
-                    value: *search_half_width_hz,
-                    reason: "must be finite and >= 0",
+                    value: hw,
+                    reason: "must be finite, >= 0 and at most 5e11 Hz (half the largest sample \
+                             rate)",
                 });
             }
-            if !(resolution_factor.is_finite() && *resolution_factor >= 0.0) {
+            let k = *resolution_factor;
+            if !(k.is_finite() && k > 0.0 && k <= MAX_RESOLUTION_FACTOR) {
                 return Err(SignalError::InvalidParameter {
                     field: "estimator.resolution_factor",
-                    value: *resolution_factor,
-                    reason: "must be finite and >= 0",
+                    value: k,
+                    reason: "must be finite, > 0 and at most 1000 (a multiple of the window's \
+                             equivalent noise bandwidth; 3 is usual)",
                 });
             }
         }
         Ok(())
     }
 }
+
+/// Largest [`Estimator::PeakSearch`] resolution factor k accepted: k counts equivalent noise
+/// bandwidths (3 is usual); beyond 1000 every neighbour within a thousand resolution cells would
+/// count as unresolved, which no record can use.
+pub const MAX_RESOLUTION_FACTOR: f64 = 1000.0;
 
 /// The estimate of one line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -339,7 +357,7 @@ pub fn peak_search_lines(
         search_half_width_hz,
         resolution_factor,
     };
-    estimator.check()?;
+    estimator.validate()?;
     let limit = estimator.resolution_limit_hz(spectrum.n_signal, fs);
     let all = distinct(lines_hz, context_hz);
     let est = |f: f64| {
@@ -473,7 +491,7 @@ pub fn weighted_least_squares_lines(
     context_hz: &[f64],
     window: Window,
 ) -> Result<LineFit> {
-    Estimator::WeightedLeastSquares { window }.check()?;
+    Estimator::WeightedLeastSquares { window }.validate()?;
     fit_lines(x, sample_rate_hz, lines_hz, context_hz, Some(window))
 }
 
@@ -666,7 +684,7 @@ impl SpectrumAnalyzer {
         context_hz: &[f64],
         estimator: &Estimator,
     ) -> Result<LineFit> {
-        estimator.check()?;
+        estimator.validate()?;
         match *estimator {
             Estimator::LeastSquares => least_squares_lines(x, sample_rate_hz, lines_hz, context_hz),
             Estimator::WeightedLeastSquares { window } => {
