@@ -312,6 +312,8 @@ pub fn read_record(
     if !(fs.is_finite() && fs > 0.0) {
         bail!("--fs {fs} must be a positive sample rate in Hz");
     }
+    bearing_signal::check_sample_rate_named("--fs", fs)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", signal.display()))?;
     let k = pick_column(&table, column, signal)?;
     let name = table.names[k].clone();
     // Keep only the analysed column: the others are freed before the analysis allocates.
@@ -325,6 +327,9 @@ pub fn read_record(
             samples.len()
         );
     }
+    // A dead sensor (constant, zero, or round-off only) is refused before any analysis.
+    bearing_signal::check_has_signal("record", &samples)
+        .map_err(|e| anyhow::anyhow!("{} column {name}: {e}", signal.display()))?;
     Ok(Record {
         column: name,
         samples,

@@ -32,6 +32,14 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         if !(m.is_finite() && m > 0.0) {
             anyhow::bail!("--mains {m} must be a positive frequency in Hz");
         }
+        Machine {
+            geometry,
+            speed_rpm: args.speed,
+            rotating: args.rotating,
+            mains_hz: Some(m),
+        }
+        .check()
+        .context("--mains")?;
     }
     let record = crate::analyze::read_record(
         &args.signal,
@@ -48,7 +56,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     let options = options(args, record.fs_hz)?;
     // The record's buffer is the chain's work space (memory about 4.5x the record, README).
     let d = bearing_diagnosis::diagnose_record(record.samples, record.fs_hz, &machine, &options)
-        .context("diagnosis")?;
+        .with_context(|| format!("{}: diagnosis", args.signal.display()))?;
     let what = format!("{} [{}]", args.signal.display(), record.column);
     let text = match args.format {
         Format::Table => table_text(&d, &what, &machine),

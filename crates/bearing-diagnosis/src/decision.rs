@@ -430,7 +430,14 @@ fn finish(
         );
     } else if detected.is_empty() {
         v.status = Status::Absent;
-        let pmin = v.harmonics.iter().map(|h| h.line.p()).fold(1.0, f64::min);
+        // Over the harmonics tested: a masked harmonic's band is not evidence (its number is
+        // the known line that masks it, 1.6e-29 for a mains harmonic on a fault line).
+        let pmin = v
+            .harmonics
+            .iter()
+            .filter(|h| h.line.masked_by.is_none())
+            .map(|h| h.line.p())
+            .fold(1.0, f64::min);
         v.reason = format!(
             "no harmonic above the noise ({} tested, smallest false-alarm probability {pmin:.1e})",
             c.testable

@@ -9,7 +9,7 @@ pub type Result<T> = std::result::Result<T, DiagnosisError>;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum DiagnosisError {
     /// A parameter is out of its valid range.
-    #[error("`{field}` = {value} is invalid: {reason}")]
+    #[error("`{field}` = {} is invalid: {reason}", bearing_kinematics::Num(*value))]
     InvalidParameter {
         /// Name of the argument or option.
         field: &'static str,
@@ -22,7 +22,11 @@ pub enum DiagnosisError {
     #[error("record: {0}")]
     Record(bearing_signal::SignalError),
     /// The demodulation band given by the user does not fit the record or the fault lines.
-    #[error("`band` = {low_hz}–{high_hz} Hz is invalid: {reason}")]
+    #[error(
+        "`band` = {}–{} Hz is invalid: {reason}",
+        bearing_kinematics::Num(*low_hz),
+        bearing_kinematics::Num(*high_hz)
+    )]
     Band {
         /// Lower edge, Hz.
         low_hz: f64,

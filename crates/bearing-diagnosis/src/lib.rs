@@ -75,7 +75,7 @@ pub use band_select::{min_bandwidth_hz, select_band, select_band_with_kurtogram,
 pub use bands::{fault_bands, known_lines, BandPlan, FaultBand, KnownLine, LineSource};
 pub use decision::{HarmonicEvidence, LineEvidence, Status, Verdict};
 pub use error::{DiagnosisError, Result};
-pub use machine::{FaultFamily, FaultKind, Machine};
+pub use machine::{FaultFamily, FaultKind, Machine, MAX_MAINS_HZ, MIN_MAINS_HZ};
 pub use metrics::{band_false_alarm, band_metrics, BandMetrics};
 pub use options::{BandChoice, DiagnosisOptions, EnvelopeKind, Prewhiten};
 
@@ -216,6 +216,7 @@ fn envelope_options(band: &BandReport, kind: EnvelopeKind) -> EnvelopeOptions {
 
 fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
     error::check_positive("fs_hz", fs_hz)?;
+    bearing_signal::check_sample_rate_named("fs_hz", fs_hz).map_err(DiagnosisError::Record)?;
     if x.len() < MIN_SAMPLES {
         return Err(DiagnosisError::Record(
             bearing_signal::SignalError::TooShort {
@@ -225,7 +226,10 @@ fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
             },
         ));
     }
-    bearing_signal::statistics(x).map_err(DiagnosisError::Record)
+    let statistics = bearing_signal::statistics(x).map_err(DiagnosisError::Record)?;
+    // A dead sensor: four verdicts computed from round-off otherwise.
+    bearing_signal::check_has_signal("record", x).map_err(DiagnosisError::Record)?;
+    Ok(statistics)
 }
 
 /// Diagnoses `record` sampled at `fs_hz` from `machine` (see the crate docs for the chain).
@@ -234,7 +238,11 @@ fn check_record(x: &[f64], fs_hz: f64) -> Result<Statistics> {
 /// instead and needs one record size less.
 ///
 /// # Errors
-/// [`DiagnosisError`] naming the field: an empty, short or non-finite record, fs ≤ 0, speed ≤ 0,
+/// [`DiagnosisError`] naming the field: an empty, short or non-finite record, a record with no
+/// signal ([`bearing_signal::check_has_signal`]: constant, all zero, or spanning at most
+/// [`bearing_signal::NO_SIGNAL_RELATIVE_RANGE`] of its magnitude), fs ≤ 0 or above
+/// [`bearing_signal::MAX_SAMPLE_RATE_HZ`], speed ≤ 0, a mains frequency outside
+/// [`MIN_MAINS_HZ`]..=[`MAX_MAINS_HZ`],
 /// an option out of range, a fixed band above Nyquist or narrower than the fault lines.
 pub fn diagnose(
     record: &[f64],

@@ -19,6 +19,15 @@ pub struct Machine {
     pub mains_hz: Option<f64>,
 }
 
+/// Lowest mains fundamental accepted, Hz: 16⅔ Hz railway supplies (and 25 Hz ones) with
+/// margin. A "mains" of 0.001 Hz would put its harmonics on every bin of the envelope (they were
+/// capped silently and had no effect).
+pub const MIN_MAINS_HZ: f64 = 15.0;
+
+/// Highest mains fundamental accepted, Hz: 400 Hz aircraft and ship supplies with their ±5 %
+/// tolerance. Public grids are 50 or 60 Hz.
+pub const MAX_MAINS_HZ: f64 = 420.0;
+
 impl Machine {
     /// A machine with the inner race turning at `speed_rpm` and no mains lines.
     pub fn inner_rotating(geometry: Geometry, speed_rpm: f64) -> Self {
@@ -30,11 +39,20 @@ impl Machine {
         }
     }
 
-    /// Checks the speed and mains frequency.
+    /// Checks the speed and mains frequency (a fundamental in
+    /// [[`MIN_MAINS_HZ`], [`MAX_MAINS_HZ`]]).
     pub fn check(&self) -> Result<()> {
         check_positive("machine.speed_rpm", self.speed_rpm)?;
         if let Some(m) = self.mains_hz {
             check_positive("machine.mains_hz", m)?;
+            if !(MIN_MAINS_HZ..=MAX_MAINS_HZ).contains(&m) {
+                return Err(DiagnosisError::InvalidParameter {
+                    field: "machine.mains_hz",
+                    value: m,
+                    reason: "is not a mains fundamental: give it in 15..=420 Hz (50 or 60 Hz \
+                             grids, 16.7 or 25 Hz railways, 400 Hz aircraft and ship supplies)",
+                });
+            }
         }
         Ok(())
     }

@@ -191,3 +191,129 @@ proptest! {
         }
     }
 }
+
+/// Issue "hostile inputs, second round", item 1: a dead sensor (constant, zero, round-off only)
+/// is an error naming the record, not four verdicts computed from round-off.
+#[test]
+fn a_record_with_no_signal_is_an_error() {
+    let m = cwru();
+    for (x, what) in [
+        (vec![0.0; 12_000], "every sample is 0"),
+        (vec![3.0; 12_000], "every sample is 3"),
+        (vec![-0.37; 12_000], "every sample is -0.37"),
+    ] {
+        let e = diagnose(&x, FS, &m, &DiagnosisOptions::default()).unwrap_err();
+        assert!(matches!(e, DiagnosisError::Record(_)), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.contains("record") && msg.contains("no signal"), "{msg}");
+        assert!(msg.contains(what), "{msg}");
+    }
+}
+
+/// Gains of 1e-30 and 1e30 and a DC offset of 1e12 change no verdict (item 1 must keep this).
+#[test]
+fn extreme_gains_and_a_large_offset_change_no_verdict() {
+    let m = cwru();
+    let f = m.frequencies().unwrap();
+    let mut x = background(36_000, m.shaft_hz(), 0.7, 6);
+    add_impacts(&mut x, f.bpfo_hz, 0.4, None);
+    let a = diagnose(&x, FS, &m, &DiagnosisOptions::default()).unwrap();
+    let transforms: [(&str, Box<dyn Fn(f64) -> f64>); 3] = [
+        ("gain 1e-30", Box::new(|v| v * 1e-30)),
+        ("gain 1e30", Box::new(|v| v * 1e30)),
+        ("offset 1e12", Box::new(|v| v + 1e12)),
+    ];
+    for (what, t) in transforms {
+        let y: Vec<f64> = x.iter().map(|&v| t(v)).collect();
+        let b = diagnose(&y, FS, &m, &DiagnosisOptions::default()).unwrap();
+        for (va, vb) in a.verdicts.iter().zip(&b.verdicts) {
+            assert_eq!(va.status, vb.status, "{what}: {:?}", va.fault);
+        }
+    }
+}
+
+/// Item 5: an implausible sample rate and a mains frequency outside 15..=420 Hz are refused
+/// naming the field.
+#[test]
+fn implausible_rates_and_mains_are_refused() {
+    let m = cwru();
+    let f = m.frequencies().unwrap();
+    let mut x = background(12_000, m.shaft_hz(), 0.7, 6);
+    add_impacts(&mut x, f.bpfo_hz, 0.4, None);
+    let o = DiagnosisOptions::default();
+    let msg = diagnose(&x, 1e300, &m, &o).unwrap_err().to_string();
+    assert!(
+        msg.contains("fs_hz") && msg.contains("1e300") && msg.len() < 200,
+        "{msg}"
+    );
+    for mains in [0.001, 14.0, 1000.0] {
+        let bad = Machine {
+            mains_hz: Some(mains),
+            ..m
+        };
+        let msg = diagnose(&x, FS, &bad, &o).unwrap_err().to_string();
+        assert!(
+            msg.contains("machine.mains_hz") && msg.contains("15..=420"),
+            "{msg}"
+        );
+    }
+    for mains in [16.7, 50.0, 60.0, 400.0] {
+        let ok = Machine {
+            mains_hz: Some(mains),
+            ..m
+        };
+        ok.check().unwrap();
+    }
+}
+
+/// Item 9: a harmonic masked by a mains line is not tested, so its band's number does not
+/// become the "smallest false-alarm probability" of an absent verdict.
+#[test]
+fn a_masked_harmonic_does_not_set_the_smallest_false_alarm() {
+    let m0 = cwru();
+    let f = m0.frequencies().unwrap();
+    // Electrical modulation at 2 x BPFO: a strong envelope line on BPFO's 2nd harmonic, which
+    // the mains (given as that frequency) masks.
+    let mains = 2.0 * f.bpfo_hz;
+    let m = Machine {
+        mains_hz: Some(mains),
+        ..m0
+    };
+    let mut x = background(60_000, m.shaft_hz(), 0.5, 3);
+    add_impacts(&mut x, mains, 1.0, None);
+    let d = diagnose(&x, FS, &m, &DiagnosisOptions::default()).unwrap();
+    let o = d.verdict(FaultKind::OuterRace).unwrap();
+    let masked: Vec<_> = o
+        .harmonics
+        .iter()
+        .filter(|h| h.line.masked_by.is_some())
+        .collect();
+    assert!(!masked.is_empty(), "{o:?}");
+    if o.status == Status::Absent {
+        let tested_min = o
+            .harmonics
+            .iter()
+            .filter(|h| h.line.masked_by.is_none())
+            .filter_map(|h| h.line.metrics.map(|m| m.false_alarm_probability))
+            .fold(1.0, f64::min);
+        assert!(
+            o.reason.contains(&format!("{tested_min:.1e}")),
+            "{tested_min:.1e} not in {}",
+            o.reason
+        );
+        for h in masked {
+            if let Some(mm) = h.line.metrics {
+                if mm.false_alarm_probability < tested_min {
+                    assert!(
+                        !o.reason
+                            .contains(&format!("{:.1e}", mm.false_alarm_probability)),
+                        "{}",
+                        o.reason
+                    );
+                }
+            }
+        }
+    } else {
+        panic!("expected absent: {:?} {}", o.status, o.reason);
+    }
+}

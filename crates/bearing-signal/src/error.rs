@@ -163,7 +163,7 @@ pub fn check_sample_rate_named(field: &'static str, sample_rate_hz: f64) -> Resu
         return Err(SignalError::InvalidParameter {
             field,
             value: sample_rate_hz,
-            reason: "is implausible: at most 1e12 Hz (faster than any digitiser; check the unit)",
+            reason: "at most 1e12 Hz is plausible (no digitiser is faster; check the unit)",
         });
     }
     Ok(())
