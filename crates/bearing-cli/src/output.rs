@@ -158,12 +158,7 @@ fn write_fields(fields: &[(&'static str, Node)], out: &mut String, level: usize)
 
 /// A short, escaped excerpt of an input for an error message (at most 40 characters).
 pub fn excerpt(s: &str) -> String {
-    let limit = bearing_dynamics::error::MAX_EXCERPT_CHARS;
-    let mut out: String = s.chars().take(limit).flat_map(char::escape_debug).collect();
-    if s.chars().count() > limit {
-        out.push_str("...");
-    }
-    out
+    bearing_dynamics::error::excerpt(s)
 }
 
 /// An aligned text table; `right[i]` right-aligns column i (numbers).

@@ -65,6 +65,22 @@ pub enum ScenarioError {
 /// Longest excerpt of an input that an error message quotes, characters.
 pub const MAX_EXCERPT_CHARS: usize = 40;
 
+/// A piece of user text (a name, a path, a value) as messages quote it: control characters
+/// escaped and cut to [`MAX_EXCERPT_CHARS`] characters, `...` marking the cut. The one excerpt
+/// rule of the workspace (the sweep definitions, the recordings' manifest and the command line
+/// use it).
+pub fn excerpt(s: &str) -> String {
+    let mut out: String = s
+        .chars()
+        .take(MAX_EXCERPT_CHARS)
+        .flat_map(char::escape_debug)
+        .collect();
+    if s.chars().count() > MAX_EXCERPT_CHARS {
+        out.push_str("...");
+    }
+    out
+}
+
 /// A parser message made safe to print: control characters escaped, every excerpt between
 /// backticks or double quotes cut to [`MAX_EXCERPT_CHARS`] characters, the whole message to 240.
 pub fn sanitize_message(message: &str) -> String {

@@ -139,13 +139,7 @@ pub fn parse_manifest(text: &str, path: &Path) -> Result<Vec<RecordEntry>, Valid
 }
 
 /// The first 40 characters of a manifest string, escaped (for error messages).
-fn excerpt(s: &str) -> String {
-    let mut out: String = s.chars().take(40).flat_map(char::escape_debug).collect();
-    if s.chars().count() > 40 {
-        out.push_str("...");
-    }
-    out
-}
+use bearing_dynamics::error::excerpt;
 
 impl RecordEntry {
     /// Checks the entry: a relative `.npy` file name inside the directory, a positive finite

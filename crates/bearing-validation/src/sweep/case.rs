@@ -72,7 +72,8 @@ impl SimAnalysis {
     /// Checks the analysis settings.
     ///
     /// # Errors
-    /// [`SweepError::Definition`] for an invalid `analysis.band` or a carrier multiple of 0.
+    /// [`SweepError::Definition`] for an invalid `analysis.band`, a carrier multiple of 0 or one
+    /// listed twice, or invalid estimator parameters ([`Estimator::validate`]).
     pub fn new(analysis: &AnalysisSpec) -> Result<Self> {
         let band = analysis
             .band
@@ -89,6 +90,21 @@ impl SimAnalysis {
                 "analysis.carriers: multiples of f_b must be below 2^32",
             ));
         }
+        if let Some((i, m)) = analysis
+            .carriers
+            .iter()
+            .enumerate()
+            .find(|(i, m)| analysis.carriers[..*i].contains(m))
+        {
+            return Err(SweepError::definition(format!(
+                "analysis.carriers: {m} is listed twice (entry {i}): each carrier gives its own \
+                 columns, so a repeated one would repeat them"
+            )));
+        }
+        analysis
+            .estimator
+            .validate()
+            .map_err(|e| SweepError::definition(format!("analysis: {e}")))?;
         Ok(Self {
             analysis: analysis.clone(),
             band,

@@ -1,5 +1,6 @@
 //! The SWEEP.ron format: the base scenario, the grid axes, the per-case analysis.
 
+use bearing_dynamics::error::excerpt;
 use std::path::{Path, PathBuf};
 
 use bearing_dynamics::Scenario;
@@ -80,9 +81,10 @@ pub struct Param {
     /// Dotted path of the scenario field, e.g. `faults.0.stiffness_change` (list items by index,
     /// enum variants entered transparently).
     pub path: String,
-    /// Explicit values (numbers, booleans, or strings for names/unit variants).
+    /// Explicit values (numbers, booleans, or strings for names/unit variants); an empty list is
+    /// refused.
     #[serde(default)]
-    pub values: Vec<ron::Value>,
+    pub values: Option<Vec<ron::Value>>,
     /// Or `linspace: (start: A, stop: B, n: N)`: N evenly spaced values, both ends included.
     #[serde(default)]
     pub linspace: Option<Spacing>,
@@ -133,59 +135,84 @@ impl SweepFile {
     }
 
     fn parse(text: &str) -> std::result::Result<SweepFile, String> {
+        // A leading UTF-8 byte-order mark is skipped, as for scenarios.
+        let text = bearing_dynamics::error::strip_bom(text);
         bearing_dynamics::error::check_looks_like_ron(text).map_err(|e| e.to_string())?;
         let opts = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
-        opts.from_str(text).map_err(|e| {
+        let file: SweepFile = opts.from_str(text).map_err(|e| {
             format!(
                 "line {}, column {}: {}",
                 e.span.start.line,
                 e.span.start.col,
                 bearing_dynamics::error::sanitize_message(&e.code.to_string())
             )
-        })
+        })?;
+        file.check()?;
+        Ok(file)
+    }
+
+    /// The checks of the file's own fields: `output`, if given, is not empty.
+    fn check(&self) -> std::result::Result<(), String> {
+        if self
+            .output
+            .as_ref()
+            .is_some_and(|o| o.as_os_str().is_empty())
+        {
+            return Err(
+                "`output` is empty: give the output directory (`output: \"results\"`) or leave \
+                 the field out and pass -o DIR"
+                    .into(),
+            );
+        }
+        Ok(())
     }
 }
 
 impl Param {
     /// The axis's values, checked.
     pub fn leaves(&self) -> Result<Vec<Leaf>> {
-        let given = usize::from(!self.values.is_empty())
+        let name = excerpt(&self.name);
+        let given = usize::from(self.values.is_some())
             + usize::from(self.linspace.is_some())
             + usize::from(self.logspace.is_some());
         if given != 1 {
             return Err(SweepError::Definition(format!(
-                "grid parameter {:?}: give exactly one of `values`, `linspace`, `logspace`",
-                self.name
+                "grid parameter \"{name}\": give exactly one of `values`, `linspace`, `logspace`"
             )));
         }
-        if self.values.len() > MAX_CASES {
+        let values = self.values.as_deref().unwrap_or_default();
+        if self.values.is_some() && values.is_empty() {
             return Err(SweepError::Definition(format!(
-                "grid parameter {:?}: {} values, more than the {MAX_CASES} cases a sweep may have",
-                self.name,
-                self.values.len()
+                "grid parameter \"{name}\": `values` is an empty list (an axis needs at least one \
+                 value)"
+            )));
+        }
+        if values.len() > MAX_CASES {
+            return Err(SweepError::Definition(format!(
+                "grid parameter \"{name}\": {} values, more than the {MAX_CASES} cases a sweep may \
+                 have",
+                values.len()
             )));
         }
         if let Some(s) = self.linspace.or(self.logspace) {
             if s.n > MAX_CASES {
                 return Err(SweepError::Definition(format!(
-                    "grid parameter {:?}: n = {} values, more than the {MAX_CASES} cases a sweep \
-                     may have",
-                    self.name, s.n
+                    "grid parameter \"{name}\": n = {} values, more than the {MAX_CASES} cases a \
+                     sweep may have",
+                    s.n
                 )));
             }
             if s.n == 0 || !s.start.is_finite() || !s.stop.is_finite() {
                 return Err(SweepError::Definition(format!(
-                    "grid parameter {:?}: start and stop must be finite and n >= 1",
-                    self.name
+                    "grid parameter \"{name}\": start and stop must be finite and n >= 1"
                 )));
             }
             let log = self.logspace.is_some();
             if log && !(s.start > 0.0 && s.stop > 0.0) {
                 return Err(SweepError::Definition(format!(
-                    "grid parameter {:?}: logspace needs start, stop > 0",
-                    self.name
+                    "grid parameter \"{name}\": logspace needs start, stop > 0"
                 )));
             }
             let (a, b) = if log {
@@ -216,7 +243,7 @@ impl Param {
                 })
                 .collect());
         }
-        self.values
+        values
             .iter()
             .map(|v| match v {
                 ron::Value::Number(n) => {
@@ -225,16 +252,15 @@ impl Param {
                         Ok(Leaf::Number(x))
                     } else {
                         Err(SweepError::Definition(format!(
-                            "grid parameter {:?}: value {x} is not finite",
-                            self.name
+                            "grid parameter \"{name}\": value {x} is not finite"
                         )))
                     }
                 }
                 ron::Value::Bool(b) => Ok(Leaf::Bool(*b)),
                 ron::Value::String(s) => Ok(Leaf::Name(s.clone())),
                 other => Err(SweepError::Definition(format!(
-                    "grid parameter {:?}: value {other:?} is not a number, boolean or string",
-                    self.name
+                    "grid parameter \"{name}\": value {} is not a number, boolean or string",
+                    excerpt(&format!("{other:?}"))
                 ))),
             })
             .collect()

@@ -8,6 +8,7 @@ use super::definition::{Base, SweepFile, MAX_CASES};
 use super::error::{Result, SweepError};
 use super::node::{to_node, Leaf, Node};
 use crate::io::csv_field;
+use bearing_dynamics::error::excerpt;
 
 /// Something that turns a case into the values of its table row.
 pub trait CaseRunner: Sync {
@@ -56,6 +57,36 @@ impl Case {
 
 const RESERVED: &[&str] = &["case"];
 
+/// Refuses an axis whose `path` is the path of an earlier axis (the later one would overwrite
+/// it in every case: the first had no effect) or lies inside or around it (`speed` and
+/// `speed.outer_rpm`: one overwrites part of the other).
+fn check_distinct_path(
+    names: &[String],
+    paths: &[String],
+    p: &super::definition::Param,
+) -> Result<()> {
+    let inside =
+        |a: &str, b: &str| b.len() > a.len() && b.starts_with(a) && b[a.len()..].starts_with('.');
+    for (name, path) in names.iter().zip(paths) {
+        let what = if *path == p.path {
+            "the same `path`"
+        } else if inside(path, &p.path) || inside(&p.path, path) {
+            "overlapping paths"
+        } else {
+            continue;
+        };
+        return Err(SweepError::Definition(format!(
+            "grid parameters \"{}\" and \"{}\" set {what} (\"{}\" and \"{}\"): the later would \
+             overwrite the earlier in every case; give each scenario field one axis",
+            excerpt(name),
+            excerpt(&p.name),
+            excerpt(path),
+            excerpt(&p.path)
+        )));
+    }
+    Ok(())
+}
+
 impl Grid {
     /// Loads the base scenario (a relative `File` path is relative to `base_dir`, the sweep
     /// file's directory) and checks every axis value on it.
@@ -97,10 +128,11 @@ impl Grid {
             }
             if names.contains(&p.name) {
                 return Err(SweepError::Definition(format!(
-                    "grid parameter {:?} appears twice",
-                    p.name
+                    "grid parameter \"{}\" appears twice",
+                    excerpt(&p.name)
                 )));
             }
+            check_distinct_path(&names, &paths, p)?;
             let leaves = p.leaves()?;
             let so_far = axes
                 .iter()
@@ -237,16 +269,6 @@ impl Grid {
     }
 }
 
-/// A short, escaped excerpt of an input for an error message.
-fn excerpt(s: &str) -> String {
-    let limit = bearing_dynamics::error::MAX_EXCERPT_CHARS;
-    let mut out: String = s.chars().take(limit).flat_map(char::escape_debug).collect();
-    if s.chars().count() > limit {
-        out.push_str("...");
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -282,7 +304,7 @@ mod tests {
         let p = |lin: bool| Param {
             name: "a".into(),
             path: "mass_kg".into(),
-            values: vec![],
+            values: None,
             linspace: lin.then_some(Spacing {
                 start: 0.1,
                 stop: 0.3,
@@ -303,5 +325,92 @@ mod tests {
         assert_eq!(log[2], Leaf::Number(100.0));
         let Leaf::Number(mid) = log[1] else { panic!() };
         assert!((mid - 10.0).abs() < 1e-12);
+    }
+
+    fn definition_error(text: &str) -> String {
+        let r = SweepFile::from_ron_str(text).and_then(|f| {
+            Grid::build(&f, Path::new("."))?;
+            super::super::case::SimAnalysis::new(&f.analysis)?;
+            Ok(())
+        });
+        match r {
+            Err(e) => e.to_string(),
+            Ok(()) => panic!("accepted: {text}"),
+        }
+    }
+
+    /// Issue "hostile inputs, second round", items 2, 3, 4 and 10 for sweep definitions.
+    #[test]
+    fn hostile_definitions_are_refused_with_what_is_wrong() {
+        let axis =
+            |name: &str, path: &str| format!("(name: \"{name}\", path: \"{path}\", values: [0.5])");
+        let sweep = |grid: &[String], extra: &str| {
+            format!(
+                "(base: Inline(mass_kg: 0.5), grid: [{}]{extra})",
+                grid.join(", ")
+            )
+        };
+        // Two axes on one path: the first would have no effect.
+        let e = definition_error(&sweep(&[axis("a", "mass_kg"), axis("b", "mass_kg")], ""));
+        assert!(
+            e.contains("\"a\" and \"b\"") && e.contains("same `path`"),
+            "{e}"
+        );
+        // One path inside another.
+        let e = definition_error(&sweep(
+            &[axis("a", "speed"), axis("b", "speed.outer_rpm")],
+            "",
+        ));
+        assert!(e.contains("overlapping paths"), "{e}");
+        // Distinct paths sharing a prefix of characters are fine.
+        let ok = sweep(
+            &[axis("a", "speed.outer_rpm"), axis("b", "speed.inner_rpm")],
+            "",
+        );
+        Grid::build(&SweepFile::from_ron_str(&ok).unwrap(), Path::new(".")).unwrap();
+        // An empty list of values.
+        let e = definition_error(
+            "(base: Inline(mass_kg: 0.5), grid: [(name: \"m\", path: \"mass_kg\", values: [])])",
+        );
+        assert!(e.contains("`values` is an empty list"), "{e}");
+        assert!(!e.contains("exactly one"), "{e}");
+        // An empty output.
+        let e = definition_error("(base: Inline(mass_kg: 0.5), output: \"\")");
+        assert!(e.contains("`output` is empty"), "{e}");
+        // Duplicate carriers.
+        let e = definition_error("(base: Inline(mass_kg: 0.5), analysis: (carriers: [1, 1]))");
+        assert!(
+            e.contains("analysis.carriers") && e.contains("1 is listed twice"),
+            "{e}"
+        );
+        // Invalid peak-search parameters.
+        for (est, field) in [
+            (
+                "search_half_width_hz: -2.0, resolution_factor: 3.0",
+                "search_half_width_hz",
+            ),
+            (
+                "search_half_width_hz: 1e300, resolution_factor: 3.0",
+                "search_half_width_hz",
+            ),
+            (
+                "search_half_width_hz: 2.0, resolution_factor: 0.0",
+                "resolution_factor",
+            ),
+        ] {
+            let e = definition_error(&format!(
+                "(base: Inline(mass_kg: 0.5), analysis: (estimator: PeakSearch(window: Hann, {est})))"
+            ));
+            assert!(
+                e.contains(&format!("estimator.{field}")) && e.len() < 300,
+                "{e}"
+            );
+        }
+        // A byte-order mark is skipped.
+        SweepFile::from_ron_str("\u{feff}(base: Inline(mass_kg: 0.5))").unwrap();
+        // A long name or path is quoted short.
+        let long = "p".repeat(400);
+        let e = definition_error(&sweep(&[axis("a", &long)], ""));
+        assert!(e.len() < 400, "{} bytes: {e}", e.len());
     }
 }

@@ -221,13 +221,16 @@ impl Node {
         if segments.is_empty() {
             return Err("the parameter path is empty".to_owned());
         }
-        self.set_segments(&segments, path, leaf)
+        // Messages quote the path as a short excerpt (a path may be any user text).
+        let quoted = bearing_dynamics::error::excerpt(path);
+        self.set_segments(&segments, &quoted, leaf)
     }
 
     fn set_segments(&mut self, segs: &[&str], path: &str, leaf: &Leaf) -> Result<(), String> {
         let Some((first, rest)) = segs.split_first() else {
             return self.set_leaf(path, leaf);
         };
+        let q = bearing_dynamics::error::excerpt(first);
         match self {
             Node::Some(x) | Node::NewtypeStruct(_, x) => x.set_segments(segs, path, leaf),
             Node::NewtypeVariant(name, x) => {
@@ -240,7 +243,7 @@ impl Node {
             Node::StructVariant(name, fields) if name == first => match rest.split_first() {
                 Some((field, rest)) => struct_field(fields, field, rest, path, leaf),
                 None => Err(format!(
-                    "parameter path {path:?} ends at the variant {first:?}, not at a value"
+                    "parameter path {path:?} ends at the variant {q:?}, not at a value"
                 )),
             },
             Node::Struct(_, fields) | Node::StructVariant(_, fields) => {
@@ -252,7 +255,7 @@ impl Node {
             | Node::TupleVariant(_, items) => {
                 let n = items.len();
                 let idx: usize = first.parse().map_err(|_| {
-                    format!("parameter path {path:?}: {first:?} must be an index 0..{n} here")
+                    format!("parameter path {path:?}: {q:?} must be an index 0..{n} here")
                 })?;
                 match items.get_mut(idx) {
                     Some(v) => v.set_segments(rest, path, leaf),
@@ -266,10 +269,10 @@ impl Node {
                 .find(|(k, _)| matches!(k, Node::Str(s) if s == first))
             {
                 Some((_, v)) => v.set_segments(rest, path, leaf),
-                None => Err(format!("parameter path {path:?}: no map key {first:?}")),
+                None => Err(format!("parameter path {path:?}: no map key {q:?}")),
             },
             other => Err(format!(
-                "parameter path {path:?}: cannot enter {first:?}, the value here is {}",
+                "parameter path {path:?}: cannot enter {q:?}, the value here is {}",
                 other.kind()
             )),
         }
@@ -278,8 +281,9 @@ impl Node {
     fn set_leaf(&mut self, path: &str, leaf: &Leaf) -> Result<(), String> {
         let bad = |node: &Node| {
             Err(format!(
-                "parameter path {path:?} points at {}, which cannot take the value {leaf}",
-                node.kind()
+                "parameter path {path:?} points at {}, which cannot take the value {}",
+                node.kind(),
+                bearing_dynamics::error::excerpt(&leaf.to_string())
             ))
         };
         match (&mut *self, leaf) {
@@ -334,10 +338,11 @@ fn struct_field(
     leaf: &Leaf,
 ) -> Result<(), String> {
     let names: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
+    let q = bearing_dynamics::error::excerpt(first);
     match fields.iter_mut().find(|(k, _)| *k == first) {
         Some((_, v)) => v.set_segments(rest, path, leaf),
         None => Err(format!(
-            "parameter path {path:?}: no field {first:?} here (fields: {})",
+            "parameter path {path:?}: no field {q:?} here (fields: {})",
             names.join(", ")
         )),
     }
