@@ -194,20 +194,25 @@ pub(crate) fn parse_band(s: &str, fs: f64) -> Result<Band> {
     if s.trim().eq_ignore_ascii_case("full") {
         return Ok(Band::new(0.0, 0.5 * fs)?);
     }
-    let (lo, hi) = s
-        .split_once(':')
-        .with_context(|| format!("--band {s:?}: expected LO:HI in Hz (e.g. 2000:5000) or full"))?;
-    let lo: f64 = lo
-        .trim()
-        .parse()
-        .with_context(|| format!("--band {s:?}: {lo:?} is not a number"))?;
-    let hi: f64 = hi
-        .trim()
-        .parse()
-        .with_context(|| format!("--band {s:?}: {hi:?} is not a number"))?;
-    let band = Band::new(lo, hi).with_context(|| format!("--band {s:?}"))?;
+    let q = crate::output::excerpt(s);
+    let (lo, hi) = s.split_once(':').with_context(|| {
+        format!("--band \"{q}\": expected LO:HI in Hz (e.g. 2000:5000) or full")
+    })?;
+    let lo: f64 = lo.trim().parse().with_context(|| {
+        format!(
+            "--band \"{q}\": \"{}\" is not a number",
+            crate::output::excerpt(lo)
+        )
+    })?;
+    let hi: f64 = hi.trim().parse().with_context(|| {
+        format!(
+            "--band \"{q}\": \"{}\" is not a number",
+            crate::output::excerpt(hi)
+        )
+    })?;
+    let band = Band::new(lo, hi).with_context(|| format!("--band \"{q}\""))?;
     band.check(fs)
-        .with_context(|| format!("--band {s:?} with --fs {fs}"))?;
+        .with_context(|| format!("--band \"{q}\" with --fs {fs}"))?;
     Ok(band)
 }
 
@@ -230,19 +235,23 @@ impl LineLike for Named {
 fn parse_lines(specs: &[String]) -> Result<Vec<Named>> {
     let mut out: Vec<Named> = Vec::new();
     for s in specs {
+        // User text is echoed as a short excerpt (a 300-digit number is not printed back).
+        let q = crate::output::excerpt(s);
         let (name, hz) = s
             .split_once('=')
-            .with_context(|| format!("--lines {s:?}: expected NAME=HZ"))?;
-        let hz: f64 = hz
-            .trim()
-            .parse()
-            .with_context(|| format!("--lines {s:?}: {hz:?} is not a number"))?;
+            .with_context(|| format!("--lines \"{q}\": expected NAME=HZ"))?;
+        let hz: f64 = hz.trim().parse().with_context(|| {
+            format!(
+                "--lines \"{q}\": \"{}\" is not a number",
+                crate::output::excerpt(hz)
+            )
+        })?;
         if !(hz.is_finite() && hz > 0.0) {
-            bail!("--lines {s:?}: the frequency must be positive");
+            bail!("--lines \"{q}\": the frequency must be positive");
         }
         let name = name.trim().to_owned();
         if name.is_empty() || out.iter().any(|l| l.name == name) {
-            bail!("--lines {s:?}: names must be non-empty and unique");
+            bail!("--lines \"{q}\": names must be non-empty and unique");
         }
         out.push(Named { name, hz });
     }
@@ -250,18 +259,19 @@ fn parse_lines(specs: &[String]) -> Result<Vec<Named>> {
 }
 
 fn resolve_freq(s: &str, lines: &[Named]) -> Result<f64> {
+    let q = crate::output::excerpt(s);
     if let Some(l) = lines.iter().find(|l| l.name.eq_ignore_ascii_case(s.trim())) {
         return Ok(l.hz);
     }
     let hz: f64 = s.trim().parse().with_context(|| {
         let names: Vec<&str> = lines.iter().map(|l| l.name.as_str()).collect();
         format!(
-            "--sidebands: {s:?} is neither a line name ({}) nor a number of Hz",
+            "--sidebands: \"{q}\" is neither a line name ({}) nor a number of Hz",
             names.join(", ")
         )
     })?;
     if !(hz.is_finite() && hz > 0.0) {
-        bail!("--sidebands: {s:?} must be a positive frequency");
+        bail!("--sidebands: \"{q}\" must be a positive frequency");
     }
     Ok(hz)
 }

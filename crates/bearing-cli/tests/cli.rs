@@ -581,7 +581,7 @@ fn bad_signals_and_geometries_give_one_clear_message() {
     let g3 = dir.path().join("g3.ron");
     std::fs::write(
         &g3,
-        "(n_balls: 9, ball_diameter_m: 0.08, pitch_diameter_m: 0.04)",
+        "(n_balls: 9, ball_diameter_m: 0.08, pitch_diameter_m: 0.04, contact_angle_deg: 0.0)",
     )
     .unwrap();
     assert_fails(

@@ -153,8 +153,16 @@ impl SweepFile {
         Ok(file)
     }
 
-    /// The checks of the file's own fields: `output`, if given, is not empty.
+    /// The checks of the file's own fields: `output`, if given, is not empty; no signal channel
+    /// is listed twice (it would be two columns of one name in every saved signal).
     fn check(&self) -> std::result::Result<(), String> {
+        let ch = &self.signal_channels;
+        if let Some((i, c)) = ch.iter().enumerate().find(|(i, c)| ch[..*i].contains(c)) {
+            return Err(format!(
+                "signal_channels: \"{}\" is listed twice (entry {i})",
+                excerpt(c)
+            ));
+        }
         if self
             .output
             .as_ref()

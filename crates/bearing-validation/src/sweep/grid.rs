@@ -406,6 +406,14 @@ mod tests {
                 "{e}"
             );
         }
+        // A signal channel listed twice.
+        let e = definition_error(
+            "(base: Inline(mass_kg: 0.5), signal_channels: [\"t\", \"ax\", \"t\"])",
+        );
+        assert!(
+            e.contains("signal_channels") && e.contains("\"t\" is listed twice"),
+            "{e}"
+        );
         // A byte-order mark is skipped.
         SweepFile::from_ron_str("\u{feff}(base: Inline(mass_kg: 0.5))").unwrap();
         // A long name or path is quoted short.
