@@ -11,8 +11,14 @@ pub use bearing_kinematics::GeometryFile;
 
 /// Reads and validates a geometry file.
 pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
-    let file: GeometryFile = crate::io::ron_file(path, "geometry file", &ron::Options::default())
-        .context("invalid geometry file")?;
+    // The strict form: a file must give the contact angle (0 for a deep-groove bearing).
+    let file: GeometryFile = crate::io::ron_file::<bearing_kinematics::StrictGeometryFile>(
+        path,
+        "geometry file",
+        &ron::Options::default(),
+    )
+    .context("invalid geometry file")?
+    .into();
     let geometry = Geometry::try_from(file.spec())
         .with_context(|| format!("{}: invalid bearing geometry", path.display()))?;
     Ok((file, geometry))

@@ -173,8 +173,11 @@ proptest! {
             .iter()
             .enumerate()
             .map(|(i, n)| {
+                // One scenario field per axis (two axes on one path are refused).
+                let path = ["mass_kg", "damping_n_s_per_m", "gravity_m_s2", "speed.outer_rpm",
+                    "contact.load_deflection_factor"][i];
                 format!(
-                    "(name: \"p{i}\", path: \"mass_kg\", linspace: (start: 0.1, stop: 1.0, n: {n}))"
+                    "(name: \"p{i}\", path: \"{path}\", linspace: (start: 0.1, stop: 1.0, n: {n}))"
                 )
             })
             .collect();

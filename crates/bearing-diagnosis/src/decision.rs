@@ -326,6 +326,17 @@ fn summarise(inp: &Inputs<'_>, c: &mut Candidate) {
     let _ = inp;
 }
 
+/// The smallest false-alarm probability over the harmonics tested: a masked harmonic's band is
+/// not evidence (its number is the known line that masks it, 1.6e-29 for a mains harmonic on a
+/// fault line), so it does not count.
+fn smallest_tested_p(harmonics: &[HarmonicEvidence]) -> f64 {
+    harmonics
+        .iter()
+        .filter(|h| h.line.masked_by.is_none())
+        .map(|h| h.line.p())
+        .fold(1.0, f64::min)
+}
+
 fn binomial(n: usize, k: usize) -> f64 {
     (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
@@ -430,14 +441,7 @@ fn finish(
         );
     } else if detected.is_empty() {
         v.status = Status::Absent;
-        // Over the harmonics tested: a masked harmonic's band is not evidence (its number is
-        // the known line that masks it, 1.6e-29 for a mains harmonic on a fault line).
-        let pmin = v
-            .harmonics
-            .iter()
-            .filter(|h| h.line.masked_by.is_none())
-            .map(|h| h.line.p())
-            .fold(1.0, f64::min);
+        let pmin = smallest_tested_p(&v.harmonics);
         v.reason = format!(
             "no harmonic above the noise ({} tested, smallest false-alarm probability {pmin:.1e})",
             c.testable

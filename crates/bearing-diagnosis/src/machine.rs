@@ -39,8 +39,8 @@ impl Machine {
         }
     }
 
-    /// Checks the speed and mains frequency (a fundamental in
-    /// [[`MIN_MAINS_HZ`], [`MAX_MAINS_HZ`]]).
+    /// Checks the speed and mains frequency (a fundamental from [`MIN_MAINS_HZ`] to
+    /// [`MAX_MAINS_HZ`]).
     pub fn check(&self) -> Result<()> {
         check_positive("machine.speed_rpm", self.speed_rpm)?;
         if let Some(m) = self.mains_hz {

@@ -475,6 +475,27 @@ impl Scenario {
         Ok(BearingModel::new(&p, faults))
     }
 
+    /// Refuses a plan of more than [`MAX_GRID_SAMPLES`] output-grid samples, blaming the field
+    /// that holds most of them (a long transient is not a long record).
+    fn check_grid_samples(&self, first: f64, samples: f64, rate: f64) -> Result<(), ScenarioError> {
+        if first + samples <= MAX_GRID_SAMPLES {
+            return Ok(());
+        }
+        let (field, value, n) = if first > samples {
+            ("transient_s", self.transient_s, first)
+        } else {
+            ("duration_s", self.duration_s, samples)
+        };
+        Err(ScenarioError::invalid(
+            field,
+            format!(
+                "{field} = {value:e} s is {n:.3e} samples at output_rate_hz = {rate:e}; the \
+                 transient and the record together may span at most {MAX_GRID_SAMPLES:e} \
+                 samples of the output grid"
+            ),
+        ))
+    }
+
     /// Checks the timing fields and the integrator settings and returns the time plan.
     pub fn plan(&self) -> Result<Plan, ScenarioError> {
         non_negative("transient_s", self.transient_s)?;
@@ -491,23 +512,7 @@ impl Scenario {
                 ),
             ));
         }
-        if first + samples > MAX_GRID_SAMPLES {
-            // Blame the field that holds most of the samples: a long transient is not a long
-            // record.
-            let (field, value, n) = if first > samples {
-                ("transient_s", self.transient_s, first)
-            } else {
-                ("duration_s", self.duration_s, samples)
-            };
-            return Err(ScenarioError::invalid(
-                field,
-                format!(
-                    "{field} = {value:e} s is {n:.3e} samples at output_rate_hz = {rate:e}; the \
-                     transient and the record together may span at most {MAX_GRID_SAMPLES:e} \
-                     samples of the output grid"
-                ),
-            ));
-        }
+        self.check_grid_samples(first, samples, rate)?;
         let (stride, steps) = match &self.integrator {
             Integrator::Newmark(s) => {
                 s.validate()

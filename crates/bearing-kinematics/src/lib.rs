@@ -194,12 +194,50 @@ pub struct GeometryFile {
     pub ball_diameter_m: f64,
     /// Pitch diameter D, m.
     pub pitch_diameter_m: f64,
-    /// Contact angle, degrees (required; 0 for a deep-groove bearing, see
-    /// [`GeometrySpec::contact_angle_deg`]).
+    /// Contact angle, degrees. Required in a geometry *file* ([`StrictGeometryFile`], how the
+    /// command line reads one: write 0 for a deep-groove bearing); this form, also built from
+    /// the Python package's dicts, still defaults it to 0.
+    #[serde(default)]
     pub contact_angle_deg: f64,
     /// Radial clearance, m (default 0).
     #[serde(default)]
     pub radial_clearance_m: f64,
+}
+
+/// A geometry file as read from RON text: the fields of [`GeometryFile`] with
+/// `contact_angle_deg` required, so that a file giving the other fields but forgetting the
+/// angle is refused naming it instead of reading as 0 (a deep-groove bearing writes
+/// `contact_angle_deg: 0.0`). Unknown fields are rejected.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename = "GeometryFile")]
+pub struct StrictGeometryFile {
+    /// Free-text name of the bearing.
+    #[serde(default)]
+    pub name: String,
+    /// Number of balls N.
+    pub n_balls: usize,
+    /// Ball diameter D_b, m.
+    pub ball_diameter_m: f64,
+    /// Pitch diameter D, m.
+    pub pitch_diameter_m: f64,
+    /// Contact angle, degrees (required).
+    pub contact_angle_deg: f64,
+    /// Radial clearance, m (default 0).
+    #[serde(default)]
+    pub radial_clearance_m: f64,
+}
+
+impl From<StrictGeometryFile> for GeometryFile {
+    fn from(f: StrictGeometryFile) -> GeometryFile {
+        GeometryFile {
+            name: f.name,
+            n_balls: f.n_balls,
+            ball_diameter_m: f.ball_diameter_m,
+            pitch_diameter_m: f.pitch_diameter_m,
+            contact_angle_deg: f.contact_angle_deg,
+            radial_clearance_m: f.radial_clearance_m,
+        }
+    }
 }
 
 impl GeometryFile {

@@ -305,11 +305,18 @@ fn a_missing_contact_angle_is_an_error_naming_it() {
     let text = "(n_balls: 9, ball_diameter_m: 7.94e-3, pitch_diameter_m: 39.32e-3)";
     let err = ron::from_str::<Geometry>(text).unwrap_err().to_string();
     assert!(err.contains("contact_angle_deg"), "{err}");
-    let file = format!("(name: \"x\", {})", &text[1..]);
-    let err = ron::from_str::<bearing_kinematics::GeometryFile>(&file)
+    let file = format!("(name: \"x\", {}", &text[1..]);
+    let err = ron::from_str::<bearing_kinematics::StrictGeometryFile>(&file)
         .unwrap_err()
         .to_string();
     assert!(err.contains("contact_angle_deg"), "{err}");
+    // Given, it reads into the file form.
+    let given = file.replace(')', ", contact_angle_deg: 0.0)");
+    let f: bearing_kinematics::GeometryFile =
+        ron::from_str::<bearing_kinematics::StrictGeometryFile>(&given)
+            .unwrap()
+            .into();
+    assert_eq!(f.geometry().unwrap(), Geometry::paper_mb_er_16k());
 }
 
 /// Balls that cannot fit on the pitch circle (adjacent balls overlap, D_b > D sin(π/N)) are

@@ -205,51 +205,7 @@ impl Param {
             )));
         }
         if let Some(s) = self.linspace.or(self.logspace) {
-            if s.n > MAX_CASES {
-                return Err(SweepError::Definition(format!(
-                    "grid parameter \"{name}\": n = {} values, more than the {MAX_CASES} cases a \
-                     sweep may have",
-                    s.n
-                )));
-            }
-            if s.n == 0 || !s.start.is_finite() || !s.stop.is_finite() {
-                return Err(SweepError::Definition(format!(
-                    "grid parameter \"{name}\": start and stop must be finite and n >= 1"
-                )));
-            }
-            let log = self.logspace.is_some();
-            if log && !(s.start > 0.0 && s.stop > 0.0) {
-                return Err(SweepError::Definition(format!(
-                    "grid parameter \"{name}\": logspace needs start, stop > 0"
-                )));
-            }
-            let (a, b) = if log {
-                (s.start.ln(), s.stop.ln())
-            } else {
-                (s.start, s.stop)
-            };
-            return Ok((0..s.n)
-                .map(|i| {
-                    let u = if s.n == 1 {
-                        a
-                    } else if i + 1 == s.n {
-                        b
-                    } else {
-                        a + (b - a) * i as f64 / (s.n - 1) as f64
-                    };
-                    Leaf::Number(if log {
-                        if i == 0 {
-                            s.start
-                        } else if i + 1 == s.n {
-                            s.stop
-                        } else {
-                            u.exp()
-                        }
-                    } else {
-                        u
-                    })
-                })
-                .collect());
+            return self.spaced(s, &name);
         }
         values
             .iter()
@@ -272,5 +228,54 @@ impl Param {
                 ))),
             })
             .collect()
+    }
+
+    /// The values of a `linspace` or `logspace` axis, checked.
+    fn spaced(&self, s: Spacing, name: &str) -> Result<Vec<Leaf>> {
+        if s.n > MAX_CASES {
+            return Err(SweepError::Definition(format!(
+                "grid parameter \"{name}\": n = {} values, more than the {MAX_CASES} cases a \
+                 sweep may have",
+                s.n
+            )));
+        }
+        if s.n == 0 || !s.start.is_finite() || !s.stop.is_finite() {
+            return Err(SweepError::Definition(format!(
+                "grid parameter \"{name}\": start and stop must be finite and n >= 1"
+            )));
+        }
+        let log = self.logspace.is_some();
+        if log && !(s.start > 0.0 && s.stop > 0.0) {
+            return Err(SweepError::Definition(format!(
+                "grid parameter \"{name}\": logspace needs start, stop > 0"
+            )));
+        }
+        let (a, b) = if log {
+            (s.start.ln(), s.stop.ln())
+        } else {
+            (s.start, s.stop)
+        };
+        Ok((0..s.n)
+            .map(|i| {
+                let u = if s.n == 1 {
+                    a
+                } else if i + 1 == s.n {
+                    b
+                } else {
+                    a + (b - a) * i as f64 / (s.n - 1) as f64
+                };
+                Leaf::Number(if log {
+                    if i == 0 {
+                        s.start
+                    } else if i + 1 == s.n {
+                        s.stop
+                    } else {
+                        u.exp()
+                    }
+                } else {
+                    u
+                })
+            })
+            .collect())
     }
 }

@@ -132,7 +132,6 @@ impl Grid {
                     excerpt(&p.name)
                 )));
             }
-            check_distinct_path(&names, &paths, p)?;
             let leaves = p.leaves()?;
             let so_far = axes
                 .iter()
@@ -145,6 +144,7 @@ impl Grid {
                     p.name
                 )));
             }
+            check_distinct_path(&names, &paths, p)?;
             names.push(p.name.clone());
             paths.push(p.path.clone());
             axes.push(leaves);
