@@ -44,12 +44,19 @@ pub struct Case {
 }
 
 impl Case {
-    /// `name=value, ...` for messages.
+    /// `name=value, ...` for messages: numbers short (`-1e60`, not 61 digits), names and text as
+    /// short excerpts.
     pub fn describe(&self) -> String {
         self.names
             .iter()
-            .zip(&self.params)
-            .map(|(n, v)| format!("{n}={v}"))
+            .zip(&self.values)
+            .map(|(n, v)| {
+                let v = match v {
+                    Leaf::Number(x) => bearing_kinematics::Num(*x).to_string(),
+                    other => excerpt(&other.to_string()),
+                };
+                format!("{}={v}", excerpt(n))
+            })
             .collect::<Vec<_>>()
             .join(", ")
     }
