@@ -47,19 +47,24 @@ impl Case {
     /// `name=value, ...` for messages: numbers short (`-1e60`, not 61 digits), names and text as
     /// short excerpts.
     pub fn describe(&self) -> String {
-        self.names
-            .iter()
-            .zip(&self.values)
-            .map(|(n, v)| {
-                let v = match v {
-                    Leaf::Number(x) => bearing_kinematics::Num(*x).to_string(),
-                    other => excerpt(&other.to_string()),
-                };
-                format!("{}={v}", excerpt(n))
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
+        describe_values(&self.names, &self.values)
     }
+}
+
+/// `name=value, ...` of a case for messages (see [`Case::describe`]).
+fn describe_values(names: &[String], values: &[Leaf]) -> String {
+    names
+        .iter()
+        .zip(values)
+        .map(|(n, v)| {
+            let v = match v {
+                Leaf::Number(x) => bearing_kinematics::Num(*x).to_string(),
+                other => excerpt(&other.to_string()),
+            };
+            format!("{}={v}", excerpt(n))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 const RESERVED: &[&str] = &["case"];
@@ -244,13 +249,7 @@ impl Grid {
                 leaves.push(leaf.clone());
             }
             let text = node.to_ron_unwrapped();
-            let describe = self
-                .names
-                .iter()
-                .zip(&params)
-                .map(|(n, v)| format!("{n}={v}"))
-                .collect::<Vec<_>>()
-                .join(", ");
+            let describe = describe_values(&self.names, &leaves);
             let scenario = Scenario::from_ron_str(&text).map_err(|e| {
                 SweepError::definition(format!("case {id} ({describe}) is invalid: {e}"))
             })?;
