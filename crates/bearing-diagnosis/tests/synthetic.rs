@@ -218,13 +218,14 @@ fn extreme_gains_and_a_large_offset_change_no_verdict() {
     let mut x = background(36_000, m.shaft_hz(), 0.7, 6);
     add_impacts(&mut x, f.bpfo_hz, 0.4, None);
     let a = diagnose(&x, FS, &m, &DiagnosisOptions::default()).unwrap();
-    let transforms: [(&str, Box<dyn Fn(f64) -> f64>); 3] = [
-        ("gain 1e-30", Box::new(|v| v * 1e-30)),
-        ("gain 1e30", Box::new(|v| v * 1e30)),
-        ("offset 1e12", Box::new(|v| v + 1e12)),
+    // (what, gain, offset)
+    let transforms = [
+        ("gain 1e-30", 1e-30, 0.0),
+        ("gain 1e30", 1e30, 0.0),
+        ("offset 1e12", 1.0, 1e12),
     ];
-    for (what, t) in transforms {
-        let y: Vec<f64> = x.iter().map(|&v| t(v)).collect();
+    for (what, gain, offset) in transforms {
+        let y: Vec<f64> = x.iter().map(|&v| v * gain + offset).collect();
         let b = diagnose(&y, FS, &m, &DiagnosisOptions::default()).unwrap();
         for (va, vb) in a.verdicts.iter().zip(&b.verdicts) {
             assert_eq!(va.status, vb.status, "{what}: {:?}", va.fault);
