@@ -320,7 +320,10 @@ pub fn read_record(
         ),
     };
     if !(fs.is_finite() && fs > 0.0) {
-        bail!("--fs {fs} must be a positive sample rate in Hz");
+        bail!(
+            "--fs {} must be a positive sample rate in Hz",
+            bearing_kinematics::Num(fs)
+        );
     }
     bearing_signal::check_sample_rate_named("--fs", fs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", signal.display()))?;
@@ -357,7 +360,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     let record = read_record(&args.signal, args.column.as_deref(), args.fs, 256)?;
     let (fs, name, x) = (record.fs_hz, record.column, &record.samples);
     if !(args.slip.is_finite() && (0.0..0.5).contains(&args.slip)) {
-        bail!("--slip {} must lie in [0, 0.5)", args.slip);
+        bail!(
+            "--slip {} must lie in [0, 0.5)",
+            bearing_kinematics::Num(args.slip)
+        );
     }
     // The lines to look for, the sideband families, and other known lines (cage and shaft
     // harmonics) that enter the resolution guard and the least-squares model.

@@ -30,7 +30,10 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     crate::geometry::speeds(args.rotating, args.speed)?;
     if let Some(m) = args.mains {
         if !(m.is_finite() && m > 0.0) {
-            anyhow::bail!("--mains {m} must be a positive frequency in Hz");
+            anyhow::bail!(
+                "--mains {} must be a positive frequency in Hz",
+                bearing_kinematics::Num(m)
+            );
         }
         Machine {
             geometry,

@@ -27,7 +27,10 @@ pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
 /// Race speeds for `speed_rpm` of the `rotating` race.
 pub fn speeds(rotating: RotatingRace, speed_rpm: f64) -> Result<RaceSpeeds> {
     if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
-        anyhow::bail!("--speed {speed_rpm} must be a positive number of rpm");
+        anyhow::bail!(
+            "--speed {} must be a positive number of rpm",
+            bearing_kinematics::Num(speed_rpm)
+        );
     }
     Ok(RaceSpeeds::from_rpm(rotating, speed_rpm)?)
 }

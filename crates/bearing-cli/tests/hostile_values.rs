@@ -314,3 +314,25 @@ fn long_user_text_is_echoed_short() {
         &["00000000000000000000000000000000000000000000"],
     );
 }
+
+/// Item 10: a negative or huge number given on the command line is echoed short.
+#[test]
+fn negative_or_huge_options_are_echoed_short() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = csv_of(
+        dir.path(),
+        "r.csv",
+        (0..12_000).map(|i| (i as f64 * 0.37).sin()),
+    );
+    let huge = format!("-1{}", "0".repeat(300));
+    refused(
+        &["analyze", s(&f), "--fs", &huge],
+        &["--fs -1e300", "positive"],
+        &["0000000000"],
+    );
+    refused(
+        &["freqs", s(&data("cwru_6205.ron")), "--speed", &huge],
+        &["--speed -1e300"],
+        &["0000000000"],
+    );
+}
