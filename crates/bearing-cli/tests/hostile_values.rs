@@ -324,14 +324,19 @@ fn negative_or_huge_options_are_echoed_short() {
         "r.csv",
         (0..12_000).map(|i| (i as f64 * 0.37).sin()),
     );
+    // `--opt=VALUE`: clap reads a 301-character "-1000..." after a space as a flag.
     let huge = format!("-1{}", "0".repeat(300));
     refused(
-        &["analyze", s(&f), "--fs", &huge],
+        &["analyze", s(&f), &format!("--fs={huge}")],
         &["--fs -1e300", "positive"],
         &["0000000000"],
     );
     refused(
-        &["freqs", s(&data("cwru_6205.ron")), "--speed", &huge],
+        &[
+            "freqs",
+            s(&data("cwru_6205.ron")),
+            &format!("--speed={huge}"),
+        ],
         &["--speed -1e300"],
         &["0000000000"],
     );
