@@ -30,8 +30,19 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     crate::geometry::speeds(args.rotating, args.speed)?;
     if let Some(m) = args.mains {
         if !(m.is_finite() && m > 0.0) {
-            anyhow::bail!("--mains {m} must be a positive frequency in Hz");
+            anyhow::bail!(
+                "--mains {} must be a positive frequency in Hz",
+                bearing_kinematics::Num(m)
+            );
         }
+        Machine {
+            geometry,
+            speed_rpm: args.speed,
+            rotating: args.rotating,
+            mains_hz: Some(m),
+        }
+        .check()
+        .context("--mains")?;
     }
     let record = crate::analyze::read_record(
         &args.signal,
@@ -48,7 +59,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     let options = options(args, record.fs_hz)?;
     // The record's buffer is the chain's work space (memory about 4.5x the record, README).
     let d = bearing_diagnosis::diagnose_record(record.samples, record.fs_hz, &machine, &options)
-        .context("diagnosis")?;
+        .with_context(|| format!("{}: diagnosis", args.signal.display()))?;
     let what = format!("{} [{}]", args.signal.display(), record.column);
     let text = match args.format {
         Format::Table => table_text(&d, &what, &machine),

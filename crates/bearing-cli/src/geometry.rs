@@ -11,8 +11,14 @@ pub use bearing_kinematics::GeometryFile;
 
 /// Reads and validates a geometry file.
 pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
-    let file: GeometryFile = crate::io::ron_file(path, "geometry file", &ron::Options::default())
-        .context("invalid geometry file")?;
+    // The strict form: a file must give the contact angle (0 for a deep-groove bearing).
+    let file: GeometryFile = crate::io::ron_file::<bearing_kinematics::StrictGeometryFile>(
+        path,
+        "geometry file",
+        &ron::Options::default(),
+    )
+    .context("invalid geometry file")?
+    .into();
     let geometry = Geometry::try_from(file.spec())
         .with_context(|| format!("{}: invalid bearing geometry", path.display()))?;
     Ok((file, geometry))
@@ -21,7 +27,10 @@ pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
 /// Race speeds for `speed_rpm` of the `rotating` race.
 pub fn speeds(rotating: RotatingRace, speed_rpm: f64) -> Result<RaceSpeeds> {
     if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
-        anyhow::bail!("--speed {speed_rpm} must be a positive number of rpm");
+        anyhow::bail!(
+            "--speed {} must be a positive number of rpm",
+            bearing_kinematics::Num(speed_rpm)
+        );
     }
     Ok(RaceSpeeds::from_rpm(rotating, speed_rpm)?)
 }

@@ -86,9 +86,10 @@ pub fn ron_file<T: serde::de::DeserializeOwned>(
     opts: &ron::Options,
 ) -> Result<T> {
     let text = read_text(path, what)?;
-    bearing_dynamics::error::check_looks_like_ron(&text)
+    let text = bearing_io::strip_bom(&text);
+    bearing_dynamics::error::check_looks_like_ron(text)
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    opts.from_str(&text).map_err(|e| ron_error(path, &e))
+    opts.from_str(text).map_err(|e| ron_error(path, &e))
 }
 
 #[cfg(test)]

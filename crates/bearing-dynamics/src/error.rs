@@ -62,8 +62,16 @@ pub enum ScenarioError {
     },
 }
 
-/// Longest excerpt of an input that an error message quotes, characters.
-pub const MAX_EXCERPT_CHARS: usize = 40;
+/// Longest excerpt of an input that an error message quotes, characters (owned by bearing-io).
+pub const MAX_EXCERPT_CHARS: usize = bearing_io::MAX_EXCERPT_CHARS;
+
+/// A piece of user text (a name, a path, a value) as messages quote it: control characters
+/// escaped and cut to [`MAX_EXCERPT_CHARS`] characters, `...` marking the cut. The one excerpt
+/// rule of the workspace, owned by [`bearing_io::excerpt`] (`'` is kept, `"` and `\` escaped);
+/// re-exported here for the crates above that report scenario errors.
+pub fn excerpt(s: &str) -> String {
+    bearing_io::excerpt(s)
+}
 
 /// A parser message made safe to print: control characters escaped, every excerpt between
 /// backticks or double quotes cut to [`MAX_EXCERPT_CHARS`] characters, the whole message to 240.
@@ -103,6 +111,13 @@ pub fn sanitize_message(message: &str) -> String {
         }
     }
     out
+}
+
+/// `text` without a leading UTF-8 byte-order mark (U+FEFF), which ron does not accept: every RON
+/// reading entry point (scenarios, sweep definitions) calls it first, so that a file saved "with
+/// BOM" reads like the same file without it.
+pub fn strip_bom(text: &str) -> &str {
+    bearing_io::strip_bom(text)
 }
 
 /// Refuses a text that cannot be a RON value: after whitespace and comments it must open with
@@ -146,6 +161,11 @@ pub fn check_looks_like_ron(text: &str) -> Result<(), ScenarioError> {
             .into(),
     })
 }
+
+/// How a field check run while deserialising (the scenario's geometry) words its error, so that
+/// [`ScenarioError::from_ron`] turns it into [`ScenarioError::Invalid`] naming the field:
+/// ``invalid `FIELD`: MESSAGE``.
+pub(crate) const FIELD_ERROR_PREFIX: &str = "invalid `";
 
 fn file_prefix(file: &Option<String>) -> String {
     file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default()
@@ -191,6 +211,13 @@ impl ScenarioError {
                 line,
                 column,
             },
+            ron::Error::Message(m) if m.starts_with(FIELD_ERROR_PREFIX) => {
+                let rest = &m[FIELD_ERROR_PREFIX.len()..];
+                match rest.split_once("`: ") {
+                    Some((field, message)) => ScenarioError::invalid(field, message),
+                    None => ScenarioError::invalid("scenario", sanitize_message(&m)),
+                }
+            }
             code => ScenarioError::Syntax {
                 file: None,
                 line,
