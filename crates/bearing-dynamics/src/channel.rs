@@ -6,7 +6,8 @@
 
 use crate::error::SimulationError;
 use crate::scenario::Scenario;
-use crate::simulate::{simulate_with_sink, RunSummary, Sample};
+use crate::simulate::{simulate_with_sink, simulate_with_sink_cancellable, RunSummary, Sample};
+use std::sync::atomic::AtomicBool;
 
 /// One output channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -205,7 +206,27 @@ impl ChannelRecord {
 pub fn simulate_channels(
     scenario: &Scenario,
     channels: &[Channel],
+    on_sample: impl FnMut(usize),
+) -> Result<ChannelRecord, SimulationError> {
+    channels_run(scenario, channels, on_sample, None)
+}
+
+/// [`simulate_channels`] that stops early when `cancel` becomes true (see
+/// [`simulate_with_sink_cancellable`]); not cancelled, the record is the same bits.
+pub fn simulate_channels_cancellable(
+    scenario: &Scenario,
+    channels: &[Channel],
+    on_sample: impl FnMut(usize),
+    cancel: &AtomicBool,
+) -> Result<ChannelRecord, SimulationError> {
+    channels_run(scenario, channels, on_sample, Some(cancel))
+}
+
+fn channels_run(
+    scenario: &Scenario,
+    channels: &[Channel],
     mut on_sample: impl FnMut(usize),
+    cancel: Option<&AtomicBool>,
 ) -> Result<ChannelRecord, SimulationError> {
     let n = scenario.plan()?.samples;
     let mut columns: Vec<Vec<f64>> = channels.iter().map(|_| Vec::with_capacity(n)).collect();
@@ -215,7 +236,10 @@ pub fn simulate_channels(
         }
         on_sample(s.index);
     };
-    let summary = simulate_with_sink(scenario, &mut sink)?;
+    let summary = match cancel {
+        Some(c) => simulate_with_sink_cancellable(scenario, &mut sink, c)?,
+        None => simulate_with_sink(scenario, &mut sink)?,
+    };
     Ok(ChannelRecord {
         channels: channels.to_vec(),
         columns,
@@ -260,5 +284,33 @@ mod tests {
         assert_eq!(rec.columns[1], full.time_s);
         assert_eq!(&rec.columns[2], &full.ball_forces_n.unwrap()[2]);
         assert_eq!(rec.first_non_finite(), None);
+    }
+
+    #[test]
+    fn a_cancellable_run_is_the_same_bits_and_stops_when_asked() {
+        use bearing_integrators::IntegrationError;
+        for integrator in ["Newmark()", "Rk45()"] {
+            let mut s = Scenario::from_ron_str(&format!(
+                "(transient_s: 0.0, duration_s: 1.0, output_rate_hz: 1e3, \
+                 integrator: {integrator})"
+            ))
+            .unwrap();
+            let ch = Channel::parse_list(&["t", "ax", "q1"], &mut s).unwrap();
+            let plain = simulate_channels(&s, &ch, |_| {}).unwrap();
+            let flag = AtomicBool::new(false);
+            let rec = simulate_channels_cancellable(&s, &ch, |_| {}, &flag).unwrap();
+            assert_eq!(rec.columns, plain.columns);
+            flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            let Err(e) = simulate_channels_cancellable(&s, &ch, |_| {}, &flag) else {
+                panic!("{integrator}: not cancelled");
+            };
+            assert!(
+                matches!(
+                    e,
+                    SimulationError::Integration(IntegrationError::Cancelled { .. })
+                ),
+                "{e}"
+            );
+        }
     }
 }

@@ -2,6 +2,7 @@
 
 use bearing_integrators::{FirstOrderObserver, Newmark, OutputGrid, Rk45, SecondOrderObserver};
 use bearing_kinematics::CharacteristicFrequencies;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::equilibrium::static_equilibrium;
 use crate::error::SimulationError;
@@ -199,7 +200,7 @@ pub fn simulate(scenario: &Scenario) -> Result<Response, SimulationError> {
                 }
             }
         };
-        simulate_planned(scenario, plan, frequencies, &mut sink)?
+        simulate_planned(scenario, plan, frequencies, &mut sink, None)?
     };
     r.stats = summary.stats;
     r.initial_x_m = summary.initial_x_m;
@@ -255,6 +256,9 @@ struct Tap<'s, K: SampleSink> {
     forces: Vec<f64>,
     want_forces: bool,
     recorded: usize,
+    /// Set by another thread to stop the run (polled by the integrator every
+    /// `STOP_POLL_STEPS` steps).
+    cancel: Option<&'s AtomicBool>,
 }
 
 impl<K: SampleSink> Tap<'_, K> {
@@ -306,10 +310,23 @@ impl<K: SampleSink> Tap<'_, K> {
     }
 }
 
+impl<K: SampleSink> Tap<'_, K> {
+    /// Whether the caller's cancellation flag is set.
+    #[inline]
+    fn cancelled(&self) -> bool {
+        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+}
+
 impl<K: SampleSink> SecondOrderObserver for Tap<'_, K> {
     #[inline(always)]
     fn observe(&mut self, t: f64, x: &[f64], v: &[f64], a: &[f64]) {
         self.push(t, [x[0], x[1]], [v[0], v[1]], [a[0], a[1]]);
+    }
+
+    #[inline]
+    fn stop_requested(&mut self) -> bool {
+        self.cancelled()
     }
 }
 
@@ -317,6 +334,11 @@ impl<K: SampleSink> FirstOrderObserver for Tap<'_, K> {
     #[inline(always)]
     fn observe(&mut self, t: f64, y: &[f64], dydt: &[f64]) {
         self.push(t, [y[0], y[1]], [y[2], y[3]], [dydt[2], dydt[3]]);
+    }
+
+    #[inline]
+    fn stop_requested(&mut self) -> bool {
+        self.cancelled()
     }
 }
 
@@ -326,7 +348,27 @@ pub fn simulate_with_sink<K: SampleSink>(
     scenario: &Scenario,
     sink: &mut K,
 ) -> Result<RunSummary, SimulationError> {
-    simulate_planned(scenario, scenario.plan()?, scenario.frequencies()?, sink)
+    simulate_planned(
+        scenario,
+        scenario.plan()?,
+        scenario.frequencies()?,
+        sink,
+        None,
+    )
+}
+
+/// [`simulate_with_sink`] that stops early when `cancel` becomes true (set from another thread,
+/// e.g. on Ctrl-C): the integrator polls it every
+/// [`STOP_POLL_STEPS`](bearing_integrators::STOP_POLL_STEPS) steps and the run ends with
+/// `SimulationError::Integration(IntegrationError::Cancelled { .. })`. Polling does not touch
+/// the numerics: a run that is not cancelled gives the same bits as [`simulate_with_sink`].
+pub fn simulate_with_sink_cancellable<K: SampleSink>(
+    scenario: &Scenario,
+    sink: &mut K,
+    cancel: &AtomicBool,
+) -> Result<RunSummary, SimulationError> {
+    let (plan, frequencies) = (scenario.plan()?, scenario.frequencies()?);
+    simulate_planned(scenario, plan, frequencies, sink, Some(cancel))
 }
 
 /// [`simulate_with_sink`] with the scenario's plan and frequencies already computed.
@@ -335,6 +377,7 @@ fn simulate_planned<K: SampleSink>(
     plan: Plan,
     frequencies: CharacteristicFrequencies,
     sink: &mut K,
+    cancel: Option<&AtomicBool>,
 ) -> Result<RunSummary, SimulationError> {
     let mut model = scenario.model()?;
     let span = tracing::info_span!(
@@ -365,6 +408,7 @@ fn simulate_planned<K: SampleSink>(
         },
         want_forces,
         recorded: 0,
+        cancel,
     };
     let mut stats = empty_stats();
     stats.equilibrium_iterations = eq_it;

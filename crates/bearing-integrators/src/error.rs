@@ -105,4 +105,10 @@ pub enum IntegrationError {
         /// The value it returned.
         breakpoint: f64,
     },
+    /// The observer asked the run to stop (`stop_requested`, e.g. on Ctrl-C).
+    #[error("cancelled at t = {t}")]
+    Cancelled {
+        /// Time reached.
+        t: f64,
+    },
 }

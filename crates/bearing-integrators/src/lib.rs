@@ -79,7 +79,7 @@ pub use newmark::{
 };
 pub use observer::{
     Channel, FirstOrderObserver, FirstOrderRecorder, NullObserver, SecondOrderObserver,
-    SecondOrderRecorder, SliceRecorder,
+    SecondOrderRecorder, SliceRecorder, STOP_POLL_STEPS,
 };
 pub use problem::{FirstOrderSystem, SecondOrderSystem};
 pub use rk45::{DenseDerivative, OutputGrid, Rk45, Rk45Settings, Rk45Stats, Rk45Stepper};

@@ -7,16 +7,37 @@
 //! once; [`SliceRecorder`] writes one chosen component into caller-owned slices and never
 //! allocates.
 
+/// Steps between two calls of an observer's `stop_requested` (a power of two: the integrators
+/// test `k % STOP_POLL_STEPS == 0`, one AND and a predictable branch per step). At ~50 ns per
+/// Newmark step this is a poll every ~0.2 ms.
+pub const STOP_POLL_STEPS: u64 = 4096;
+
 /// Receives the state of a second-order system at the output times.
 pub trait SecondOrderObserver {
     /// Called with time `t`, displacement `x`, velocity `v` and acceleration `a`.
     fn observe(&mut self, t: f64, x: &[f64], v: &[f64], a: &[f64]);
+
+    /// Whether the run should stop now (cancellation, e.g. Ctrl-C in an interactive caller).
+    /// Polled every [`STOP_POLL_STEPS`] steps; `true` ends `integrate` with
+    /// [`IntegrationError::Cancelled`](crate::IntegrationError::Cancelled). The default never
+    /// stops (and compiles to nothing). Polling reads no state, so the results are unchanged.
+    #[inline(always)]
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
 }
 
 /// Receives the state of a first-order system at the output times.
 pub trait FirstOrderObserver {
     /// Called with time `t`, state `y` and its derivative `dydt`.
     fn observe(&mut self, t: f64, y: &[f64], dydt: &[f64]);
+
+    /// Whether the run should stop now, polled every [`STOP_POLL_STEPS`] accepted steps; see
+    /// [`SecondOrderObserver::stop_requested`].
+    #[inline(always)]
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
 }
 
 impl<F: FnMut(f64, &[f64], &[f64], &[f64])> SecondOrderObserver for F {

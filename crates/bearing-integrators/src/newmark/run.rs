@@ -6,7 +6,7 @@
 use crate::breakpoints::{next_breakpoint_after, snap_tol};
 use crate::error::IntegrationError;
 use crate::linalg::{Dense, LinearSolve, Small};
-use crate::observer::SecondOrderObserver;
+use crate::observer::{SecondOrderObserver, STOP_POLL_STEPS};
 use crate::problem::SecondOrderSystem;
 use crate::simd::{self, Kernel};
 
@@ -249,6 +249,9 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         let k_total = grid.k_last + usize::from(grid.partial_end);
         // Half-open ranges: `RangeInclusive` iteration costs more in this hot loop.
         for k in 1..k_total + 1 {
+            if k as u64 % STOP_POLL_STEPS == 0 && observer.stop_requested() {
+                return Err(IntegrationError::Cancelled { t: *t });
+            }
             self.interval(system, &grid, k, &mut seg, t, stats)?;
             if k <= grid.k_last {
                 until_observe -= 1;

@@ -3,7 +3,7 @@
 //! uniform grid from the continuous extension).
 
 use crate::error::IntegrationError;
-use crate::observer::FirstOrderObserver;
+use crate::observer::{FirstOrderObserver, STOP_POLL_STEPS};
 use crate::problem::FirstOrderSystem;
 use crate::simd::{self, Kernel};
 
@@ -126,7 +126,12 @@ fn drive<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
             core.stats.samples += 1;
         }
     }
+    let mut steps = 0u64;
     while !core.finished() {
+        steps += 1;
+        if steps % STOP_POLL_STEPS == 0 && observer.stop_requested() {
+            return Err(IntegrationError::Cancelled { t: core.t });
+        }
         let t_new = core.step::<N, S>(st, b, system)?;
         match grid {
             Some(g) => g.in_step::<N, S, O>(core, b, system, observer),
