@@ -1,45 +1,25 @@
 //! Work planned and bounded before it starts: integration steps, samples, bytes on disk and a
 //! time estimate, checked against limits (`--max-steps`, `--max-bytes`) whose defaults a laptop
-//! survives.
+//! survives. The limits, their defaults, the cost model and the check are those of
+//! [`bearing_dynamics::limits`] (shared with the Python package); this module adds what belongs
+//! to the command line: the flags' parser, their spelling and the bytes of the files written.
 
-use anyhow::{bail, Result};
-use bearing_dynamics::{Integrator, Plan, Scenario};
-
-/// Default limit of integration steps of one command: 10^10 (about 9 minutes of Newmark at
-/// ~52 ns per step; a 2000 s record at dt = 1 µs needs 2·10^9).
-pub const DEFAULT_MAX_STEPS: u64 = 10_000_000_000;
-
-/// Default limit of bytes written by one command: 8 GB (a 2000 s record of 3 channels at 50 kHz
-/// is 2.4 GB as .npy).
-pub const DEFAULT_MAX_BYTES: u64 = 8_000_000_000;
-
-/// Cost model of the time estimate, ns per Newmark step: a fixed part and a part per ball.
-/// Measured on the development VM (README, "Benchmarks": 41–69 ms per simulated second at
-/// dt = 1 µs with 9 balls, about 52 ns per step).
-const NS_PER_STEP: f64 = 30.0;
-const NS_PER_BALL_STEP: f64 = 2.5;
+use anyhow::Result;
+pub use bearing_dynamics::limits::{
+    cost, human_bytes, human_seconds, Cost, Limits, DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
+};
+use bearing_dynamics::limits::{Spelling, Work};
 
 /// Bytes per value of a CSV output (the shortest round-trip form of a float, about 22
 /// characters, plus the separator).
 pub const CSV_BYTES_PER_VALUE: u64 = 24;
 
-/// The limits of one command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Limits {
-    /// Largest number of integration steps.
-    pub max_steps: u64,
-    /// Largest number of bytes written.
-    pub max_bytes: u64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            max_steps: DEFAULT_MAX_STEPS,
-            max_bytes: DEFAULT_MAX_BYTES,
-        }
-    }
-}
+/// The command line's spelling of the limits; its bytes are those of the files written.
+const CLI: Spelling = Spelling {
+    max_steps: "--max-steps ",
+    max_bytes: "--max-bytes ",
+    bytes_verb: "write",
+};
 
 /// Parses a count such as `20000000000` or `2e10` (clap value parser).
 pub fn parse_count(s: &str) -> Result<u64, String> {
@@ -55,49 +35,9 @@ pub fn parse_count(s: &str) -> Result<u64, String> {
     }
 }
 
-/// What one simulation will cost.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cost {
-    /// Integration steps (Newmark: planned; RK45: the attempted-step limit).
-    pub steps: u64,
-    /// Whether `steps` is exact (Newmark) or an upper bound (RK45).
-    pub steps_exact: bool,
-    /// Output samples.
-    pub samples: u64,
-    /// Estimated wall time, s (Newmark only; RK45 adapts its steps).
-    pub seconds: Option<f64>,
-}
-
-/// The cost of `scenario` with its `plan`.
-pub fn cost(scenario: &Scenario, plan: &Plan) -> Cost {
-    let n_balls = scenario.geometry.n_balls() as f64;
-    let newmark = matches!(scenario.integrator, Integrator::Newmark(_));
-    Cost {
-        steps: plan.steps,
-        steps_exact: newmark,
-        samples: plan.samples as u64,
-        seconds: newmark
-            .then_some(plan.steps as f64 * (NS_PER_STEP + NS_PER_BALL_STEP * n_balls) * 1e-9),
-    }
-}
-
-/// A duration for people: `42 s`, `3.5 min`, `2.1 h`, `4.0 days`, `3.1e3 years`.
-pub fn human_seconds(s: f64) -> String {
-    if s < 120.0 {
-        format!("{s:.1} s")
-    } else if s < 7200.0 {
-        format!("{:.1} min", s / 60.0)
-    } else if s < 172_800.0 {
-        format!("{:.1} h", s / 3600.0)
-    } else if s < 3.0e7 {
-        format!("{:.1} days", s / 86_400.0)
-    } else {
-        format!("{:.1e} years", s / 3.156e7)
-    }
-}
-
 /// Refuses work beyond the limits, with the estimate and the way to raise the limit. `what`
-/// names the work ("the simulation", "this shard of the sweep").
+/// names the work ("the simulation", "this shard of the sweep"); the check and its message are
+/// [`bearing_dynamics::limits::check`]'s.
 pub fn check(
     what: &str,
     steps: u64,
@@ -106,50 +46,15 @@ pub fn check(
     bytes: u64,
     limits: &Limits,
 ) -> Result<()> {
-    let time = seconds
-        .map(|s| format!(", about {} at ~52 ns per step", human_seconds(s)))
-        .unwrap_or_default();
-    if steps > limits.max_steps {
-        let kind = if steps_exact {
-            "integration steps"
-        } else {
-            "attempted RK45 steps at most (integrator.max_steps)"
-        };
-        bail!(
-            "{what} needs {steps:.3e} {kind}{time}, above the limit of {:.3e}; shorten \
-             duration_s or transient_s, enlarge integrator.dt, or raise the limit with \
-             --max-steps {}",
-            limits.max_steps as f64,
-            steps,
-            steps = steps as f64,
-        );
-    }
-    if bytes > limits.max_bytes {
-        bail!(
-            "{what} would write {} ({bytes} bytes){time}, above the limit of {}; lower \
-             output_rate_hz, choose fewer channels or a shorter duration, or raise the limit \
-             with --max-bytes {bytes}",
-            human_bytes(bytes),
-            human_bytes(limits.max_bytes)
-        );
-    }
+    let work = Work {
+        what: what.to_string(),
+        steps,
+        steps_exact,
+        seconds,
+        bytes,
+    };
+    bearing_dynamics::limits::check(&work, limits, &CLI)?;
     Ok(())
-}
-
-/// Bytes for people (decimal units).
-pub fn human_bytes(b: u64) -> String {
-    let x = b as f64;
-    if x < 1e3 {
-        format!("{b} B")
-    } else if x < 1e6 {
-        format!("{:.1} kB", x / 1e3)
-    } else if x < 1e9 {
-        format!("{:.1} MB", x / 1e6)
-    } else if x < 1e12 {
-        format!("{:.1} GB", x / 1e9)
-    } else {
-        format!("{:.1} TB", x / 1e12)
-    }
 }
 
 /// Bytes of a signal file of `samples` × `channels` (checked: saturates at u64::MAX, which any
@@ -165,6 +70,7 @@ pub fn signal_bytes(samples: u64, channels: u64, csv: bool) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use bearing_dynamics::Scenario;
 
     #[test]
     fn counts_parse_in_both_notations() {
@@ -193,7 +99,21 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(
-            e.contains("1.200e15") && e.contains("--max-steps") && e.contains("years"),
+            e.contains("1.200e15")
+                && e.contains("--max-steps 1200000000000000")
+                && e.contains("years"),
+            "{e}"
+        );
+        // Limits just below the need: the two counts read differently.
+        let below = Limits {
+            max_steps: 24_997,
+            ..Limits::default()
+        };
+        let e = check("x", 25_000, true, None, 0, &below)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("needs 2.5000e4 ") && e.contains("limit of 2.4997e4;"),
             "{e}"
         );
         // The default scenario passes, with an estimate of 1.2e6 * 52.5 ns = 63 ms.

@@ -27,6 +27,11 @@
 //!   cage fault and the spall windows are breakpoints; the fault state is frozen per segment.
 //! - [`Channel`] names the output channels (`t`, `x`, `y`, `vx`, `vy`, `ax`, `ay`, `q1`…`qN`) with
 //!   their units; [`simulate_channels`] keeps only the chosen ones (the CLI and the Python package).
+//! - [`limits`] plans the cost of a run (steps, samples, bytes, time) and refuses work beyond
+//!   [`limits::Limits`] (the CLI's `--max-steps` / `--max-bytes`, Python's `max_steps` /
+//!   `max_bytes`) with a typed [`limits::LimitError`].
+//! - [`simulate_with_sink_cancellable`] / [`simulate_channels_cancellable`] stop early when a
+//!   flag is set from another thread (Ctrl-C), polled every few thousand steps.
 //! - [`static_equilibrium`] solves f_int(0, x) = m g e_x + F(0) (Newton on the 2×2 system).
 //! - [`SignConvention::Printed`] switches to the paper's printed δ_j = x cos θ_j + y sin θ_j − ε
 //!   (same system with θ_0 shifted by π).
@@ -55,20 +60,23 @@
 pub mod channel;
 pub mod equilibrium;
 pub mod error;
+pub mod limits;
 pub mod model;
 pub mod scenario;
 pub mod simulate;
 mod trig;
 
 pub use bearing_faults;
-pub use channel::{simulate_channels, Channel, ChannelError, ChannelRecord};
+pub use channel::{
+    simulate_channels, simulate_channels_cancellable, Channel, ChannelError, ChannelRecord,
+};
 pub use equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 pub use error::{ScenarioError, SimulationError};
 pub use model::{BearingModel, ModelParams, SignConvention};
 pub use scenario::{Contact, InitialState, Integrator, Plan, Record, Scenario, Speed, Theta0};
 pub use simulate::{
-    simulate, simulate_with_sink, IntegratorKind, LoadRegion, Response, RunStats, RunSummary,
-    Sample, SampleSink,
+    simulate, simulate_with_sink, simulate_with_sink_cancellable, IntegratorKind, LoadRegion,
+    Response, RunStats, RunSummary, Sample, SampleSink,
 };
 
 /// Version of this crate (`bearing-dynamics`).
