@@ -5,7 +5,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::{array, core, from_python, py_result, signal, to_python, ToPyErr};
+use crate::convert::{array, core, from_python, number, py_result, signal, to_python, ToPyErr};
 use crate::kin::{geometry, rotating};
 
 impl ToPyErr for DiagnosisError {
@@ -26,7 +26,8 @@ fn options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<DiagnosisOptions> {
     let kw = kw.copy()?;
     if let Some(b) = kw.get_item("band")? {
         if b.cast::<PyTuple>().is_ok() || b.is_instance_of::<pyo3::types::PyList>() {
-            let (low_hz, high_hz): (f64, f64) = b.extract()?;
+            let (lo, hi): (Bound<'_, PyAny>, Bound<'_, PyAny>) = b.extract()?;
+            let (low_hz, high_hz) = (number(&lo, "band[0]")?, number(&hi, "band[1]")?);
             let fixed = PyDict::new(kw.py());
             let edges = PyDict::new(kw.py());
             edges.set_item("low_hz", low_hz)?;
@@ -67,8 +68,10 @@ fn options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<DiagnosisOptions> {
 ///     "options", as the JSON of `bearing diagnose`.
 ///
 /// Raises:
-///     ValueError: NaN/inf samples, a short record, fs <= 0, rpm <= 0, an invalid geometry, an
-///         unknown option, a band above Nyquist or narrower than the fault lines.
+///     ValueError: NaN/inf samples, a short record, fs <= 0, rpm <= 0, mains_hz <= 0, an
+///         invalid geometry, an unknown option, a band above Nyquist or narrower than the fault
+///         lines.
+///     TypeError: a bool or a non-number where a number is expected (naming the field).
 ///     RuntimeError: a signal-processing step failed on valid input.
 #[pyfunction]
 #[pyo3(signature = (x, fs, geometry, rpm, *, rotating="inner", mains_hz=None, return_spectrum=false, **options))]
@@ -76,14 +79,20 @@ fn options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<DiagnosisOptions> {
 pub fn diagnose<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
-    fs: f64,
+    fs: &Bound<'py, PyAny>,
     geometry: &Bound<'py, PyAny>,
-    rpm: f64,
+    rpm: &Bound<'py, PyAny>,
     rotating: &str,
-    mains_hz: Option<f64>,
+    mains_hz: Option<&Bound<'py, PyAny>>,
     return_spectrum: bool,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let fs = number(fs, "fs")?;
+    let rpm = number(rpm, "rpm")?;
+    let mains_hz = mains_hz
+        .filter(|m| !m.is_none())
+        .map(|m| number(m, "mains_hz"))
+        .transpose()?;
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
     let (_, g) = self::geometry(geometry)?;

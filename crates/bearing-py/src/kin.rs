@@ -5,7 +5,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{existing_file, from_python, py_result, to_python};
+use crate::convert::{existing_file, from_python, number, py_result, to_python};
 
 /// RON text, a path or a dict: which one a `str`/path argument is.
 pub enum Source {
@@ -78,7 +78,7 @@ pub fn rotating(name: &str) -> PyResult<RotatingRace> {
 ///     geometry: dict with n_balls, ball_diameter_m, pitch_diameter_m and optionally
 ///         contact_angle_deg, radial_clearance_m, name; or a path to a GEOMETRY.ron file; or
 ///         its RON text.
-///     rpm: speed of the rotating race, rpm (finite).
+///     rpm: speed of the rotating race, rpm (finite, > 0; a bool is refused).
 ///     rotating: "inner" (shaft turns the inner race: CWRU, MFPT) or "outer" (the paper).
 ///
 /// Returns:
@@ -87,18 +87,26 @@ pub fn rotating(name: &str) -> PyResult<RotatingRace> {
 ///     over reference_hz), speed_rpm, rotating and "bearing" (the geometry as given).
 ///
 /// Raises:
-///     ValueError: an invalid geometry (naming the field), a non-finite rpm, an unknown race.
+///     ValueError: an invalid geometry (naming the field), rpm <= 0 or not finite, an unknown
+///         race.
+///     TypeError: a bool or a non-number where a number is expected (naming the field).
 #[pyfunction]
 #[pyo3(signature = (geometry, rpm, rotating="inner"))]
 pub fn frequencies<'py>(
     py: Python<'py>,
     geometry: &Bound<'py, PyAny>,
-    rpm: f64,
+    rpm: &Bound<'py, PyAny>,
     rotating: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let rpm = number(rpm, "rpm")?;
     let (file, g) = self::geometry(geometry)?;
     let race = self::rotating(rotating)?;
     let speeds = py_result(RaceSpeeds::from_rpm(race, rpm))?;
+    if rpm <= 0.0 {
+        return Err(PyValueError::new_err(format!(
+            "rpm (speed_rpm) must be > 0, got {rpm}: the speed of the rotating race"
+        )));
+    }
     let f = g.frequencies(&speeds);
     let out = to_python(py, &f)?;
     out.set_item("multiples", to_python(py, &f.multiples())?)?;

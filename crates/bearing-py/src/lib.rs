@@ -10,19 +10,26 @@
 //!
 //! | Python | library call |
 //! |---|---|
-//! | `simulate(scenario, *, duration_s, integrator, channels)` | [`bearing_dynamics::simulate_channels`] |
+//! | `simulate(scenario, *, duration_s, integrator, channels, max_steps, max_bytes)` | [`bearing_dynamics::limits::check`], [`bearing_dynamics::simulate_channels_cancellable`] |
 //! | `frequencies(geometry, rpm, rotating)` | [`bearing_kinematics::Geometry::frequencies`] |
 //! | `spectrum`, `envelope_spectrum`, `welch_psd` | [`bearing_signal::amplitude_spectrum`], [`bearing_signal::envelope_spectrum`], [`bearing_signal::welch_psd`] |
 //! | `kurtogram(x, fs, max_level)` | [`bearing_signal::fast_kurtogram`] |
 //! | `bandpass(x, fs, lo, hi, order)` | [`bearing_signal::bandpass_zero_phase`] |
 //! | `diagnose(x, fs, geometry, rpm, **options)` | [`bearing_diagnosis::diagnose`] |
-//! | `sweep(definition, *, jobs)` | [`bearing_validation::sweep::run`] |
+//! | `sweep(definition, *, jobs, max_steps, max_bytes)` | [`bearing_validation::sweep::run_with`] |
 //!
 //! Conventions: input signals that are float64, 1-D and C-contiguous are borrowed without a copy
 //! (others are converted by `numpy.ascontiguousarray(x, dtype=float64)`; a non-real dtype is a
 //! `TypeError`, another shape a `ValueError`); output arrays take over the library's buffers
 //! (no copy); the GIL is released while the library works; library errors become `ValueError`
 //! (bad input) or `RuntimeError` (the computation failed) with the library's message.
+//!
+//! Hostile input: numbers are refused when they are bools (`TypeError`), speeds and rates when
+//! not finite and > 0, sizes taken from keywords (`n_fft`, `segment_len`, `max_level`, `order`,
+//! `jobs`, …) outside their range (`ValueError` naming the keyword); `simulate` and `sweep` plan
+//! their work first and refuse what is beyond `max_steps` / `max_bytes` (the CLI's planner and
+//! defaults, [`bearing_dynamics::limits`]). `simulate` and `sweep` run on a worker thread while
+//! the calling thread looks for signals every 20 ms: Ctrl-C raises `KeyboardInterrupt` promptly.
 //!
 //! While a call runs with the GIL released, another Python thread must not write into the
 //! input array (it is read in place).
@@ -54,6 +61,11 @@ use pyo3::prelude::*;
 #[pymodule]
 #[pyo3(name = "_core")]
 fn bearing_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy's C API now, at import, where a failure is an ImportError: rust-numpy loads it
+    // lazily at the first array otherwise, and panics if that import fails (a pending
+    // KeyboardInterrupt, say).
+    m.py().import("numpy")?;
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(kin::frequencies, m)?)?;

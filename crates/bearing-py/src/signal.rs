@@ -10,10 +10,19 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array, core, py_result, signal, to_python};
+use crate::convert::{
+    array, core, finite, number, py_result, signal, size, size_opt, to_python, MAX_FFT_LEN,
+};
 
 /// Frequencies and values of a spectrum, as two numpy arrays.
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// Deepest kurtogram level a `max_level` keyword may ask for (the library's own bound,
+/// floor(log2(len(x))) − 7, is lower for any record that fits in memory).
+const MAX_KURTOGRAM_LEVEL: usize = 56;
+
+/// Largest Butterworth prototype order a keyword may ask for (the library's bound).
+const MAX_ORDER: usize = 20;
 
 /// The window named `name` (case-insensitive spelling of a [`Window`] variant).
 fn window(name: &str) -> PyResult<Window> {
@@ -27,9 +36,14 @@ fn window(name: &str) -> PyResult<Window> {
         })
 }
 
-/// An optional `(low_hz, high_hz)` band.
-fn band(b: Option<(f64, f64)>) -> PyResult<Option<Band>> {
-    b.map(|(lo, hi)| py_result(Band::new(lo, hi))).transpose()
+/// An optional `(low_hz, high_hz)` band (numbers, not bools).
+fn band(b: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Band>> {
+    let Some(b) = b.filter(|b| !b.is_none()) else {
+        return Ok(None);
+    };
+    let (lo, hi): (Bound<'_, PyAny>, Bound<'_, PyAny>) = b.extract()?;
+    let (lo, hi) = (number(&lo, "band[0]")?, number(&hi, "band[1]")?);
+    py_result(Band::new(lo, hi)).map(Some)
 }
 
 /// Single-sided amplitude spectrum (peak amplitude per bin, units of `x`).
@@ -53,11 +67,13 @@ fn band(b: Option<(f64, f64)>) -> PyResult<Option<Band>> {
 pub fn spectrum<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
-    fs: f64,
+    fs: &Bound<'py, PyAny>,
     window: &str,
-    n_fft: Option<usize>,
+    n_fft: Option<&Bound<'py, PyAny>>,
     remove_mean: bool,
 ) -> PyResult<Pair<'py>> {
+    let fs = number(fs, "fs")?;
+    let n_fft = size_opt(n_fft, "n_fft", 1, MAX_FFT_LEN)?;
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
     let options = SpectrumOptions {
@@ -97,12 +113,14 @@ pub fn spectrum<'py>(
 pub fn envelope_spectrum<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
-    fs: f64,
-    band: Option<(f64, f64)>,
+    fs: &Bound<'py, PyAny>,
+    band: Option<&Bound<'py, PyAny>>,
     squared: bool,
     window: &str,
-    n_fft: Option<usize>,
+    n_fft: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Pair<'py>> {
+    let fs = number(fs, "fs")?;
+    let n_fft = size_opt(n_fft, "n_fft", 1, MAX_FFT_LEN)?;
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
     let options = EnvelopeOptions {
@@ -138,16 +156,22 @@ pub fn envelope_spectrum<'py>(
 /// Raises:
 ///     ValueError: NaN/inf samples, fs <= 0, segment_len < 2 or > len(x), overlap >= segment_len.
 #[pyfunction]
-#[pyo3(signature = (x, fs, segment_len=1024, *, overlap=None, window="hann", detrend=true))]
+#[pyo3(
+    signature = (x, fs, segment_len=None, *, overlap=None, window="hann", detrend=true),
+    text_signature = "(x, fs, segment_len=1024, *, overlap=None, window='hann', detrend=True)"
+)]
 pub fn welch_psd<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
-    fs: f64,
-    segment_len: usize,
-    overlap: Option<usize>,
+    fs: &Bound<'py, PyAny>,
+    segment_len: Option<&Bound<'py, PyAny>>,
+    overlap: Option<&Bound<'py, PyAny>>,
     window: &str,
     detrend: bool,
 ) -> PyResult<Pair<'py>> {
+    let fs = number(fs, "fs")?;
+    let segment_len = size_opt(segment_len, "segment_len", 2, MAX_FFT_LEN)?.unwrap_or(1024);
+    let overlap = size_opt(overlap, "overlap", 0, MAX_FFT_LEN)?;
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
     let mut options = WelchOptions::hann(segment_len);
@@ -181,15 +205,24 @@ pub fn welch_psd<'py>(
 /// Raises:
 ///     ValueError: NaN/inf samples, fewer than 256 samples, fs <= 0, max_level out of range.
 #[pyfunction]
-#[pyo3(signature = (x, fs, max_level, *, min_level=0.0, exclude_lowest_band=false))]
+#[pyo3(
+    signature = (x, fs, max_level, *, min_level=None, exclude_lowest_band=false),
+    text_signature = "(x, fs, max_level, *, min_level=0.0, exclude_lowest_band=False)"
+)]
 pub fn kurtogram<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
-    fs: f64,
-    max_level: usize,
-    min_level: f64,
+    fs: &Bound<'py, PyAny>,
+    max_level: &Bound<'py, PyAny>,
+    min_level: Option<&Bound<'py, PyAny>>,
     exclude_lowest_band: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let fs = number(fs, "fs")?;
+    let max_level = size(max_level, "max_level", 1, MAX_KURTOGRAM_LEVEL)?;
+    let min_level = match min_level.filter(|v| !v.is_none()) {
+        Some(v) => finite(v, "min_level")?,
+        None => 0.0,
+    };
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
     let options = KurtogramOptions {
@@ -232,15 +265,21 @@ pub fn kurtogram<'py>(
 /// Raises:
 ///     ValueError: NaN/inf samples, fs <= 0, band edges out of range, order < 1.
 #[pyfunction]
-#[pyo3(signature = (x, fs, lo, hi, order=4))]
+#[pyo3(
+    signature = (x, fs, lo, hi, order=None),
+    text_signature = "(x, fs, lo, hi, order=4)"
+)]
 pub fn bandpass<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
-    fs: f64,
-    lo: f64,
-    hi: f64,
-    order: usize,
+    fs: &Bound<'py, PyAny>,
+    lo: &Bound<'py, PyAny>,
+    hi: &Bound<'py, PyAny>,
+    order: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let fs = number(fs, "fs")?;
+    let (lo, hi) = (number(lo, "lo")?, number(hi, "hi")?);
+    let order = size_opt(order, "order", 1, MAX_ORDER)?.unwrap_or(4);
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
     let b = py_result(Band::new(lo, hi))?;

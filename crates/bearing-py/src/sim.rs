@@ -1,11 +1,16 @@
 //! `simulate`: a bearing-dynamics scenario run, its channels as numpy arrays and its metadata.
 
-use bearing_dynamics::{simulate_channels, Channel, ChannelRecord, IntegratorKind, Scenario};
+use bearing_dynamics::limits::{self, Limits, Spelling, Work};
+use bearing_dynamics::{
+    simulate_channels_cancellable, Channel, ChannelRecord, IntegratorKind, Scenario,
+};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{array, core, from_python, py_result, to_python};
+use crate::convert::{
+    array, core_interruptible, count, from_python, positive, py_result, to_python,
+};
 use crate::kin::{source, Source};
 
 /// The scenario of a `simulate` argument: RON text, a path to a RON file, or a dict.
@@ -94,16 +99,52 @@ fn metadata<'py>(
     Ok(m)
 }
 
-/// Runs a bearing-dynamics scenario (the GIL is released while it runs).
+/// The limits of a call from its `max_steps` / `max_bytes` keywords (the CLI's defaults).
+pub fn limits(
+    max_steps: Option<&Bound<'_, PyAny>>,
+    max_bytes: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Limits> {
+    let d = Limits::default();
+    let get = |v: Option<&Bound<'_, PyAny>>, name, default| {
+        v.filter(|v| !v.is_none())
+            .map_or(Ok(default), |v| count(v, name, 0, u64::MAX))
+    };
+    Ok(Limits {
+        max_steps: get(max_steps, "max_steps", d.max_steps)?,
+        max_bytes: get(max_bytes, "max_bytes", d.max_bytes)?,
+    })
+}
+
+/// Refuses a run beyond `limits` before it starts: its planned steps, and the bytes of the
+/// arrays it would return (samples × channels × 8).
+fn check_plan(s: &Scenario, channels: usize, limits: &Limits) -> PyResult<()> {
+    let plan = py_result(s.plan())?;
+    let cost = limits::cost(s, &plan);
+    let bytes = limits::array_bytes(cost.samples, channels as u64);
+    let work = Work::new("the simulation", &cost, bytes);
+    limits::check(&work, limits, &Spelling::PYTHON)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Runs a bearing-dynamics scenario (the GIL is released while it runs; Ctrl-C stops it within
+/// a few tens of ms with `KeyboardInterrupt`).
+///
+/// The work is planned before it starts, as `bearing simulate` does: a run that needs more than
+/// `max_steps` integration steps, or whose returned arrays would take more than `max_bytes`
+/// bytes of memory (samples × channels × 8; the CLI counts the bytes of its output file
+/// instead), is refused with a ValueError giving the estimate and the keyword to raise.
 ///
 /// Args:
 ///     scenario: RON text, a path to a scenario file (fixtures/scenarios/*.ron), or a dict with
 ///         the Scenario's fields (omitted fields take their defaults; enums as in RON, e.g.
 ///         {"integrator": {"Rk45": {}}, "faults": [{"ConstantLoad": {"fx_n": 5.0, "fy_n": 0.0}}]}).
-///     duration_s: override the recorded duration, s (after the transient).
+///     duration_s: override the recorded duration, s (after the transient; > 0).
 ///     integrator: "newmark" or "rk45" to switch integrator (default settings of the new one).
 ///     channels: names to keep, in order: t, x, y, vx, vy, ax, ay, q1..qN (contact force of
 ///         ball j, turns on ball-force recording); default ["t", "ax", "ay"] as the CLI.
+///     max_steps: largest number of integration steps (default 1e10, as `--max-steps`).
+///     max_bytes: largest size of the returned arrays in memory, bytes (default 8e9, as
+///         `--max-bytes`).
 ///
 /// Returns:
 ///     dict with "signals" (channel name → float64 array) and the fields of the OUT.meta.ron
@@ -115,20 +156,26 @@ fn metadata<'py>(
 ///
 /// Raises:
 ///     ValueError: RON syntax (line, column), an unknown field, an invalid value (naming the
-///         field), an unknown channel.
+///         field), an unknown channel, work beyond max_steps / max_bytes.
+///     TypeError: a bool or a non-number where a number is expected (naming the field).
 ///     RuntimeError: no static equilibrium, the integrator failed, or the run diverged.
+///     KeyboardInterrupt: Ctrl-C during the run.
 #[pyfunction]
-#[pyo3(signature = (scenario, *, duration_s=None, integrator=None, channels=None))]
+#[pyo3(signature = (scenario, *, duration_s=None, integrator=None, channels=None, max_steps=None, max_bytes=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
-    duration_s: Option<f64>,
+    duration_s: Option<&Bound<'py, PyAny>>,
     integrator: Option<&str>,
     channels: Option<Vec<String>>,
+    max_steps: Option<&Bound<'py, PyAny>>,
+    max_bytes: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let limits = self::limits(max_steps, max_bytes)?;
     let mut s = self::scenario(scenario)?;
-    if let Some(d) = duration_s {
-        s.duration_s = d;
+    if let Some(d) = duration_s.filter(|d| !d.is_none()) {
+        s.duration_s = positive(d, "duration_s")?;
     }
     if let Some(name) = integrator {
         s.set_integrator_kind(integrator_kind(name)?);
@@ -136,8 +183,12 @@ pub fn simulate<'py>(
     py_result(s.validate())?;
     let names = channels.unwrap_or_else(|| Channel::DEFAULT.iter().map(Channel::name).collect());
     let chosen = py_result(Channel::parse_list(&names, &mut s))?;
+    check_plan(&s, chosen.len(), &limits)?;
     let started = std::time::Instant::now();
-    let record = py_result(core(py, || simulate_channels(&s, &chosen, |_| {})))?;
+    let record = core_interruptible(py, |cancel| {
+        simulate_channels_cancellable(&s, &chosen, |_| {}, cancel)
+    })?;
+    let record = py_result(record)?;
     let seconds = started.elapsed().as_secs_f64();
     if let Some((c, i, v)) = record.first_non_finite() {
         return Err(PyRuntimeError::new_err(format!(

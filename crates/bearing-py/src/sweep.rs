@@ -3,13 +3,17 @@
 
 use std::path::PathBuf;
 
-use bearing_validation::sweep::{self as lib, Column, SweepError, SweepFile};
+use bearing_dynamics::limits::Spelling;
+use bearing_validation::sweep::{self as lib, Column, RunOptions, SweepError, SweepFile};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array, core, existing_file, from_python, py_result, ToPyErr};
+use crate::convert::{
+    array, core_interruptible, deserialize, existing_file, py_result, refuse_bool_numbers,
+    size_opt, to_python, ToPyErr,
+};
 use crate::kin::{source, Source};
 
 impl ToPyErr for SweepError {
@@ -22,12 +26,25 @@ impl ToPyErr for SweepError {
     }
 }
 
+/// Most worker threads a `jobs` keyword may ask for.
+const MAX_JOBS: usize = 1024;
+
 /// The definition of a `sweep` argument and the directory its relative `File(...)` base path is
 /// relative to: the sweep file's directory, else the current directory.
 fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
     let here = PathBuf::from(".");
-    if value.cast::<PyDict>().is_ok() {
-        return Ok((from_python(value)?, here));
+    if let Ok(d) = value.cast::<PyDict>() {
+        let file: SweepFile = deserialize(value)?;
+        if let (lib::Base::Inline(s), Some(base)) = (&file.base, d.get_item("base")?) {
+            if let Some(given) = base
+                .cast::<PyDict>()
+                .ok()
+                .and_then(|b| b.get_item("Inline").ok().flatten())
+            {
+                refuse_bool_numbers(&given, &to_python(value.py(), s.as_ref())?, "base.Inline")?;
+            }
+        }
+        return Ok((file, here));
     }
     if let Some(path) = existing_file(value)? {
         let dir = path
@@ -54,7 +71,12 @@ fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
 ///         relative base path is relative to the sweep file, else to the current directory.
 ///         ``output``, ``save_signals`` and ``signal_channels`` belong to the command line and
 ///         are ignored.
-///     jobs: number of worker threads (default: one per core). The table is the same for any.
+///     jobs: number of worker threads, 1..=1024 (default: one per core). The table is the same
+///         for any.
+///     max_steps: largest total of integration steps of all cases (default 1e10, as
+///         `bearing sweep --max-steps`).
+///     max_bytes: largest record one case holds in memory while it is analysed, bytes (the
+///         analysis channel as float64; default 8e9, as `--max-bytes`).
 ///
 /// Returns:
 ///     dict of numpy arrays, one per column of the results.csv that `bearing sweep` writes, in
@@ -67,20 +89,36 @@ fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
 /// Raises:
 ///     ValueError: the definition does not parse or is invalid (naming the grid parameter,
 ///         field or case), a file cannot be read, a case's settings are refused (an unknown
-///         channel), or ``jobs < 1``.
+///         channel), ``jobs`` out of range, or the work is beyond max_steps / max_bytes.
+///     TypeError: a bool or a non-number where a number is expected.
 ///     RuntimeError: a case's simulation failed (no static equilibrium, integrator failure,
 ///         divergence), naming the case and its parameters.
+///     KeyboardInterrupt: Ctrl-C during the sweep (no case starts after it, running ones stop).
 #[pyfunction]
-#[pyo3(signature = (definition, *, jobs=None))]
+#[pyo3(signature = (definition, *, jobs=None, max_steps=None, max_bytes=None))]
 pub fn sweep<'py>(
     py: Python<'py>,
     definition: &Bound<'py, PyAny>,
-    jobs: Option<i64>,
+    jobs: Option<&Bound<'py, PyAny>>,
+    max_steps: Option<&Bound<'py, PyAny>>,
+    max_bytes: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let limits = crate::sim::limits(max_steps, max_bytes)?;
+    let jobs = size_opt(jobs, "jobs", 1, MAX_JOBS)?;
     let (file, dir) = self::definition(definition)?;
-    // A negative count is refused by the library as 0 is.
-    let jobs = jobs.map(|j| usize::try_from(j).unwrap_or(0));
-    let table = py_result(core(py, || lib::run(&file, &dir, jobs)))?;
+    let spelling = Spelling {
+        bytes_verb: "hold a record of",
+        ..Spelling::PYTHON
+    };
+    let table = core_interruptible(py, |cancel| {
+        let options = RunOptions {
+            jobs,
+            limits: Some((limits, spelling)),
+            cancel: Some(cancel),
+        };
+        lib::run_with(&file, &dir, &options)
+    })?;
+    let table = py_result(table)?;
     let out = PyDict::new(py);
     let ids: Vec<i64> = table
         .cases

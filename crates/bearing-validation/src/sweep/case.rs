@@ -4,9 +4,12 @@
 use bearing_diagnosis::measure::{
     self, demodulate, measure_lines, measure_sidebands, DemodulationOptions, FitOptions, LineFamily,
 };
-use bearing_dynamics::{simulate_channels, Channel, SimulationError};
+use bearing_dynamics::{
+    simulate_channels, simulate_channels_cancellable, Channel, SimulationError,
+};
 use bearing_kinematics::CharacteristicFrequencies;
 use bearing_signal::{Band, Estimator, SpectrumAnalyzer};
+use std::sync::atomic::AtomicBool;
 
 use super::definition::AnalysisSpec;
 use super::error::{CaseCause, Result, SweepError};
@@ -141,6 +144,17 @@ impl SimAnalysis {
     /// [`CaseCause::Numerical`] when the simulation fails or diverges; a failed line estimate is
     /// a NaN cell instead.
     pub fn run(&self, case: &Case, keep: &[String]) -> Result<CaseOutput> {
+        self.run_cancellable(case, keep, None)
+    }
+
+    /// [`run`](Self::run) whose simulation stops early when `cancel` is set (see
+    /// [`simulate_channels_cancellable`]); not cancelled, the output is the same.
+    pub fn run_cancellable(
+        &self,
+        case: &Case,
+        keep: &[String],
+        cancel: Option<&AtomicBool>,
+    ) -> Result<CaseOutput> {
         let fail = |cause: CaseCause, message: String| SweepError::Case {
             id: case.id,
             params: case.describe(),
@@ -160,7 +174,11 @@ impl SimAnalysis {
         scenario
             .plan()
             .map_err(|e| input(format!("invalid scenario: {e}")))?;
-        let mut record = simulate_channels(&scenario, &channels, |_| {}).map_err(|e| {
+        let simulated = match cancel {
+            Some(c) => simulate_channels_cancellable(&scenario, &channels, |_| {}, c),
+            None => simulate_channels(&scenario, &channels, |_| {}),
+        };
+        let mut record = simulated.map_err(|e| {
             let cause = match e {
                 SimulationError::Scenario(_) => CaseCause::Input,
                 SimulationError::Equilibrium(_) | SimulationError::Integration(_) => {

@@ -37,6 +37,12 @@ pub enum SweepError {
     /// The worker threads could not be started.
     #[error("cannot start the worker threads: {0}")]
     Threads(String),
+    /// The planned work is beyond the limits ([`run_with`](super::table::run_with)).
+    #[error(transparent)]
+    Limit(#[from] bearing_dynamics::limits::LimitError),
+    /// The caller's cancellation flag was set while the sweep ran.
+    #[error("the sweep was cancelled")]
+    Cancelled,
 }
 
 /// Why a case failed ([`SweepError::Case`]).
@@ -59,9 +65,9 @@ impl SweepError {
     /// number of jobs) rather than a failed computation or thread start.
     pub fn is_input(&self) -> bool {
         match self {
-            Self::Definition(_) | Self::Read { .. } | Self::NoJobs => true,
+            Self::Definition(_) | Self::Read { .. } | Self::NoJobs | Self::Limit(_) => true,
             Self::Case { cause, .. } => *cause == CaseCause::Input,
-            Self::Threads(_) => false,
+            Self::Threads(_) | Self::Cancelled => false,
         }
     }
 }

@@ -44,7 +44,7 @@ pub use case::{CaseOutput, SimAnalysis, Value};
 pub use definition::{AnalysisSpec, Base, Param, Spacing, SweepFile, MAX_CASES, MAX_TEXT_BYTES};
 pub use error::{CaseCause, Result, SweepError};
 pub use grid::{Case, CaseRunner, Grid};
-pub use table::{run, Column, SweepTable};
+pub use table::{check_limits, run, run_with, Column, RunOptions, SweepTable};
 
 /// FNV-1a, 64 bit, as 16 hex digits: a stable digest (not cryptographic) of a case definition.
 pub fn digest(parts: &[&str]) -> String {

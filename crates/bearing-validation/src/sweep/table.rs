@@ -1,6 +1,9 @@
 //! A whole sweep run in memory: every case in parallel, collected in case order.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use bearing_dynamics::limits::{array_bytes, check, cost, Limits, Spelling, Work};
 
 use rayon::prelude::*;
 
@@ -163,19 +166,103 @@ impl CaseRunner for SimAnalysis {
 /// [`SweepError::NoJobs`] for `jobs = Some(0)`, [`SweepError::Threads`] when the threads cannot
 /// start, and the first failed case in case order ([`SweepError::Case`]).
 pub fn run(file: &SweepFile, base_dir: &Path, jobs: Option<usize>) -> Result<SweepTable> {
+    run_with(
+        file,
+        base_dir,
+        &RunOptions {
+            jobs,
+            ..RunOptions::default()
+        },
+    )
+}
+
+/// The options of [`run_with`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions<'a> {
+    /// Worker threads (`None`: one per core).
+    pub jobs: Option<usize>,
+    /// Limits checked before any case runs ([`check_limits`]) and how the caller spells them;
+    /// `None`: no check.
+    pub limits: Option<(Limits, Spelling)>,
+    /// Set from another thread to stop the sweep: polled before each case and inside each
+    /// case's simulation.
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+/// Checks the planned work of `cases` against `limits`, as `bearing sweep` does: the sum of
+/// their integration steps, and the record each case holds in memory while it is analysed (the
+/// analysis channel as float64). Cases whose scenario cannot be planned are left to fail when
+/// they run.
+///
+/// # Errors
+/// [`SweepError::Limit`] naming the case or the sweep, the estimate and the way to raise the
+/// limit.
+pub fn check_limits(cases: &[Case], limits: &Limits, spelling: &Spelling) -> Result<()> {
+    let (mut steps, mut exact, mut seconds) = (0u64, true, 0.0f64);
+    for c in cases {
+        let Ok(plan) = c.scenario.plan() else {
+            continue;
+        };
+        let cost = cost(&c.scenario, &plan);
+        steps = steps.saturating_add(cost.steps);
+        exact &= cost.steps_exact;
+        seconds += cost.seconds.unwrap_or(0.0);
+        let record = Work {
+            what: format!("case {} ({})", c.id, c.describe()),
+            steps: 0,
+            steps_exact: true,
+            seconds: None,
+            bytes: array_bytes(cost.samples, 1),
+        };
+        check(&record, limits, spelling)?;
+    }
+    let total = Work {
+        what: "the sweep".to_string(),
+        steps,
+        steps_exact: exact,
+        seconds: (seconds > 0.0).then_some(seconds),
+        bytes: 0,
+    };
+    Ok(check(&total, limits, spelling)?)
+}
+
+/// [`run`] with its [`RunOptions`]: the limits are checked before any case runs, and a set
+/// cancellation flag ends the sweep with [`SweepError::Cancelled`] (cases not yet started do
+/// not start, running ones stop within a few thousand steps).
+///
+/// # Errors
+/// Those of [`run`], [`SweepError::Limit`] and [`SweepError::Cancelled`].
+pub fn run_with(file: &SweepFile, base_dir: &Path, options: &RunOptions<'_>) -> Result<SweepTable> {
     let analysis = SimAnalysis::new(&file.analysis)?;
     let grid = Grid::build(file, base_dir)?;
     let cases = grid.cases(&analysis)?;
+    if let Some((limits, spelling)) = &options.limits {
+        check_limits(&cases, limits, spelling)?;
+    }
     let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(j) = jobs {
+    if let Some(j) = options.jobs {
         if j == 0 {
             return Err(SweepError::NoJobs);
         }
         b = b.num_threads(j);
     }
     let pool = b.build().map_err(|e| SweepError::Threads(e.to_string()))?;
-    let outputs: Vec<Result<_>> =
-        pool.install(|| cases.par_iter().map(|c| analysis.run(c, &[])).collect());
+    let cancel = options.cancel;
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let outputs: Vec<Result<_>> = pool.install(|| {
+        cases
+            .par_iter()
+            .map(|c| {
+                if cancelled() {
+                    return Err(SweepError::Cancelled);
+                }
+                analysis.run_cancellable(c, &[], cancel)
+            })
+            .collect()
+    });
+    if cancelled() {
+        return Err(SweepError::Cancelled);
+    }
     let mut values = Vec::with_capacity(cases.len());
     let mut failed_estimates = 0;
     for o in outputs {
