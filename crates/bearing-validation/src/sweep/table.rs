@@ -208,7 +208,10 @@ pub fn check_limits(cases: &[Case], limits: &Limits, spelling: &Spelling) -> Res
         exact &= cost.steps_exact;
         seconds += cost.seconds.unwrap_or(0.0);
         let record = Work {
-            what: format!("case {} ({})", c.id, c.describe()),
+            what: match c.describe() {
+                d if d.is_empty() => format!("case {}", c.id),
+                d => format!("case {} ({d})", c.id),
+            },
             steps: 0,
             steps_exact: true,
             seconds: None,
