@@ -151,8 +151,8 @@ pub enum Exceeded {
 pub struct LimitError {
     /// Which limit.
     pub exceeded: Exceeded,
-    /// The work refused.
-    pub work: Work,
+    /// The work refused (boxed: the error stays small).
+    pub work: Box<Work>,
     /// The limits checked.
     pub limits: Limits,
     /// The spelling of the knobs in the message.
@@ -213,7 +213,7 @@ pub fn check(work: &Work, limits: &Limits, spelling: &Spelling) -> Result<(), Li
     };
     Err(LimitError {
         exceeded,
-        work: work.clone(),
+        work: Box::new(work.clone()),
         limits: *limits,
         spelling: *spelling,
     })

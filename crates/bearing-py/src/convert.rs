@@ -239,8 +239,8 @@ pub fn size_opt(
         .transpose()
 }
 
-/// Longest DFT a keyword (`n_fft`, `segment_len`) may ask for: 2^28 points (each float64
-/// buffer of that length is 2 GB, and a spectrum needs several).
+/// Largest `segment_len` / `overlap` a keyword may give: 2^28 points (each float64 buffer of
+/// that length is 2 GB; the library also bounds a segment by the record's length).
 pub const MAX_FFT_LEN: usize = 1 << 28;
 
 /// A library error as `ValueError` (the input is wrong) or `RuntimeError` (the computation

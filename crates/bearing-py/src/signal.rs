@@ -24,6 +24,17 @@ const MAX_KURTOGRAM_LEVEL: usize = 56;
 /// Largest Butterworth prototype order a keyword may ask for (the library's bound).
 const MAX_ORDER: usize = 20;
 
+/// Longest zero-padded DFT an `n_fft` keyword may ask for beyond the record's own next power of
+/// two: 2^26 points (a spectrum of that length needs about 1.6 GB of buffers).
+const MAX_PADDED_FFT_LEN: usize = 1 << 26;
+
+/// The `n_fft` keyword: at most 2^26 or the next power of two of the record's length, whichever
+/// is larger (`ValueError` naming `n_fft` beyond; `TypeError` for a bool or a float).
+fn n_fft(v: Option<&Bound<'_, PyAny>>, len: usize) -> PyResult<Option<usize>> {
+    let max = MAX_PADDED_FFT_LEN.max(len.checked_next_power_of_two().unwrap_or(len));
+    size_opt(v, "n_fft", 1, max)
+}
+
 /// The window named `name` (case-insensitive spelling of a [`Window`] variant).
 fn window(name: &str) -> PyResult<Window> {
     [Window::Rectangular, Window::Hann, Window::FlatTop]
@@ -52,7 +63,8 @@ fn band(b: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Band>> {
 ///     x: the signal (1-D; float64 C-contiguous arrays are read without a copy).
 ///     fs: sample rate, Hz (> 0).
 ///     window: "hann" (default), "rectangular" or "flattop".
-///     n_fft: zero-pad to this DFT length (>= len(x)); None: no padding.
+///     n_fft: zero-pad to this DFT length (len(x) <= n_fft <= max(2^26, the next power of two
+///         of len(x))); None: no padding.
 ///     remove_mean: subtract the mean before windowing.
 ///
 /// Returns:
@@ -60,8 +72,8 @@ fn band(b: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Band>> {
 ///     amplitude A centred on a bin reads A.
 ///
 /// Raises:
-///     ValueError: NaN/inf samples, an empty signal, fs <= 0, n_fft < len(x).
-///     TypeError: x does not hold real numbers.
+///     ValueError: NaN/inf samples, an empty signal, fs <= 0, n_fft out of range.
+///     TypeError: x does not hold real numbers, fs or n_fft is a bool, n_fft is not an int.
 #[pyfunction]
 #[pyo3(signature = (x, fs, *, window="hann", n_fft=None, remove_mean=false))]
 pub fn spectrum<'py>(
@@ -73,9 +85,9 @@ pub fn spectrum<'py>(
     remove_mean: bool,
 ) -> PyResult<Pair<'py>> {
     let fs = number(fs, "fs")?;
-    let n_fft = size_opt(n_fft, "n_fft", 1, MAX_FFT_LEN)?;
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
+    let n_fft = self::n_fft(n_fft, x.len())?;
     let options = SpectrumOptions {
         window: self::window(window)?,
         n_fft,
@@ -100,14 +112,16 @@ pub fn spectrum<'py>(
 ///     band: (low_hz, high_hz) demodulation band, high_hz <= fs/2; None: the full band.
 ///     squared: squared envelope |z|² instead of |z|.
 ///     window: "hann" (default), "rectangular" or "flattop".
-///     n_fft: zero-pad the envelope to this DFT length; None: no padding.
+///     n_fft: zero-pad the envelope to this DFT length (at most max(2^26, the next power of
+///         two of len(x))); None: no padding.
 ///
 /// Returns:
 ///     (frequencies_hz, amplitudes) of the envelope spectrum.
 ///
 /// Raises:
-///     ValueError: NaN/inf samples, fewer than 2 samples, fs <= 0, a band outside [0, fs/2].
-///     TypeError: x does not hold real numbers.
+///     ValueError: NaN/inf samples, fewer than 2 samples, fs <= 0, a band outside [0, fs/2],
+///         n_fft out of range.
+///     TypeError: x does not hold real numbers, a bool where a number is expected.
 #[pyfunction]
 #[pyo3(signature = (x, fs, band=None, squared=false, window="hann", *, n_fft=None))]
 pub fn envelope_spectrum<'py>(
@@ -120,9 +134,9 @@ pub fn envelope_spectrum<'py>(
     n_fft: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Pair<'py>> {
     let fs = number(fs, "fs")?;
-    let n_fft = size_opt(n_fft, "n_fft", 1, MAX_FFT_LEN)?;
     let x = signal(x, "x")?;
     let x = x.as_slice()?;
+    let n_fft = self::n_fft(n_fft, x.len())?;
     let options = EnvelopeOptions {
         band: self::band(band)?,
         squared,
@@ -155,6 +169,7 @@ pub fn envelope_spectrum<'py>(
 ///
 /// Raises:
 ///     ValueError: NaN/inf samples, fs <= 0, segment_len < 2 or > len(x), overlap >= segment_len.
+///     TypeError: a bool where a number is expected, a float segment_len or overlap.
 #[pyfunction]
 #[pyo3(
     signature = (x, fs, segment_len=None, *, overlap=None, window="hann", detrend=true),
@@ -203,7 +218,9 @@ pub fn welch_psd<'py>(
 ///     high_hz).
 ///
 /// Raises:
-///     ValueError: NaN/inf samples, fewer than 256 samples, fs <= 0, max_level out of range.
+///     ValueError: NaN/inf samples, fewer than 256 samples, fs <= 0, max_level out of range,
+///         a non-finite min_level.
+///     TypeError: a bool where a number is expected, a float max_level.
 #[pyfunction]
 #[pyo3(
     signature = (x, fs, max_level, *, min_level=None, exclude_lowest_band=false),
@@ -263,7 +280,8 @@ pub fn kurtogram<'py>(
 ///     The filtered signal (same length as x).
 ///
 /// Raises:
-///     ValueError: NaN/inf samples, fs <= 0, band edges out of range, order < 1.
+///     ValueError: NaN/inf samples, fs <= 0, band edges out of range, order not in 1..=20.
+///     TypeError: a bool where a number is expected, a float order.
 #[pyfunction]
 #[pyo3(
     signature = (x, fs, lo, hi, order=None),

@@ -249,7 +249,7 @@ impl<L: LinearSolve, const N: usize> Core<'_, L, N> {
         let k_total = grid.k_last + usize::from(grid.partial_end);
         // Half-open ranges: `RangeInclusive` iteration costs more in this hot loop.
         for k in 1..k_total + 1 {
-            if k as u64 % STOP_POLL_STEPS == 0 && observer.stop_requested() {
+            if (k as u64).is_multiple_of(STOP_POLL_STEPS) && observer.stop_requested() {
                 return Err(IntegrationError::Cancelled { t: *t });
             }
             self.interval(system, &grid, k, &mut seg, t, stats)?;

@@ -129,7 +129,7 @@ fn drive<const N: usize, S: FirstOrderSystem, O: FirstOrderObserver>(
     let mut steps = 0u64;
     while !core.finished() {
         steps += 1;
-        if steps % STOP_POLL_STEPS == 0 && observer.stop_requested() {
+        if steps.is_multiple_of(STOP_POLL_STEPS) && observer.stop_requested() {
             return Err(IntegrationError::Cancelled { t: core.t });
         }
         let t_new = core.step::<N, S>(st, b, system)?;

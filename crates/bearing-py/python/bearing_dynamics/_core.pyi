@@ -98,6 +98,10 @@ def simulate(
     duration_s: Optional[float] = None,
     integrator: Optional[Literal["newmark", "rk45"]] = None,
     channels: Optional[Sequence[str]] = None,
+    # The CLI's limits (--max-steps, --max-bytes) and defaults; max_bytes counts the returned
+    # arrays in memory (samples x channels x 8).
+    max_steps: int = 10_000_000_000,
+    max_bytes: int = 8_000_000_000,
 ) -> SimulationResult: ...
 def frequencies(
     geometry: GeometryArg, rpm: float, rotating: Literal["inner", "outer"] = "inner"
@@ -159,5 +163,12 @@ def diagnose(
     fault_false_alarm: float = ...,
     min_harmonics: int = ...,
 ) -> Dict[str, Any]: ...
-def sweep(definition: SweepArg, *, jobs: Optional[int] = None) -> Dict[str, npt.NDArray[Any]]: ...
+def sweep(
+    definition: SweepArg,
+    *,
+    jobs: Optional[int] = None,
+    # As `bearing sweep`: total steps of all cases; the record one case holds in memory.
+    max_steps: int = 10_000_000_000,
+    max_bytes: int = 8_000_000_000,
+) -> Dict[str, npt.NDArray[Any]]: ...
 def _last_core_seconds() -> float: ...

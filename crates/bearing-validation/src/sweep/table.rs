@@ -283,3 +283,47 @@ pub fn run_with(file: &SweepFile, base_dir: &Path, options: &RunOptions<'_>) -> 
         failed_estimates,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_are_checked_before_any_case_and_a_set_flag_cancels() {
+        // Two cases of 0.02 s at 20 kHz with dt = 1 µs: 400 samples at stride 50, 20000 steps
+        // each, 40000 in all; each holds a record of 400 * 8 = 3200 bytes.
+        let file = SweepFile::from_ron_str(
+            "(base: Inline(transient_s: 0.0, duration_s: 0.02, output_rate_hz: 2e4), \
+             grid: [(name: \"c\", path: \"damping_n_s_per_m\", values: [100.0, 200.0])])",
+        )
+        .unwrap();
+        let here = Path::new(".");
+        let with = |max_steps, max_bytes, cancel| RunOptions {
+            jobs: Some(1),
+            limits: Some((
+                Limits {
+                    max_steps,
+                    max_bytes,
+                },
+                Spelling::PYTHON,
+            )),
+            cancel,
+        };
+        let e = run_with(&file, here, &with(39_999, 3200, None)).unwrap_err();
+        assert!(
+            matches!(e, SweepError::Limit(_)) && e.to_string().contains("max_steps=40000"),
+            "{e}"
+        );
+        let e = run_with(&file, here, &with(40_000, 3199, None)).unwrap_err();
+        assert!(
+            e.to_string().starts_with("case 0 (c=100) would ")
+                && e.to_string().contains("max_bytes=3200"),
+            "{e}"
+        );
+        let table = run_with(&file, here, &with(40_000, 3200, None)).unwrap();
+        assert_eq!(table, run(&file, here, Some(1)).unwrap());
+        let flag = AtomicBool::new(true);
+        let e = run_with(&file, here, &with(40_000, 3200, Some(&flag))).unwrap_err();
+        assert!(matches!(e, SweepError::Cancelled) && !e.is_input(), "{e}");
+    }
+}
