@@ -21,24 +21,26 @@ X = np.random.default_rng(7).standard_normal(4096)
 # --- 1. sizes taken from keywords ------------------------------------------------------------
 
 
+SIZED = [
+    (lambda v: bd.spectrum(X, 1000.0, n_fft=v), "n_fft"),
+    (lambda v: bd.envelope_spectrum(X, 1000.0, n_fft=v), "n_fft"),
+    (lambda v: bd.welch_psd(X, 1000.0, v), "segment_len"),
+    (lambda v: bd.welch_psd(X, 1000.0, 256, overlap=v), "overlap"),
+    (lambda v: bd.kurtogram(X, 1000.0, v), "max_level"),
+    (lambda v: bd.bandpass(X, 1000.0, 10.0, 100.0, v), "order"),
+    (lambda v: bd.sweep("(base: Inline())", jobs=v), "jobs"),
+]
+LIMITS = [
+    (lambda v: bd.simulate("()", max_steps=v), "max_steps"),
+    (lambda v: bd.simulate("()", max_bytes=v), "max_bytes"),
+]
+
+
 @pytest.mark.parametrize(
-    "call, keyword",
-    [
-        (lambda v: bd.spectrum(X, 1000.0, n_fft=v), "n_fft"),
-        (lambda v: bd.envelope_spectrum(X, 1000.0, n_fft=v), "n_fft"),
-        (lambda v: bd.welch_psd(X, 1000.0, v), "segment_len"),
-        (lambda v: bd.welch_psd(X, 1000.0, 256, overlap=v), "overlap"),
-        (lambda v: bd.kurtogram(X, 1000.0, v), "max_level"),
-        (lambda v: bd.bandpass(X, 1000.0, 10.0, 100.0, v), "order"),
-        (lambda v: bd.sweep("(base: Inline())", jobs=v), "jobs"),
-        (lambda v: bd.simulate("()", max_steps=v), "max_steps"),
-        (lambda v: bd.simulate("()", max_bytes=v), "max_bytes"),
-    ],
+    "call, keyword, value",
+    [(c, k, v) for c, k in SIZED for v in (2**40, 2**70, -1)] + [(c, k, -1) for c, k in LIMITS],
 )
-@pytest.mark.parametrize("value", [2**40, 2**70, -1])
 def test_absurd_sizes_are_a_value_error_naming_the_keyword(call, keyword, value):
-    if keyword.startswith("max_") and value > 0:
-        pytest.skip("a large limit is allowed")
     with pytest.raises(ValueError, match=keyword):
         call(value)
 
@@ -49,6 +51,15 @@ def test_sizes_must_be_ints(value):
         bd.spectrum(X, 1000.0, n_fft=value)
     with pytest.raises(TypeError, match="segment_len"):
         bd.welch_psd(X, 1000.0, value)
+
+
+def test_n_fft_is_bounded_by_2_26_or_the_records_next_power_of_two():
+    with pytest.raises(ValueError, match=r"n_fft = 67108865 is above the limit of 67108864"):
+        bd.spectrum(X, 1000.0, n_fft=2**26 + 1)
+    with pytest.raises(ValueError, match="n_fft"):
+        bd.envelope_spectrum(X, 1000.0, n_fft=2**26 + 1)
+    f, _ = bd.spectrum(X[:3000], 1000.0, n_fft=4096)
+    assert f.size == 2049
 
 
 def test_sizes_in_range_still_work_with_numpy_integers():
