@@ -161,7 +161,10 @@ fn check_plan(s: &Scenario, channels: usize, limits: &Limits) -> PyResult<()> {
 ///     RuntimeError: no static equilibrium, the integrator failed, or the run diverged.
 ///     KeyboardInterrupt: Ctrl-C during the run.
 #[pyfunction]
-#[pyo3(signature = (scenario, *, duration_s=None, integrator=None, channels=None, max_steps=None, max_bytes=None))]
+#[pyo3(
+    signature = (scenario, *, duration_s=None, integrator=None, channels=None, max_steps=None, max_bytes=None),
+    text_signature = "(scenario, *, duration_s=None, integrator=None, channels=None, max_steps=10000000000, max_bytes=8000000000)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,

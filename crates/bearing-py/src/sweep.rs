@@ -95,7 +95,10 @@ fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
 ///         divergence), naming the case and its parameters.
 ///     KeyboardInterrupt: Ctrl-C during the sweep (no case starts after it, running ones stop).
 #[pyfunction]
-#[pyo3(signature = (definition, *, jobs=None, max_steps=None, max_bytes=None))]
+#[pyo3(
+    signature = (definition, *, jobs=None, max_steps=None, max_bytes=None),
+    text_signature = "(definition, *, jobs=None, max_steps=10000000000, max_bytes=8000000000)"
+)]
 pub fn sweep<'py>(
     py: Python<'py>,
     definition: &Bound<'py, PyAny>,
