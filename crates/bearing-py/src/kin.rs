@@ -37,8 +37,8 @@ pub fn source(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Source> {
 }
 
 /// A bearing from a dict with the fields of `GEOMETRY.ron` (n_balls, ball_diameter_m,
-/// pitch_diameter_m, optional contact_angle_deg, radial_clearance_m, name), a path to such a
-/// file, or its RON text.
+/// pitch_diameter_m, contact_angle_deg — optional in a dict only, 0° when left out —,
+/// radial_clearance_m, name), a path to such a file, or its RON text (every field given).
 pub fn geometry(value: &Bound<'_, PyAny>) -> PyResult<(GeometryFile, Geometry)> {
     let file: GeometryFile = if value.cast::<PyDict>().is_ok() {
         from_python(value)?
@@ -47,12 +47,17 @@ pub fn geometry(value: &Bound<'_, PyAny>) -> PyResult<(GeometryFile, Geometry)> 
             Source::File(p, t) => (format!("{}: ", p.display()), t),
             Source::Text(t) => (String::new(), t),
         };
-        ron::from_str(&text).map_err(|e| {
-            PyValueError::new_err(format!(
-                "{origin}line {}, column {}: {}",
-                e.span.start.line, e.span.start.col, e.code
-            ))
-        })?
+        // A geometry file or its text must give every field, the contact angle too, as the
+        // CLI's `--bearing FILE` requires (`StrictGeometryFile`); a dict may leave
+        // `contact_angle_deg` out (0°, a deep-groove ball bearing), as documented.
+        let strict: bearing_kinematics::StrictGeometryFile =
+            ron::from_str(bearing_io::strip_bom(&text)).map_err(|e| {
+                PyValueError::new_err(format!(
+                    "{origin}line {}, column {}: {}",
+                    e.span.start.line, e.span.start.col, e.code
+                ))
+            })?;
+        strict.into()
     };
     let g = py_result(file.geometry())?;
     Ok((file, g))
