@@ -1,7 +1,7 @@
 //! `bearing diagnose`: a verdict per fault type — present, absent or inconclusive — with the
 //! evidence behind it, from [`bearing_diagnosis::diagnose`].
 //!
-//! The record is read as `bearing analyze` reads it ([`crate::analyze::read_record`]: .npy or
+//! The record is read as `bearing analyze` reads it ([`crate::record::read_record`]: .npy or
 //! CSV, `--column`, the sample rate from `--fs` or the `.meta.ron` sidecar) and the geometry as
 //! every subcommand does ([`crate::geometry::load`]). The JSON output is the serialised
 //! [`Diagnosis`] (the contract in the README, section Diagnosis); the table is for people.
@@ -44,7 +44,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         .check()
         .context("--mains")?;
     }
-    let record = crate::analyze::read_record(
+    let record = crate::record::read_record(
         &args.signal,
         args.column.as_deref(),
         args.fs,
@@ -78,7 +78,7 @@ fn options(args: &DiagnoseArgs, fs_hz: f64) -> Result<DiagnosisOptions> {
     let band = match &args.band {
         None => BandChoice::Kurtogram,
         Some(b) => {
-            let b = crate::analyze::parse_band(b, fs_hz)?;
+            let b = crate::record::parse_band(b, fs_hz)?;
             BandChoice::Fixed {
                 low_hz: b.low_hz,
                 high_hz: b.high_hz,

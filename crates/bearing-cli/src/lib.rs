@@ -49,6 +49,7 @@ pub use bearing_io::npy;
 pub mod output;
 pub mod plan;
 pub mod plot;
+pub mod record;
 pub mod ronnode;
 pub mod simulate;
 pub mod sweep;
