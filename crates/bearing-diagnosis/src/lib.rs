@@ -62,6 +62,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod band_select;
 pub mod bands;
 pub mod decision;

@@ -308,6 +308,33 @@ pub fn context_without(context: &[f64], lines: &[f64], min_gap_hz: f64) -> Vec<f
     out
 }
 
+/// The distinct lines of `lines` (by [`same_line`]), in the order of their first occurrence:
+/// each is estimated once (f_VC coincides with BPFO or BPFI when one race is fixed).
+pub fn unique_lines(lines: &[f64]) -> Vec<f64> {
+    let mut uniq: Vec<f64> = Vec::new();
+    for &f in lines {
+        if !uniq.iter().any(|&u| same_line(u, f)) {
+            uniq.push(f);
+        }
+    }
+    uniq
+}
+
+/// Short name of an estimator, as the analysis report and the sweep table print it.
+pub fn estimator_name(e: &Estimator) -> String {
+    match e {
+        Estimator::LeastSquares => "least-squares".into(),
+        Estimator::WeightedLeastSquares { window } => format!("least-squares({window:?}-weighted)"),
+        Estimator::PeakSearch {
+            window,
+            search_half_width_hz,
+            resolution_factor,
+        } => {
+            format!("peak-search({window:?} +-{search_half_width_hz:.3} Hz k={resolution_factor})")
+        }
+    }
+}
+
 /// The context an estimate of `targets` uses (see [`Context`]).
 fn model_context(
     env: &EnvelopeView<'_>,
@@ -379,12 +406,7 @@ pub fn measure_lines(
     options: &FitOptions,
     analyzer: &mut SpectrumAnalyzer,
 ) -> Result<LineFit> {
-    let mut uniq: Vec<f64> = Vec::new();
-    for &f in targets {
-        if !uniq.iter().any(|&u| same_line(u, f)) {
-            uniq.push(f);
-        }
-    }
+    let uniq = unique_lines(targets);
     let context = model_context(env, family, &uniq, options);
     let mut fit = estimate(env, &uniq, &context, &options.estimator, analyzer)?;
     let by_target: Option<Vec<LineEstimate>> = targets
