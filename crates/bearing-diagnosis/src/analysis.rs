@@ -735,3 +735,120 @@ pub fn analyze_record(
         spectrum: es,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn line(name: &str, hz: f64) -> NamedLine {
+        NamedLine {
+            name: name.into(),
+            hz,
+        }
+    }
+
+    /// 1 s at 10 kHz: (1 + 0.3 cos 2π 50 t) cos 2π 2000 t, a 0.3 envelope line at 50 Hz.
+    fn am_record() -> RecordInput {
+        let fs = 10_000.0;
+        let samples = (0..10_000)
+            .map(|i| {
+                let t = i as f64 / fs;
+                (1.0 + 0.3 * (2.0 * PI * 50.0 * t).cos()) * (2.0 * PI * 2000.0 * t).cos()
+            })
+            .collect();
+        RecordInput {
+            signal: "am".into(),
+            column: "acc".into(),
+            samples,
+            sample_rate_hz: fs,
+        }
+    }
+
+    fn request<'a>(
+        lines: &'a [NamedLine],
+        families: &'a [SidebandSpec],
+        estimator: LineEstimator,
+    ) -> AnalysisRequest<'a> {
+        AnalysisRequest {
+            lines,
+            families,
+            machine: None,
+            estimator,
+            slip: 0.02,
+            band: BandChoice::Fixed {
+                low_hz: 1000.0,
+                high_hz: 3000.0,
+            },
+            prewhiten: Prewhiten::None,
+        }
+    }
+
+    #[test]
+    fn known_set_reads_each_line_once_and_holds_the_family_members() {
+        let lines = [line("a", 50.0), line("b", 120.0), line("c", 50.0)];
+        let fam = [SidebandSpec {
+            name: "b±5".into(),
+            carrier_hz: 120.0,
+            spacing_hz: 5.0,
+        }];
+        let set = KnownSet::new(&lines, &fam, |top| {
+            assert_eq!(top, 130.0);
+            vec![25.0, 50.0]
+        });
+        assert_eq!(set.uniq, vec![50.0, 120.0]);
+        assert_eq!(set.line_set, vec![50.0, 120.0, 25.0]);
+        assert_eq!(
+            set.known,
+            vec![50.0, 120.0, 25.0, 110.0, 115.0, 125.0, 130.0]
+        );
+    }
+
+    #[test]
+    fn both_estimators_read_the_am_line() {
+        let lines = [line("fm", 50.0), line("f2", 120.0)];
+        let fam = [SidebandSpec {
+            name: "fm±5".into(),
+            carrier_hz: 50.0,
+            spacing_hz: 5.0,
+        }];
+        for est in [LineEstimator::LeastSquares, LineEstimator::PeakSearch] {
+            let a = analyze_record(am_record(), &request(&lines, &fam, est)).unwrap();
+            let r = &a.report;
+            assert_eq!(
+                (r.samples, r.band.low_hz, r.band.high_hz),
+                (10_000, 1000.0, 3000.0)
+            );
+            assert!(
+                (r.lines[0].amplitude - 0.3).abs() < 1e-3,
+                "{est:?}: {:?}",
+                r.lines
+            );
+            assert!(r.lines[1].amplitude < 1e-3, "{est:?}");
+            assert_eq!(r.sidebands.len(), 1);
+            assert!((r.sidebands[0].carrier_amplitude - 0.3).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn a_bad_request_is_a_typed_error() {
+        let lines = [line("hi", 6000.0)];
+        let e = analyze_record(
+            am_record(),
+            &request(&lines, &[], LineEstimator::LeastSquares),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                AnalysisError::Invalid(DiagnosisError::InvalidParameter { field: "lines", .. })
+            ),
+            "{e}"
+        );
+        let ok = [line("fm", 50.0)];
+        let mut r = request(&ok, &[], LineEstimator::PeakSearch);
+        r.slip = 0.5;
+        let e = analyze_record(am_record(), &r).unwrap_err();
+        assert!(e.to_string().contains("slip"), "{e}");
+    }
+}
