@@ -17,7 +17,10 @@
 //! A second, smaller chain measures rather than decides: [`measure`] reads the amplitudes of the
 //! lines and sidebands of a family known to be in a record (the paper's `m f_b ± k f_c`), with a
 //! fixed band and a chosen line estimator. `bearing sweep` and the validation report run it on
-//! simulated responses.
+//! simulated responses. [`analysis`] is the report `bearing analyze` prints: statistics, the
+//! kurtogram-chosen or given band, the characteristic lines with peak-to-median ratios and the
+//! sideband families, read against one known-line set with `measure`'s context rule
+//! ([`measure::context_without`]) and estimator names ([`measure::estimator_name`]).
 //!
 //! **Why these defaults.** Cepstrum pre-whitening followed by the squared envelope spectrum is
 //! the benchmark method of Randall & Antoni ("Rolling element bearing diagnostics — a tutorial",
