@@ -1,4 +1,4 @@
-//! The measured-data manifest reader (`bearing_validation::recordings`): any text is a list of
+//! The measured-data manifest reader (`bearing_datasets::manifest`): any text is a list of
 //! checked entries or a typed error; a checked entry has a machine with fault families. Input
 //! starting with the `.npy` magic goes to the record reader instead, against a few sample counts.
 #![no_main]

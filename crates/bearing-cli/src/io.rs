@@ -4,7 +4,7 @@
 //! are written to a temporary file in the destination directory and renamed into place only when
 //! everything succeeded, so a failed or killed run never leaves a partial output behind. Writing
 //! (atomic files, `.npy` and CSV encoding, [`SignalWriter`]) is owned by
-//! [`bearing_validation::io`], which the report uses too; this module re-exports it and adds the
+//! [`bearing_io`], which the report uses too; this module re-exports it and adds the
 //! readers.
 //!
 //! Signals are read in a stream: a `.npy` file through [`crate::npy::read_columns`] (sizes checked

@@ -1,5 +1,4 @@
-//! The RON document tree that keeps struct and enum-variant names: it lives with the sweep in
-//! bearing-validation ([`bearing_validation::sweep::node`]) and is re-exported here for the
-//! CLI's report writers.
+//! The RON document tree that keeps struct and enum-variant names: it lives with the sweep library
+//! ([`bearing_sweep::node`]) and is re-exported here for the CLI's report writers.
 
-pub use bearing_validation::sweep::node::*;
+pub use bearing_sweep::node::*;

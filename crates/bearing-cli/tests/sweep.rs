@@ -349,12 +349,12 @@ fn bad_sweep_files_fail_before_anything_runs() {
 
 #[test]
 fn the_library_table_is_the_cli_table() {
-    // bearing_validation::sweep::run (what Python's sweep() calls) and `bearing sweep` write the
+    // bearing_sweep::run (what Python's sweep() calls) and `bearing sweep` write the
     // same text.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     ok(&["sweep", s(&example()), "-o", s(&out), "-q"]);
-    let def = bearing_validation::sweep::SweepFile::load(&example()).unwrap();
-    let table = bearing_validation::sweep::run(&def, example().parent().unwrap(), Some(2)).unwrap();
+    let def = bearing_sweep::SweepFile::load(&example()).unwrap();
+    let table = bearing_sweep::run(&def, example().parent().unwrap(), Some(2)).unwrap();
     assert_eq!(table.to_csv(), read(&out.join("results.csv")));
 }

@@ -16,7 +16,7 @@
 //! | `kurtogram(x, fs, max_level)` | [`bearing_signal::fast_kurtogram`] |
 //! | `bandpass(x, fs, lo, hi, order)` | [`bearing_signal::bandpass_zero_phase`] |
 //! | `diagnose(x, fs, geometry, rpm, **options)` | [`bearing_diagnosis::diagnose`] |
-//! | `sweep(definition, *, jobs, max_steps, max_bytes)` | [`bearing_validation::sweep::run_with`] |
+//! | `sweep(definition, *, jobs, max_steps, max_bytes)` | [`bearing_sweep::run_with`] |
 //!
 //! Conventions: input signals that are float64, 1-D and C-contiguous are borrowed without a copy
 //! (others are converted by `numpy.ascontiguousarray(x, dtype=float64)`; a non-real dtype is a

@@ -1,10 +1,10 @@
 //! `sweep`: a parameter grid over a scenario, each case simulated and measured by
-//! bearing-validation's sweep (the library of `bearing sweep`), as a dict of numpy arrays.
+//! the bearing-sweep crate (the library of `bearing sweep`), as a dict of numpy arrays.
 
 use std::path::PathBuf;
 
 use bearing_dynamics::limits::Spelling;
-use bearing_validation::sweep::{self as lib, Column, RunOptions, SweepError, SweepFile};
+use bearing_sweep::{self as lib, Column, RunOptions, SweepError, SweepFile};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

@@ -28,8 +28,8 @@
 //!   `fig08_09` (light load), `fig10_11` (heavy load), `fig12_15` (ξ sweep), `fig16_21` (contact
 //!   forces), `fig22_26` (load region), `fig27_32` (waveforms at three f_ce), `fig33_34` (R_L, R_U
 //!   vs f_ce), `readings` (θ₀ sweep, δ sign, unit of φ, channel), `recordings` (measured data).
-//! * [`sweep`]: parameter grids over a scenario, each case simulated and measured, as one table —
-//!   the library part of `bearing sweep` and of Python's `bearing_dynamics.sweep()`.
+//! * Parameter sweeps (grids over a scenario, each case simulated and measured, as one table)
+//!   moved to the `bearing-sweep` crate; [`sweep`] re-exports it for one release.
 //! * The analysis ([`analysis`]) reads sideband amplitudes by a least-squares fit of the whole
 //!   line lattice m f_b + n f_c (primary) and by a ±2 Hz peak search (contrast), each with its
 //!   resolution flag; claims that need unresolved lines are reported as not evaluated.
@@ -82,7 +82,9 @@ pub mod report;
 pub mod runner;
 pub mod sim;
 pub mod simulate;
-pub mod sweep;
+/// The parameter-sweep library moved to the `bearing-sweep` crate; this path is kept for one
+/// release (use `bearing_sweep` directly).
+pub use bearing_sweep as sweep;
 pub mod table;
 
 pub use error::ValidationError;

@@ -36,8 +36,8 @@ use serde::{Deserialize, Serialize};
 use crate::cli::{SweepAction, SweepArgs};
 use crate::io;
 pub use bearing_diagnosis::measure::context_without;
-pub use bearing_validation::sweep::case::estimator_name as runner_estimator_name;
-pub use bearing_validation::sweep::{digest, Case, CaseRunner, Grid, SweepFile, MAX_CASES};
+pub use bearing_sweep::case::estimator_name as runner_estimator_name;
+pub use bearing_sweep::{digest, Case, CaseRunner, Grid, SweepFile, MAX_CASES};
 pub use runner::SimRunner;
 
 /// Runs `bearing sweep` or `bearing sweep merge`.
@@ -583,7 +583,7 @@ fn run_case(runner: &runner::SimRunner, case: &Case, out: &Path) -> Result<()> {
         case: case.id,
         digest: case.digest.clone(),
         params: case.params.clone(),
-        row: bearing_validation::sweep::table::row_text(case.id, &case.params, &values),
+        row: bearing_sweep::table::row_text(case.id, &case.params, &values),
         seconds: t0.elapsed().as_secs_f64(),
         check: String::new(),
     };

@@ -1,10 +1,10 @@
-//! The command line's case runner: bearing-validation's [`SimAnalysis`] (simulate, statistics,
+//! The command line's case runner: bearing-sweep's [`SimAnalysis`] (simulate, statistics,
 //! lines and sideband ratios of one channel) plus the saved signal of each case.
 
 use std::path::Path;
 
 use anyhow::Result;
-use bearing_validation::sweep::{Case, CaseRunner, SimAnalysis, SweepError, SweepFile, Value};
+use bearing_sweep::{Case, CaseRunner, SimAnalysis, SweepError, SweepFile, Value};
 
 use crate::io;
 

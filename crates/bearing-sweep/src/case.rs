@@ -14,7 +14,7 @@ use std::sync::atomic::AtomicBool;
 use super::definition::AnalysisSpec;
 use super::error::{CaseCause, Result, SweepError};
 use super::grid::Case;
-use crate::io::{csv_field, format_f64};
+use bearing_io::{csv_field, format_f64};
 
 /// One cell of a result row.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,8 +7,8 @@ use bearing_dynamics::Scenario;
 use super::definition::{Base, SweepFile, MAX_CASES};
 use super::error::{Result, SweepError};
 use super::node::{to_node, Leaf, Node};
-use crate::io::csv_field;
 use bearing_dynamics::error::excerpt;
+use bearing_io::csv_field;
 
 /// Something that turns a case into the values of its table row.
 pub trait CaseRunner: Sync {
@@ -278,7 +278,7 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::definition::{Param, Spacing};
+    use crate::definition::{Param, Spacing};
     use std::path::PathBuf;
 
     /// The sweep edits scenarios through [`Node`]: every scenario the project ships must survive

@@ -3,7 +3,7 @@
 //! and clear errors.
 
 use bearing_dynamics::{simulate_channels, Channel, Scenario};
-use bearing_validation::sweep::{self, CaseCause, Column, SweepError, SweepFile};
+use bearing_sweep::{self as sweep, CaseCause, Column, SweepError, SweepFile};
 use std::path::Path;
 
 const DEF: &str = r#"(

@@ -1,6 +1,8 @@
 //! Parameter sweeps of the simulator: a grid of scenarios, each simulated and measured, as one
 //! table — the library part of `bearing sweep` and of Python's `bearing_dynamics.sweep()`.
 //!
+//! # Guide
+//!
 //! * [`SweepFile`] ([`definition`]): the SWEEP.ron format — a base scenario, grid axes (explicit
 //!   values, `linspace`, `logspace`) that set scenario fields by dotted path, and the per-case
 //!   analysis ([`AnalysisSpec`]).
@@ -14,12 +16,41 @@
 //! * [`run`] ([`table`]): every case in parallel, collected in case order into a
 //!   [`SweepTable`] (the same for any number of threads), whose [`SweepTable::to_csv`] is the
 //!   text `bearing sweep` writes to `results.csv`.
+//! * [`SweepError`] ([`error`]): every message names the field, parameter or case at fault;
+//!   [`SweepError::is_input`] tells the input's fault from a failed computation.
 //!
 //! What a command line adds — case files and resume, locks, shards and Slurm arrays, progress
-//! bars, saved signals, `merge` — lives in bearing-cli's `sweep` module.
+//! bars, saved signals, `merge` — lives in bearing-cli's `sweep` module. This crate used to be
+//! the `sweep` module of bearing-validation, which re-exports it for one release.
+//!
+//! # Examples
+//!
+//! A definition parsed and its grid expanded (nothing is simulated): two axes of 2 and 3 values
+//! give 6 cases, first axis slowest.
 //!
 //! ```
-//! use bearing_validation::sweep::{self, Column, SweepFile};
+//! use bearing_sweep::{Grid, SimAnalysis, SweepFile};
+//! let def = SweepFile::from_ron_str(r#"(
+//!     base: Inline(name: "x", faults: [CageFriction(balls: [2, 4])], transient_s: 0.002,
+//!                  duration_s: 0.01, output_rate_hz: 20000.0),
+//!     grid: [
+//!         (name: "xi", path: "faults.0.stiffness_change", values: [-0.1, 0.1]),
+//!         (name: "dur", path: "duration_s", values: [0.01, 0.02, 0.03]),
+//!     ],
+//! )"#)?;
+//! let grid = Grid::build(&def, std::path::Path::new("."))?;
+//! assert_eq!(grid.n_cases(), Some(6));
+//! let cases = grid.cases(&SimAnalysis::new(&def.analysis)?)?;
+//! assert_eq!(cases.len(), 6);
+//! assert_eq!(cases[1].params, ["-0.1", "0.02"]);
+//! assert_eq!(cases[3].params, ["0.1", "0.01"]);
+//! # Ok::<(), bearing_sweep::SweepError>(())
+//! ```
+//!
+//! A sweep run: every case simulated and measured, as one table.
+//!
+//! ```
+//! use bearing_sweep::{self as sweep, Column, SweepFile};
 //! let def = SweepFile::from_ron_str(r#"(
 //!     base: Inline(name: "x", faults: [CageFriction(balls: [2, 4])], transient_s: 0.002,
 //!                  duration_s: 0.01, output_rate_hz: 20000.0),
@@ -30,8 +61,9 @@
 //! let Some(Column::Numbers(rms)) = table.column("rms") else { panic!() };
 //! assert!(rms.iter().all(|r| r.is_finite() && *r > 0.0));
 //! assert!(table.to_csv().starts_with("case,xi,rms,peak,kurtosis,"));
-//! # Ok::<(), bearing_validation::sweep::SweepError>(())
+//! # Ok::<(), bearing_sweep::SweepError>(())
 //! ```
+#![warn(missing_docs)]
 
 pub mod case;
 pub mod definition;
@@ -57,6 +89,11 @@ pub fn digest(parts: &[&str]) -> String {
     }
     format!("{h:016x}")
 }
+
+/// The example of the crate's README.md, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
 
 #[cfg(test)]
 mod tests {

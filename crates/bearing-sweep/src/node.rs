@@ -70,7 +70,7 @@ pub enum Leaf {
 impl std::fmt::Display for Leaf {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Leaf::Number(x) => write!(f, "{}", crate::io::format_f64(*x)),
+            Leaf::Number(x) => write!(f, "{}", bearing_io::format_f64(*x)),
             Leaf::Bool(b) => write!(f, "{b}"),
             Leaf::Name(s) => write!(f, "{s}"),
         }
