@@ -12,7 +12,7 @@ use bearing_signal::{Band, Estimator, SpectrumAnalyzer};
 use std::sync::atomic::AtomicBool;
 
 use super::definition::AnalysisSpec;
-use super::error::{CaseCause, Result, SweepError};
+use super::error::{self, CaseCause, Result, SweepError};
 use super::grid::Case;
 use bearing_io::{csv_field, format_f64};
 
@@ -82,15 +82,17 @@ impl SimAnalysis {
             .band
             .map(|(lo, hi)| Band::new(lo, hi))
             .transpose()
-            .map_err(|e| SweepError::definition(format!("analysis.band: {e}")))?;
+            .map_err(|e| error::analysis("analysis.band", format!("analysis.band: {e}")))?;
         if analysis.carriers.contains(&0) {
-            return Err(SweepError::definition(
-                "analysis.carriers: multiples of f_b must be >= 1",
+            return Err(error::analysis(
+                "analysis.carriers",
+                "analysis.carriers: multiples of f_b must be >= 1".to_owned(),
             ));
         }
         if analysis.carriers.iter().any(|m| u32::try_from(*m).is_err()) {
-            return Err(SweepError::definition(
-                "analysis.carriers: multiples of f_b must be below 2^32",
+            return Err(error::analysis(
+                "analysis.carriers",
+                "analysis.carriers: multiples of f_b must be below 2^32".to_owned(),
             ));
         }
         if let Some((i, m)) = analysis
@@ -99,15 +101,18 @@ impl SimAnalysis {
             .enumerate()
             .find(|(i, m)| analysis.carriers[..*i].contains(m))
         {
-            return Err(SweepError::definition(format!(
+            return Err(error::analysis(
+                "analysis.carriers",
+                format!(
                 "analysis.carriers: {m} is listed twice (entry {i}): each carrier gives its own \
                  columns, so a repeated one would repeat them"
-            )));
+            ),
+            ));
         }
         analysis
             .estimator
             .validate()
-            .map_err(|e| SweepError::definition(format!("analysis: {e}")))?;
+            .map_err(|e| error::analysis("analysis", format!("analysis: {e}")))?;
         Ok(Self {
             analysis: analysis.clone(),
             band,

@@ -7,7 +7,7 @@ use bearing_dynamics::Scenario;
 use bearing_signal::Estimator;
 use serde::{Deserialize, Serialize};
 
-use super::error::{Result, SweepError};
+use super::error::{self, DefinitionError, Result, SweepError};
 use super::node::Leaf;
 
 /// Per-case analysis settings (the `analysis:` field of SWEEP.ron).
@@ -124,14 +124,24 @@ impl SweepFile {
             }
         })?;
         Self::parse(&text).map_err(|e| {
-            SweepError::Definition(format!("invalid sweep file: {}: {e}", path.display()))
+            DefinitionError::Syntax {
+                path: Some(path.to_path_buf()),
+                message: format!("invalid sweep file: {}: {e}", path.display()),
+            }
+            .into()
         })
     }
 
     /// Parses a sweep definition from text (relative paths in it are relative to the directory
     /// [`Grid::build`](super::Grid::build) is given).
     pub fn from_ron_str(text: &str) -> Result<SweepFile> {
-        Self::parse(text).map_err(SweepError::Definition)
+        Self::parse(text).map_err(|message| {
+            DefinitionError::Syntax {
+                path: None,
+                message,
+            }
+            .into()
+        })
     }
 
     fn parse(text: &str) -> std::result::Result<SweepFile, String> {
@@ -186,23 +196,32 @@ impl Param {
             + usize::from(self.linspace.is_some())
             + usize::from(self.logspace.is_some());
         if given != 1 {
-            return Err(SweepError::Definition(format!(
+            return Err(error::parameter(
+                &self.name,
+                format!(
                 "grid parameter \"{name}\": give exactly one of `values`, `linspace`, `logspace`"
-            )));
+            ),
+            ));
         }
         let values = self.values.as_deref().unwrap_or_default();
         if self.values.is_some() && values.is_empty() {
-            return Err(SweepError::Definition(format!(
+            return Err(error::parameter(
+                &self.name,
+                format!(
                 "grid parameter \"{name}\": `values` is an empty list (an axis needs at least one \
                  value)"
-            )));
+            ),
+            ));
         }
         if values.len() > MAX_CASES {
-            return Err(SweepError::Definition(format!(
+            return Err(error::parameter(
+                &self.name,
+                format!(
                 "grid parameter \"{name}\": {} values, more than the {MAX_CASES} cases a sweep may \
                  have",
                 values.len()
-            )));
+            ),
+            ));
         }
         if let Some(s) = self.linspace.or(self.logspace) {
             return self.spaced(s, &name);
@@ -215,17 +234,21 @@ impl Param {
                     if x.is_finite() {
                         Ok(Leaf::Number(x))
                     } else {
-                        Err(SweepError::Definition(format!(
-                            "grid parameter \"{name}\": value {x} is not finite"
-                        )))
+                        Err(error::parameter(
+                            &self.name,
+                            format!("grid parameter \"{name}\": value {x} is not finite"),
+                        ))
                     }
                 }
                 ron::Value::Bool(b) => Ok(Leaf::Bool(*b)),
                 ron::Value::String(s) => Ok(Leaf::Name(s.clone())),
-                other => Err(SweepError::Definition(format!(
-                    "grid parameter \"{name}\": value {} is not a number, boolean or string",
-                    excerpt(&format!("{other:?}"))
-                ))),
+                other => Err(error::parameter(
+                    &self.name,
+                    format!(
+                        "grid parameter \"{name}\": value {} is not a number, boolean or string",
+                        excerpt(&format!("{other:?}"))
+                    ),
+                )),
             })
             .collect()
     }
@@ -233,22 +256,27 @@ impl Param {
     /// The values of a `linspace` or `logspace` axis, checked.
     fn spaced(&self, s: Spacing, name: &str) -> Result<Vec<Leaf>> {
         if s.n > MAX_CASES {
-            return Err(SweepError::Definition(format!(
-                "grid parameter \"{name}\": n = {} values, more than the {MAX_CASES} cases a \
+            return Err(error::parameter(
+                &self.name,
+                format!(
+                    "grid parameter \"{name}\": n = {} values, more than the {MAX_CASES} cases a \
                  sweep may have",
-                s.n
-            )));
+                    s.n
+                ),
+            ));
         }
         if s.n == 0 || !s.start.is_finite() || !s.stop.is_finite() {
-            return Err(SweepError::Definition(format!(
-                "grid parameter \"{name}\": start and stop must be finite and n >= 1"
-            )));
+            return Err(error::parameter(
+                &self.name,
+                format!("grid parameter \"{name}\": start and stop must be finite and n >= 1"),
+            ));
         }
         let log = self.logspace.is_some();
         if log && !(s.start > 0.0 && s.stop > 0.0) {
-            return Err(SweepError::Definition(format!(
-                "grid parameter \"{name}\": logspace needs start, stop > 0"
-            )));
+            return Err(error::parameter(
+                &self.name,
+                format!("grid parameter \"{name}\": logspace needs start, stop > 0"),
+            ));
         }
         let (a, b) = if log {
             (s.start.ln(), s.stop.ln())

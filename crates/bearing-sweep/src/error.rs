@@ -6,9 +6,9 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// The definition is invalid: it does not parse, a grid axis or the analysis is wrong, or a
-    /// case's scenario does not validate (the message says which and why).
-    #[error("{0}")]
-    Definition(String),
+    /// case's scenario does not validate ([`DefinitionError`] says which part and why).
+    #[error(transparent)]
+    Definition(#[from] DefinitionError),
     /// A file of the definition could not be read.
     #[error("cannot read {what} {}: {message}", path.display())]
     Read {
@@ -45,6 +45,93 @@ pub enum SweepError {
     Cancelled,
 }
 
+/// What is wrong with a sweep definition ([`SweepError::Definition`]): the variant names the
+/// part of the definition at fault (and the field, parameter or case), `message` is the whole text
+/// shown to the user.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DefinitionError {
+    /// The text is not a sweep definition: not RON, an unknown or missing field, a wrong type.
+    #[error("{message}")]
+    Syntax {
+        /// The sweep file, when the text was read from one.
+        path: Option<PathBuf>,
+        /// The message.
+        message: String,
+    },
+    /// The base scenario does not load or validate, or cannot be captured as a tree.
+    #[error("{message}")]
+    Base {
+        /// The message.
+        message: String,
+    },
+    /// A grid axis is invalid: its name, its values or spacing, or its path (on the base
+    /// scenario or on another axis's path).
+    #[error("{message}")]
+    Parameter {
+        /// The axis's name, as written.
+        name: String,
+        /// The message.
+        message: String,
+    },
+    /// The grid has more cases than [`MAX_CASES`](crate::MAX_CASES).
+    #[error("{message}")]
+    TooManyCases {
+        /// The message.
+        message: String,
+    },
+    /// A field of `analysis` is invalid.
+    #[error("{message}")]
+    Analysis {
+        /// The field: `analysis.band`, `analysis.carriers`, or `analysis` (the estimator's).
+        field: &'static str,
+        /// The message.
+        message: String,
+    },
+    /// A case's scenario is invalid.
+    #[error("{message}")]
+    Case {
+        /// Case id.
+        id: usize,
+        /// The message.
+        message: String,
+    },
+}
+
+impl DefinitionError {
+    /// The message shown to the user (the same as `to_string()`).
+    pub fn message(&self) -> &str {
+        match self {
+            Self::Syntax { message, .. }
+            | Self::Base { message }
+            | Self::Parameter { message, .. }
+            | Self::TooManyCases { message }
+            | Self::Analysis { message, .. }
+            | Self::Case { message, .. } => message,
+        }
+    }
+}
+
+pub(crate) fn parameter(name: &str, message: String) -> SweepError {
+    DefinitionError::Parameter {
+        name: name.to_owned(),
+        message,
+    }
+    .into()
+}
+
+pub(crate) fn analysis(field: &'static str, message: String) -> SweepError {
+    DefinitionError::Analysis { field, message }.into()
+}
+
+pub(crate) fn base(message: String) -> SweepError {
+    DefinitionError::Base { message }.into()
+}
+
+pub(crate) fn too_many_cases(message: String) -> SweepError {
+    DefinitionError::TooManyCases { message }.into()
+}
+
 /// Why a case failed ([`SweepError::Case`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CaseCause {
@@ -56,11 +143,6 @@ pub enum CaseCause {
 }
 
 impl SweepError {
-    /// A definition error from any message.
-    pub fn definition(message: impl std::fmt::Display) -> Self {
-        Self::Definition(message.to_string())
-    }
-
     /// Whether the error is the input's fault (the definition, a file, a case's settings, the
     /// number of jobs) rather than a failed computation or thread start.
     pub fn is_input(&self) -> bool {

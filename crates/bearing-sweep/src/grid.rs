@@ -5,7 +5,7 @@ use std::path::Path;
 use bearing_dynamics::Scenario;
 
 use super::definition::{Base, SweepFile, MAX_CASES};
-use super::error::{Result, SweepError};
+use super::error::{self, DefinitionError, Result};
 use super::node::{to_node, Leaf, Node};
 use bearing_dynamics::error::excerpt;
 use bearing_io::csv_field;
@@ -87,14 +87,17 @@ fn check_distinct_path(
         } else {
             continue;
         };
-        return Err(SweepError::Definition(format!(
+        return Err(error::parameter(
+            &p.name,
+            format!(
             "grid parameters \"{}\" and \"{}\" set {what} (\"{}\" and \"{}\"): the later would \
              overwrite the earlier in every case; give each scenario field one axis",
             excerpt(name),
             excerpt(&p.name),
             excerpt(path),
             excerpt(&p.path)
-        )));
+        ),
+        ));
     }
     Ok(())
 }
@@ -110,20 +113,17 @@ impl Grid {
                 } else {
                     base_dir.join(p)
                 };
-                Scenario::from_ron_file(&p).map_err(|e| {
-                    SweepError::definition(format!("base scenario of the sweep: {e}"))
-                })?
+                Scenario::from_ron_file(&p)
+                    .map_err(|e| error::base(format!("base scenario of the sweep: {e}")))?
             }
             Base::Inline(s) => {
-                s.validate().map_err(|e| {
-                    SweepError::definition(format!("inline base scenario of the sweep: {e}"))
-                })?;
+                s.validate()
+                    .map_err(|e| error::base(format!("inline base scenario of the sweep: {e}")))?;
                 (**s).clone()
             }
         };
-        let base = to_node(&scenario).map_err(|e| {
-            SweepError::definition(format!("cannot capture the base scenario: {e}"))
-        })?;
+        let base = to_node(&scenario)
+            .map_err(|e| error::base(format!("cannot capture the base scenario: {e}")))?;
         let mut names = Vec::new();
         let mut paths = Vec::new();
         let mut axes: Vec<Vec<Leaf>> = Vec::new();
@@ -132,17 +132,20 @@ impl Grid {
                 || p.name.contains([',', '"', '\n', '\r'])
                 || RESERVED.contains(&p.name.as_str())
             {
-                return Err(SweepError::Definition(format!(
-                    "grid parameter name {:?} is not allowed (it must be non-empty, without \
+                return Err(error::parameter(
+                    &p.name,
+                    format!(
+                        "grid parameter name {:?} is not allowed (it must be non-empty, without \
                      commas or quotes, and not `case`)",
-                    excerpt(&p.name)
-                )));
+                        excerpt(&p.name)
+                    ),
+                ));
             }
             if names.contains(&p.name) {
-                return Err(SweepError::Definition(format!(
-                    "grid parameter \"{}\" appears twice",
-                    excerpt(&p.name)
-                )));
+                return Err(error::parameter(
+                    &p.name,
+                    format!("grid parameter \"{}\" appears twice", excerpt(&p.name)),
+                ));
             }
             let leaves = p.leaves()?;
             let so_far = axes
@@ -150,7 +153,7 @@ impl Grid {
                 .map(Vec::len)
                 .try_fold(leaves.len(), |acc: usize, n| acc.checked_mul(n));
             if so_far.is_none_or(|n| n > MAX_CASES) {
-                return Err(SweepError::Definition(format!(
+                return Err(error::too_many_cases(format!(
                     "the grid has more than {MAX_CASES} cases (after parameter {:?}); split it \
                      into several sweeps",
                     p.name
@@ -167,7 +170,7 @@ impl Grid {
                 let mut probe = base.clone();
                 probe
                     .set_path(path, leaf)
-                    .map_err(|e| SweepError::definition(format!("grid parameter {name:?}: {e}")))?;
+                    .map_err(|e| error::parameter(name, format!("grid parameter {name:?}: {e}")))?;
             }
         }
         Ok(Grid {
@@ -195,12 +198,12 @@ impl Grid {
         let sizes: Vec<String> = self.axes.iter().map(|a| a.len().to_string()).collect();
         match self.n_cases() {
             Some(n) if n <= MAX_CASES => Ok(n),
-            Some(n) => Err(SweepError::Definition(format!(
+            Some(n) => Err(error::too_many_cases(format!(
                 "the grid has {n} cases ({}), more than the {MAX_CASES} a sweep may have; split \
                  it into several sweeps",
                 sizes.join(" x ")
             ))),
-            None => Err(SweepError::Definition(format!(
+            None => Err(error::too_many_cases(format!(
                 "the grid has more cases than this machine can count ({}); a sweep may have at \
                  most {MAX_CASES}",
                 sizes.join(" x ")
@@ -222,9 +225,10 @@ impl Grid {
         let n = self.checked_len()?;
         let columns = runner.columns();
         if let Some(clash) = self.names.iter().find(|n| columns.contains(n)) {
-            return Err(SweepError::Definition(format!(
-                "grid parameter name {clash:?} is the name of a result column; rename it"
-            )));
+            return Err(error::parameter(
+                clash,
+                format!("grid parameter name {clash:?} is the name of a result column; rename it"),
+            ));
         }
         let header = self.header(runner);
         let analysis = runner.definition();
@@ -243,15 +247,19 @@ impl Grid {
             for (k, &i) in idx.iter().enumerate() {
                 let leaf = &self.axes[k][i];
                 node.set_path(&self.paths[k], leaf).map_err(|e| {
-                    SweepError::definition(format!("grid parameter {:?}: {e}", self.names[k]))
+                    error::parameter(
+                        &self.names[k],
+                        format!("grid parameter {:?}: {e}", self.names[k]),
+                    )
                 })?;
                 params.push(csv_field(&leaf.to_string()));
                 leaves.push(leaf.clone());
             }
             let text = node.to_ron_unwrapped();
             let describe = describe_values(&self.names, &leaves);
-            let scenario = Scenario::from_ron_str(&text).map_err(|e| {
-                SweepError::definition(format!("case {id} ({describe}) is invalid: {e}"))
+            let scenario = Scenario::from_ron_str(&text).map_err(|e| DefinitionError::Case {
+                id,
+                message: format!("case {id} ({describe}) is invalid: {e}"),
             })?;
             let digest = super::digest(&[env!("CARGO_PKG_VERSION"), &text, &analysis, &header]);
             out.push(Case {

@@ -74,7 +74,7 @@ pub mod table;
 
 pub use case::{CaseOutput, SimAnalysis, Value};
 pub use definition::{AnalysisSpec, Base, Param, Spacing, SweepFile, MAX_CASES, MAX_TEXT_BYTES};
-pub use error::{CaseCause, Result, SweepError};
+pub use error::{CaseCause, DefinitionError, Result, SweepError};
 pub use grid::{Case, CaseRunner, Grid};
 pub use table::{check_limits, run, run_with, Column, RunOptions, SweepTable};
 

@@ -3,7 +3,7 @@
 //! and clear errors.
 
 use bearing_dynamics::{simulate_channels, Channel, Scenario};
-use bearing_sweep::{self as sweep, CaseCause, Column, SweepError, SweepFile};
+use bearing_sweep::{self as sweep, CaseCause, Column, DefinitionError, SweepError, SweepFile};
 use std::path::Path;
 
 const DEF: &str = r#"(
@@ -87,7 +87,13 @@ fn bad_definitions_are_clear_errors() {
         Err(SweepError::NoJobs)
     ));
     let e = SweepFile::from_ron_str("(base: Inline(name: \"x\"), grid: [(name: 1)])").unwrap_err();
-    assert!(matches!(e, SweepError::Definition(_)), "{e}");
+    assert!(
+        matches!(
+            e,
+            SweepError::Definition(DefinitionError::Syntax { path: None, .. })
+        ),
+        "{e}"
+    );
     let missing = DEF.replace(
         "Inline(name: \"s\",",
         "File(\"no-such.ron\"), _x: (name: \"s\",",
@@ -101,6 +107,31 @@ fn bad_definitions_are_clear_errors() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("grid parameter \"xi\""), "{e}");
+    assert!(
+        matches!(&e, SweepError::Definition(DefinitionError::Parameter { name, .. }) if name == "xi"),
+        "{e}"
+    );
+    let zero = DEF.replace("carriers: [1, 2]", "carriers: [0]");
+    let e = sweep::run(
+        &SweepFile::from_ron_str(&zero).unwrap(),
+        Path::new("."),
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            SweepError::Definition(DefinitionError::Analysis {
+                field: "analysis.carriers",
+                ..
+            })
+        ),
+        "{e}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "analysis.carriers: multiples of f_b must be >= 1"
+    );
     let bad_channel = DEF.replace(
         "analysis: (carriers",
         "analysis: (channel: \"zz\", carriers",
