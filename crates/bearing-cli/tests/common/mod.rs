@@ -146,8 +146,18 @@ pub fn make_char_device(path: &Path, major: u32, minor: u32) -> bool {
             "mknod {} c {major} {minor} is not permitted here: the device case is skipped",
             path.display()
         );
+        return false;
     }
-    ok
+    // A file system mounted `nodev` makes the node but refuses to open it.
+    if let Err(e) = std::fs::OpenOptions::new().read(true).open(path) {
+        eprintln!(
+            "{} cannot be opened ({e}; a nodev mount?): the device case is skipped",
+            path.display()
+        );
+        let _ = std::fs::remove_file(path);
+        return false;
+    }
+    true
 }
 
 /// Whether `path` is (still) a character device.
