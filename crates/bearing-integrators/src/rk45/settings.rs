@@ -94,9 +94,14 @@ impl Default for Rk45Settings {
 impl Rk45Settings {
     /// Checks every field; the error names the first invalid one.
     pub fn validate(&self) -> Result<(), IntegrationError> {
-        fn bad(field: &'static str, reason: String) -> Result<(), IntegrationError> {
-            Err(IntegrationError::InvalidSetting { field, reason })
-        }
+        self.validate_tolerances()?;
+        self.validate_step_sizes()?;
+        self.validate_controller()?;
+        self.validate_output_grid()
+    }
+
+    /// `rtol`, `atol` and `atol_per_component`.
+    fn validate_tolerances(&self) -> Result<(), IntegrationError> {
         if !(self.rtol.is_finite() && self.rtol > 0.0) {
             return bad("rtol", format!("must be finite and > 0, got {}", self.rtol));
         }
@@ -114,6 +119,11 @@ impl Rk45Settings {
                 );
             }
         }
+        Ok(())
+    }
+
+    /// `h_init`, `h_min`, `h_max` and `max_steps`.
+    fn validate_step_sizes(&self) -> Result<(), IntegrationError> {
         if let Some(h) = self.h_init {
             if !(h.is_finite() && h > 0.0) {
                 return bad("h_init", format!("must be finite and > 0, got {h}"));
@@ -133,6 +143,11 @@ impl Rk45Settings {
         if self.max_steps == 0 {
             return bad("max_steps", "must be at least 1".into());
         }
+        Ok(())
+    }
+
+    /// The step-size controller: `safety`, `pi_alpha`, `pi_beta`, `factor_min`, `factor_max`.
+    fn validate_controller(&self) -> Result<(), IntegrationError> {
         if !(self.safety > 0.0 && self.safety < 1.0) {
             return bad("safety", format!("must be in (0, 1), got {}", self.safety));
         }
@@ -160,6 +175,11 @@ impl Rk45Settings {
                 format!("must be finite and > 1, got {}", self.factor_max),
             );
         }
+        Ok(())
+    }
+
+    /// A uniform output grid's `start_s` and `interval_s`.
+    fn validate_output_grid(&self) -> Result<(), IntegrationError> {
         if let OutputGrid::Uniform {
             start_s,
             interval_s,
@@ -177,4 +197,8 @@ impl Rk45Settings {
         }
         Ok(())
     }
+}
+
+fn bad(field: &'static str, reason: String) -> Result<(), IntegrationError> {
+    Err(IntegrationError::InvalidSetting { field, reason })
 }
