@@ -79,64 +79,67 @@ fn write_json(node: &Node, out: &mut String, level: usize) {
         Node::None | Node::Unit | Node::UnitStruct(_) => out.push_str("null"),
         Node::Some(x) | Node::NewtypeStruct(_, x) => write_json(x, out, level),
         Node::Seq(items) | Node::Tuple(items) | Node::TupleStruct(_, items) => {
-            if items.is_empty() {
-                out.push_str("[]");
-                return;
-            }
-            out.push('[');
-            for (i, item) in items.iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                indent(out, level + 1);
-                write_json(item, out, level + 1);
-            }
-            indent(out, level);
-            out.push(']');
+            write_json_array(items, out, level)
         }
-        Node::Map(entries) => {
-            out.push('{');
-            for (i, (k, v)) in entries.iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                indent(out, level + 1);
-                match k {
-                    Node::Str(s) => json_str(s, out),
-                    other => json_str(&other.to_ron(), out),
-                }
-                out.push_str(": ");
-                write_json(v, out, level + 1);
-            }
-            if !entries.is_empty() {
-                indent(out, level);
-            }
-            out.push('}');
-        }
+        Node::Map(entries) => write_json_map(entries, out, level),
         Node::Struct(_, fields) => write_fields(fields, out, level),
         Node::UnitVariant(v) => json_str(v, out),
-        Node::NewtypeVariant(v, x) => {
-            out.push('{');
-            json_str(v, out);
-            out.push_str(": ");
-            write_json(x, out, level);
-            out.push('}');
-        }
-        Node::TupleVariant(v, items) => {
-            out.push('{');
-            json_str(v, out);
-            out.push_str(": ");
-            write_json(&Node::Seq(items.clone()), out, level);
-            out.push('}');
-        }
+        Node::NewtypeVariant(v, x) => write_json_variant(v, out, |out| write_json(x, out, level)),
+        Node::TupleVariant(v, items) => write_json_variant(v, out, |out| {
+            write_json(&Node::Seq(items.clone()), out, level)
+        }),
         Node::StructVariant(v, fields) => {
-            out.push('{');
-            json_str(v, out);
-            out.push_str(": ");
-            write_fields(fields, out, level);
-            out.push('}');
+            write_json_variant(v, out, |out| write_fields(fields, out, level))
         }
     }
+}
+
+/// A JSON array, one item per line; `[]` when empty.
+fn write_json_array(items: &[Node], out: &mut String, level: usize) {
+    if items.is_empty() {
+        out.push_str("[]");
+        return;
+    }
+    out.push('[');
+    for (i, item) in items.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        indent(out, level + 1);
+        write_json(item, out, level + 1);
+    }
+    indent(out, level);
+    out.push(']');
+}
+
+/// A JSON object from a map; a key that is not a string is written as its RON text.
+fn write_json_map(entries: &[(Node, Node)], out: &mut String, level: usize) {
+    out.push('{');
+    for (i, (k, v)) in entries.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        indent(out, level + 1);
+        match k {
+            Node::Str(s) => json_str(s, out),
+            other => json_str(&other.to_ron(), out),
+        }
+        out.push_str(": ");
+        write_json(v, out, level + 1);
+    }
+    if !entries.is_empty() {
+        indent(out, level);
+    }
+    out.push('}');
+}
+
+/// An enum variant with data, externally tagged: `{"Variant": <body>}`.
+fn write_json_variant(variant: &str, out: &mut String, body: impl FnOnce(&mut String)) {
+    out.push('{');
+    json_str(variant, out);
+    out.push_str(": ");
+    body(out);
+    out.push('}');
 }
 
 fn write_fields(fields: &[(&'static str, Node)], out: &mut String, level: usize) {
