@@ -148,23 +148,7 @@ impl Node {
             }
             Node::NewtypeVariant(name, x) => {
                 out.push_str(name);
-                match (unwrap, &**x) {
-                    // The extension parses the inner struct's fields directly.
-                    (true, Node::Struct(_, _) | Node::Tuple(_) | Node::TupleStruct(_, _)) => {
-                        x.write(out, indent, level, unwrap);
-                    }
-                    (true, Node::NewtypeStruct(_, inner)) => {
-                        out.push('(');
-                        inner.write(out, indent, level, unwrap);
-                        out.push(')');
-                    }
-                    (true, Node::Unit | Node::UnitStruct(_)) => out.push_str("()"),
-                    _ => {
-                        out.push('(');
-                        x.write(out, indent, level, unwrap);
-                        out.push(')');
-                    }
-                }
+                write_newtype_variant_body(out, x, indent, level, unwrap);
             }
             Node::Seq(items) => write_list(out, "[", "]", items, indent, level, unwrap),
             Node::Tuple(items) | Node::TupleStruct(_, items) => {
@@ -174,38 +158,12 @@ impl Node {
                 out.push_str(name);
                 write_list(out, "(", ")", items, indent, level, unwrap);
             }
-            Node::Map(entries) => {
-                if entries.is_empty() {
-                    out.push_str("{}");
-                    return;
-                }
-                out.push('{');
-                for (i, (k, v)) in entries.iter().enumerate() {
-                    sep(out, i, indent, level + 1);
-                    k.write(out, indent, level + 1, unwrap);
-                    out.push_str(": ");
-                    v.write(out, indent, level + 1, unwrap);
-                }
-                close(out, indent, level);
-                out.push('}');
-            }
+            Node::Map(entries) => write_map(out, entries, indent, level, unwrap),
             Node::Struct(_, fields) | Node::StructVariant(_, fields) => {
                 if let Node::StructVariant(name, _) = self {
                     out.push_str(name);
                 }
-                if fields.is_empty() {
-                    out.push_str("()");
-                    return;
-                }
-                out.push('(');
-                for (i, (k, v)) in fields.iter().enumerate() {
-                    sep(out, i, indent, level + 1);
-                    out.push_str(k);
-                    out.push_str(": ");
-                    v.write(out, indent, level + 1, unwrap);
-                }
-                close(out, indent, level);
-                out.push(')');
+                write_struct_fields(out, fields, indent, level, unwrap);
             }
             Node::UnitVariant(name) => out.push_str(name),
         }
@@ -370,6 +328,81 @@ fn close(out: &mut String, indent: Option<usize>, level: usize) {
         out.push_str(",\n");
         let _ = write!(out, "{:width$}", "", width = w * level);
     }
+}
+
+/// The part of a newtype variant after its name. With `unwrap` (the `unwrap_newtypes`
+/// extension) a struct, tuple, newtype or unit inside is written without a second pair of
+/// parentheses.
+fn write_newtype_variant_body(
+    out: &mut String,
+    x: &Node,
+    indent: Option<usize>,
+    level: usize,
+    unwrap: bool,
+) {
+    match (unwrap, x) {
+        // The extension parses the inner struct's fields directly.
+        (true, Node::Struct(_, _) | Node::Tuple(_) | Node::TupleStruct(_, _)) => {
+            x.write(out, indent, level, unwrap);
+        }
+        (true, Node::NewtypeStruct(_, inner)) => {
+            out.push('(');
+            inner.write(out, indent, level, unwrap);
+            out.push(')');
+        }
+        (true, Node::Unit | Node::UnitStruct(_)) => out.push_str("()"),
+        _ => {
+            out.push('(');
+            x.write(out, indent, level, unwrap);
+            out.push(')');
+        }
+    }
+}
+
+/// A map `{k: v, ..}`; `{}` when empty.
+fn write_map(
+    out: &mut String,
+    entries: &[(Node, Node)],
+    indent: Option<usize>,
+    level: usize,
+    unwrap: bool,
+) {
+    if entries.is_empty() {
+        out.push_str("{}");
+        return;
+    }
+    out.push('{');
+    for (i, (k, v)) in entries.iter().enumerate() {
+        sep(out, i, indent, level + 1);
+        k.write(out, indent, level + 1, unwrap);
+        out.push_str(": ");
+        v.write(out, indent, level + 1, unwrap);
+    }
+    close(out, indent, level);
+    out.push('}');
+}
+
+/// A struct's named fields `(name: v, ..)`; `()` when there are none.
+fn write_struct_fields(
+    out: &mut String,
+    fields: &[(&'static str, Node)],
+    indent: Option<usize>,
+    level: usize,
+    unwrap: bool,
+) {
+    if fields.is_empty() {
+        out.push_str("()");
+        return;
+    }
+    out.push('(');
+    for (i, (k, v)) in fields.iter().enumerate() {
+        sep(out, i, indent, level + 1);
+        out.push_str(k);
+        out.push_str(": ");
+        v.write(out, indent, level + 1, unwrap);
+    }
+    close(out, indent, level);
+    out.push(')');
 }
 
 fn write_list(
