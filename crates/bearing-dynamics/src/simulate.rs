@@ -1,6 +1,9 @@
 //! [`simulate`] and its streaming form [`simulate_with_sink`].
 
-use bearing_integrators::{FirstOrderObserver, Newmark, OutputGrid, Rk45, SecondOrderObserver};
+use bearing_integrators::{
+    FirstOrderObserver, Newmark, NewmarkSettings, OutputGrid, Rk45, Rk45Settings,
+    SecondOrderObserver,
+};
 use bearing_kinematics::CharacteristicFrequencies;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -414,43 +417,8 @@ fn simulate_planned<K: SampleSink>(
     stats.equilibrium_iterations = eq_it;
     stats.equilibrium_residual_n = eq_res;
     match &scenario.integrator {
-        Integrator::Newmark(s) => {
-            let mut settings = s.clone();
-            settings.stride = plan.stride;
-            let dt = settings.dt;
-            let mut nm = Newmark::new(settings).map_err(|e| {
-                SimulationError::Scenario(crate::error::ScenarioError::from_integrator(&e))
-            })?;
-            // Grid points k·stride·dt; end half a step past the last recorded one.
-            let t_end =
-                (plan.first_sample + plan.samples - 1) as f64 * plan.stride as f64 * dt + 0.5 * dt;
-            let st = nm.integrate(&mut model, 0.0, &x0, &[0.0, 0.0], t_end, &mut tap)?;
-            stats.integrator = crate::simulate::IntegratorKind::Newmark;
-            stats.steps = st.steps;
-            stats.newton_iterations = st.newton_iterations;
-            stats.max_newton_iterations = st.max_newton_iterations;
-            stats.evaluations = st.newton_iterations;
-            stats.breakpoints = st.breakpoints_crossed;
-        }
-        Integrator::Rk45(s) => {
-            let mut settings = s.clone();
-            settings.output = OutputGrid::Uniform {
-                start_s: plan.record_start_s,
-                interval_s: plan.sample_interval_s,
-            };
-            tap.next = plan.first_sample;
-            let mut rk = Rk45::new(settings).map_err(|e| {
-                SimulationError::Scenario(crate::error::ScenarioError::from_integrator(&e))
-            })?;
-            let t_end = plan.record_end_s + 0.25 * plan.sample_interval_s;
-            let y0 = [x0[0], x0[1], 0.0, 0.0];
-            let st = rk.integrate(&mut model, 0.0, &y0, t_end, &mut tap)?;
-            stats.integrator = IntegratorKind::Rk45;
-            stats.steps = st.accepted;
-            stats.rejected_steps = st.rejected;
-            stats.evaluations = st.evaluations;
-            stats.breakpoints = st.breakpoints_crossed;
-        }
+        Integrator::Newmark(s) => run_newmark(s, &plan, &mut model, &x0, &mut tap, &mut stats)?,
+        Integrator::Rk45(s) => run_rk45(s, &plan, &mut model, &x0, &mut tap, &mut stats)?,
     }
     stats.samples = tap.recorded;
     tracing::info!(
@@ -466,4 +434,60 @@ fn simulate_planned<K: SampleSink>(
         theta0_rad: theta0,
         plan,
     })
+}
+
+/// Integrates the record with Newmark-β on the plan's grid (every `stride`-th step recorded)
+/// and fills the integrator's part of `stats`.
+fn run_newmark<K: SampleSink>(
+    s: &NewmarkSettings,
+    plan: &Plan,
+    model: &mut BearingModel,
+    x0: &[f64; 2],
+    tap: &mut Tap<'_, K>,
+    stats: &mut RunStats,
+) -> Result<(), SimulationError> {
+    let mut settings = s.clone();
+    settings.stride = plan.stride;
+    let dt = settings.dt;
+    let mut nm = Newmark::new(settings)
+        .map_err(|e| SimulationError::Scenario(crate::error::ScenarioError::from_integrator(&e)))?;
+    // Grid points k·stride·dt; end half a step past the last recorded one.
+    let t_end = (plan.first_sample + plan.samples - 1) as f64 * plan.stride as f64 * dt + 0.5 * dt;
+    let st = nm.integrate(model, 0.0, x0, &[0.0, 0.0], t_end, tap)?;
+    stats.integrator = crate::simulate::IntegratorKind::Newmark;
+    stats.steps = st.steps;
+    stats.newton_iterations = st.newton_iterations;
+    stats.max_newton_iterations = st.max_newton_iterations;
+    stats.evaluations = st.newton_iterations;
+    stats.breakpoints = st.breakpoints_crossed;
+    Ok(())
+}
+
+/// Integrates the record with RK45, its dense output on the plan's uniform sample grid, and
+/// fills the integrator's part of `stats`.
+fn run_rk45<K: SampleSink>(
+    s: &Rk45Settings,
+    plan: &Plan,
+    model: &mut BearingModel,
+    x0: &[f64; 2],
+    tap: &mut Tap<'_, K>,
+    stats: &mut RunStats,
+) -> Result<(), SimulationError> {
+    let mut settings = s.clone();
+    settings.output = OutputGrid::Uniform {
+        start_s: plan.record_start_s,
+        interval_s: plan.sample_interval_s,
+    };
+    tap.next = plan.first_sample;
+    let mut rk = Rk45::new(settings)
+        .map_err(|e| SimulationError::Scenario(crate::error::ScenarioError::from_integrator(&e)))?;
+    let t_end = plan.record_end_s + 0.25 * plan.sample_interval_s;
+    let y0 = [x0[0], x0[1], 0.0, 0.0];
+    let st = rk.integrate(model, 0.0, &y0, t_end, tap)?;
+    stats.integrator = IntegratorKind::Rk45;
+    stats.steps = st.accepted;
+    stats.rejected_steps = st.rejected;
+    stats.evaluations = st.evaluations;
+    stats.breakpoints = st.breakpoints_crossed;
+    Ok(())
 }
