@@ -322,36 +322,14 @@ fn diagnose_analysed(
         .spectrum;
     let bin_hz = spectrum.axis.bin_width_hz();
     let resolution_hz = spectrum.resolution_hz();
-    let plan = BandPlan {
-        harmonics: options.harmonics,
-        sidebands: options.sidebands,
-        slip: options.slip,
-        resolution_hz,
-        bin_hz,
-        shaft_hz: machine.shaft_hz(),
-        mains_hz: machine.mains_hz,
-    };
-    // The envelope holds modulation frequencies up to the band width (and the Nyquist limit).
-    let max_hz = band
-        .high_hz
-        .min(0.5 * fs_hz)
-        .min(band.high_hz - band.low_hz);
+    let plan = band_plan(machine, options, resolution_hz, bin_hz);
+    let max_hz = max_modulation_hz(&band, fs_hz);
     let known = known_lines(&families, &plan, max_hz * 1.5);
     let bands: Vec<FaultBand> = fault_bands(&families, &plan, &known)
         .into_iter()
         .filter(|b| b.high_hz <= max_hz)
         .collect();
-    let mut scratch = Vec::new();
-    let metrics: Vec<Option<BandMetrics>> = bands
-        .iter()
-        .map(|b| {
-            let f0 = families
-                .iter()
-                .find(|f| f.fault == b.fault)
-                .map_or(b.nominal_hz, |f| f.fundamental_hz);
-            band_metrics(&spectrum, b, f0, &known, &mut scratch)
-        })
-        .collect();
+    let metrics = metrics_of_bands(&families, &bands, &spectrum, &known);
     let verdicts = decision::decide(&decision::Inputs {
         families: &families,
         bands: &bands,
@@ -379,4 +357,51 @@ fn diagnose_analysed(
         known_lines: known,
         kurtogram,
     })
+}
+
+/// The plan of the fault bands and known lines for a spectrum of this resolution and bin width.
+fn band_plan(
+    machine: &Machine,
+    options: &DiagnosisOptions,
+    resolution_hz: f64,
+    bin_hz: f64,
+) -> BandPlan {
+    BandPlan {
+        harmonics: options.harmonics,
+        sidebands: options.sidebands,
+        slip: options.slip,
+        resolution_hz,
+        bin_hz,
+        shaft_hz: machine.shaft_hz(),
+        mains_hz: machine.mains_hz,
+    }
+}
+
+/// The highest modulation frequency the envelope of `band` holds: the band width, and no more
+/// than the band's upper edge or the Nyquist limit.
+fn max_modulation_hz(band: &BandReport, fs_hz: f64) -> f64 {
+    band.high_hz
+        .min(0.5 * fs_hz)
+        .min(band.high_hz - band.low_hz)
+}
+
+/// The metrics of each fault band, measured around its family's fundamental (the band's
+/// nominal frequency when the family is not found).
+fn metrics_of_bands(
+    families: &[FaultFamily],
+    bands: &[FaultBand],
+    spectrum: &AmplitudeSpectrum,
+    known: &[KnownLine],
+) -> Vec<Option<BandMetrics>> {
+    let mut scratch = Vec::new();
+    bands
+        .iter()
+        .map(|b| {
+            let f0 = families
+                .iter()
+                .find(|f| f.fault == b.fault)
+                .map_or(b.nominal_hz, |f| f.fundamental_hz);
+            band_metrics(spectrum, b, f0, known, &mut scratch)
+        })
+        .collect()
 }
