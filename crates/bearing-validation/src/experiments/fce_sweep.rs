@@ -152,83 +152,119 @@ impl Experiment for Fig33_34 {
         for (side, fig) in [("lower", 33), ("upper", 34)] {
             let lower = side == "lower";
             let pick = |r: &analysis::Ratios| if lower { r.r_l } else { r.r_u };
-            let amp = |r: &analysis::Ratios, k: usize| if lower { r.lower[k] } else { r.upper[k] };
             let sym = if lower { "R_L" } else { "R_U" };
-            let sgn = if lower { "−" } else { "+" };
             let lsq: Vec<f64> = res.iter().map(|r| pick(&r.lsq)).collect();
             let pk: Vec<f64> = res.iter().map(|r| pick(&r.peak)).collect();
-            // As in the paper's Figs. 33/34: the two sidebands and their ratio in one figure,
-            // here as two panels over a shared f_ce axis; one colour per quantity (the paper
-            // draws the sidebands blue and the ratio red).
-            let x_label = "out-of-balance amplitude f_ce (N, log scale)";
-            let amplitudes = LineChart::new(x_label, "envelope line amplitude (m/s²)")
-                .log_x(true)
-                .log_y(true)
-                .with(
-                    Series::line_markers(
-                        format!("A(f_b{sgn}f_c), least squares"),
-                        x.clone(),
-                        res.iter().map(|r| amp(&r.lsq, 0)).collect(),
-                    )
-                    .colour(0),
-                )
-                .with(
-                    Series::line_markers(
-                        format!("A(f_b{sgn}2f_c), least squares"),
-                        x.clone(),
-                        res.iter().map(|r| amp(&r.lsq, 1)).collect(),
-                    )
-                    .colour(7),
-                );
-            let ratio = LineChart::new(x_label, format!("{sym} (-)"))
-                .log_x(true)
-                .log_y(true)
-                .with(
-                    Series::line_markers(format!("{sym}, least squares"), x.clone(), lsq.clone())
-                        .colour(1),
-                )
-                .with(
-                    Series::line_markers(
-                        format!("{sym}, peak search ±2 Hz"),
-                        x.clone(),
-                        pk.clone(),
-                    )
-                    .colour(3),
-                );
-            out.figures.push(Figure::panels(
-                format!("fig{fig}_{side}_sidebands"),
-                format!(
-                    "Fig. {fig} — {side} sidebands around 1× f_b vs f_ce: A(f_b{sgn}f_c) and \
-                     A(f_b{sgn}2f_c) (top), {sym} = A(f_b{sgn}2f_c)/A(f_b{sgn}f_c) (bottom)"
-                ),
-                vec![amplitudes, ratio],
-            ));
-            let rho = spearman(&x, &lsq).unwrap_or(f64::NAN);
-            let (up, down) = monotonicity(&lsq);
-            let rho_pk = spearman(&x, &pk).unwrap_or(f64::NAN);
-            let resolved = res.iter().all(|r| r.lsq.resolved);
-            out.claims.push(Claim::new(
-                format!("fig{fig}.{sym}_rises"),
-                format!("{sym} rises with f_ce (strong positive correlation, not necessarily linear)"),
-                "default (model.md)",
-                format!("Spearman ρ(f_ce, {sym}) ≥ {CORR_RHO}"),
-                LSQ_NAME,
-                format!("ρ = {rho:.3}; {up} rises / {down} falls over {} steps; {sym} = {} at f_ce = {} N", lsq.len() - 1, nums(&lsq), nums(&x)),
-                if resolved { Verdict::from_bool(rho >= CORR_RHO) } else { Verdict::NotEvaluated("sidebands not resolved".into()) },
-            ));
-            out.claims.push(Claim::new(
-                format!("fig{fig}.{sym}_rises.peak_search"),
-                format!("{sym} rises with f_ce — contrast estimator"),
-                "default (model.md)",
-                format!("Spearman ρ(f_ce, {sym}) ≥ {CORR_RHO}"),
-                PEAK_NAME,
-                format!("ρ = {rho_pk:.3}; {sym} = {}", nums(&pk)),
-                Verdict::from_bool(rho_pk >= CORR_RHO),
-            ));
+            out.figures
+                .push(sideband_figure(&res, &x, side, fig, &lsq, &pk));
+            push_ratio_claims(&mut out, &res, &x, fig, sym, &lsq, &pk);
             for (f, v) in x.iter().zip(&lsq) {
                 out.golden.scalar(format!("f_ce={f} {sym}"), *v);
             }
         }
         Ok(out)
     }
+}
+
+/// Figs. 33/34 for one side (`"lower"` or `"upper"`): the two sideband amplitudes (top panel)
+/// and their ratio by both estimators (bottom panel) against f_ce.
+fn sideband_figure(
+    res: &[SidebandReadout],
+    x: &[f64],
+    side: &str,
+    fig: u32,
+    lsq: &[f64],
+    pk: &[f64],
+) -> Figure {
+    let lower = side == "lower";
+    let amp = |r: &analysis::Ratios, k: usize| if lower { r.lower[k] } else { r.upper[k] };
+    let sym = if lower { "R_L" } else { "R_U" };
+    let sgn = if lower { "−" } else { "+" };
+    let x = x.to_vec();
+    let lsq = lsq.to_vec();
+    let pk = pk.to_vec();
+    // As in the paper's Figs. 33/34: the two sidebands and their ratio in one figure,
+    // here as two panels over a shared f_ce axis; one colour per quantity (the paper
+    // draws the sidebands blue and the ratio red).
+    let x_label = "out-of-balance amplitude f_ce (N, log scale)";
+    let amplitudes = LineChart::new(x_label, "envelope line amplitude (m/s²)")
+        .log_x(true)
+        .log_y(true)
+        .with(
+            Series::line_markers(
+                format!("A(f_b{sgn}f_c), least squares"),
+                x.clone(),
+                res.iter().map(|r| amp(&r.lsq, 0)).collect(),
+            )
+            .colour(0),
+        )
+        .with(
+            Series::line_markers(
+                format!("A(f_b{sgn}2f_c), least squares"),
+                x.clone(),
+                res.iter().map(|r| amp(&r.lsq, 1)).collect(),
+            )
+            .colour(7),
+        );
+    let ratio = LineChart::new(x_label, format!("{sym} (-)"))
+        .log_x(true)
+        .log_y(true)
+        .with(
+            Series::line_markers(format!("{sym}, least squares"), x.clone(), lsq.clone()).colour(1),
+        )
+        .with(
+            Series::line_markers(format!("{sym}, peak search ±2 Hz"), x.clone(), pk.clone())
+                .colour(3),
+        );
+    Figure::panels(
+        format!("fig{fig}_{side}_sidebands"),
+        format!(
+            "Fig. {fig} — {side} sidebands around 1× f_b vs f_ce: A(f_b{sgn}f_c) and \
+             A(f_b{sgn}2f_c) (top), {sym} = A(f_b{sgn}2f_c)/A(f_b{sgn}f_c) (bottom)"
+        ),
+        vec![amplitudes, ratio],
+    )
+}
+
+/// The claims that `sym` rises with f_ce, by least squares and by the peak-search contrast.
+fn push_ratio_claims(
+    out: &mut ExperimentOutput,
+    res: &[SidebandReadout],
+    x: &[f64],
+    fig: u32,
+    sym: &str,
+    lsq: &[f64],
+    pk: &[f64],
+) {
+    let rho = spearman(x, lsq).unwrap_or(f64::NAN);
+    let (up, down) = monotonicity(lsq);
+    let rho_pk = spearman(x, pk).unwrap_or(f64::NAN);
+    let resolved = res.iter().all(|r| r.lsq.resolved);
+    out.claims.push(Claim::new(
+        format!("fig{fig}.{sym}_rises"),
+        format!("{sym} rises with f_ce (strong positive correlation, not necessarily linear)"),
+        "default (model.md)",
+        format!("Spearman ρ(f_ce, {sym}) ≥ {CORR_RHO}"),
+        LSQ_NAME,
+        format!(
+            "ρ = {rho:.3}; {up} rises / {down} falls over {} steps; {sym} = {} at f_ce = {} N",
+            lsq.len() - 1,
+            nums(lsq),
+            nums(x)
+        ),
+        if resolved {
+            Verdict::from_bool(rho >= CORR_RHO)
+        } else {
+            Verdict::NotEvaluated("sidebands not resolved".into())
+        },
+    ));
+    out.claims.push(Claim::new(
+        format!("fig{fig}.{sym}_rises.peak_search"),
+        format!("{sym} rises with f_ce — contrast estimator"),
+        "default (model.md)",
+        format!("Spearman ρ(f_ce, {sym}) ≥ {CORR_RHO}"),
+        PEAK_NAME,
+        format!("ρ = {rho_pk:.3}; {sym} = {}", nums(pk)),
+        Verdict::from_bool(rho_pk >= CORR_RHO),
+    ));
 }
