@@ -604,19 +604,9 @@ fn fit_lines(
     }
     let theta: Vec<f64> = all.iter().map(|f| 2.0 * PI * f / sample_rate_hz).collect();
     let (mut gc, mut gs) = normal_matrices(&theta, n, window);
-    let weighted: Option<Vec<f64>> = window.map(|w| {
-        let wt = centred_weights(w, n);
-        x.iter().zip(&wt).map(|(v, w)| v * w).collect()
-    });
+    let weighted = window.map(|w| windowed_signal(x, w));
     let xw: &[f64] = weighted.as_deref().unwrap_or(x);
-    let mut rc = vec![0.0; l + 1];
-    let mut rs = vec![0.0; l];
-    rc[0] = xw.iter().sum();
-    for (i, &t) in theta.iter().enumerate() {
-        let (c, s) = correlate(xw, t);
-        rc[i + 1] = c;
-        rs[i] = s;
-    }
+    let (mut rc, mut rs) = right_hand_sides(xw, &theta);
     let rc0 = rc.clone();
     let rs0 = rs.clone();
     let singular = |reason| SignalError::SingularFit {
@@ -641,24 +631,7 @@ fn fit_lines(
     };
     let limit = estimator.resolution_limit_hz(n, sample_rate_hz);
     let t_c = 0.5 * (n as f64 - 1.0) / sample_rate_hz;
-    let est = |f: f64| {
-        let idx = all.iter().position(|&g| same_line(f, g)).unwrap_or(0);
-        let (a, b) = (rc[idx + 1], rs[idx]);
-        let psi = b.atan2(a);
-        let mut phase = -(2.0 * PI * f * t_c + psi);
-        phase = (phase + PI).rem_euclid(2.0 * PI) - PI;
-        let (resolved, nb) = guard(f, &all, limit);
-        LineEstimate {
-            nominal_hz: f,
-            measured_hz: f,
-            amplitude: a.hypot(b),
-            phase_rad: Some(phase),
-            resolved,
-            nearest_neighbour_hz: nb,
-            resolution_limit_hz: limit,
-            estimator,
-        }
-    };
+    let est = |f: f64| line_estimate(f, &all, &rc, &rs, t_c, limit, estimator);
     let lines: Vec<LineEstimate> = lines_hz.iter().map(|&f| est(f)).collect();
     let context = context_hz.iter().map(|&f| est(f)).collect();
     Ok(LineFit {
@@ -671,6 +644,56 @@ fn fit_lines(
         n_samples: n,
         sample_rate_hz,
     })
+}
+
+/// `x` times the window's weights centred on the record.
+fn windowed_signal(x: &[f64], w: Window) -> Vec<f64> {
+    let wt = centred_weights(w, x.len());
+    x.iter().zip(&wt).map(|(v, w)| v * w).collect()
+}
+
+/// The right-hand sides of the normal equations: `rc` = [Σ x, Σ x cos θᵢk ..] and
+/// `rs` = [Σ x sin θᵢk ..], one entry per angular frequency of `theta`.
+fn right_hand_sides(xw: &[f64], theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let l = theta.len();
+    let mut rc = vec![0.0; l + 1];
+    let mut rs = vec![0.0; l];
+    rc[0] = xw.iter().sum();
+    for (i, &t) in theta.iter().enumerate() {
+        let (c, s) = correlate(xw, t);
+        rc[i + 1] = c;
+        rs[i] = s;
+    }
+    (rc, rs)
+}
+
+/// The estimate of line `f` from the solved cosine (`rc`) and sine (`rs`) coefficients, its
+/// phase referred to the record's start (`t_c` is the record's centre, the fit's time origin).
+fn line_estimate(
+    f: f64,
+    all: &[f64],
+    rc: &[f64],
+    rs: &[f64],
+    t_c: f64,
+    limit: f64,
+    estimator: Estimator,
+) -> LineEstimate {
+    let idx = all.iter().position(|&g| same_line(f, g)).unwrap_or(0);
+    let (a, b) = (rc[idx + 1], rs[idx]);
+    let psi = b.atan2(a);
+    let mut phase = -(2.0 * PI * f * t_c + psi);
+    phase = (phase + PI).rem_euclid(2.0 * PI) - PI;
+    let (resolved, nb) = guard(f, all, limit);
+    LineEstimate {
+        nominal_hz: f,
+        measured_hz: f,
+        amplitude: a.hypot(b),
+        phase_rad: Some(phase),
+        resolved,
+        nearest_neighbour_hz: nb,
+        resolution_limit_hz: limit,
+        estimator,
+    }
 }
 
 impl SpectrumAnalyzer {
