@@ -295,21 +295,7 @@ pub fn fast_kurtogram(
     check_sample_rate(sample_rate_hz)?;
     check_signal("signal", x, 256)?;
     let n = x.len();
-    let max_allowed = (n as f64).log2().floor() as usize - 7;
-    if options.max_level < 1 || options.max_level > max_allowed {
-        return Err(SignalError::InvalidParameter {
-            field: "max_level",
-            value: options.max_level as f64,
-            reason: "must be in 1..=floor(log2(signal length)) - 7",
-        });
-    }
-    if !options.min_level.is_finite() || options.min_level > options.max_level as f64 {
-        return Err(SignalError::InvalidParameter {
-            field: "min_level",
-            value: options.min_level,
-            reason: "must be finite and <= max_level",
-        });
-    }
+    check_levels(options, n)?;
     let levels = kurtogram_levels(options.max_level);
     let rows: Vec<Vec<f64>> = levels
         .iter()
@@ -345,6 +331,42 @@ pub fn fast_kurtogram(
             kurtosis: f64::NEG_INFINITY,
         },
     };
+    match best_eligible_band(&kg, options) {
+        Some(b) => kg.best = b,
+        None => {
+            return Err(SignalError::InvalidParameter {
+                field: "min_level",
+                value: options.min_level,
+                reason: "no band of the kurtogram is eligible",
+            })
+        }
+    }
+    Ok(kg)
+}
+
+/// `max_level` within what a record of `n` samples allows, `min_level` finite and not above it.
+fn check_levels(options: &KurtogramOptions, n: usize) -> Result<()> {
+    let max_allowed = (n as f64).log2().floor() as usize - 7;
+    if options.max_level < 1 || options.max_level > max_allowed {
+        return Err(SignalError::InvalidParameter {
+            field: "max_level",
+            value: options.max_level as f64,
+            reason: "must be in 1..=floor(log2(signal length)) - 7",
+        });
+    }
+    if !options.min_level.is_finite() || options.min_level > options.max_level as f64 {
+        return Err(SignalError::InvalidParameter {
+            field: "min_level",
+            value: options.min_level,
+            reason: "must be finite and <= max_level",
+        });
+    }
+    Ok(())
+}
+
+/// The cell of largest kurtosis among those at `min_level` or finer (and not the lowest band
+/// when `exclude_lowest_band`); the first such cell on ties. `None` when no cell is eligible.
+fn best_eligible_band(kg: &Kurtogram, options: &KurtogramOptions) -> Option<KurtogramBand> {
     let mut best: Option<KurtogramBand> = None;
     for (r, row) in kg.kurtosis.iter().enumerate() {
         if kg.levels[r] < options.min_level - 1e-9 {
@@ -359,17 +381,7 @@ pub fn fast_kurtogram(
             }
         }
     }
-    match best {
-        Some(b) => kg.best = b,
-        None => {
-            return Err(SignalError::InvalidParameter {
-                field: "min_level",
-                value: options.min_level,
-                reason: "no band of the kurtogram is eligible",
-            })
-        }
-    }
-    Ok(kg)
+    best
 }
 
 /// STFT spectral kurtosis.
