@@ -11,7 +11,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ScenarioError, FIELD_ERROR_PREFIX};
 use crate::model::{BearingModel, ModelParams, SignConvention};
-use crate::simulate::IntegratorKind;
 
 /// Race speeds at the user interface, rpm (same sense for both races).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -77,6 +76,16 @@ impl Default for Integrator {
     fn default() -> Self {
         Integrator::Newmark(NewmarkSettings::default())
     }
+}
+
+/// Which integrator: the kind of an [`Integrator`] without its settings (and, in a run's
+/// statistics, which integrator ran).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IntegratorKind {
+    /// Newmark-β.
+    Newmark,
+    /// Dormand–Prince 5(4).
+    Rk45,
 }
 
 /// Initial state at t = 0 (at rest in both cases).

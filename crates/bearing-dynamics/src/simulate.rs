@@ -10,6 +10,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::equilibrium::static_equilibrium;
 use crate::error::SimulationError;
 use crate::model::BearingModel;
+// Defined beside `Integrator` (scenario owns the choice of integrator); re-exported here,
+// where it has always been public.
+pub use crate::scenario::IntegratorKind;
 use crate::scenario::{InitialState, Integrator, Plan, Scenario};
 
 /// One output sample, handed to a [`SampleSink`].
@@ -43,15 +46,6 @@ impl<F: FnMut(&Sample<'_>)> SampleSink for F {
     fn sample(&mut self, s: &Sample<'_>) {
         self(s);
     }
-}
-
-/// Which integrator ran.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum IntegratorKind {
-    /// Newmark-β.
-    Newmark,
-    /// Dormand–Prince 5(4).
-    Rk45,
 }
 
 /// Counters of one run.
@@ -454,7 +448,7 @@ fn run_newmark<K: SampleSink>(
     // Grid points k·stride·dt; end half a step past the last recorded one.
     let t_end = (plan.first_sample + plan.samples - 1) as f64 * plan.stride as f64 * dt + 0.5 * dt;
     let st = nm.integrate(model, 0.0, x0, &[0.0, 0.0], t_end, tap)?;
-    stats.integrator = crate::simulate::IntegratorKind::Newmark;
+    stats.integrator = IntegratorKind::Newmark;
     stats.steps = st.steps;
     stats.newton_iterations = st.newton_iterations;
     stats.max_newton_iterations = st.max_newton_iterations;
