@@ -427,24 +427,3 @@ fn csv_text(r: &AnalyzeReport) -> String {
     }
     s
 }
-
-#[cfg(test)]
-mod tests {
-    use bearing_signal::{Estimator, Window};
-
-    #[test]
-    fn the_analysis_and_the_sweep_name_estimators_alike() {
-        for e in [
-            Estimator::LeastSquares,
-            Estimator::WeightedLeastSquares {
-                window: Window::Hann,
-            },
-            Estimator::hann_peak_search(2.5),
-        ] {
-            assert_eq!(
-                bearing_diagnosis::measure::estimator_name(&e),
-                crate::sweep::runner_estimator_name(&e)
-            );
-        }
-    }
-}

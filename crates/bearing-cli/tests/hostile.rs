@@ -11,26 +11,12 @@ use common::{bearing, data, is_char_device, list, make_char_device, make_fifo, r
 
 use common::read;
 
-/// Asserts a clean failure: exit code 1 (not a panic's 101 or an abort's signal), exactly one
-/// `error:` line that contains every needle, and a short message.
+/// A clean failure: see [`common::refused_with`] (messages of at most 2000 bytes).
 fn refused(args: &[&str], needles: &[&str]) -> String {
-    let (code, out, err) = run(args);
-    assert_eq!(code, 1, "bearing {args:?}: exit {code}\n{err}");
-    assert!(out.is_empty(), "{out}");
-    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
-    assert_eq!(errors.len(), 1, "{err}");
-    assert!(err.len() < 2000, "{} bytes of error: {err}", err.len());
-    for n in needles {
-        assert!(err.contains(n), "bearing {args:?}: {n:?} missing in\n{err}");
-    }
-    err
+    common::refused_with(args, needles, &[], 2000)
 }
 
-fn scenario(dir: &Path, name: &str, body: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, body).unwrap();
-    p
-}
+use common::write_file as scenario;
 
 const SHORT: &str = "transient_s: 0.0, duration_s: 0.002, output_rate_hz: 1e5";
 
@@ -468,6 +454,21 @@ fn small_record(dir: &Path) -> PathBuf {
     p
 }
 
+/// `bearing diagnose SIGNAL` of a 12 kHz record of the CWRU 6205 (`geometry`) at 1797 rpm.
+fn diagnose_args<'a>(signal: &'a Path, geometry: &'a Path) -> [&'a str; 8] {
+    let (sig, geo) = (s(signal), s(geometry));
+    [
+        "diagnose",
+        sig,
+        "--fs",
+        "12000",
+        "--bearing",
+        geo,
+        "--speed",
+        "1797",
+    ]
+}
+
 /// Names left in `dir` that an interrupted or refused run might have left.
 fn temporaries(dir: &Path) -> Vec<String> {
     list(dir)
@@ -487,23 +488,12 @@ fn devices_and_fifos_are_never_replaced() {
         // A plot into a null device is written in place: the device stays a device.
         common::ok(&["analyze", s(&rec), "--fs", "12000", "--plot", s(&null)]);
         assert!(is_char_device(&null), "the device was replaced");
-        common::ok(&[
-            "diagnose",
-            s(&rec),
-            "--fs",
-            "12000",
-            "--bearing",
-            s(&geometry),
-            "--speed",
-            "1797",
-            "--plot",
-            s(&null),
-        ]);
+        common::ok(&[&diagnose_args(&rec, &geometry)[..], &["--plot", s(&null)]].concat());
         assert!(is_char_device(&null));
         // A full device fails the write, and stays a device.
         refused(
             &["analyze", s(&rec), "--fs", "12000", "--plot", s(&full)],
-            &["full"],
+            &["cannot write", "No space left"],
         );
         assert!(is_char_device(&full));
         // A simulation streams into a file renamed into place: a device is refused up front.
@@ -531,38 +521,15 @@ fn devices_and_fifos_are_never_replaced() {
         assert!(make_fifo(&fifo_csv));
         refused(&["simulate", s(&sc), "-o", s(&fifo_csv)], &["FIFO"]);
         // An input FIFO without a writer is refused before it is opened (it would block).
-        let t0 = Instant::now();
         let in_fifo = dir.path().join("in.csv");
         assert!(make_fifo(&in_fifo));
         refused(
-            &[
-                "diagnose",
-                s(&in_fifo),
-                "--fs",
-                "12000",
-                "--bearing",
-                s(&geometry),
-                "--speed",
-                "1797",
-            ],
+            &diagnose_args(&in_fifo, &geometry),
             &["FIFO", "not a regular file"],
         );
         let geo = dir.path().join("geo.ron");
         assert!(make_fifo(&geo));
-        refused(
-            &[
-                "diagnose",
-                s(&rec),
-                "--fs",
-                "12000",
-                "--bearing",
-                s(&geo),
-                "--speed",
-                "1797",
-            ],
-            &["FIFO"],
-        );
-        assert!(t0.elapsed() < Duration::from_secs(60));
+        refused(&diagnose_args(&rec, &geo), &["geo.ron", "FIFO"]);
     }
 }
 
@@ -603,29 +570,15 @@ fn symlinks_are_followed_and_modes_kept() {
 fn inputs_that_cannot_be_bounded_are_refused() {
     let geometry = data("cwru_6205.ron");
     let dir = tempfile::tempdir().unwrap();
-    let args = |p: &Path| -> Vec<String> {
-        [
-            "diagnose",
-            s(p),
-            "--fs",
-            "12000",
-            "--bearing",
-            s(&geometry),
-            "--speed",
-            "1797",
-        ]
-        .iter()
-        .map(|a| a.to_string())
-        .collect()
-    };
     // A CSV that is a symlink to a zero device.
     let zero = dir.path().join("zero");
     if make_char_device(&zero, 1, 5) {
         let link = dir.path().join("z.csv");
         std::os::unix::fs::symlink(&zero, &link).unwrap();
-        let a = args(&link);
-        let a: Vec<&str> = a.iter().map(String::as_str).collect();
-        refused(&a, &["character device", "not a regular file"]);
+        refused(
+            &diagnose_args(&link, &geometry),
+            &["character device", "not a regular file"],
+        );
     }
     // A 6 GB sparse CSV (one endless line of NUL bytes) stops at the line limit, at once.
     let sparse = dir.path().join("sparse.csv");
@@ -633,9 +586,10 @@ fn inputs_that_cannot_be_bounded_are_refused() {
         .unwrap()
         .set_len(6_000_000_000)
         .unwrap();
-    let a = args(&sparse);
-    let a: Vec<&str> = a.iter().map(String::as_str).collect();
-    refused(&a, &["line 1 is longer than 1048576 bytes"]);
+    refused(
+        &diagnose_args(&sparse, &geometry),
+        &["line 1 is longer than 1048576 bytes"],
+    );
     // An empty cell, and an empty line in a one-column CSV, are errors with their place.
     let gap = dir.path().join("gap.csv");
     std::fs::write(&gap, "ax\n1\n\n2\n").unwrap();

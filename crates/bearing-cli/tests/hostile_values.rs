@@ -6,34 +6,14 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{data, ok, run, s};
+use common::{data, ok, s};
 
-/// Asserts a clean failure: exit code 1, nothing on stdout, exactly one `error:` line that
-/// contains every needle and none of `absent`, and a short message.
+/// A clean failure naming the field or file (messages of at most 1000 bytes).
 fn refused(args: &[&str], needles: &[&str], absent: &[&str]) -> String {
-    let (code, out, err) = run(args);
-    assert_eq!(code, 1, "bearing {args:?}: exit {code}\n{out}\n{err}");
-    assert!(out.is_empty(), "{out}");
-    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
-    assert_eq!(errors.len(), 1, "{err}");
-    assert!(err.len() < 1000, "{} bytes of error: {err}", err.len());
-    for n in needles {
-        assert!(err.contains(n), "bearing {args:?}: {n:?} missing in\n{err}");
-    }
-    for n in absent {
-        assert!(
-            !err.contains(n),
-            "bearing {args:?}: {n:?} present in\n{err}"
-        );
-    }
-    err
+    common::refused_with(args, needles, absent, 1000)
 }
 
-fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, body).unwrap();
-    p
-}
+use common::write_file as write;
 
 fn csv_of(dir: &Path, name: &str, values: impl Iterator<Item = f64>) -> PathBuf {
     let mut text = String::from("x\n");

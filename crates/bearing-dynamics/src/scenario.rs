@@ -269,11 +269,9 @@ pub struct Plan {
 /// [`bearing_io::read_text_bounded`], whose typed error this flattens to its message without
 /// the path.
 pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
-    bearing_io::read_text_bounded(path, limit).map_err(|e| {
-        let full = e.to_string();
-        let prefix = format!("cannot read {}: ", path.display());
-        full.strip_prefix(&prefix)
-            .map_or(full.clone(), str::to_owned)
+    bearing_io::read_text_bounded(path, limit).map_err(|e| match e {
+        bearing_io::ReadError::Input { problem, .. } => problem.to_string(),
+        other => other.to_string(),
     })
 }
 

@@ -88,54 +88,48 @@ impl FileKind {
     }
 }
 
-/// What can go wrong while reading an input.
+/// Why an input could not be read (the path is in [`ReadError::Input`]).
 #[derive(Debug, thiserror::Error)]
-pub enum ReadError {
+pub enum InputProblem {
     /// The file could not be opened or examined.
-    #[error("cannot read {}: {cause}", .path.display())]
-    Open {
-        /// The input.
-        path: PathBuf,
-        /// The cause.
-        cause: std::io::Error,
-    },
+    #[error("{0}")]
+    Open(std::io::Error),
     /// The input is not a regular file.
     #[error(
-        "cannot read {}: it is {}, not a regular file (inputs are read from regular files \
-         only, whose size bounds the work; copy the data to a file first)",
-        .path.display(), .kind.describe()
+        "it is {}, not a regular file (inputs are read from regular files only, whose size \
+         bounds the work; copy the data to a file first)",
+        .0.describe()
     )]
-    NotRegular {
-        /// The input.
-        path: PathBuf,
-        /// What it is.
-        kind: FileKind,
-    },
+    NotRegular(FileKind),
     /// The input is larger than the limit for its kind.
-    #[error("cannot read {}: larger than {limit} bytes ({what})", .path.display())]
+    #[error("larger than {limit} bytes ({what})")]
     TooLarge {
-        /// The input.
-        path: PathBuf,
         /// The limit, bytes.
         limit: u64,
         /// Which inputs the limit is for and what to do.
         what: &'static str,
     },
     /// A text input is not UTF-8.
-    #[error("cannot read {}: not UTF-8 text (invalid byte at offset {offset})", .path.display())]
+    #[error("not UTF-8 text (invalid byte at offset {offset})")]
     NotUtf8 {
-        /// The input.
-        path: PathBuf,
         /// Offset of the first invalid byte.
         offset: usize,
     },
     /// Reading failed after the file was opened.
-    #[error("cannot read {}: {cause}", .path.display())]
-    Read {
+    #[error("{0}")]
+    Read(std::io::Error),
+}
+
+/// What can go wrong while reading an input.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The input cannot be opened or read, or is not what an input may be.
+    #[error("cannot read {}: {problem}", .path.display())]
+    Input {
         /// The input.
         path: PathBuf,
-        /// The cause.
-        cause: std::io::Error,
+        /// What is wrong.
+        problem: InputProblem,
     },
     /// A signal file name without a known extension.
     #[error("{}: unknown file type (expected a .npy or .csv extension)", .path.display())]
@@ -164,52 +158,51 @@ pub enum ReadError {
 /// Opens `path` for reading after checking that it is a regular file (symlinks followed);
 /// returns the file and its length in bytes.
 pub fn open_regular(path: &Path) -> Result<(fs::File, u64), ReadError> {
-    let open_err = |cause| ReadError::Open {
+    let fail = |problem| ReadError::Input {
         path: path.to_path_buf(),
-        cause,
+        problem,
     };
-    check_regular(path, &fs::metadata(path).map_err(open_err)?)?;
+    let open_err = |e| fail(InputProblem::Open(e));
+    check_regular(&fs::metadata(path).map_err(open_err)?).map_err(fail)?;
     let file = fs::File::open(path).map_err(open_err)?;
     let meta = file.metadata().map_err(open_err)?;
-    check_regular(path, &meta)?;
+    check_regular(&meta).map_err(fail)?;
     Ok((file, meta.len()))
 }
 
-fn check_regular(path: &Path, meta: &fs::Metadata) -> Result<(), ReadError> {
+fn check_regular(meta: &fs::Metadata) -> Result<(), InputProblem> {
     match FileKind::of(meta) {
         FileKind::Regular => Ok(()),
-        kind => Err(ReadError::NotRegular {
-            path: path.to_path_buf(),
-            kind,
-        }),
+        kind => Err(InputProblem::NotRegular(kind)),
     }
 }
 
 /// Reads a UTF-8 text file of at most `limit` bytes (a leading byte-order mark is kept; see
 /// [`strip_bom`]). Refuses non-regular files before opening them.
 pub fn read_text_bounded(path: &Path, limit: u64) -> Result<String, ReadError> {
-    let (file, len) = open_regular(path)?;
-    let too_large = || ReadError::TooLarge {
+    let fail = |problem| ReadError::Input {
         path: path.to_path_buf(),
+        problem,
+    };
+    let too_large = InputProblem::TooLarge {
         limit,
         what: "not a scenario, geometry, sweep or sidecar file",
     };
+    let (file, len) = open_regular(path)?;
     if len > limit {
-        return Err(too_large());
+        return Err(fail(too_large));
     }
     let mut bytes = Vec::new();
     file.take(limit + 1)
         .read_to_end(&mut bytes)
-        .map_err(|cause| ReadError::Read {
-            path: path.to_path_buf(),
-            cause,
-        })?;
+        .map_err(|e| fail(InputProblem::Read(e)))?;
     if bytes.len() as u64 > limit {
-        return Err(too_large());
+        return Err(fail(too_large));
     }
-    String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8 {
-        path: path.to_path_buf(),
-        offset: e.utf8_error().valid_up_to(),
+    String::from_utf8(bytes).map_err(|e| {
+        fail(InputProblem::NotUtf8 {
+            offset: e.utf8_error().valid_up_to(),
+        })
     })
 }
 
@@ -248,16 +241,34 @@ mod tests {
         let t = read_text_bounded(&p, 9).unwrap();
         assert_eq!(strip_bom(&t), "(x: 1)");
         let e = read_text_bounded(&p, 8).unwrap_err();
-        assert!(matches!(e, ReadError::TooLarge { limit: 8, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                ReadError::Input {
+                    problem: InputProblem::TooLarge { limit: 8, .. },
+                    ..
+                }
+            ),
+            "{e}"
+        );
         fs::write(&p, b"ok\xff").unwrap();
         let e = read_text_bounded(&p, 100).unwrap_err();
-        assert!(matches!(e, ReadError::NotUtf8 { offset: 2, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                ReadError::Input {
+                    problem: InputProblem::NotUtf8 { offset: 2 },
+                    ..
+                }
+            ),
+            "{e}"
+        );
         let e = read_text_bounded(d.path(), 100).unwrap_err();
         assert!(
             matches!(
                 e,
-                ReadError::NotRegular {
-                    kind: FileKind::Directory,
+                ReadError::Input {
+                    problem: InputProblem::NotRegular(FileKind::Directory),
                     ..
                 }
             ),

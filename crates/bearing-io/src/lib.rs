@@ -56,8 +56,8 @@ pub use atomic::{
 };
 pub use csv_table::{read_csv, read_csv_with, CsvError, CsvLimits};
 pub use input::{
-    excerpt, open_regular, read_text_bounded, strip_bom, FileKind, ReadError, MAX_EXCERPT_CHARS,
-    MAX_TEXT_BYTES,
+    excerpt, open_regular, read_text_bounded, strip_bom, FileKind, InputProblem, ReadError,
+    MAX_EXCERPT_CHARS, MAX_TEXT_BYTES,
 };
 pub use npy::{read_columns, NpyError};
 pub use sidecar::{Sidecar, SidecarError};

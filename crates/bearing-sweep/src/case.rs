@@ -8,7 +8,7 @@ use bearing_dynamics::{
     simulate_channels, simulate_channels_cancellable, Channel, SimulationError,
 };
 use bearing_kinematics::CharacteristicFrequencies;
-use bearing_signal::{Band, Estimator, SpectrumAnalyzer};
+use bearing_signal::{Band, SpectrumAnalyzer};
 use std::sync::atomic::AtomicBool;
 
 use super::definition::AnalysisSpec;
@@ -49,20 +49,9 @@ pub struct CaseOutput {
     pub failed_estimate: bool,
 }
 
-/// Short name of an estimator for the table.
-pub fn estimator_name(e: &Estimator) -> String {
-    match e {
-        Estimator::LeastSquares => "least-squares".into(),
-        Estimator::WeightedLeastSquares { window } => format!("least-squares({window:?}-weighted)"),
-        Estimator::PeakSearch {
-            window,
-            search_half_width_hz,
-            resolution_factor,
-        } => {
-            format!("peak-search({window:?} +-{search_half_width_hz:.3} Hz k={resolution_factor})")
-        }
-    }
-}
+/// Short name of an estimator for the table (owned by the diagnosis, which the analysis report
+/// names it with too).
+pub use bearing_diagnosis::measure::estimator_name;
 
 /// The simulation and analysis of a case.
 #[derive(Debug, Clone)]

@@ -36,7 +36,6 @@ use serde::{Deserialize, Serialize};
 use crate::cli::{SweepAction, SweepArgs};
 use crate::io;
 pub use bearing_diagnosis::measure::context_without;
-pub use bearing_sweep::case::estimator_name as runner_estimator_name;
 pub use bearing_sweep::{digest, Case, CaseRunner, Grid, SweepFile, MAX_CASES};
 pub use runner::SimRunner;
 

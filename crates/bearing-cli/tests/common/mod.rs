@@ -165,3 +165,32 @@ pub fn is_char_device(path: &Path) -> bool {
     use std::os::unix::fs::FileTypeExt;
     std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_char_device())
 }
+
+/// Asserts a clean failure of `bearing args`: exit code 1 (not a panic's 101 or an abort's
+/// signal), nothing on stdout, exactly one `error:` line, every needle in stderr and none of
+/// `absent`, and at most `max_len` bytes of message. Returns stderr.
+pub fn refused_with(args: &[&str], needles: &[&str], absent: &[&str], max_len: usize) -> String {
+    let (code, out, err) = run(args);
+    assert_eq!(code, 1, "bearing {args:?}: exit {code}\n{out}\n{err}");
+    assert!(out.is_empty(), "{out}");
+    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(errors.len(), 1, "{err}");
+    assert!(err.len() < max_len, "{} bytes of error: {err}", err.len());
+    for n in needles {
+        assert!(err.contains(n), "bearing {args:?}: {n:?} missing in\n{err}");
+    }
+    for n in absent {
+        assert!(
+            !err.contains(n),
+            "bearing {args:?}: {n:?} present in\n{err}"
+        );
+    }
+    err
+}
+
+/// Writes `body` to `dir/name` and returns the path.
+pub fn write_file(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p
+}
