@@ -51,6 +51,8 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod random;
+
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
