@@ -5,6 +5,7 @@ use std::cell::Cell;
 use bearing_contact::BallSet;
 use bearing_faults::{FaultModel, SegmentState};
 use bearing_integrators::{FirstOrderSystem, SecondOrderSystem};
+use bearing_kinematics::TimeWarp;
 use serde::{Deserialize, Serialize};
 
 use crate::trig::FastRotation;
@@ -66,6 +67,8 @@ pub struct BearingModel {
     /// several times at one t (Newton iterations, internal + external force).
     trig: Cell<(f64, f64, f64)>,
     fast: FastRotation,
+    /// The speed profile's warped time τ(t) (None: constant speed, τ = t).
+    warp: Option<TimeWarp>,
 }
 
 /// Parameters of [`BearingModel::new`] (all SI, validated by the scenario).
@@ -129,9 +132,56 @@ impl BearingModel {
             seg: SegmentState::new(n),
             trig: Cell::new((0.0, 1.0, 0.0)),
             fast: FastRotation::new(),
+            warp: None,
         };
         m.set_segment_from(0.0);
         m
+    }
+
+    /// The model under a varying speed: every angle ω t becomes ω τ(t) with the warped time of
+    /// `warp` ([`TimeWarp`]), breakpoints are mapped back to t, and the out-of-balance forces
+    /// scale with the square of the speed factor. The fault state is reset to the segment at 0.
+    #[must_use]
+    pub fn with_time_warp(mut self, warp: TimeWarp) -> Self {
+        self.warp = Some(warp);
+        self.trig.set((f64::NAN, 1.0, 0.0));
+        self.set_segment_from(0.0);
+        self
+    }
+
+    /// The speed profile's time warp, if the speed varies.
+    #[must_use]
+    pub fn time_warp(&self) -> Option<&TimeWarp> {
+        self.warp.as_ref()
+    }
+
+    /// τ(t): t itself at constant speed (the same bits), else the warped time.
+    #[inline(always)]
+    fn tau(&self, t: f64) -> f64 {
+        match &self.warp {
+            None => t,
+            Some(w) => w.warped(t),
+        }
+    }
+
+    /// The first fault breakpoint strictly after `t`, in simulation time: at constant speed the
+    /// fault model's own; under a profile the one found in τ and mapped back by
+    /// [`TimeWarp::unwarp`] (round-off cannot return a time at or before `t`: such a candidate
+    /// is skipped for the next).
+    pub fn next_breakpoint_time(&self, t: f64) -> Option<f64> {
+        let Some(w) = &self.warp else {
+            return self.faults.next_breakpoint(t);
+        };
+        let mut tau = w.warped(t);
+        for _ in 0..8 {
+            let b = self.faults.next_breakpoint(tau)?;
+            let tb = w.unwarp(b);
+            if tb > t {
+                return Some(tb);
+            }
+            tau = b;
+        }
+        None
     }
 
     /// Number of balls.
@@ -161,20 +211,21 @@ impl BearingModel {
     /// Sets the fault state to that of the smooth segment starting at `t` (up to the next
     /// breakpoint).
     pub fn set_segment_from(&mut self, t: f64) {
-        match self.faults.next_breakpoint(t) {
+        match self.next_breakpoint_time(t) {
             Some(b) => self.set_segment(t, b),
             None => self.set_segment(t, t),
         }
     }
 
     fn set_segment(&mut self, t0: f64, t1: f64) {
-        self.faults.segment_state(t0, t1, &mut self.seg);
+        let (a, b) = (self.tau(t0), self.tau(t1));
+        self.faults.segment_state(a, b, &mut self.seg);
         self.apply_state();
     }
 
     /// Sets the fault state to its value at the instant `t` (closed pulse intervals).
     pub fn set_state_at(&mut self, t: f64) {
-        self.faults.state_at(t, &mut self.seg);
+        self.faults.state_at(self.tau(t), &mut self.seg);
         self.apply_state();
     }
 
@@ -193,7 +244,7 @@ impl BearingModel {
         if tc.to_bits() == t.to_bits() {
             return [c, s];
         }
-        let (c, s) = self.fast.cos_sin(self.cage_rad_s * t);
+        let (c, s) = self.fast.cos_sin(self.cage_rad_s * self.tau(t));
         self.trig.set((t, c, s));
         [c, s]
     }
@@ -206,7 +257,7 @@ impl BearingModel {
             j + 1,
             self.n_balls,
             self.cage_rad_s,
-            t,
+            self.tau(t),
             self.theta0_rad,
         ))
     }
@@ -242,13 +293,19 @@ impl BearingModel {
     #[inline(always)]
     #[must_use]
     pub fn eval_external(&self, t: f64) -> [f64; 2] {
-        self.external_rotated(self.rotation(t))
+        self.external_rotated(t, self.rotation(t))
     }
 
     /// [`eval_external`](Self::eval_external) with the rotation (cos ω_c t, sin ω_c t) given.
     #[inline(always)]
-    fn external_rotated(&self, [c, s]: [f64; 2]) -> [f64; 2] {
-        let f = self.faults.external_force_rotated(c, s);
+    fn external_rotated(&self, t: f64, [c, s]: [f64; 2]) -> [f64; 2] {
+        let f = match &self.warp {
+            None => self.faults.external_force_rotated(c, s),
+            Some(w) => {
+                let k = w.factor(t);
+                self.faults.external_force_rotated_scaled(c, s, k * k)
+            }
+        };
         [self.weight_n + f[0], f[1]]
     }
 
@@ -259,7 +316,7 @@ impl BearingModel {
         // One rotation for both forces.
         let rot = self.rotation(t);
         let fi = self.contacts.resultant::<false>(rot, x, y).force_n;
-        let fe = self.external_rotated(rot);
+        let fe = self.external_rotated(t, rot);
         let inv_m = self.inv_mass;
         [
             (fe[0] - self.damping * vx - fi[0]) * inv_m,
@@ -307,7 +364,7 @@ impl SecondOrderSystem for BearingModel {
     }
 
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
-        self.faults.next_breakpoint(t)
+        self.next_breakpoint_time(t)
     }
 
     fn enter_segment(&mut self, t_start: f64, t_end: f64) {
@@ -330,7 +387,7 @@ impl FirstOrderSystem for BearingModel {
     }
 
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
-        self.faults.next_breakpoint(t)
+        self.next_breakpoint_time(t)
     }
 
     fn enter_segment(&mut self, t_start: f64, t_end: f64) {

@@ -6,7 +6,10 @@ use bearing_faults::{
     first_cage_fault_balls, opposite_fault_balls_theta0, Angle, Fault, FaultModel, KinematicRates,
 };
 use bearing_integrators::{NewmarkSettings, Rk45Settings};
-use bearing_kinematics::{CharacteristicFrequencies, Geometry, GeometrySpec, Num, RaceSpeeds};
+use bearing_kinematics::{
+    CharacteristicFrequencies, Geometry, GeometrySpec, Num, RaceSpeeds, Slip, SpeedProfile,
+    TimeWarp,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ScenarioError, FIELD_ERROR_PREFIX};
@@ -133,8 +136,18 @@ pub struct Scenario {
     /// ([`bearing_kinematics::GeometryFile`]). An invalid value names `geometry.FIELD`.
     #[serde(deserialize_with = "geometry_of_scenario")]
     pub geometry: Geometry,
-    /// Race speeds (default outer 3600 rpm, inner fixed).
+    /// Race speeds (default outer 3600 rpm, inner fixed): the nominal speeds.
     pub speed: Speed,
+    /// How the speed of the driven race (the one with the larger |rpm| in `speed`) changes over
+    /// the record (default [`SpeedProfile::Constant`]: the nominal speed; the model then runs
+    /// exactly as without the field). Both races keep their ratio; every kinematic angle follows
+    /// the integral of the speed ([`TimeWarp`]). Left out of the RON written when constant.
+    #[serde(skip_serializing_if = "is_constant_profile")]
+    pub speed_profile: SpeedProfile,
+    /// Random slip of the rolling elements: a seeded jitter of each defect pass (default none).
+    /// Left out of the RON written when none.
+    #[serde(skip_serializing_if = "Slip::is_none")]
+    pub slip: Slip,
     /// Contact law (default K = 9.39e9 N/m^1.5, n = 1.5).
     pub contact: Contact,
     /// Outer race mass m, kg (default 0.5).
@@ -170,6 +183,8 @@ impl Default for Scenario {
             name: String::new(),
             geometry: Geometry::paper_mb_er_16k(),
             speed: Speed::default(),
+            speed_profile: SpeedProfile::Constant,
+            slip: Slip::default(),
             contact: Contact::default(),
             mass_kg: 0.5,
             damping_n_s_per_m: 200.0,
@@ -185,6 +200,10 @@ impl Default for Scenario {
             record: Record::default(),
         }
     }
+}
+
+fn is_constant_profile(p: &SpeedProfile) -> bool {
+    *p == SpeedProfile::Constant
 }
 
 /// Largest number of balls a scenario may have. Real bearings have a few to a few hundred
@@ -454,6 +473,7 @@ impl Scenario {
                 .map_err(|e| ScenarioError::from_fault(e.prefixed(&format!("faults[{i}]"))))?;
         }
         let faults = FaultModel::resolve(&self.faults, self.geometry.n_balls(), &rates, theta0)
+            .and_then(|m| m.with_slip(self.slip))
             .map_err(ScenarioError::from_fault)?;
         if let InitialState::Displaced { x_m, y_m } = self.initial_state {
             finite("initial_state.x_m", x_m)?;
@@ -471,7 +491,38 @@ impl Scenario {
             theta0_rad: theta0,
             sign: self.sign_convention,
         };
-        Ok(BearingModel::new(&p, faults))
+        let model = BearingModel::new(&p, faults);
+        Ok(match self.time_warp()? {
+            None => model,
+            Some(w) => model.with_time_warp(w),
+        })
+    }
+
+    /// The nominal speed of the driven race, rpm: the larger |rpm| of `speed`.
+    #[must_use]
+    pub fn driven_race_rpm(&self) -> f64 {
+        self.speed.outer_rpm.abs().max(self.speed.inner_rpm.abs())
+    }
+
+    /// The resolved [`speed_profile`](Self::speed_profile) (None at constant speed); errors name
+    /// `speed_profile.FIELD`.
+    pub fn time_warp(&self) -> Result<Option<TimeWarp>, ScenarioError> {
+        if is_constant_profile(&self.speed_profile) {
+            return Ok(None);
+        }
+        TimeWarp::new(
+            &self.speed_profile,
+            self.driven_race_rpm(),
+            self.transient_s,
+        )
+        .map_err(|e| {
+            let field = match e.field.as_str() {
+                "nominal_rpm" => "speed".to_string(),
+                "transient_s" => "transient_s".to_string(),
+                f => format!("speed_profile.{f}"),
+            };
+            ScenarioError::invalid(&field, e.message)
+        })
     }
 
     /// Refuses a plan of more than [`MAX_GRID_SAMPLES`] output-grid samples, blaming the field

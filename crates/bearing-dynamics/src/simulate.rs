@@ -298,11 +298,7 @@ impl<K: SampleSink> Tap<'_, K> {
         }
         self.model.set_state_at(t);
         self.state_t = t;
-        self.state_until = self
-            .model
-            .faults()
-            .next_breakpoint(t)
-            .unwrap_or(f64::INFINITY);
+        self.state_until = self.model.next_breakpoint_time(t).unwrap_or(f64::INFINITY);
         self.state_inside = false;
     }
 }

@@ -50,6 +50,7 @@ use std::f64::consts::{PI, TAU};
 
 /// The rates the fault models run on; owned by `bearing-kinematics`.
 pub use bearing_kinematics::KinematicRates;
+pub use bearing_kinematics::Slip;
 use bearing_kinematics::{ball_angle_rad, Geometry, Num};
 use serde::{Deserialize, Serialize};
 
@@ -446,6 +447,62 @@ impl LocalizedDefect {
 }
 
 impl LocalizedDefect {
+    /// A spall of circumferential length `length_m` (the size data sets quote: CWRU's 0.007,
+    /// 0.014, 0.021 in) and pit depth `pit_depth_m` on `location` of `geometry`, as the model
+    /// sees it:
+    /// - the angular width is the length over the radius of the surface carrying it: the outer
+    ///   raceway (D + D_b)/2, the inner raceway (D − D_b)/2, or the ball D_b/2 (contact angle
+    ///   0; `model.md` §5.4);
+    /// - the extra clearance is the pit depth, but no more than the ball can sink into a pit of
+    ///   that length: the sagitta r_b − √(r_b² − (L/2)²) of the ball's radius r_b = D_b/2 over
+    ///   the chord L (Sawalhi & Randall 2008, Part I, §3.3: a ball crossing a narrow spall drops
+    ///   by its curvature, not to the bottom of the pit). A 0.007 in spall of the CWRU 6205 is
+    ///   thus about 1 µm deep for the ball.
+    ///
+    /// Errors name `length_m` or `pit_depth_m` (finite, > 0 and ≥ 0, and the length below the
+    /// ball diameter).
+    pub fn spall(
+        location: DefectLocation,
+        length_m: f64,
+        pit_depth_m: f64,
+        geometry: &Geometry,
+    ) -> Result<Self, FaultError> {
+        let d_b = geometry.ball_diameter_m();
+        let d = geometry.pitch_diameter_m();
+        if !(length_m.is_finite() && length_m > 0.0 && length_m < d_b) {
+            return Err(FaultError::field(
+                "length_m",
+                format!(
+                    "must be > 0 and smaller than the ball diameter {} m, got {}",
+                    Num(d_b),
+                    Num(length_m)
+                ),
+            ));
+        }
+        if !(pit_depth_m.is_finite() && pit_depth_m >= 0.0) {
+            return Err(FaultError::field(
+                "pit_depth_m",
+                format!("must be finite and >= 0 m, got {}", Num(pit_depth_m)),
+            ));
+        }
+        let radius = match location {
+            DefectLocation::OuterRace => 0.5 * (d + d_b),
+            DefectLocation::InnerRace => 0.5 * (d - d_b),
+            DefectLocation::Ball { .. } => 0.5 * d_b,
+        };
+        let r_b = 0.5 * d_b;
+        let half = 0.5 * length_m;
+        let sagitta = r_b - (r_b * r_b - half * half).sqrt();
+        let d = LocalizedDefect {
+            location,
+            depth_m: pit_depth_m.min(sagitta),
+            width: Angle::Rad(length_m / radius),
+            initial_angle: Angle::Deg(0.0),
+        };
+        d.validate_for(geometry)?;
+        Ok(d)
+    }
+
     /// Checks the defect against the bearing's dimensions: a spall is a shallow pit (tens to a few
     /// hundred µm deep on a real bearing), so a depth of the ball diameter or more is refused (a
     /// ball would sink into the "defect" entirely; a 1 m depth is a unit error). The angular
@@ -693,6 +750,8 @@ pub struct FaultModel {
     theta0_rad: f64,
     /// Σ f_ce cos φ and Σ f_ce sin φ over the out-of-balance forces.
     oob_cos_sin: [f64; 2],
+    /// Random jitter of the defect passes (none by default).
+    slip: Slip,
 }
 
 impl FaultModel {
@@ -712,6 +771,7 @@ impl FaultModel {
             cage_rad_s: rates.cage_rad_s,
             theta0_rad,
             oob_cos_sin: [0.0; 2],
+            slip: Slip::default(),
         };
         for (i, f) in faults.iter().enumerate() {
             let prefix = format!("faults[{i}]");
@@ -773,10 +833,10 @@ impl FaultModel {
     /// The first discontinuity strictly after `t`: a pulse edge or a defect entry/exit.
     #[must_use]
     pub fn next_breakpoint(&self, t: f64) -> Option<f64> {
-        let mut best = f64::INFINITY;
-        for c in &self.cages {
-            best = best.min(c.train.next_edge(t));
+        if !self.slip.is_none() {
+            return self.next_breakpoint_slipping(t);
         }
+        let mut best = self.next_pulse_edge(t);
         for d in &self.defects {
             match d.kind {
                 ResolvedDefectKind::Race { rel0, rel_rate } => {
@@ -803,15 +863,17 @@ impl FaultModel {
         best.is_finite().then_some(best)
     }
 
-    /// Writes the state that holds on the smooth segment `[t_start, t_end]` (evaluated at its
-    /// midpoint) into `state`. Allocates nothing.
-    pub fn segment_state(&self, t_start: f64, t_end: f64, state: &mut SegmentState) {
-        self.state_at(0.5 * (t_start + t_end), state);
+    /// The first cage-pulse edge strictly after `t` (∞ without cage faults).
+    fn next_pulse_edge(&self, t: f64) -> f64 {
+        let mut best = f64::INFINITY;
+        for c in &self.cages {
+            best = best.min(c.train.next_edge(t));
+        }
+        best
     }
 
-    /// Writes the state at time `t` into `state` (pulses on their closed intervals, defects on
-    /// their closed windows). Allocates nothing.
-    pub fn state_at(&self, t: f64, state: &mut SegmentState) {
+    /// Resets `state` to healthy and applies the cage pulses at `t`.
+    fn pulse_state_at(&self, t: f64, state: &mut SegmentState) {
         state.stiffness_factor.fill(1.0);
         state.extra_clearance_m.fill(0.0);
         for c in &self.cages {
@@ -822,6 +884,21 @@ impl FaultModel {
                 }
             }
         }
+    }
+
+    /// Writes the state that holds on the smooth segment `[t_start, t_end]` (evaluated at its
+    /// midpoint) into `state`. Allocates nothing.
+    pub fn segment_state(&self, t_start: f64, t_end: f64, state: &mut SegmentState) {
+        self.state_at(0.5 * (t_start + t_end), state);
+    }
+
+    /// Writes the state at time `t` into `state` (pulses on their closed intervals, defects on
+    /// their closed windows). Allocates nothing.
+    pub fn state_at(&self, t: f64, state: &mut SegmentState) {
+        if !self.slip.is_none() {
+            return self.state_at_slipping(t, state);
+        }
+        self.pulse_state_at(t, state);
         for d in &self.defects {
             match d.kind {
                 ResolvedDefectKind::Race { rel0, rel_rate } => {
@@ -861,10 +938,46 @@ impl FaultModel {
         out_of_balance_force(self.constant_force_n, self.oob_cos_sin, cos_wt, sin_wt)
     }
 
+    /// [`external_force_rotated`](Self::external_force_rotated) with the out-of-balance forces
+    /// scaled by `oob_scale` (s² under a speed profile: an unbalance force grows with the square
+    /// of the speed, F = m e ω²). A scale of 1 gives the same bits.
+    #[inline]
+    #[must_use]
+    pub fn external_force_rotated_scaled(
+        &self,
+        cos_wt: f64,
+        sin_wt: f64,
+        oob_scale: f64,
+    ) -> [f64; 2] {
+        let [a, b] = self.oob_cos_sin;
+        out_of_balance_force(
+            self.constant_force_n,
+            [a * oob_scale, b * oob_scale],
+            cos_wt,
+            sin_wt,
+        )
+    }
+
     /// Cage angular rate ω_c the out-of-balance forces rotate at, rad/s.
     #[must_use]
     pub fn cage_rad_s(&self) -> f64 {
         self.cage_rad_s
+    }
+
+    /// The model with the defect passes jittered by `slip` ([`Slip`]: pass k of ball j over a
+    /// race defect, and pass k of a ball defect over a race, each displaced independently;
+    /// `jitter_fraction` = 0 leaves the model unchanged). Cage-friction pulses are not jittered.
+    pub fn with_slip(mut self, slip: Slip) -> Result<Self, FaultError> {
+        slip.validate()
+            .map_err(|e| FaultError::field(format!("slip.{}", e.field), e.message))?;
+        self.slip = slip;
+        Ok(self)
+    }
+
+    /// The slip the model was resolved with.
+    #[must_use]
+    pub fn slip(&self) -> Slip {
+        self.slip
     }
 
     /// The ball-set origin θ_0 the model was resolved with, rad.
@@ -882,6 +995,8 @@ pub fn first_cage_fault_balls(faults: &[Fault]) -> Option<&[usize]> {
         _ => None,
     })
 }
+
+mod slipping;
 
 #[cfg(test)]
 mod tests;

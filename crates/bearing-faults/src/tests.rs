@@ -309,3 +309,127 @@ fn implausible_defect_depth_is_refused_for_the_geometry() {
         "{e}"
     );
 }
+
+/// Walks the breakpoints of `m` over [0, t_end] and returns the entry times of each ball slot
+/// into a defect, checking the state is constant on every segment.
+fn defect_entries(m: &FaultModel, t_end: f64) -> Vec<(usize, f64)> {
+    let n = m.n_balls();
+    let (mut t, mut s, mut prev) = (0.0, SegmentState::new(n), SegmentState::new(n));
+    let mut q = SegmentState::new(n);
+    let mut entries = Vec::new();
+    while let Some(b) = m.next_breakpoint(t) {
+        assert!(b > t, "breakpoints must advance: {b} after {t}");
+        if b > t_end {
+            break;
+        }
+        m.segment_state(t, b, &mut s);
+        m.state_at(t + 0.2 * (b - t), &mut q);
+        assert_eq!(q, s, "state not constant on [{t}, {b}]");
+        for j in 0..n {
+            if s.extra_clearance_m[j] > 0.0 && prev.extra_clearance_m[j] == 0.0 {
+                entries.push((j, t));
+            }
+        }
+        std::mem::swap(&mut prev, &mut s);
+        t = b;
+    }
+    entries
+}
+
+fn outer_spall(width_deg: f64) -> Fault {
+    Fault::LocalizedDefect(LocalizedDefect {
+        location: DefectLocation::OuterRace,
+        depth_m: 1e-6,
+        width: Angle::Deg(width_deg),
+        initial_angle: Angle::Deg(0.0),
+    })
+}
+
+/// A vanishing slip takes the jittered path and gives the breakpoints of the exact one (to
+/// 1e-9 s): the two implementations check each other.
+#[test]
+fn tiny_slip_reproduces_the_exact_defect_windows() {
+    let exact = FaultModel::resolve(&[outer_spall(3.0)], 9, &paper_rates(), 0.3).unwrap();
+    let slip = Slip {
+        jitter_fraction: 1e-12,
+        seed: 1,
+    };
+    let jittered = exact.clone().with_slip(slip).unwrap();
+    let a = defect_entries(&exact, 0.5);
+    let b = defect_entries(&jittered, 0.5);
+    assert!(a.len() > 100);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.0, y.0);
+        assert!((x.1 - y.1).abs() < 1e-9, "{x:?} vs {y:?}");
+    }
+}
+
+/// With 2 % slip the spacing of successive defect entries has a standard deviation of 2 % of
+/// the mean spacing 1/BPFO (within 15 % on ~1 000 impacts), and the mean spacing stays 1/BPFO.
+#[test]
+fn slip_jitters_the_impact_spacing_by_the_stated_fraction() {
+    let slip = Slip {
+        jitter_fraction: 0.02,
+        seed: 7,
+    };
+    let m = FaultModel::resolve(&[outer_spall(2.0)], 9, &paper_rates(), 0.3)
+        .unwrap()
+        .with_slip(slip)
+        .unwrap();
+    let entries = defect_entries(&m, 5.0);
+    let times: Vec<f64> = entries.iter().map(|e| e.1).collect();
+    let gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    let n = gaps.len() as f64;
+    let mean = gaps.iter().sum::<f64>() / n;
+    let sd = (gaps.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let bpfo = 9.0 * (60.0 - 36.058);
+    assert!((mean * bpfo - 1.0).abs() < 1e-3, "mean gap {mean}");
+    assert!(
+        (sd * bpfo / 0.02 - 1.0).abs() < 0.15,
+        "sd {} of the spacing",
+        sd * bpfo
+    );
+    // Successive entries are successive balls (the jitter never swaps two passes).
+    let step = |w: &[(usize, f64)]| (w[1].0 + 9 - w[0].0) % 9;
+    let first = step(&entries[..2]);
+    assert!(first == 1 || first == 8);
+    for w in entries.windows(2) {
+        assert_eq!(step(w), first, "{w:?}");
+    }
+}
+
+#[test]
+fn slip_out_of_range_names_the_field() {
+    let m = FaultModel::resolve(&[outer_spall(2.0)], 9, &paper_rates(), 0.0).unwrap();
+    let e = m
+        .with_slip(Slip {
+            jitter_fraction: 0.5,
+            seed: 0,
+        })
+        .unwrap_err();
+    assert!(e.to_string().starts_with("`slip.jitter_fraction`"), "{e}");
+}
+
+/// The CWRU 6205's 0.007 in outer-race spall: width L/r_o and the ball's sagitta as depth.
+#[test]
+fn spall_from_size_uses_the_raceway_radius_and_the_balls_sagitta() {
+    let g = Geometry::cwru_6205();
+    let l = 0.007 * 0.0254;
+    let d = LocalizedDefect::spall(DefectLocation::OuterRace, l, 0.28e-3, &g).unwrap();
+    let r_o = 0.5 * (g.pitch_diameter_m() + g.ball_diameter_m());
+    assert!((d.width.to_rad() - l / r_o).abs() < 1e-15);
+    // Sagitta ≈ L²/(8 r_b) for L ≪ r_b: 1.0 µm for the 6205.
+    let r_b = 0.5 * g.ball_diameter_m();
+    let approx = l * l / (8.0 * r_b);
+    assert!(
+        (d.depth_m / approx - 1.0).abs() < 1e-3,
+        "{} vs {approx}",
+        d.depth_m
+    );
+    // A shallow pit limits the depth.
+    let shallow = LocalizedDefect::spall(DefectLocation::InnerRace, l, 2e-7, &g).unwrap();
+    assert_eq!(shallow.depth_m, 2e-7);
+    let e = LocalizedDefect::spall(DefectLocation::Ball { ball: 1 }, 0.02, 1e-4, &g).unwrap_err();
+    assert!(e.to_string().starts_with("`length_m`"), "{e}");
+}

@@ -13,6 +13,11 @@
 //! * [`ball_angle_rad`] is the one place the ball angle θ_j(t) = 2π (j−1)/N + ω_c t + θ_0 is
 //!   written (model.md §1), measured from +x; [`base_angle_rad`] is its first term. The model,
 //!   the faults and the outputs all call it.
+//! * [`SpeedProfile`] says how the driven race's speed changes over a record (ramp, sinusoidal
+//!   fluctuation, table); [`TimeWarp`] is its resolved form, the warped time τ(t) = ∫ s(u) du at
+//!   which every kinematic angle is evaluated (ω τ instead of ω t).
+//! * [`Slip`] is the random jitter of the rolling elements' positions (1–2 % on real bearings),
+//!   drawn from the counter-based generator of [`random`].
 //!
 //! # Ball index convention
 //!
@@ -52,6 +57,13 @@
 #![warn(missing_docs)]
 
 pub mod random;
+mod slip;
+mod speed_profile;
+
+pub use slip::{Slip, SlipError, MAX_JITTER_FRACTION};
+pub use speed_profile::{
+    SpeedProfile, SpeedProfileError, TimeWarp, MAX_FLUCTUATION_FRACTION, MAX_PROFILE_POINTS,
+};
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, TAU};

@@ -43,7 +43,11 @@ const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 pub fn hash3(seed: u64, stream: u64, index: u64) -> u64 {
     let a = mix64(seed.wrapping_add(GAMMA));
     let b = mix64(a ^ stream.wrapping_mul(GAMMA).wrapping_add(GAMMA));
-    mix64(b ^ index.wrapping_mul(GAMMA).wrapping_add(GAMMA.rotate_left(17)))
+    mix64(
+        b ^ index
+            .wrapping_mul(GAMMA)
+            .wrapping_add(GAMMA.rotate_left(17)),
+    )
 }
 
 /// A uniform deviate in the open interval (0, 1): the top 53 bits of [`hash3`] plus one half-ulp.
@@ -101,7 +105,10 @@ mod tests {
         for i in 0..n {
             d += standard_normal(1, 0, i) * standard_normal(2, 0, i);
         }
-        assert!((d / n as f64).abs() < 5.0 / (n as f64).sqrt(), "seeds 1 and 2 correlate");
+        assert!(
+            (d / n as f64).abs() < 5.0 / (n as f64).sqrt(),
+            "seeds 1 and 2 correlate"
+        );
     }
 
     /// Fixed values: a change of the formulas (which would change every simulated record) fails.
