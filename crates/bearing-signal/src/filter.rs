@@ -12,6 +12,13 @@
 //! low-pass `|H|² = 1/(1 + (Ω/Ω_c)^{2N})`; band-pass `|H|² = 1/(1 + ((Ω² − Ω_0²)/(B Ω))^{2N})`.
 //! [`SosFilter::filtfilt`] runs the sections forward and backward: zero phase, magnitude `|H|²`
 //! (−6 dB at the band edges, twice the single-pass attenuation in dB elsewhere).
+//!
+//! [`SosFilter::sdof_transmissibility`] is one structural mode: the absolute-acceleration
+//! transmissibility of a base-excited single-degree-of-freedom resonator,
+//! `H(s) = (2ζω_n s + ω_n²)/(s² + 2ζω_n s + ω_n²)` (S. S. Rao, "Mechanical Vibrations", base
+//! excitation; N. Sawalhi, R. B. Randall, MSSP 22 (2008) 1924–1951 model the measurement point of
+//! a bearing as such a resonator), discretised by the same bilinear transform with the
+//! pre-warping at ω_n. [`SosStream`] runs a filter causally one sample at a time.
 
 use crate::envelope::Band;
 use crate::error::SignalError;
@@ -184,6 +191,71 @@ impl SosFilter {
         })
     }
 
+    /// One structural mode as a single section: the absolute-acceleration transmissibility of a
+    /// base-excited single-degree-of-freedom resonator of natural frequency f_n =
+    /// `natural_hz` and damping ratio ζ = `damping_ratio`,
+    ///
+    /// ```text
+    /// H(s) = (2ζω_a s + ω_a²)/(s² + 2ζω_a s + ω_a²),   ω_a = 2 fs tan(π f_n / fs)
+    /// ```
+    ///
+    /// (Rao, "Mechanical Vibrations", base excitation; Sawalhi & Randall, MSSP 22 (2008)
+    /// 1924–1951), discretised by the bilinear transform `s = 2 fs (1 − z⁻¹)/(1 + z⁻¹)` with the
+    /// resonance pre-warped (ω_a instead of ω_n = 2π f_n; Oppenheim & Schafer §7.1.2), so the
+    /// digital response at f is exactly `H(jΩ(f))`, `Ω(f) = 2 fs tan(π f/fs)`: unit gain at DC,
+    /// `|H| = √(1 + 4ζ²)/(2ζ)` at f_n exactly, falling as `2ζ f_n / f` well above it. With
+    /// `t = tan(π f_n/fs)` the section is
+    /// `b = [2ζt + t², 2t², t² − 2ζt] / a0`, `a = [2(t² − 1), 1 − 2ζt + t²] / a0`,
+    /// `a0 = 1 + 2ζt + t²`.
+    ///
+    /// # Errors
+    /// [`SignalError::NonFinite`] / [`SignalError::InvalidParameter`] naming `sample_rate_hz`,
+    /// `natural_hz` (must satisfy 0 < f_n < 0.45 fs: nearer the Nyquist frequency the bilinear
+    /// map compresses the mode's bandwidth) or `damping_ratio` (0 < ζ < 1: an underdamped mode).
+    pub fn sdof_transmissibility(
+        natural_hz: f64,
+        damping_ratio: f64,
+        sample_rate_hz: f64,
+    ) -> Result<Self> {
+        check_sample_rate(sample_rate_hz)?;
+        check_positive("natural_hz", natural_hz)?;
+        if natural_hz >= SDOF_MAX_NATURAL_FRACTION * sample_rate_hz {
+            return Err(SignalError::InvalidParameter {
+                field: "natural_hz",
+                value: natural_hz,
+                reason: "a mode must lie below 0.45 × sample_rate_hz",
+            });
+        }
+        check_positive("damping_ratio", damping_ratio)?;
+        if damping_ratio >= 1.0 {
+            return Err(SignalError::InvalidParameter {
+                field: "damping_ratio",
+                value: damping_ratio,
+                reason: "a resonant mode needs 0 < damping_ratio < 1",
+            });
+        }
+        let t = (PI * natural_hz / sample_rate_hz).tan();
+        let (t2, zt) = (t * t, 2.0 * damping_ratio * t);
+        let a0 = 1.0 + zt + t2;
+        let section = Biquad {
+            b: [(zt + t2) / a0, 2.0 * t2 / a0, (t2 - zt) / a0],
+            a: [2.0 * (t2 - 1.0) / a0, (1.0 - zt + t2) / a0],
+        };
+        Ok(Self {
+            sections: vec![section],
+            sample_rate_hz,
+        })
+    }
+
+    /// A causal streaming runner of this filter, starting from rest: [`SosStream::push`] gives
+    /// the same bits as [`SosFilter::filter`] sample by sample, without a buffer.
+    pub fn stream(&self) -> SosStream<'_> {
+        SosStream {
+            filter: self,
+            state: vec![[0.0; 2]; self.sections.len()],
+        }
+    }
+
     /// Complex single-pass frequency response at `f_hz`.
     pub fn frequency_response(&self, f_hz: f64) -> Complex64 {
         let omega = 2.0 * PI * f_hz / self.sample_rate_hz;
@@ -245,6 +317,36 @@ impl SosFilter {
         self.run(&mut ext, Some(e0));
         ext.reverse();
         Ok(ext[pad..pad + n].to_vec())
+    }
+}
+
+/// Largest natural frequency of [`SosFilter::sdof_transmissibility`] as a fraction of the sample
+/// rate (exclusive).
+pub const SDOF_MAX_NATURAL_FRACTION: f64 = 0.45;
+
+/// A [`SosFilter`] run causally one sample at a time (direct form II transposed, from rest), e.g.
+/// several filters side by side over one record without intermediate buffers.
+#[derive(Debug, Clone)]
+pub struct SosStream<'a> {
+    filter: &'a SosFilter,
+    state: Vec<[f64; 2]>,
+}
+
+impl SosStream<'_> {
+    /// Filters one sample through every section in turn and returns the output. The arithmetic
+    /// is that of [`SosFilter::filter`] (same operations in the same order): the same bits.
+    #[inline]
+    pub fn push(&mut self, x: f64) -> f64 {
+        let mut v = x;
+        for (s, z) in self.filter.sections.iter().zip(self.state.iter_mut()) {
+            let [b0, b1, b2] = s.b;
+            let [a1, a2] = s.a;
+            let y = b0 * v + z[0];
+            z[0] = b1 * v - a1 * y + z[1];
+            z[1] = b2 * v - a2 * y;
+            v = y;
+        }
+        v
     }
 }
 

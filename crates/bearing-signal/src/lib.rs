@@ -7,7 +7,7 @@
 //! | [`window`] | Rectangular, Hann, FlatTop windows; coherent gain, ENBW, scalloping, kernels |
 //! | [`spectrum`] | amplitude-correct single-sided spectra, Welch PSD (V²/Hz), [`FrequencyAxis`], the plan-caching [`SpectrumAnalyzer`] |
 //! | [`envelope`] | analytic signal and Hilbert envelope by FFT (any length), envelope / squared-envelope spectra, demodulation [`Band`] |
-//! | [`filter`] | Butterworth SOS (bilinear transform), zero-phase `filtfilt`, [`decimate`] |
+//! | [`filter`] | Butterworth SOS (bilinear transform), zero-phase `filtfilt`, [`decimate`], one structural mode ([`SosFilter::sdof_transmissibility`]), causal streaming ([`SosStream`]) |
 //! | [`stats`] | RMS, peak, crest factor, skewness, kurtosis (non-excess, Gaussian = 3) |
 //! | [`lines`] | line amplitudes at known frequencies: [`Estimator::PeakSearch`] (interpolated, with a resolution guard), [`Estimator::LeastSquares`] and its window-weighted form [`Estimator::WeightedLeastSquares`] (no leakage from lines outside the model) |
 //! | [`sidebands`] | sideband families `f ± k s` and the ratios R_L, R_U of Chen et al. (2022) |
@@ -65,7 +65,7 @@ pub use error::{
     check_has_signal, check_sample_rate_named, Result, SignalError, MAX_SAMPLE_RATE_HZ,
     NO_SIGNAL_RELATIVE_RANGE,
 };
-pub use filter::{bandpass_zero_phase, decimate, Biquad, Decimated, SosFilter};
+pub use filter::{bandpass_zero_phase, decimate, Biquad, Decimated, SosFilter, SosStream};
 pub use kurtogram::{
     fast_kurtogram, kurtogram_levels, Kurtogram, KurtogramBand, KurtogramOptions, SpectralKurtosis,
 };
