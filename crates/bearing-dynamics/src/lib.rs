@@ -33,6 +33,13 @@
 //! - [`simulate_with_sink_cancellable`] / [`simulate_channels_cancellable`] stop early when a
 //!   flag is set from another thread (Ctrl-C), polled every few thousand steps.
 //! - [`static_equilibrium`] solves f_int(0, x) = m g e_x + F(0) (Newton on the 2×2 system).
+//! - [`measurement`] makes a simulated record look measured, as a pure post-processing stage:
+//!   [`measure`] runs the source channel ([`SensorAxis`]) through a transmission path of
+//!   structural [`Mode`]s (base-excited SDOF transmissibilities, causal), decimates it to a DAQ
+//!   rate (zero-phase anti-alias filter), adds interference lines (shaft and gear-mesh orders
+//!   that follow the caller's shaft angle `t ↦ φ(t)`, mains lines) and white Gaussian [`Noise`]
+//!   at a stated SNR (seeded, counter-based). [`Measurement`] is its RON form; the default
+//!   returns the source unchanged.
 //! - [`SignConvention::Printed`] switches to the paper's printed δ_j = x cos θ_j + y sin θ_j − ε
 //!   (same system with θ_0 shifted by π).
 //!
@@ -61,6 +68,7 @@ pub mod channel;
 pub mod equilibrium;
 pub mod error;
 pub mod limits;
+pub mod measurement;
 pub mod model;
 pub mod scenario;
 pub mod simulate;
@@ -72,6 +80,10 @@ pub use channel::{
 };
 pub use equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 pub use error::{ScenarioError, SimulationError};
+pub use measurement::{
+    measure, measure_response, GearMesh, Interference, Mains, MeasuredRecord, Measurement,
+    MeasurementError, Mode, Noise, SensorAxis,
+};
 pub use model::{BearingModel, ModelParams, SignConvention};
 pub use scenario::{Contact, InitialState, Integrator, Plan, Record, Scenario, Speed, Theta0};
 pub use simulate::{
