@@ -9,7 +9,9 @@
 //!    absolute-acceleration transmissibility of a base-excited SDOF resonator, Sawalhi & Randall,
 //!    MSSP 22 (2008) 1924–1951; [`bearing_signal::SosFilter::sdof_transmissibility`]), filtered
 //!    causally from rest at the source rate, the modes summed in list order. An empty list passes
-//!    the source unchanged;
+//!    the source unchanged. Starting from rest, the first few time constants 1/(ζ ω_n) of the
+//!    record (1.06 ms for the default mode) carry the filter's start-up transient: simulate that
+//!    much longer and drop it, if it matters;
 //! 3. **anti-alias decimation** to the DAQ rate `sample_rate_hz` by the integer factor
 //!    `source rate / sample_rate_hz` with [`bearing_signal::decimate`] (zero-phase order-10
 //!    Butterworth at 0.8 × the new Nyquist frequency, then every factor-th sample from the first,
