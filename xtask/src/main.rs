@@ -15,6 +15,7 @@
 //! 1 an experiment failed, 2 the golden check failed, 3 `--require-all` not met.
 
 mod dist;
+mod synthetic;
 
 use anyhow::{bail, Context, Result};
 use bearing_validation::experiments::{experiment_ids, select};
@@ -49,9 +50,23 @@ enum Cmd {
         /// ../shared/data/bearing-recordings).
         #[arg(long = "dir", value_name = "DIR")]
         dirs: Vec<PathBuf>,
-        /// Output directory (default: <workspace>/target/diagnose-benchmark).
+        /// Output directory (default: <workspace>/target/diagnose-benchmark, or
+        /// target/diagnose-benchmark-synthetic with --synthetic).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Score the diagnosis on simulated records with the truth attached instead (calibration
+        /// on healthy records, detection power against SNR and defect size).
+        #[arg(long)]
+        synthetic: bool,
+        /// With --synthetic: the quick configuration (272 records of 1 s; CI runs it).
+        #[arg(long, requires = "synthetic")]
+        quick: bool,
+        /// With --synthetic: also write the set (records + manifest.ron) into DIR.
+        #[arg(long, value_name = "DIR", requires = "synthetic")]
+        write_set: Option<PathBuf>,
+        /// Worker threads (default: the available parallelism).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
     },
     /// Rewrite fixtures/golden/*.ron from a quick run.
     Bless {
@@ -306,7 +321,30 @@ fn main() -> Result<()> {
                 println!("wrote {}", p.display());
             }
         }
-        Cmd::DiagnoseBenchmark { dirs, out } => {
+        Cmd::DiagnoseBenchmark {
+            dirs,
+            out,
+            synthetic: true,
+            quick,
+            write_set,
+            threads,
+        } => {
+            if !dirs.is_empty() {
+                bail!("--synthetic generates its records; it takes no --dir");
+            }
+            let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark-synthetic"));
+            let threads = threads.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+            });
+            let args = synthetic::SyntheticArgs {
+                quick,
+                threads,
+                write_set,
+            };
+            synthetic::run(&args, &out)?;
+            println!("took {:.1} s", t0.elapsed().as_secs_f64());
+        }
+        Cmd::DiagnoseBenchmark { dirs, out, .. } => {
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark"));
             diagnose_benchmark(&root, dirs, &out)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());

@@ -10,6 +10,9 @@
 //!   record (one channel of exactly the stated samples, through `bearing_io`).
 //! * [`lookup`]: where the measured sets are (`../shared/data/<name>`, `BEARING_RECORDINGS_DIR`,
 //!   switched off by `BEARING_NO_SHARED`), as a [`DataDir`] that says why when absent.
+//! * [`synthetic`]: simulated records that look measured (sensor resonance, speed fluctuation,
+//!   slip, interference, noise at a stated SNR), with the truth in each manifest entry;
+//!   [`synthetic::write_set`] writes a set the benchmark scores like a measured one.
 //! * [`benchmark`]: every record of one or more manifests through `bearing_diagnosis::diagnose`,
 //!   scored against the truth (found, false alarms, a confusion table).
 //!
@@ -28,8 +31,10 @@
 //! ```
 
 pub mod benchmark;
+pub mod closed_loop;
 pub mod lookup;
 pub mod manifest;
+pub mod synthetic;
 
 use std::path::PathBuf;
 
@@ -92,4 +97,21 @@ pub enum RecordProblem {
     /// The diagnosis refused the record.
     #[error(transparent)]
     Diagnosis(#[from] bearing_diagnosis::DiagnosisError),
+    /// A field of a synthetic set's spec is not valid.
+    #[error("`{field}`: {message}")]
+    Spec {
+        /// The field of [`synthetic::SyntheticSpec`].
+        field: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+    /// Simulating a synthetic record failed.
+    #[error(transparent)]
+    Simulation(Box<bearing_dynamics::SimulationError>),
+    /// Writing a record or the manifest failed.
+    #[error(transparent)]
+    Write(bearing_io::OutputError),
+    /// The manifest could not be serialised.
+    #[error("serialising the manifest: {0}")]
+    Serialize(ron::Error),
 }

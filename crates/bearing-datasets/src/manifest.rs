@@ -6,11 +6,11 @@
 
 use crate::{DatasetError, RecordProblem};
 use bearing_kinematics::{Geometry, RotatingRace};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Seeded fault of a record.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum RecordFault {
     /// No fault.
     Healthy,
@@ -23,7 +23,7 @@ pub enum RecordFault {
 }
 
 /// Bearing of a record (angles in degrees, as in the manifest).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RecordBearing {
     /// Bearing name.
     pub name: String,
@@ -55,7 +55,7 @@ impl RecordBearing {
 }
 
 /// Fault-frequency multipliers published by the data provider (of the shaft rate).
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PublishedMultipliers {
     /// Ball pass frequency, inner race.
     pub bpfi: f64,
@@ -68,7 +68,7 @@ pub struct PublishedMultipliers {
 }
 
 /// One record of the manifest.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RecordEntry {
     /// Identifier.
     pub id: String,
@@ -96,6 +96,9 @@ pub struct RecordEntry {
     pub published_multipliers: Option<PublishedMultipliers>,
     /// Number of samples.
     pub samples: usize,
+    /// For a simulated record, everything that made it (left out for measured records).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<crate::synthetic::SyntheticTruth>,
 }
 
 /// Largest `manifest.ron` read, bytes (a manifest of tens of records is a few kB).

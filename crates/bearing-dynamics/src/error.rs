@@ -279,6 +279,9 @@ pub enum SimulationError {
     /// chain printed with its causes does not repeat it.)
     #[error("integration failed: {0}")]
     Integration(IntegrationError),
+    /// The measurement chain refused the record.
+    #[error(transparent)]
+    Measurement(Box<crate::measurement::MeasurementError>),
 }
 
 impl From<IntegrationError> for SimulationError {

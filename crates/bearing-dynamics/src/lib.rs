@@ -68,6 +68,7 @@ pub mod channel;
 pub mod equilibrium;
 pub mod error;
 pub mod limits;
+mod measured;
 pub mod measurement;
 pub mod model;
 pub mod scenario;
@@ -80,6 +81,7 @@ pub use channel::{
 };
 pub use equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 pub use error::{ScenarioError, SimulationError};
+pub use measured::{simulate_measured, MeasuredResponse};
 pub use measurement::{
     measure, measure_response, GearMesh, Interference, Mains, MeasuredRecord, Measurement,
     MeasurementError, Mode, Noise, SensorAxis,

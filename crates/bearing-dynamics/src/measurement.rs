@@ -433,7 +433,10 @@ fn check_rate(field: &str, fs: f64) -> Result<(), MeasurementError> {
 
 /// The integer decimation factor `source_rate_hz / target_hz`, refused unless the ratio is an
 /// integer to 1e-9 of itself.
-fn decimation_factor(source_rate_hz: f64, target_hz: f64) -> Result<usize, MeasurementError> {
+pub(crate) fn decimation_factor(
+    source_rate_hz: f64,
+    target_hz: f64,
+) -> Result<usize, MeasurementError> {
     let field = "measurement.sample_rate_hz";
     let ratio = source_rate_hz / target_hz;
     if !ratio.is_finite() || ratio > MAX_DECIMATION_FACTOR as f64 {

@@ -13,6 +13,7 @@ use bearing_kinematics::{
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ScenarioError, FIELD_ERROR_PREFIX};
+use crate::measurement::{Measurement, MeasurementError};
 use crate::model::{BearingModel, ModelParams, SignConvention};
 
 /// Race speeds at the user interface, rpm (same sense for both races).
@@ -175,6 +176,12 @@ pub struct Scenario {
     pub initial_state: InitialState,
     /// Optional channels (default none).
     pub record: Record,
+    /// The sensor and DAQ the record is seen through ([`Measurement`]: transmission path,
+    /// interference, noise, sample rate), applied by
+    /// [`simulate_measured`](crate::simulate_measured); default none (the raw response, as
+    /// [`simulate`](crate::simulate) returns it). Left out of the RON written when none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measurement: Option<Measurement>,
 }
 
 impl Default for Scenario {
@@ -198,6 +205,7 @@ impl Default for Scenario {
             output_rate_hz: 1e6,
             initial_state: InitialState::StaticEquilibrium,
             record: Record::default(),
+            measurement: None,
         }
     }
 }
@@ -440,6 +448,24 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.model()?;
         self.plan()?;
+        self.validate_measurement()
+    }
+
+    /// Checks the [`measurement`](Self::measurement) chain and that its DAQ rate divides
+    /// `output_rate_hz`.
+    fn validate_measurement(&self) -> Result<(), ScenarioError> {
+        let Some(m) = &self.measurement else {
+            return Ok(());
+        };
+        let to_scenario = |e: MeasurementError| match e {
+            MeasurementError::Invalid { field, message } => ScenarioError::invalid(field, message),
+            other => ScenarioError::invalid("measurement", other.to_string()),
+        };
+        m.validate().map_err(to_scenario)?;
+        if let Some(rate) = m.sample_rate_hz {
+            crate::measurement::decimation_factor(self.output_rate_hz, rate)
+                .map_err(to_scenario)?;
+        }
         Ok(())
     }
 

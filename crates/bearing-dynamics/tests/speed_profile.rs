@@ -34,13 +34,13 @@ fn entry_times(s: &Scenario, t_end: f64) -> Vec<f64> {
         let mid = 0.5 * (t + b);
         let tau = m.time_warp().map_or(mid, |w| w.warped(mid));
         m.faults().state_at(tau, &mut st);
-        for j in 0..n {
-            let on = st.extra_clearance_m[j] > 0.0;
+        for (was, e) in inside.iter_mut().zip(&st.extra_clearance_m) {
+            let on = *e > 0.0;
             // A ball inside the defect at t = 0 did not enter it.
-            if on && !inside[j] && t > 0.0 {
+            if on && !*was && t > 0.0 {
                 out.push(t);
             }
-            inside[j] = on;
+            *was = on;
         }
         t = b;
     }

@@ -62,7 +62,8 @@ pub use input::{
 pub use npy::{read_columns, NpyError};
 pub use sidecar::{Sidecar, SidecarError};
 pub use write::{
-    csv_bytes, csv_field, format_f64, npy_bytes, table_bytes, SignalFormat, SignalWriter, Table,
+    csv_bytes, csv_field, format_f64, npy_bytes, npy_vector_bytes, table_bytes, SignalFormat,
+    SignalWriter, Table,
 };
 
 /// Reads a signal table from a `.npy` (1-D or 2-D float or integer array; columns named

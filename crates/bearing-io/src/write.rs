@@ -73,6 +73,25 @@ pub fn npy_bytes(table: &Table) -> Result<Vec<u8>, OutputError> {
     Ok(out)
 }
 
+/// Serialises one channel as a 1-D float64 `.npy` array (shape `(n,)`, the layout of the
+/// records of a data set's manifest).
+pub fn npy_vector_bytes(x: &[f64]) -> Result<Vec<u8>, OutputError> {
+    use npyz::WriterBuilder;
+    let mut out = Vec::with_capacity(x.len() * 8 + 128);
+    {
+        let mut writer = npyz::WriteOptions::<f64>::new()
+            .default_dtype()
+            .shape(&[x.len() as u64])
+            .writer(&mut out)
+            .begin_nd()?;
+        for v in x {
+            writer.push(v)?;
+        }
+        writer.finish()?;
+    }
+    Ok(out)
+}
+
 /// Serialises `table` as CSV with a header line; floats are written in Rust's shortest
 /// round-trip form ([`format_f64`]), so reading the file back gives the identical numbers.
 pub fn csv_bytes(table: &Table) -> Result<Vec<u8>, OutputError> {

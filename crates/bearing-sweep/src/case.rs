@@ -190,7 +190,7 @@ impl SimAnalysis {
         };
         let mut record = simulated.map_err(|e| {
             let cause = match e {
-                SimulationError::Scenario(_) => CaseCause::Input,
+                SimulationError::Scenario(_) | SimulationError::Measurement(_) => CaseCause::Input,
                 SimulationError::Equilibrium(_) | SimulationError::Integration(_) => {
                     CaseCause::Numerical
                 }

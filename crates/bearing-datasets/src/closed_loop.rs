@@ -1,0 +1,383 @@
+//! The diagnosis scored on a synthetic set: calibration of the stated false-alarm probability on
+//! healthy records, and detection power against SNR and defect size on faulted ones.
+//!
+//! * [`score_set`] simulates every case of a [`SyntheticSpec`] and diagnoses it, on `threads`
+//!   threads; each record is simulated, diagnosed and dropped (only its verdicts are kept), so
+//!   the memory is a few records whatever the size of the set, and the result is the same for
+//!   any number of threads (cases are independent and collected in case order).
+//! * [`Calibration::of`]: on the healthy records, the number of "present" verdicts against what
+//!   the stated threshold predicts — `tests × fault_false_alarm`, with the 95 % quantile of
+//!   that binomial law as the bound — and, for a grid of levels α, the fraction of tests whose
+//!   stated probability is ≤ α (a fault's, and each harmonic line's) with a Wilson 95 % interval
+//!   (E. B. Wilson, JASA 22 (1927) 209–212). Under the noise model a calibrated test has
+//!   observed ≤ α.
+//! * [`power_cells`]: per (fault, defect length, SNR) the fraction found present and the
+//!   fraction with a wrong class present; [`snr_for_power`] the SNR at which a (fault, length)
+//!   reaches a power (linear interpolation on the SNR grid).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use bearing_diagnosis::{diagnose, DiagnosisOptions, FaultKind, Status, Verdict};
+
+use crate::benchmark::{machine_of, truth_kind};
+use crate::manifest::{RecordEntry, RecordFault};
+use crate::synthetic::{synthesize, SyntheticSpec};
+use crate::{DatasetError, RecordProblem};
+
+/// One scored synthetic record: its entry (with the truth) and the verdicts.
+#[derive(Debug, Clone)]
+pub struct ScoredRecord {
+    /// The manifest entry of the record.
+    pub entry: RecordEntry,
+    /// One verdict per fault type.
+    pub verdicts: Vec<Verdict>,
+}
+
+impl ScoredRecord {
+    /// The fault types found present.
+    pub fn present(&self) -> Vec<FaultKind> {
+        self.verdicts
+            .iter()
+            .filter(|v| v.status == Status::Present)
+            .map(|v| v.fault)
+            .collect()
+    }
+    /// Whether the true fault is present.
+    pub fn found(&self) -> bool {
+        truth_kind(self.entry.fault).is_some_and(|t| self.present().contains(&t))
+    }
+    /// Whether a fault type other than the truth is present.
+    pub fn wrong_class(&self) -> bool {
+        let t = truth_kind(self.entry.fault);
+        self.present().iter().any(|&f| Some(f) != t)
+    }
+}
+
+/// Simulates and diagnoses every case of `spec` on `threads` threads (≥ 1); `progress(done,
+/// total)` is called after each record, from the worker threads.
+pub fn score_set(
+    spec: &SyntheticSpec,
+    options: &DiagnosisOptions,
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<ScoredRecord>, DatasetError> {
+    let n = spec.n_cases();
+    spec.case(0)?; // validates the spec before any thread starts
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<Result<ScoredRecord, DatasetError>>>> =
+        Mutex::new((0..n).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.max(1) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= n {
+                    break;
+                }
+                let r = score_case(spec, i, options);
+                let failed = r.is_err();
+                if let Ok(mut s) = slots.lock() {
+                    s[i] = Some(r);
+                }
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
+                if failed {
+                    next.store(n, Ordering::Relaxed);
+                }
+            });
+        }
+    });
+    let slots = slots.into_inner().unwrap_or_default();
+    let mut out = Vec::with_capacity(n);
+    for s in slots.into_iter().flatten() {
+        out.push(s?);
+    }
+    Ok(out)
+}
+
+/// Case `i` simulated and diagnosed.
+pub fn score_case(
+    spec: &SyntheticSpec,
+    i: usize,
+    options: &DiagnosisOptions,
+) -> Result<ScoredRecord, DatasetError> {
+    let case = spec.case(i)?;
+    let x = synthesize(&case)?;
+    let machine = machine_of(&case.entry)?;
+    let d = diagnose(&x, case.entry.sample_rate_hz, &machine, options).map_err(|e| {
+        DatasetError::Record {
+            id: bearing_io::excerpt(&case.entry.id),
+            problem: RecordProblem::Diagnosis(e),
+        }
+    })?;
+    Ok(ScoredRecord {
+        entry: case.entry,
+        verdicts: d.verdicts,
+    })
+}
+
+/// The fault types a record is scored on (the cage has no seeded fault in the sets).
+pub const SCORED_KINDS: [FaultKind; 3] =
+    [FaultKind::OuterRace, FaultKind::InnerRace, FaultKind::Ball];
+
+/// Levels α of the calibration table.
+pub const ALPHAS: [f64; 7] = [1e-4, 1e-3, 1e-2, 0.05, 0.1, 0.2, 0.5];
+
+/// One row of a calibration table: of `tests` tests, `observed` had a stated probability ≤ α.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CalibrationRow {
+    /// The level α.
+    pub alpha: f64,
+    /// Number of tests.
+    pub tests: usize,
+    /// Tests with stated probability ≤ α.
+    pub observed: usize,
+    /// Wilson 95 % interval of the observed fraction.
+    pub interval: (f64, f64),
+}
+
+/// Calibration on the healthy records of a scored set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// Healthy records.
+    pub records: usize,
+    /// Fault tests on them (verdicts present or absent; inconclusive ones state no probability).
+    pub tests: usize,
+    /// "present" verdicts among them.
+    pub present: usize,
+    /// The threshold `fault_false_alarm`.
+    pub threshold: f64,
+    /// The 95 % quantile of Binomial(tests, threshold): the bound `present` must not exceed.
+    pub bound_95: usize,
+    /// The faults' stated probabilities against α.
+    pub faults: Vec<CalibrationRow>,
+    /// Each testable harmonic line's stated probability against α.
+    pub lines: Vec<CalibrationRow>,
+}
+
+impl Calibration {
+    /// The calibration of the healthy records among `records`.
+    #[must_use]
+    pub fn of(records: &[ScoredRecord], options: &DiagnosisOptions) -> Self {
+        let healthy: Vec<&ScoredRecord> = records
+            .iter()
+            .filter(|r| r.entry.fault == RecordFault::Healthy)
+            .collect();
+        let mut fault_p = Vec::new();
+        let mut line_p = Vec::new();
+        for r in &healthy {
+            for v in r
+                .verdicts
+                .iter()
+                .filter(|v| SCORED_KINDS.contains(&v.fault))
+            {
+                if v.status != Status::Inconclusive {
+                    fault_p.push(v.false_alarm_probability);
+                }
+                for h in &v.harmonics {
+                    if h.line.masked_by.is_none() {
+                        if let Some(m) = h.line.metrics {
+                            line_p.push(m.false_alarm_probability);
+                        }
+                    }
+                }
+            }
+        }
+        let present = healthy
+            .iter()
+            .map(|r| {
+                r.present()
+                    .iter()
+                    .filter(|f| SCORED_KINDS.contains(f))
+                    .count()
+            })
+            .sum();
+        let threshold = options.fault_false_alarm;
+        Calibration {
+            records: healthy.len(),
+            tests: fault_p.len(),
+            present,
+            threshold,
+            bound_95: binomial_quantile(fault_p.len(), threshold, 0.95),
+            faults: table(&fault_p),
+            lines: table(&line_p),
+        }
+    }
+
+    /// Whether the present verdicts stay within the bound.
+    #[must_use]
+    pub fn holds(&self) -> bool {
+        self.present <= self.bound_95
+    }
+}
+
+fn table(p: &[f64]) -> Vec<CalibrationRow> {
+    ALPHAS
+        .iter()
+        .map(|&alpha| {
+            let observed = p.iter().filter(|&&v| v <= alpha).count();
+            CalibrationRow {
+                alpha,
+                tests: p.len(),
+                observed,
+                interval: wilson_interval(observed, p.len()),
+            }
+        })
+        .collect()
+}
+
+/// The Wilson score interval of k successes in n trials at 95 % (z = 1.959964).
+#[must_use]
+pub fn wilson_interval(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_964;
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let d = 1.0 + z * z / n;
+    let c = (p + z * z / (2.0 * n)) / d;
+    let h = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / d;
+    ((c - h).max(0.0), (c + h).min(1.0))
+}
+
+/// The smallest k with P(X ≤ k) ≥ q for X ~ Binomial(n, p) (pmf by the recurrence
+/// pmf(k+1) = pmf(k) (n−k)/(k+1) · p/(1−p), from pmf(0) = (1−p)^n in logs).
+#[must_use]
+pub fn binomial_quantile(n: usize, p: f64, q: f64) -> usize {
+    if p <= 0.0 || n == 0 {
+        return 0;
+    }
+    if p >= 1.0 {
+        return n;
+    }
+    let mut pmf = (n as f64 * (-p).ln_1p()).exp();
+    let mut cdf = pmf;
+    let mut k = 0usize;
+    while cdf < q && k < n {
+        pmf *= (n - k) as f64 / (k + 1) as f64 * p / (1.0 - p);
+        k += 1;
+        cdf += pmf;
+    }
+    k
+}
+
+/// Detection on one (fault, defect length, SNR) cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerCell {
+    /// The true fault.
+    pub fault: RecordFault,
+    /// Spall length, m.
+    pub length_m: f64,
+    /// SNR, dB.
+    pub snr_db: f64,
+    /// Records.
+    pub records: usize,
+    /// Records with the true fault present.
+    pub found: usize,
+    /// Records with another fault type present.
+    pub wrong_class: usize,
+}
+
+impl PowerCell {
+    /// found / records.
+    #[must_use]
+    pub fn power(&self) -> f64 {
+        self.found as f64 / self.records.max(1) as f64
+    }
+}
+
+/// The cells of the faulted records, in the order of first appearance.
+#[must_use]
+pub fn power_cells(records: &[ScoredRecord]) -> Vec<PowerCell> {
+    let mut cells: Vec<PowerCell> = Vec::new();
+    for r in records
+        .iter()
+        .filter(|r| r.entry.fault != RecordFault::Healthy)
+    {
+        let Some(t) = &r.entry.truth else { continue };
+        let pos = cells.iter().position(|c| {
+            c.fault == r.entry.fault && c.length_m == t.defect_length_m && c.snr_db == t.snr_db
+        });
+        let i = pos.unwrap_or_else(|| {
+            cells.push(PowerCell {
+                fault: r.entry.fault,
+                length_m: t.defect_length_m,
+                snr_db: t.snr_db,
+                records: 0,
+                found: 0,
+                wrong_class: 0,
+            });
+            cells.len() - 1
+        });
+        cells[i].records += 1;
+        cells[i].found += usize::from(r.found());
+        cells[i].wrong_class += usize::from(r.wrong_class());
+    }
+    cells
+}
+
+/// The lowest SNR at which (fault, length) reaches `power`, by linear interpolation between the
+/// SNRs of the grid (None when no SNR of the grid reaches it).
+#[must_use]
+pub fn snr_for_power(
+    cells: &[PowerCell],
+    fault: RecordFault,
+    length_m: f64,
+    power: f64,
+) -> Option<f64> {
+    let mut pts: Vec<(f64, f64)> = cells
+        .iter()
+        .filter(|c| c.fault == fault && c.length_m == length_m)
+        .map(|c| (c.snr_db, c.power()))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let first = pts.iter().position(|p| p.1 >= power)?;
+    if first == 0 {
+        return Some(pts[0].0);
+    }
+    let (a, b) = (pts[first - 1], pts[first]);
+    Some(a.0 + (power - a.1) / (b.1 - a.1) * (b.0 - a.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binomial_quantile_matches_the_poisson_limit_and_exact_small_cases() {
+        // Binomial(8000, 1e-4): mean 0.8; P(X ≤ 1) = 0.8088, P(X ≤ 2) = 0.9526.
+        assert_eq!(binomial_quantile(8000, 1e-4, 0.95), 2);
+        // Binomial(10, 0.5): P(X ≤ 7) = 0.9453, P(X ≤ 8) = 0.9893.
+        assert_eq!(binomial_quantile(10, 0.5, 0.95), 8);
+        assert_eq!(binomial_quantile(10, 0.0, 0.95), 0);
+    }
+
+    #[test]
+    fn wilson_interval_contains_the_fraction_and_matches_a_published_value() {
+        // Wilson's interval for 0 of 10: (0, 0.2775) (Agresti & Coull, Am. Stat. 52 (1998) 119).
+        let (lo, hi) = wilson_interval(0, 10);
+        assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-3, "{hi}");
+        let (lo, hi) = wilson_interval(30, 100);
+        assert!(
+            lo < 0.3 && hi > 0.3 && (hi - lo - 0.1758).abs() < 2e-3,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn snr_for_power_interpolates_between_grid_points() {
+        let cell = |snr, found| PowerCell {
+            fault: RecordFault::OuterRace,
+            length_m: 1e-4,
+            snr_db: snr,
+            records: 10,
+            found,
+            wrong_class: 0,
+        };
+        let cells = [cell(-10.0, 0), cell(-5.0, 5), cell(0.0, 10)];
+        let s = snr_for_power(&cells, RecordFault::OuterRace, 1e-4, 0.9).unwrap();
+        assert!((s - (-1.0)).abs() < 1e-12, "{s}");
+        assert_eq!(snr_for_power(&cells, RecordFault::Ball, 1e-4, 0.9), None);
+    }
+}

@@ -1,0 +1,331 @@
+//! `cargo xtask diagnose-benchmark --synthetic [--quick]`: the diagnosis scored on simulated
+//! records with the truth attached (bearing_datasets::closed_loop), written as a report
+//! (Markdown, HTML, SVG curves, CSV).
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use bearing_datasets::closed_loop::{
+    power_cells, score_set, snr_for_power, Calibration, CalibrationRow, PowerCell, ScoredRecord,
+};
+use bearing_datasets::synthetic::SyntheticSpec;
+use bearing_datasets::RecordFault;
+use bearing_diagnosis::DiagnosisOptions;
+use bearing_plot::{Figure, LineChart, Series};
+
+/// Options of a synthetic run.
+pub struct SyntheticArgs {
+    /// The quick configuration.
+    pub quick: bool,
+    /// Worker threads.
+    pub threads: usize,
+    /// Also write the set (records + manifest.ron) here.
+    pub write_set: Option<std::path::PathBuf>,
+}
+
+/// Runs the synthetic benchmark and writes its report into `out`.
+pub fn run(args: &SyntheticArgs, out: &Path) -> Result<()> {
+    let spec = if args.quick {
+        SyntheticSpec::quick()
+    } else {
+        SyntheticSpec::default()
+    };
+    let options = DiagnosisOptions::default();
+    let n = spec.n_cases();
+    let bar = indicatif::ProgressBar::new(n as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} records, {elapsed} ({eta} left)",
+        )
+        .context("progress bar style")?,
+    );
+    let t0 = Instant::now();
+    let records = score_set(&spec, &options, args.threads, &|_, _| bar.inc(1))?;
+    bar.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+    if let Some(dir) = &args.write_set {
+        let t = Instant::now();
+        bearing_datasets::synthetic::write_set(&spec, dir, |_, _| {})?;
+        println!(
+            "wrote the set ({n} records + manifest.ron) to {} in {:.1} s",
+            dir.display(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+    let cal = Calibration::of(&records, &options);
+    let cells = power_cells(&records);
+    let md = markdown(&spec, &records, &cal, &cells, wall, args.threads);
+    write(out, "report.md", &md)?;
+    write(out, "report.html", &html(&md))?;
+    write(out, "power.csv", &power_csv(&cells))?;
+    for fig in figures(&spec, &cal, &cells) {
+        write(out, &format!("{}.svg", fig.id), &fig.to_svg()?)?;
+        write(out, &format!("{}.csv", fig.id), &fig.to_csv())?;
+    }
+    println!("{}", summary_line(&cal, &cells, n, wall));
+    println!("wrote {}", out.join("report.md").display());
+    Ok(())
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
+    bearing_io::write_atomic_creating_dirs(&dir.join(name), text.as_bytes())
+        .with_context(|| format!("writing {name}"))
+}
+
+fn summary_line(cal: &Calibration, cells: &[PowerCell], n: usize, wall: f64) -> String {
+    let wrong: usize = cells
+        .iter()
+        .filter(|c| c.snr_db >= 0.0)
+        .map(|c| c.wrong_class)
+        .sum();
+    let faulted: usize = cells
+        .iter()
+        .filter(|c| c.snr_db >= 0.0)
+        .map(|c| c.records)
+        .sum();
+    format!(
+        "{n} synthetic records in {wall:.1} s: calibration {} ({} present in {} healthy tests, bound {}); \
+         wrong class at SNR >= 0 dB on {wrong} of {faulted} faulted records",
+        if cal.holds() { "holds" } else { "does not hold" },
+        cal.present,
+        cal.tests,
+        cal.bound_95
+    )
+}
+
+fn fault_name(f: RecordFault) -> &'static str {
+    match f {
+        RecordFault::Healthy => "healthy",
+        RecordFault::OuterRace => "outer race",
+        RecordFault::InnerRace => "inner race",
+        RecordFault::Ball => "ball",
+    }
+}
+
+fn inches(m: f64) -> String {
+    format!("{:.3} in", m / 0.0254)
+}
+
+fn markdown(
+    spec: &SyntheticSpec,
+    records: &[ScoredRecord],
+    cal: &Calibration,
+    cells: &[PowerCell],
+    wall: f64,
+    threads: usize,
+) -> String {
+    let mut md = String::new();
+    let n = records.len();
+    let _ = writeln!(md, "# The diagnosis on synthetic records\n");
+    let _ = writeln!(md, "{}\n", summary_line(cal, cells, n, wall));
+    let _ = writeln!(
+        md,
+        "Set `{}`: {} healthy records and {} per (fault, size, SNR) cell, {} s each at {} Hz, \
+         seed {}; machine: {} in a housing of {} kg under {} N, speeds {:?} rpm with a sinusoidal \
+         fluctuation of up to {} %, slip {:?}, a sensor resonance drawn in {:?} Hz, shaft \
+         harmonics up to {} m/s². SNR = record power (bearing + interference) over noise power. \
+         Simulated and diagnosed in {wall:.1} s on {threads} thread(s) ({:.1} records/s).\n",
+        spec.name,
+        spec.healthy_records,
+        spec.records_per_cell,
+        spec.duration_s,
+        spec.sample_rate_hz,
+        spec.seed,
+        spec.machine.bearing.name,
+        spec.machine.mass_kg,
+        spec.machine.radial_load_n,
+        spec.speeds_rpm,
+        100.0 * spec.variation.speed_fluctuation_max,
+        spec.variation.slip_fraction,
+        spec.variation.resonance_hz,
+        spec.variation.shaft_harmonic_max_m_s2,
+        n as f64 / wall.max(1e-9),
+    );
+    calibration_section(&mut md, cal);
+    power_section(&mut md, spec, cells);
+    md
+}
+
+fn calibration_section(md: &mut String, cal: &Calibration) {
+    let _ = writeln!(md, "## Calibration on healthy records\n");
+    let _ =
+        writeln!(
+        md,
+        "{} healthy records, {} fault tests (outer race, inner race, ball; inconclusive verdicts \
+         state no probability and are not counted): **{} present**, where the stated threshold \
+         {:e} predicts {:.2} and the 95 % binomial quantile is {} — {}.\n",
+        cal.records,
+        cal.tests,
+        cal.present,
+        cal.threshold,
+        cal.tests as f64 * cal.threshold,
+        cal.bound_95,
+        if cal.holds() { "holds" } else { "**does not hold**" }
+    );
+    let _ = writeln!(md, "Fraction of tests whose stated probability is ≤ α (a calibrated test stays at or below α; Wilson 95 % intervals):\n");
+    let _ = writeln!(
+        md,
+        "| α | faults: observed | interval | lines: observed | interval |\n|---|---|---|---|---|"
+    );
+    for (f, l) in cal.faults.iter().zip(&cal.lines) {
+        let frac = |r: &CalibrationRow| r.observed as f64 / r.tests.max(1) as f64;
+        let _ =
+            writeln!(
+            md,
+            "| {:e} | {} / {} = {:.2e} | [{:.1e}, {:.1e}] | {} / {} = {:.2e} | [{:.1e}, {:.1e}] |",
+            f.alpha, f.observed, f.tests, frac(f), f.interval.0, f.interval.1, l.observed, l.tests,
+            frac(l), l.interval.0, l.interval.1
+        );
+    }
+    md.push('\n');
+}
+
+fn power_section(md: &mut String, spec: &SyntheticSpec, cells: &[PowerCell]) {
+    let _ = writeln!(md, "## Detection power\n");
+    let _ = writeln!(md, "Fraction of faulted records with the true fault present (wrong-class present in parentheses where any):\n");
+    let mut head = "| fault | size |".to_string();
+    let mut rule = "|---|---|".to_string();
+    for s in &spec.snr_db {
+        let _ = write!(head, " {s} dB |");
+        rule.push_str("---|");
+    }
+    let _ = writeln!(md, "{head} SNR for 90 % |\n{rule}---|");
+    for &fault in &spec.faults {
+        for &len in &spec.defect_lengths_m {
+            let mut row = format!("| {} | {} |", fault_name(fault), inches(len));
+            for &s in &spec.snr_db {
+                let c = cells
+                    .iter()
+                    .find(|c| c.fault == fault && c.length_m == len && c.snr_db == s);
+                match c {
+                    Some(c) if c.wrong_class > 0 => {
+                        let _ = write!(row, " {:.2} ({}) |", c.power(), c.wrong_class);
+                    }
+                    Some(c) => {
+                        let _ = write!(row, " {:.2} |", c.power());
+                    }
+                    None => row.push_str(" – |"),
+                }
+            }
+            let at = snr_for_power(cells, fault, len, 0.9)
+                .map_or("not reached".to_string(), |s| format!("{s:.1} dB"));
+            let _ = writeln!(md, "{row} {at} |");
+        }
+    }
+    md.push('\n');
+}
+
+fn power_csv(cells: &[PowerCell]) -> String {
+    let mut s = "fault,defect_length_m,snr_db,records,found,wrong_class,power\n".to_string();
+    for c in cells {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{}",
+            fault_name(c.fault).replace(' ', "_"),
+            c.length_m,
+            c.snr_db,
+            c.records,
+            c.found,
+            c.wrong_class,
+            c.power()
+        );
+    }
+    s
+}
+
+fn figures(spec: &SyntheticSpec, cal: &Calibration, cells: &[PowerCell]) -> Vec<Figure> {
+    let mut out = Vec::new();
+    for &fault in &spec.faults {
+        let mut chart = LineChart::new("SNR (dB)", "probability of \"present\"").y_range(0.0, 1.02);
+        for (k, &len) in spec.defect_lengths_m.iter().enumerate() {
+            let mut pts: Vec<(f64, f64)> = cells
+                .iter()
+                .filter(|c| c.fault == fault && c.length_m == len)
+                .map(|c| (c.snr_db, c.power()))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (x, y) = pts.into_iter().unzip();
+            chart = chart.with(Series::line_markers(inches(len), x, y).colour(k));
+        }
+        let id = format!("power_{}", fault_name(fault).replace(' ', "_"));
+        out.push(Figure::line(
+            id,
+            format!("Detection power, {} spall, by size", fault_name(fault)),
+            chart,
+        ));
+    }
+    let diag: Vec<f64> = cal.faults.iter().map(|r| r.alpha).collect();
+    let frac = |rows: &[CalibrationRow]| -> Vec<f64> {
+        rows.iter()
+            .map(|r| (r.observed as f64 / r.tests.max(1) as f64).max(1e-6))
+            .collect()
+    };
+    let chart = LineChart::new("stated level α", "observed fraction ≤ α")
+        .log_x(true)
+        .log_y(true)
+        .with(Series::line("calibrated (observed = α)", diag.clone(), diag.clone()).colour(7))
+        .with(Series::line_markers("fault tests", diag.clone(), frac(&cal.faults)).colour(0))
+        .with(Series::line_markers("harmonic lines", diag, frac(&cal.lines)).colour(1));
+    out.push(Figure::line(
+        "calibration",
+        "Stated vs observed false-alarm fractions on healthy records (observed floored at 1e-6 for the log axis)",
+        chart,
+    ));
+    out
+}
+
+fn html(md: &str) -> String {
+    let mut body = String::new();
+    let mut in_table = false;
+    for line in md.lines() {
+        let esc = line
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;");
+        let is_row = esc.starts_with('|');
+        if in_table && !is_row {
+            body.push_str("</table>\n");
+            in_table = false;
+        }
+        if is_row {
+            if esc.starts_with("|---") {
+                continue;
+            }
+            if !in_table {
+                body.push_str("<table>\n");
+                in_table = true;
+            }
+            let cells: String = esc
+                .trim_matches('|')
+                .split('|')
+                .map(|c| format!("<td>{}</td>", c.trim()))
+                .collect();
+            let _ = writeln!(body, "<tr>{cells}</tr>");
+        } else if let Some(h) = esc.strip_prefix("## ") {
+            let _ = writeln!(body, "<h2>{h}</h2>");
+        } else if let Some(h) = esc.strip_prefix("# ") {
+            let _ = writeln!(body, "<h1>{h}</h1>");
+        } else if !esc.is_empty() {
+            let _ = writeln!(body, "<p>{}</p>", esc.replace("**", ""));
+        }
+    }
+    if in_table {
+        body.push_str("</table>\n");
+    }
+    let figs: String = [
+        "calibration",
+        "power_outer_race",
+        "power_inner_race",
+        "power_ball",
+    ]
+    .iter()
+    .map(|f| format!("<p><img src=\"{f}.svg\" alt=\"{f}\" style=\"max-width:100%\"></p>"))
+    .collect();
+    format!(
+        "<!doctype html><html><head><meta charset=\"utf-8\"><title>Synthetic benchmark</title>\
+         <style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}\
+         td{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}</style>\
+         </head><body>{body}{figs}</body></html>\n"
+    )
+}
