@@ -151,6 +151,27 @@ fn init_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
+/// Where the healthy measured records for the calibration are: the shared benchmark and
+/// recordings sets when present, else the committed excerpts (one healthy record of 1 s).
+fn measured_healthy_dirs(root: &Path) -> Vec<PathBuf> {
+    use bearing_validation::experiment::{shared_data_dir, DataDir};
+    let shared: Vec<PathBuf> = [
+        ("bearing-benchmark", "BEARING_BENCHMARK_DIR"),
+        ("bearing-recordings", "BEARING_RECORDINGS_DIR"),
+    ]
+    .iter()
+    .filter_map(|(name, var)| match shared_data_dir(root, name, var) {
+        DataDir::Found(p) => Some(p),
+        DataDir::Absent(_) => None,
+    })
+    .collect();
+    if shared.is_empty() {
+        vec![root.join("fixtures/recordings")]
+    } else {
+        shared
+    }
+}
+
 fn diagnose_benchmark(root: &Path, dirs: Vec<PathBuf>, out: &Path) -> Result<()> {
     use bearing_validation::benchmark as bm;
     let dirs: Vec<PathBuf> = if dirs.is_empty() {
@@ -340,6 +361,7 @@ fn main() -> Result<()> {
                 quick,
                 threads,
                 write_set,
+                measured_dirs: measured_healthy_dirs(&root),
             };
             synthetic::run(&args, &out)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());

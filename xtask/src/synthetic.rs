@@ -23,6 +23,9 @@ pub struct SyntheticArgs {
     pub threads: usize,
     /// Also write the set (records + manifest.ron) here.
     pub write_set: Option<std::path::PathBuf>,
+    /// Manifest directories whose healthy records are cut into 1 s segments for the measured
+    /// calibration.
+    pub measured_dirs: Vec<std::path::PathBuf>,
 }
 
 /// Runs the synthetic benchmark and writes its report into `out`.
@@ -55,7 +58,8 @@ pub fn run(args: &SyntheticArgs, out: &Path) -> Result<()> {
     }
     let cal = Calibration::of(&records, &options);
     let cells = power_cells(&records);
-    let md = markdown(&spec, &records, &cal, &cells, wall, args.threads);
+    let mut md = markdown(&spec, &records, &cal, &cells, wall, args.threads);
+    measured_section(&mut md, &args.measured_dirs, &options)?;
     write(out, "report.md", &md)?;
     write(out, "report.html", &html(&md))?;
     write(out, "power.csv", &power_csv(&cells))?;
@@ -148,7 +152,12 @@ fn markdown(
 }
 
 fn calibration_section(md: &mut String, cal: &Calibration) {
-    let _ = writeln!(md, "## Calibration on healthy records\n");
+    let _ = writeln!(md, "## Calibration on healthy simulated records\n");
+    calibration_rows(md, cal);
+}
+
+/// The bound and the α table of one calibration.
+fn calibration_rows(md: &mut String, cal: &Calibration) {
     let _ =
         writeln!(
         md,
@@ -179,6 +188,45 @@ fn calibration_section(md: &mut String, cal: &Calibration) {
         );
     }
     md.push('\n');
+}
+
+/// The calibration on healthy measured records cut into 1 s segments.
+fn measured_section(
+    md: &mut String,
+    dirs: &[std::path::PathBuf],
+    options: &DiagnosisOptions,
+) -> Result<()> {
+    let segments = bearing_datasets::closed_loop::score_measured_segments(dirs, 1.0, options)?;
+    let _ = writeln!(md, "## Calibration on healthy measured segments\n");
+    let names: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+    let _ = writeln!(
+        md,
+        "The healthy-bearing records of {} cut into 1 s segments ({} segments of {} records):\n",
+        if names.is_empty() {
+            "no directory".to_string()
+        } else {
+            names.join(", ")
+        },
+        segments.len(),
+        {
+            let mut ids: Vec<&str> = segments
+                .iter()
+                .map(|s| s.entry.id.split('#').next().unwrap_or(""))
+                .collect();
+            ids.dedup();
+            ids.len()
+        }
+    );
+    if segments.is_empty() {
+        return Ok(());
+    }
+    let cal = Calibration::of(&segments, options);
+    calibration_rows(md, &cal);
+    for s in segments.iter().filter(|s| !s.present().is_empty()) {
+        let _ = writeln!(md, "- `{}`: {:?} present", s.entry.id, s.present());
+    }
+    md.push('\n');
+    Ok(())
 }
 
 fn power_section(md: &mut String, spec: &SyntheticSpec, cells: &[PowerCell]) {

@@ -340,6 +340,49 @@ pub fn snr_for_power(
     Some(a.0 + (power - a.1) / (b.1 - a.1) * (b.0 - a.0))
 }
 
+/// Every healthy record of the manifests in `dirs` cut into consecutive segments of
+/// `segment_s` seconds (the remainder dropped), each diagnosed as a record of its own: the
+/// measured counterpart of the synthetic calibration. A segment's entry is its record's with
+/// `#k` appended to the id and `samples` set to the segment's length. One record in memory at a
+/// time.
+pub fn score_measured_segments(
+    dirs: &[std::path::PathBuf],
+    segment_s: f64,
+    options: &DiagnosisOptions,
+) -> Result<Vec<ScoredRecord>, DatasetError> {
+    let mut out = Vec::new();
+    for dir in dirs {
+        if !dir.join("manifest.ron").exists() {
+            continue;
+        }
+        for entry in crate::read_manifest(dir)? {
+            if entry.fault != RecordFault::Healthy {
+                continue;
+            }
+            let x = crate::load_samples(dir, &entry)?;
+            let machine = machine_of(&entry)?;
+            let len = (segment_s * entry.sample_rate_hz).round() as usize;
+            for (k, seg) in x.chunks_exact(len.max(1)).enumerate() {
+                let id = format!("{}#{k}", entry.id);
+                let d = diagnose(seg, entry.sample_rate_hz, &machine, options).map_err(|e| {
+                    DatasetError::Record {
+                        id: bearing_io::excerpt(&id),
+                        problem: RecordProblem::Diagnosis(e),
+                    }
+                })?;
+                let mut e = entry.clone();
+                e.id = id;
+                e.samples = seg.len();
+                out.push(ScoredRecord {
+                    entry: e,
+                    verdicts: d.verdicts,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

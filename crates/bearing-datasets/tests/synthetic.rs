@@ -1,0 +1,97 @@
+//! Synthetic sets: deterministic cases, a written set read back by the manifest reader, and
+//! scoring that does not depend on the number of threads.
+
+use bearing_datasets::closed_loop::{score_set, Calibration};
+use bearing_datasets::synthetic::{synthesize, write_set, SyntheticSpec};
+use bearing_datasets::{load_samples, read_manifest, RecordFault};
+use bearing_diagnosis::DiagnosisOptions;
+
+/// Five short records: two healthy, one per fault type at one size.
+fn tiny() -> SyntheticSpec {
+    SyntheticSpec {
+        name: "tiny".into(),
+        healthy_records: 2,
+        records_per_cell: 1,
+        defect_lengths_m: vec![0.014 * 0.0254],
+        snr_db: vec![10.0],
+        duration_s: 0.3,
+        ..SyntheticSpec::default()
+    }
+}
+
+#[test]
+fn a_case_is_the_same_whichever_way_it_is_asked_for() {
+    let spec = tiny();
+    let all = spec.cases().unwrap();
+    assert_eq!(all.len(), 5);
+    for (i, c) in all.iter().enumerate() {
+        let one = spec.case(i).unwrap();
+        assert_eq!(one.scenario, c.scenario);
+        assert_eq!(one.entry, c.entry);
+    }
+    // Healthy first, then outer, inner, ball; the truth says what was simulated.
+    let faults: Vec<RecordFault> = all.iter().map(|c| c.entry.fault).collect();
+    use RecordFault::*;
+    assert_eq!(faults, [Healthy, Healthy, OuterRace, InnerRace, Ball]);
+    let t = all[2].entry.truth.as_ref().unwrap();
+    assert!((t.defect_length_m - 0.014 * 0.0254).abs() < 1e-15);
+    assert!(t.defect_depth_m > 0.0 && t.defect_depth_m < 1e-5);
+    assert_eq!(t.snr_db, 10.0);
+    // Different seeds give different records; the same case gives the same bits.
+    let x0 = synthesize(&all[0]).unwrap();
+    let other = SyntheticSpec { seed: 2, ..tiny() };
+    let y0 = synthesize(&other.case(0).unwrap()).unwrap();
+    assert_eq!(x0.len(), all[0].entry.samples);
+    assert_ne!(x0, y0);
+    assert_eq!(x0, synthesize(&all[0]).unwrap());
+}
+
+/// The written set reads back through the manifest reader, bit for bit.
+#[test]
+fn a_written_set_reads_back_with_its_truth() {
+    let spec = SyntheticSpec {
+        healthy_records: 1,
+        faults: vec![RecordFault::InnerRace],
+        ..tiny()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let written = write_set(&spec, dir.path(), |_, _| {}).unwrap();
+    let read = read_manifest(dir.path()).unwrap();
+    assert_eq!(read, written);
+    for (i, e) in read.iter().enumerate() {
+        let x = load_samples(dir.path(), e).unwrap();
+        assert_eq!(x, synthesize(&spec.case(i).unwrap()).unwrap());
+    }
+}
+
+/// One thread or two: the same verdicts, in case order.
+#[test]
+fn scoring_does_not_depend_on_the_thread_count() {
+    let spec = tiny();
+    let o = DiagnosisOptions::default();
+    let a = score_set(&spec, &o, 1, &|_, _| {}).unwrap();
+    let b = score_set(&spec, &o, 2, &|_, _| {}).unwrap();
+    assert_eq!(a.len(), 5);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.entry, y.entry);
+        assert_eq!(x.verdicts, y.verdicts);
+    }
+    let cal = Calibration::of(&a, &o);
+    assert_eq!(cal.records, 2);
+    assert!(cal.tests <= 6);
+}
+
+#[test]
+fn a_bad_spec_names_the_field() {
+    let spec = SyntheticSpec {
+        speeds_rpm: vec![-5.0],
+        ..tiny()
+    };
+    let e = spec.cases().unwrap_err().to_string();
+    assert!(e.contains("speeds_rpm"), "{e}");
+    let spec = SyntheticSpec {
+        faults: vec![RecordFault::Healthy],
+        ..tiny()
+    };
+    assert!(spec.case(0).unwrap_err().to_string().contains("`faults`"));
+}
