@@ -61,6 +61,10 @@ enum Cmd {
         /// With --synthetic: the quick configuration (272 records of 1 s; CI runs it).
         #[arg(long, requires = "synthetic")]
         quick: bool,
+        /// With --synthetic: exit with status 2 when the calibration on healthy simulated records
+        /// does not hold or a wrong fault class is present at SNR >= 0 dB (CI's guard).
+        #[arg(long, requires = "synthetic")]
+        check: bool,
         /// With --synthetic: also write the set (records + manifest.ron) into DIR.
         #[arg(long, value_name = "DIR", requires = "synthetic")]
         write_set: Option<PathBuf>,
@@ -347,6 +351,7 @@ fn main() -> Result<()> {
             out,
             synthetic: true,
             quick,
+            check,
             write_set,
             threads,
         } => {
@@ -363,8 +368,15 @@ fn main() -> Result<()> {
                 write_set,
                 measured_dirs: measured_healthy_dirs(&root),
             };
-            synthetic::run(&args, &out)?;
+            let ok = synthetic::run(&args, &out)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());
+            if check && !ok {
+                eprintln!(
+                    "synthetic check failed: see {}",
+                    out.join("report.md").display()
+                );
+                std::process::exit(2);
+            }
         }
         Cmd::DiagnoseBenchmark { dirs, out, .. } => {
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark"));

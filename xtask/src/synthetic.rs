@@ -28,8 +28,9 @@ pub struct SyntheticArgs {
     pub measured_dirs: Vec<std::path::PathBuf>,
 }
 
-/// Runs the synthetic benchmark and writes its report into `out`.
-pub fn run(args: &SyntheticArgs, out: &Path) -> Result<()> {
+/// Runs the synthetic benchmark and writes its report into `out`; returns whether the
+/// calibration holds and no wrong class is present at SNR ≥ 0 dB.
+pub fn run(args: &SyntheticArgs, out: &Path) -> Result<bool> {
     let spec = if args.quick {
         SyntheticSpec::quick()
     } else {
@@ -69,7 +70,12 @@ pub fn run(args: &SyntheticArgs, out: &Path) -> Result<()> {
     }
     println!("{}", summary_line(&cal, &cells, n, wall));
     println!("wrote {}", out.join("report.md").display());
-    Ok(())
+    let wrong: usize = cells
+        .iter()
+        .filter(|c| c.snr_db >= 0.0)
+        .map(|c| c.wrong_class)
+        .sum();
+    Ok(cal.holds() && wrong == 0)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
