@@ -194,6 +194,31 @@ fn calibration_rows(md: &mut String, cal: &Calibration) {
         );
     }
     md.push('\n');
+    lines_by_family(md, cal);
+}
+
+/// The harmonic lines' calibration per fault family.
+fn lines_by_family(md: &mut String, cal: &Calibration) {
+    let _ = writeln!(md, "Harmonic lines by family (observed fraction ≤ α):\n");
+    let mut head = "| α |".to_string();
+    for (k, _) in &cal.lines_by_fault {
+        let _ = write!(head, " {} |", k.name());
+    }
+    let _ = writeln!(
+        md,
+        "{head}\n|---|{}",
+        "---|".repeat(cal.lines_by_fault.len())
+    );
+    for (i, alpha) in bearing_datasets::closed_loop::ALPHAS.iter().enumerate() {
+        let mut row = format!("| {alpha:e} |");
+        for (_, rows) in &cal.lines_by_fault {
+            let r = rows[i];
+            let f = r.observed as f64 / r.tests.max(1) as f64;
+            let _ = write!(row, " {} / {} = {f:.1e} |", r.observed, r.tests);
+        }
+        let _ = writeln!(md, "{row}");
+    }
+    md.push('\n');
 }
 
 /// The calibration on healthy measured records cut into 1 s segments.

@@ -153,6 +153,9 @@ pub struct Calibration {
     pub faults: Vec<CalibrationRow>,
     /// Each testable harmonic line's stated probability against α.
     pub lines: Vec<CalibrationRow>,
+    /// The same per fault family (the healthy model has a real line at the varying-compliance
+    /// frequency, which for a fixed outer race is BPFO: its family is shown apart).
+    pub lines_by_fault: Vec<(FaultKind, Vec<CalibrationRow>)>,
 }
 
 impl Calibration {
@@ -165,6 +168,8 @@ impl Calibration {
             .collect();
         let mut fault_p = Vec::new();
         let mut line_p = Vec::new();
+        let mut by_fault: Vec<(FaultKind, Vec<f64>)> =
+            SCORED_KINDS.iter().map(|&k| (k, Vec::new())).collect();
         for r in &healthy {
             for v in r
                 .verdicts
@@ -178,6 +183,9 @@ impl Calibration {
                     if h.line.masked_by.is_none() {
                         if let Some(m) = h.line.metrics {
                             line_p.push(m.false_alarm_probability);
+                            if let Some(b) = by_fault.iter_mut().find(|b| b.0 == v.fault) {
+                                b.1.push(m.false_alarm_probability);
+                            }
                         }
                     }
                 }
@@ -201,6 +209,7 @@ impl Calibration {
             bound_95: binomial_quantile(fault_p.len(), threshold, 0.95),
             faults: table(&fault_p),
             lines: table(&line_p),
+            lines_by_fault: by_fault.iter().map(|(k, p)| (*k, table(p))).collect(),
         }
     }
 

@@ -95,3 +95,21 @@ fn a_bad_spec_names_the_field() {
     };
     assert!(spec.case(0).unwrap_err().to_string().contains("`faults`"));
 }
+
+/// Two outer-race records of the default set on which the inner race used to be called present
+/// too: 2·BPFI lies 0.7 % from 3·BPFO on the 6205 and the speed fluctuation smears both, so the
+/// line is the outer race's (it lies in the search band of its third harmonic). The outer race
+/// stays present, the inner race is not.
+#[test]
+fn a_line_shared_by_two_faults_is_the_stronger_faults() {
+    use bearing_diagnosis::{FaultKind, Status};
+    let spec = SyntheticSpec::default();
+    let o = DiagnosisOptions::default();
+    for i in [2022, 2072] {
+        let r = bearing_datasets::closed_loop::score_case(&spec, i, &o).unwrap();
+        assert_eq!(r.entry.fault, RecordFault::OuterRace);
+        let status = |k| r.verdicts.iter().find(|v| v.fault == k).unwrap().status;
+        assert_eq!(status(FaultKind::OuterRace), Status::Present, "case {i}");
+        assert_ne!(status(FaultKind::InnerRace), Status::Present, "case {i}");
+    }
+}

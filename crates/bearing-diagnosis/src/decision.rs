@@ -11,7 +11,8 @@
 //!    detections among the T testable harmonics: `P = C(T, |G|) · Π_{h∈G} p_h`.
 //! 4. **Present** when `|G| ≥ min_harmonics` and `P ≤ fault_false_alarm`, unless the agreeing
 //!    lines are explained by a fault already found present (a line within the tolerance of
-//!    `h'·f_0'(1+s') + k·f_m'`, |k| ≤ 2K+1, of that fault with its measured slip s'), in which
+//!    `h'·f_0'(1+s') + k·f_m'`, |k| ≤ 2K+1, of that fault with its measured slip s', or within
+//!    the search band `h'·f_0'(1 ± slip)` of one of its harmonics), in which
 //!    case they are discounted and the test is repeated on what remains. Faults are accepted
 //!    strongest first.
 //! 5. **Absent** when at least `min_harmonics` harmonics are testable and none is detected.
@@ -367,6 +368,9 @@ fn explained_members(
 /// pass and modulated once per revolution, so its envelope holds every such combination,
 /// folded at 0 Hz (e.g. BPFO = N·f_r − BPFI for an inner-race defect).
 fn explains(inp: &Inputs<'_>, fam: &FaultFamily, slip: f64, f_hz: f64) -> bool {
+    if in_harmonic_search_band(inp, fam, f_hz) {
+        return true;
+    }
     let f0 = fam.fundamental_hz * (1.0 + slip);
     let tol = (inp.options.slip_consistency * f_hz).max(inp.resolution_hz);
     let near = |x: f64| (x.abs() - f_hz).abs() <= tol;
@@ -383,6 +387,24 @@ fn explains(inp: &Inputs<'_>, fam: &FaultFamily, slip: f64, f_hz: f64) -> bool {
                 near(c + k * m)
             })
         })
+    })
+}
+
+/// Whether `f_hz` lies in the band where a harmonic h·f_0 of `fam` is searched, h·f_0 (1 ± slip)
+/// widened by the resolution: a line there could be that harmonic wherever the speed and the
+/// slip put it (a speed that wanders by a percent smears h·f_0 over ± a percent), so it is not
+/// evidence for a second fault. One line is evidence for one fault: the fault accepted first (the
+/// stronger evidence) claims it. This is what separates 2·BPFI from 3·BPFO on the 6205
+/// (10.83 f_r against 10.75 f_r, 0.7 % apart).
+fn in_harmonic_search_band(inp: &Inputs<'_>, fam: &FaultFamily, f_hz: f64) -> bool {
+    let f0 = fam.fundamental_hz;
+    if f0.is_nan() || f0 <= 0.0 {
+        return false;
+    }
+    let h_max = ((inp.max_hz / f0).ceil() as u32).clamp(inp.options.harmonics, 1000);
+    (1..=h_max).any(|h| {
+        let c = f64::from(h) * f0;
+        (f_hz - c).abs() <= inp.options.slip * c + inp.resolution_hz
     })
 }
 

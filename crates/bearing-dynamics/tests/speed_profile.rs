@@ -176,3 +176,16 @@ fn bad_profile_names_the_field() {
     let plain = Scenario::default().to_ron_string().unwrap();
     assert!(!plain.contains("speed_profile") && !plain.contains("slip"));
 }
+
+/// The measured-record example of the README parses, validates and simulates: 12 kHz, 1 s, the
+/// stated SNR met exactly.
+#[test]
+fn the_measured_record_example_runs() {
+    let mut s = Scenario::from_ron_file(common::fixture("measured_outer_race.ron")).unwrap();
+    s.duration_s = 0.2;
+    let m = bearing_dynamics::simulate_measured(&s).unwrap();
+    assert_eq!(m.record.sample_rate_hz, 12_000.0);
+    assert_eq!(m.record.signal.len(), 2400);
+    let snr = 20.0 * (m.record.signal_rms_m_s2 / m.record.noise_rms_m_s2).log10();
+    assert!(snr.abs() < 1e-9, "SNR {snr} dB");
+}
