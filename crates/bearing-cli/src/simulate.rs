@@ -195,6 +195,9 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
         .with_context(|| format!("{}", args.scenario.display()))?;
     let channels = parse_channels(&args.channels, &mut scenario)?;
     preflight(args, &scenario, &channels)?;
+    if scenario.measurement.is_some() {
+        return run_measured(args, &scenario, &meta_out);
+    }
     let plan = scenario.plan()?;
     let names: Vec<String> = channels.iter().map(Channel::name).collect();
     let mut writer = io::SignalWriter::create(&args.output, &names, plan.samples as u64)?;
@@ -247,7 +250,19 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
         seconds,
         warnings: &warnings,
     };
-    let meta = metadata(&args.scenario, &scenario, &channels, &summary, &run)?;
+    let rows = RowInfo {
+        sample_rate_hz: scenario.output_rate_hz,
+        start_s: summary.plan.record_start_s,
+        end_s: summary.plan.record_end_s,
+    };
+    let meta = metadata(
+        &args.scenario,
+        &scenario,
+        &raw_columns(&channels),
+        &rows,
+        &summary,
+        &run,
+    )?;
     let mut files = io::AtomicFiles::new();
     files.stage_file(tmp, &args.output);
     files.stage(&meta_out, meta.as_bytes())?;
@@ -259,6 +274,73 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
         "simulate done"
     );
     Ok(())
+}
+
+/// `bearing simulate` of a scenario with a `measurement`: the record as the sensor and the DAQ
+/// give it, columns `t` (s) and `measured` (m/s²) at the DAQ rate (`--channels` does not apply:
+/// the chain measures one axis). The record is held in memory at the simulation rate (one
+/// channel), as `simulate_measured` needs it whole for the zero-phase anti-alias filter.
+fn run_measured(args: &SimulateArgs, scenario: &Scenario, meta_out: &Path) -> Result<()> {
+    if args.channels != ["t", "ax", "ay"] {
+        bail!(
+            "--channels does not apply to a scenario with a `measurement`: it writes the measured \
+             channel (t, measured); remove `measurement` for the raw channels"
+        );
+    }
+    let started = std::time::Instant::now();
+    let m = bearing_dynamics::simulate_measured(scenario).context("simulation failed")?;
+    let rec = &m.record;
+    if let Some((i, v)) = rec.signal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        bail!("the simulation diverged: sample {i} of the measured record is {v}");
+    }
+    let names = ["t".to_string(), "measured".to_string()];
+    let mut writer = io::SignalWriter::create(&args.output, &names, rec.signal.len() as u64)?;
+    let dt = 1.0 / rec.sample_rate_hz;
+    for (i, v) in rec.signal.iter().enumerate() {
+        writer
+            .push(&[m.t0_s + i as f64 * dt, *v])
+            .with_context(|| format!("cannot write {}", args.output.display()))?;
+    }
+    let (tmp, data_bytes) = writer.finish()?;
+    let run = RunInfo {
+        samples: rec.signal.len(),
+        data_bytes,
+        seconds: started.elapsed().as_secs_f64(),
+        warnings: &[],
+    };
+    let rows = RowInfo {
+        sample_rate_hz: rec.sample_rate_hz,
+        start_s: m.t0_s,
+        end_s: m.t0_s + rec.signal.len().saturating_sub(1) as f64 * dt,
+    };
+    let columns = [
+        ColumnInfo {
+            name: "t".into(),
+            unit: "s",
+            description: "time since the start of the simulation".into(),
+        },
+        ColumnInfo {
+            name: "measured".into(),
+            unit: "m/s^2",
+            description: format!(
+                "acceleration through the measurement chain (signal RMS {:.4e}, noise RMS {:.4e})",
+                rec.signal_rms_m_s2, rec.noise_rms_m_s2
+            ),
+        },
+    ];
+    let meta = metadata(&args.scenario, scenario, &columns, &rows, &m.summary, &run)?;
+    let mut files = io::AtomicFiles::new();
+    files.stage_file(tmp, &args.output);
+    files.stage(meta_out, meta.as_bytes())?;
+    files.commit()?;
+    Ok(())
+}
+
+/// The rows of the written table: their rate and the times of the first and last.
+struct RowInfo {
+    sample_rate_hz: f64,
+    start_s: f64,
+    end_s: f64,
 }
 
 /// What the sidecar records of the run itself.
@@ -280,10 +362,31 @@ fn ron_f64(x: f64) -> String {
 }
 
 /// The `OUT.meta.ron` sidecar.
+/// One column of the written table as the sidecar describes it: name, unit, description.
+struct ColumnInfo {
+    name: String,
+    unit: &'static str,
+    description: String,
+}
+
+fn raw_columns(channels: &[Channel]) -> Vec<ColumnInfo> {
+    channels
+        .iter()
+        .map(|c| ColumnInfo {
+            name: c.name(),
+            unit: c.unit(),
+            description: c.description(),
+        })
+        .collect()
+}
+
+/// The sidecar: the record's layout (`columns`, the rate and span of `rows`), the run and the
+/// scenario.
 fn metadata(
     scenario_path: &Path,
     scenario: &Scenario,
-    channels: &[Channel],
+    columns: &[ColumnInfo],
+    rows: &RowInfo,
     summary: &RunSummary,
     run: &RunInfo<'_>,
 ) -> Result<String> {
@@ -301,27 +404,27 @@ fn metadata(
         "    scenario_file: {},",
         q(&scenario_path.display().to_string())
     );
-    let _ = writeln!(m, "    sample_rate_hz: {},", f(scenario.output_rate_hz));
+    let _ = writeln!(m, "    sample_rate_hz: {},", f(rows.sample_rate_hz));
     let _ = writeln!(m, "    samples: {},", run.samples);
     let _ = writeln!(
         m,
         "    data_bytes: {}, // length of the data file this sidecar commits",
         run.data_bytes
     );
-    let _ = writeln!(m, "    record_start_s: {},", f(summary.plan.record_start_s));
-    let _ = writeln!(m, "    record_end_s: {},", f(summary.plan.record_end_s));
+    let _ = writeln!(m, "    record_start_s: {},", f(rows.start_s));
+    let _ = writeln!(m, "    record_end_s: {},", f(rows.end_s));
     let _ = writeln!(
         m,
         "    layout: \"rows are samples, columns are channels (float64)\","
     );
     let _ = writeln!(m, "    channels: [");
-    for c in channels {
+    for c in columns {
         let _ = writeln!(
             m,
             "        (name: {}, unit: {}, description: {}),",
-            q(&c.name()),
-            q(c.unit()),
-            q(&c.description())
+            q(&c.name),
+            q(c.unit),
+            q(&c.description)
         );
     }
     let _ = writeln!(m, "    ],");

@@ -80,6 +80,55 @@ fn freqs_reproduce_the_paper_table_2_and_all_formats_agree() {
 
 // ---------------------------------------------------------------- simulate
 
+/// A scenario with a `measurement` writes the measured record: t and `measured` at the DAQ
+/// rate, the same numbers as the library's `simulate_measured`, and the sidecar says so.
+#[test]
+fn simulate_writes_the_measured_record_of_a_scenario_with_a_measurement() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenarios/measured_outer_race.ron");
+    let npy = dir.path().join("m.npy");
+    ok(&[
+        "simulate",
+        s(&scen),
+        "-o",
+        s(&npy),
+        "--duration",
+        "0.1",
+        "-q",
+    ]);
+    let (shape, v) = read_npy(&npy);
+    assert_eq!(shape, vec![1200, 2]);
+    let mut sc = bearing_dynamics::Scenario::from_ron_file(&scen).unwrap();
+    sc.duration_s = 0.1;
+    let lib = bearing_dynamics::simulate_measured(&sc).unwrap();
+    for (i, x) in lib.record.signal.iter().enumerate() {
+        assert_eq!(v[2 * i + 1].to_bits(), x.to_bits(), "sample {i}");
+    }
+    assert!((v[2] - v[0] - 1.0 / 12_000.0).abs() < 1e-12);
+    let meta = std::fs::read_to_string(dir.path().join("m.meta.ron")).unwrap();
+    assert!(meta.contains("sample_rate_hz: 12000.0"), "{meta}");
+    assert!(
+        meta.contains("(name: \"measured\", unit: \"m/s^2\""),
+        "{meta}"
+    );
+    // --channels does not apply to a measured record.
+    let out = common::bearing()
+        .args([
+            "simulate",
+            s(&scen),
+            "-o",
+            s(&npy),
+            "--channels",
+            "t,ay",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--channels does not apply"));
+}
+
 #[test]
 fn simulate_writes_npy_csv_and_metadata() {
     let dir = tempfile::tempdir().unwrap();
