@@ -27,7 +27,9 @@
 //! * Experiments (ids): `table2` (Table 2 + CWRU multipliers), `fig06_07` (healthy),
 //!   `fig08_09` (light load), `fig10_11` (heavy load), `fig12_15` (ξ sweep), `fig16_21` (contact
 //!   forces), `fig22_26` (load region), `fig27_32` (waveforms at three f_ce), `fig33_34` (R_L, R_U
-//!   vs f_ce), `readings` (θ₀ sweep, δ sign, unit of φ, channel), `recordings` (measured data).
+//!   vs f_ce), `readings` (θ₀ sweep, δ sign, unit of φ, channel), `recordings` (measured data),
+//!   `sim_to_real` (our addition: simulated twins of the measured CWRU records, line families
+//!   compared).
 //! * Parameter sweeps (grids over a scenario, each case simulated and measured, as one table)
 //!   moved to the `bearing-sweep` crate; [`sweep`] re-exports it for one release.
 //! * The analysis ([`analysis`]) reads sideband amplitudes by a least-squares fit of the whole

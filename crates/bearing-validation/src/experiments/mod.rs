@@ -12,6 +12,7 @@ pub mod load_case;
 pub mod readings;
 pub mod recordings;
 pub mod scenarios;
+pub mod sim_to_real;
 pub mod table2;
 
 /// All experiments in report order.
@@ -28,6 +29,7 @@ pub fn all() -> Vec<Box<dyn Experiment>> {
         Box::new(fce_sweep::Fig33_34),
         Box::new(readings::Readings),
         Box::new(recordings::Recordings),
+        Box::new(sim_to_real::SimToReal),
     ]
 }
 
