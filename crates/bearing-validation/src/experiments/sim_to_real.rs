@@ -991,6 +991,46 @@ mod tests {
     }
 
     #[test]
+    fn claims_without_pairs_are_not_evaluated() {
+        let c = claims(&[]);
+        assert_eq!(c.len(), CLAIMS.len());
+        assert!(c
+            .iter()
+            .all(|c| matches!(c.verdict, Verdict::NotEvaluated(_))));
+    }
+
+    #[test]
+    fn outer_race_excerpt_pair_reads_its_family() {
+        let dir =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/recordings");
+        let e = read_manifest(&dir)
+            .unwrap()
+            .into_iter()
+            .find(|e| e.fault == RecordFault::OuterRace)
+            .unwrap();
+        let p = make_pair(&dir, &e, EXCERPT).unwrap();
+        assert_eq!(p.key(), "cwru_130_or007_12k_de_excerpt");
+        let rs = p.readings();
+        assert_eq!(rs.len(), 3);
+        for (s, m, sim) in &rs {
+            let (m, sim) = (m.as_ref().unwrap(), sim.as_ref().unwrap());
+            assert!((m.nominal_hz - sim.nominal_hz).abs() < 0.1, "{}", s.label);
+        }
+        // The simulated twin shows its own fault's fundamental, whatever the measured record does.
+        assert!(rs[0].2.as_ref().unwrap().present);
+        let c = claims(std::slice::from_ref(&p));
+        assert!(matches!(
+            c[0].verdict,
+            Verdict::Holds | Verdict::DoesNotHold
+        ));
+        assert!(
+            matches!(c[1].verdict, Verdict::NotEvaluated(_)),
+            "no inner-race pair"
+        );
+        assert!(c[0].measured.starts_with("1/1 pairs") || c[0].measured.starts_with("0/1 pairs"));
+    }
+
+    #[test]
     fn relative_level_is_amplitude_db() {
         let r = |a: f64| LineReading {
             nominal_hz: 100.0,
