@@ -522,6 +522,8 @@ fn level_claim(i: usize, pairs: &[Pair], faults: &[RecordFault], ratios: &[(&str
     };
     let measured = if texts.is_empty() {
         "(no data)".into()
+    } else if evaluated == 0 {
+        texts.join(" | ")
     } else {
         format!(
             "{within}/{evaluated} ratios evaluated agree, largest |Δ| {} dB. {}",
@@ -875,7 +877,7 @@ fn differences_note(pair: &Pair) -> String {
     )
 }
 
-const METHOD_NOTE: &str = "Choices. Twin: bearing_datasets::synthetic with the unchanged BaseMachine (CWRU 6205 in a 1 kg housing, 500 N radial load, 1000 N s/m, K from bearing-contact), one case per measured record: its fault type, its CWRU size as spall length (0.28 mm pit), its shaft speed, sample rate and duration, SNR 20 dB, seed = FNV-1a of the record id; the sensor resonance (2.5–4 kHz), slip (1–2 %), speed fluctuation (≤ 1 %) and shaft harmonics are drawn by the spec, not fitted. Nothing is tuned per record. Demodulation: each record's own kurtogram band (bearing-diagnosis defaults), because the twin's drawn resonance and the CWRU housing resonance are not the same frequency: one fixed band would put one of the two records off its resonance. Lines: the diagnosis's fault bands (±2 % slip, trimmed against shaft lines and other families); level = band peak over the median of its neighbourhood without known lines; present = detected (p ≤ 1e-3, not masked). The quick configuration pairs the committed excerpts only (golden); the full one adds the full records and the CWRU drive-end benchmark records when ../shared holds them.";
+const METHOD_NOTE: &str = "Choices. Twin: bearing_datasets::synthetic with the unchanged BaseMachine (CWRU 6205 in a 1 kg housing, 500 N radial load, 1000 N s/m, K from bearing-contact), one case per measured record: its fault type, its CWRU size as spall length (0.28 mm pit), its shaft speed, sample rate and duration, SNR 20 dB, seed = FNV-1a of the record id; the sensor resonance (2.5–4 kHz), slip (1–2 %), speed fluctuation (≤ 1 %) and shaft harmonics are drawn by the spec, not fitted. Nothing is tuned per record. Demodulation: each record's own kurtogram band (bearing-diagnosis defaults), because the twin's drawn resonance and the CWRU housing resonance are not the same frequency: one fixed band would put one of the two records off its resonance. Lines: the diagnosis's fault bands (±2 % slip, trimmed against shaft lines and other families); level = band peak over the median of its neighbourhood without known lines; present = detected (p ≤ 1e-3, not masked). Levels over the floor, and so presence, depend on the twin's SNR (the measured records' is not known); levels relative to the family's first line do not. The quick configuration pairs the committed excerpts only (golden); the full one adds the full records and the CWRU drive-end benchmark records when ../shared holds them.";
 
 impl Experiment for SimToReal {
     fn id(&self) -> &'static str {
