@@ -868,12 +868,25 @@ fn differences_note(pair: &Pair) -> String {
             v.join(", ")
         }
     };
+    let offset = |r: Option<LineReading>| {
+        r.filter(|r| r.present)
+            .and_then(|r| {
+                r.peak_hz
+                    .map(|f| format!("{} %", num(100.0 * (f / r.nominal_hz - 1.0))))
+            })
+            .unwrap_or_else(|| "– (not present)".into())
+    };
+    let first = pair.readings().into_iter().next();
+    let (m0, s0) = first.map_or((None, None), |(_, m, s)| (m, s));
     format!(
-        "{}: both show {}; only the measured record shows {}; only the simulation shows {}.",
+        "{}: both show {}; only the measured record shows {}; only the simulation shows {}. \
+         Offset of the first line's peak from its kinematic frequency: measured {}, simulated {}.",
         pair.key(),
         list(&both_show),
         list(&only_m),
-        list(&only_s)
+        list(&only_s),
+        offset(m0),
+        offset(s0)
     )
 }
 
