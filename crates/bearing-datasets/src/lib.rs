@@ -13,6 +13,8 @@
 //! * [`synthetic`]: simulated records that look measured (sensor resonance, speed fluctuation,
 //!   slip, interference, noise at a stated SNR), with the truth in each manifest entry;
 //!   [`synthetic::write_set`] writes a set the benchmark scores like a measured one.
+//! * [`labelled`]: [`entry_for_scenario`], the manifest entry (truth included) of a record
+//!   simulated from any scenario — how `bearing sweep` with `records: true` labels its records.
 //! * [`benchmark`]: every record of one or more manifests through `bearing_diagnosis::diagnose`,
 //!   scored against the truth (found, false alarms, a confusion table).
 //!
@@ -32,12 +34,14 @@
 
 pub mod benchmark;
 pub mod closed_loop;
+pub mod labelled;
 pub mod lookup;
 pub mod manifest;
 pub mod synthetic;
 
 use std::path::PathBuf;
 
+pub use labelled::entry_for_scenario;
 pub use lookup::{default_recordings_dir, DataDir};
 pub use manifest::{
     load_samples, parse_manifest, read_manifest, read_record_npy, RecordBearing, RecordEntry,
@@ -105,6 +109,10 @@ pub enum RecordProblem {
         /// What is wrong.
         message: String,
     },
+    /// The scenario of a record does not validate
+    /// ([`entry_for_scenario`](crate::entry_for_scenario)).
+    #[error("invalid scenario: {0}")]
+    Scenario(Box<bearing_dynamics::ScenarioError>),
     /// Simulating a synthetic record failed.
     #[error(transparent)]
     Simulation(Box<bearing_dynamics::SimulationError>),

@@ -564,20 +564,31 @@ pub fn write_set(
 /// Writes `manifest.ron` for `entries` into `dir` (atomically), in the format
 /// [`read_manifest`](crate::read_manifest) reads.
 pub fn write_manifest(dir: &Path, entries: &[RecordEntry]) -> Result<(), DatasetError> {
+    write_manifest_file(&dir.join("manifest.ron"), entries)
+}
+
+/// The text of a manifest of `entries`: the bytes [`write_manifest`] writes.
+pub fn manifest_text(entries: &[RecordEntry]) -> Result<String, DatasetError> {
     let pretty = ron::ser::PrettyConfig::new().depth_limit(2);
     let text = ron::ser::to_string_pretty(entries, pretty).map_err(|e| DatasetError::Record {
         id: "manifest".into(),
         problem: RecordProblem::Serialize(e),
     })?;
-    let text = format!(
+    Ok(format!(
         "// Synthetic set written by bearing-dynamics {}: one accelerometer channel per record,\n\
          // float64 .npy, units of g; `truth` says what made each record.\n{text}\n",
         env!("CARGO_PKG_VERSION")
-    );
-    bearing_io::write_atomic_creating_dirs(&dir.join("manifest.ron"), text.as_bytes()).map_err(
-        |e| DatasetError::Record {
+    ))
+}
+
+/// Writes the manifest of `entries` to `path` (atomically, creating its directory): a part of
+/// a set, such as the manifest of one shard of a sweep, that is joined later.
+pub fn write_manifest_file(path: &Path, entries: &[RecordEntry]) -> Result<(), DatasetError> {
+    let text = manifest_text(entries)?;
+    bearing_io::write_atomic_creating_dirs(path, text.as_bytes()).map_err(|e| {
+        DatasetError::Record {
             id: "manifest".into(),
             problem: RecordProblem::Write(e),
-        },
-    )
+        }
+    })
 }
