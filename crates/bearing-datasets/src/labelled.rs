@@ -35,7 +35,9 @@ const INCH_M: f64 = 0.0254;
 /// as `file` (relative to the manifest), in g:
 ///
 /// * `fault`, `fault_size` and `truth.defect_length_m` / `defect_depth_m` from the first
-///   [`Fault::LocalizedDefect`] (outer race, inner race, ball; none: `Healthy`, length 0);
+///   [`Fault::LocalizedDefect`] of positive depth (outer race, inner race, ball; none:
+///   `Healthy`, length 0 — a defect of depth 0 adds no clearance, so a sweep axis over
+///   `faults.K.depth_m` with a 0 gives healthy records);
 ///   the length is the angular width times the radius of the surface carrying the defect —
 ///   (D + D_b)/2 for the outer raceway, (D − D_b)/2 for the inner, D_b/2 for a ball;
 /// * `truth.snr_db` and `truth.seed` from `measurement.noise` (without noise: SNR `inf` and
@@ -123,10 +125,11 @@ pub fn entry_for_scenario(
     Ok(entry)
 }
 
-/// The scenario's first localized defect, if any.
+/// The scenario's first localized defect of positive depth, if any (one of depth 0 adds no
+/// clearance: the bearing is healthy).
 fn first_defect(scenario: &Scenario) -> Option<&LocalizedDefect> {
     scenario.faults.iter().find_map(|f| match f {
-        Fault::LocalizedDefect(d) => Some(d),
+        Fault::LocalizedDefect(d) if d.depth_m > 0.0 => Some(d),
         _ => None,
     })
 }
@@ -270,6 +273,33 @@ mod tests {
             ron::to_string(&vec![entry_for_scenario("a", "a.npy", &s, 10).unwrap()]).unwrap();
         let back = crate::parse_manifest(&text, std::path::Path::new("m")).unwrap();
         assert_eq!(back[0].truth.as_ref().unwrap().snr_db, f64::INFINITY);
+        // A defect of depth 0 is no defect; the next one is the record's.
+        let defect = |location, depth_m| {
+            Fault::LocalizedDefect(LocalizedDefect {
+                location,
+                depth_m,
+                width: bearing_dynamics::bearing_faults::Angle::Deg(2.0),
+                initial_angle: bearing_dynamics::bearing_faults::Angle::Deg(0.0),
+            })
+        };
+        let mut two = s.clone();
+        two.faults = vec![defect(DefectLocation::OuterRace, 0.0)];
+        let e = entry_for_scenario("a", "a.npy", &two, 10).unwrap();
+        assert_eq!(
+            (e.fault, e.truth.unwrap().defect_length_m),
+            (RecordFault::Healthy, 0.0)
+        );
+        two.faults.push(defect(DefectLocation::InnerRace, 1e-5));
+        let e = entry_for_scenario("a", "a.npy", &two, 10).unwrap();
+        let g = &two.geometry;
+        let inner = 2f64.to_radians() * 0.5 * (g.pitch_diameter_m() - g.ball_diameter_m());
+        let t = e.truth.unwrap();
+        assert_eq!((e.fault, t.defect_depth_m), (RecordFault::InnerRace, 1e-5));
+        assert!(
+            (t.defect_length_m - inner).abs() <= 1e-12 * inner,
+            "{}",
+            t.defect_length_m
+        );
     }
 
     #[test]
