@@ -57,6 +57,23 @@ pub struct SweepFile {
     /// Channels of the saved signals (default t, ax, ay).
     #[serde(default = "default_signal_channels")]
     pub signal_channels: Vec<String>,
+    /// Write a labelled data set (default false): each case's **measured** record (its
+    /// scenario's `measurement` chain, in g; without one the raw ẍ at `output_rate_hz`) as
+    /// `records/case-NNNNNN.npy`, and `records/manifest.ron` with the truth of every record, in
+    /// the format `cargo xtask diagnose-benchmark --dir` scores (module
+    /// [`records`](crate::records)). The table is unchanged.
+    #[serde(default, deserialize_with = "records_flag")]
+    pub records: bool,
+}
+
+/// `records: true | false`; anything else is refused naming the field.
+fn records_flag<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<bool, D::Error> {
+    use serde::de::Error;
+    bool::deserialize(d).map_err(|e| {
+        D::Error::custom(format!(
+            "`records` must be true or false (write the labelled records or not): {e}"
+        ))
+    })
 }
 
 fn default_signal_channels() -> Vec<String> {

@@ -43,6 +43,10 @@ pub enum SweepError {
     /// The caller's cancellation flag was set while the sweep ran.
     #[error("the sweep was cancelled")]
     Cancelled,
+    /// A labelled record or its manifest could not be written or read back
+    /// ([`records`](crate::records)).
+    #[error("records: {0}")]
+    Records(Box<bearing_datasets::DatasetError>),
 }
 
 /// What is wrong with a sweep definition ([`SweepError::Definition`]): the variant names the
@@ -88,6 +92,15 @@ pub enum DefinitionError {
         /// The message.
         message: String,
     },
+    /// `records: true`, but a case's scenario cannot be labelled (its manifest entry is not
+    /// valid), or there is no directory to write the records to.
+    #[error("{message}")]
+    Records {
+        /// Case id (0 when no case is at fault).
+        id: usize,
+        /// The message (it starts with `records:`).
+        message: String,
+    },
     /// A case's scenario is invalid.
     #[error("{message}")]
     Case {
@@ -107,6 +120,7 @@ impl DefinitionError {
             | Self::Parameter { message, .. }
             | Self::TooManyCases { message }
             | Self::Analysis { message, .. }
+            | Self::Records { message, .. }
             | Self::Case { message, .. } => message,
         }
     }
@@ -149,7 +163,7 @@ impl SweepError {
         match self {
             Self::Definition(_) | Self::Read { .. } | Self::NoJobs | Self::Limit(_) => true,
             Self::Case { cause, .. } => *cause == CaseCause::Input,
-            Self::Threads(_) | Self::Cancelled => false,
+            Self::Threads(_) | Self::Cancelled | Self::Records(_) => false,
         }
     }
 }

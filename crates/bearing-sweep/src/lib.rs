@@ -16,6 +16,13 @@
 //! * [`run`] ([`table`]): every case in parallel, collected in case order into a
 //!   [`SweepTable`] (the same for any number of threads), whose [`SweepTable::to_csv`] is the
 //!   text `bearing sweep` writes to `results.csv`.
+//! * [`records`]: with `records: true` in SWEEP.ron, each case's measured record
+//!   ([`simulate_measured`](bearing_dynamics::simulate_measured), in g) as
+//!   `DIR/case-NNNNNN.npy`, and `DIR/manifest.ron` with the truth of every record (fault type,
+//!   defect size, SNR, speed profile, slip, seed) in the format of the measured sets — a
+//!   labelled set `cargo xtask diagnose-benchmark --dir DIR` scores. `bearing sweep` writes it
+//!   to `OUT/records/` (shards write their records, `bearing sweep merge` the manifest);
+//!   [`run_with`] to [`RunOptions::records`].
 //! * [`SweepError`] ([`error`]): every message names the field, parameter or case at fault;
 //!   [`SweepError::is_input`] tells the input's fault from a failed computation.
 //!
@@ -70,6 +77,7 @@ pub mod definition;
 pub mod error;
 pub mod grid;
 pub mod node;
+pub mod records;
 pub mod table;
 
 pub use case::{CaseOutput, SimAnalysis, Value};

@@ -135,6 +135,12 @@ impl Node {
             Node::Str(s) => prim(out, s),
             Node::Bytes(b) => prim(out, &b.as_slice()),
             Node::None => out.push_str("None"),
+            // ron's `unwrap_variant_newtypes` applies to `Some` too: a struct inside is read
+            // from its fields directly (`Some(snr_db: 10.0)`).
+            Node::Some(x) if unwrap && matches!(**x, Node::Struct(..)) => {
+                out.push_str("Some");
+                x.write(out, indent, level, unwrap);
+            }
             Node::Some(x) => {
                 out.push_str("Some(");
                 x.write(out, indent, level, unwrap);
@@ -775,6 +781,27 @@ mod tests {
             method: Fault::None,
             name: "a \"quoted\" name".into(),
         }
+    }
+
+    #[test]
+    fn a_scenario_with_a_measurement_chain_round_trips_through_the_tree() {
+        // `measurement: Some(struct)` inside `Some(struct)` (`noise`), read back by the
+        // scenario reader with `unwrap_variant_newtypes` on.
+        let s = bearing_dynamics::Scenario::from_ron_str(
+            "(measurement: Some(noise: Some(snr_db: 10.0, seed: 7), sample_rate_hz: Some(250000.0)))",
+        )
+        .unwrap();
+        let mut node = to_node(&s).unwrap();
+        node.set_path("measurement.noise.snr_db", &Leaf::Number(-5.0))
+            .unwrap();
+        let back = bearing_dynamics::Scenario::from_ron_str(&node.to_ron_unwrapped()).unwrap();
+        let noise = back
+            .measurement
+            .as_ref()
+            .and_then(|m| m.noise.as_ref())
+            .unwrap();
+        assert_eq!((noise.snr_db, noise.seed), (-5.0, 7));
+        assert_eq!(back.measurement.unwrap().sample_rate_hz, Some(250_000.0));
     }
 
     #[test]

@@ -9,9 +9,10 @@ use rayon::prelude::*;
 
 use super::case::{SimAnalysis, Value};
 use super::definition::SweepFile;
-use super::error::{Result, SweepError};
+use super::error::{DefinitionError, Result, SweepError};
 use super::grid::{Case, CaseRunner, Grid};
 use super::node::Leaf;
+use super::records;
 
 /// The results of a sweep: one row per case, in case order.
 #[derive(Debug, Clone, PartialEq)]
@@ -187,6 +188,10 @@ pub struct RunOptions<'a> {
     /// Set from another thread to stop the sweep: polled before each case and inside each
     /// case's simulation.
     pub cancel: Option<&'a AtomicBool>,
+    /// Where the labelled records of a definition with `records: true` go (the records, then
+    /// `manifest.ron`; see [`records`](crate::records)); required by such a definition, refused
+    /// by any other.
+    pub records: Option<&'a Path>,
 }
 
 /// Checks the planned work of `cases` against `limits`, as `bearing sweep` does: the sum of
@@ -239,6 +244,10 @@ pub fn run_with(file: &SweepFile, base_dir: &Path, options: &RunOptions<'_>) -> 
     let analysis = SimAnalysis::new(&file.analysis)?;
     let grid = Grid::build(file, base_dir)?;
     let cases = grid.cases(&analysis)?;
+    let records_dir = records_dir(file, options)?;
+    if records_dir.is_some() {
+        records::check(&cases)?;
+    }
     if let Some((limits, spelling)) = &options.limits {
         check_limits(&cases, limits, spelling)?;
     }
@@ -259,7 +268,12 @@ pub fn run_with(file: &SweepFile, base_dir: &Path, options: &RunOptions<'_>) -> 
                 if cancelled() {
                     return Err(SweepError::Cancelled);
                 }
-                analysis.run_cancellable(c, &[], cancel)
+                let out = analysis.run_cancellable(c, &[], cancel)?;
+                let entry = match records_dir {
+                    Some(dir) if !cancelled() => Some(records::write_record(c, dir)?),
+                    _ => None,
+                };
+                Ok((out, entry))
             })
             .collect()
     });
@@ -267,11 +281,16 @@ pub fn run_with(file: &SweepFile, base_dir: &Path, options: &RunOptions<'_>) -> 
         return Err(SweepError::Cancelled);
     }
     let mut values = Vec::with_capacity(cases.len());
+    let mut entries = Vec::new();
     let mut failed_estimates = 0;
     for o in outputs {
-        let o = o?;
+        let (o, entry) = o?;
         failed_estimates += usize::from(o.failed_estimate);
         values.push(o.values);
+        entries.extend(entry);
+    }
+    if let Some(dir) = records_dir {
+        records::write_manifest(dir, &entries)?;
     }
     Ok(SweepTable {
         parameters: grid.names().to_vec(),
@@ -282,6 +301,27 @@ pub fn run_with(file: &SweepFile, base_dir: &Path, options: &RunOptions<'_>) -> 
         values,
         failed_estimates,
     })
+}
+
+/// The records directory of a run: `options.records` when the definition has `records: true`.
+fn records_dir<'a>(file: &SweepFile, options: &RunOptions<'a>) -> Result<Option<&'a Path>> {
+    let message = match (file.records, options.records) {
+        (true, Some(dir)) => return Ok(Some(dir)),
+        (false, None) => return Ok(None),
+        (true, None) => {
+            "records: the definition asks for labelled records (`records: true`) but \
+                         no directory was given to write them to"
+        }
+        (false, Some(_)) => {
+            "records: a records directory was given but the definition does not \
+                          ask for records (add `records: true`)"
+        }
+    };
+    Err(DefinitionError::Records {
+        id: 0,
+        message: message.to_owned(),
+    }
+    .into())
 }
 
 #[cfg(test)]
@@ -308,6 +348,7 @@ mod tests {
                 Spelling::PYTHON,
             )),
             cancel,
+            records: None,
         };
         let e = run_with(&file, here, &with(39_999, 3200, None)).unwrap_err();
         assert!(
