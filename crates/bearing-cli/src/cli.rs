@@ -298,7 +298,14 @@ pub struct FreqsArgs {
 
 A rerun with the same output directory skips every case already in OUT/cases/; a killed sweep
 loses at most the cases that were running. Cases are numbered in grid order, the first
-parameter varying slowest. See crates/bearing-cli/tests/data/sweep_example.ron for the SWEEP.ron format."
+parameter varying slowest. See crates/bearing-cli/tests/data/sweep_example.ron for the SWEEP.ron format.
+
+Labelled data sets: `records: true` in SWEEP.ron also writes each case's measured record (the
+scenario's `measurement` chain, in g; without one the raw ax at output_rate_hz) to
+OUT/records/case-NNNNNN.npy and, last, OUT/records/manifest.ron with the truth of every record
+(fault, defect size, SNR, speed profile, seed); shards write their records and
+records/manifest.shard-K-of-N.ron, `merge` writes records/manifest.ron. Score it with
+  cargo xtask diagnose-benchmark --dir OUT/records"
 )]
 pub struct SweepArgs {
     /// `merge` joins shard tables.
@@ -339,7 +346,8 @@ pub struct SweepArgs {
 /// Sub-actions of `bearing sweep`.
 #[derive(Debug, Subcommand)]
 pub enum SweepAction {
-    /// Join shard tables into the table an unsharded run writes (byte for byte).
+    /// Join shard tables into the table an unsharded run writes (byte for byte), and, for
+    /// `records: true`, the shards' record manifests into records/manifest.ron beside it.
     #[command(after_help = "Examples:
   bearing sweep merge out                 # all out/results.shard-K-of-N.csv
   bearing sweep merge out-0 out-1 out-2 -o results.csv")]

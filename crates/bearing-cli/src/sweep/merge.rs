@@ -1,4 +1,6 @@
-//! `bearing sweep merge`: join shard tables into the table an unsharded run writes.
+//! `bearing sweep merge`: join shard tables into the table an unsharded run writes, and, for a
+//! sweep with `records: true`, the shards' record manifests into the `records/manifest.ron` an
+//! unsharded run writes (byte for byte), beside the merged table.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -145,6 +147,14 @@ fn collect(tables: &[PathBuf]) -> Result<(TableMeta, Rows)> {
     for table in tables {
         let meta = read_meta(table)?;
         if let Some((first, r)) = &reference {
+            if r.records != meta.records {
+                bail!(
+                    "{} and {} differ in `records` (one shard wrote labelled records, the other \
+                     did not); rerun the shard without records with the same definition",
+                    first.display(),
+                    table.display()
+                );
+            }
             if r.sweep_digest != meta.sweep_digest
                 || r.n_cases != meta.n_cases
                 || r.header != meta.header
@@ -201,6 +211,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         cases: rows.keys().copied().collect(),
         header: meta.header.clone(),
         table_digest: super::digest(&[&out]),
+        records: meta.records,
     };
     let target = match &args.output {
         Some(p) => p.clone(),
@@ -214,12 +225,25 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             dir.join("results.csv")
         }
     };
-    let inputs: Vec<PathBuf> = tables
+    let mut inputs: Vec<PathBuf> = tables
         .iter()
         .flat_map(|t| [t.clone(), io::meta_path(t)])
         .collect();
-    crate::atomic::refuse_overwriting_inputs(&[target.clone(), io::meta_path(&target)], &inputs)?;
+    let mut outputs = vec![target.clone(), io::meta_path(&target)];
+    let records = if meta.records {
+        let manifests = shard_manifests(&tables)?;
+        inputs.extend(manifests.iter().cloned());
+        let dir = super::records_dir(bearing_io::parent_dir(&target));
+        outputs.push(dir.join("manifest.ron"));
+        Some((merged_entries(&manifests, &meta, &dir)?, dir))
+    } else {
+        None
+    };
+    crate::atomic::refuse_overwriting_inputs(&outputs, &inputs)?;
     super::write_table_at(&target, &out, &merged)?;
+    if let Some((entries, dir)) = records {
+        bearing_datasets::synthetic::write_manifest(&dir, &entries)?;
+    }
     eprintln!(
         "merge: {} table(s), {} cases -> {}",
         tables.len(),
@@ -227,4 +251,87 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         target.display()
     );
     Ok(())
+}
+
+/// The record manifest of each table: `records/manifest[.shard-K-of-N].ron` beside it.
+fn shard_manifests(tables: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    tables
+        .iter()
+        .map(|t| {
+            let meta = read_meta(t)?;
+            let stem = super::Shard {
+                index: meta.shard,
+                count: meta.shards,
+            }
+            .table_stem();
+            Ok(super::records_dir(bearing_io::parent_dir(t)).join(super::manifest_name(&stem)))
+        })
+        .collect()
+}
+
+/// The entries of every shard manifest, one per case in case order (a case in two manifests
+/// must have the same entry), each record present in `dir` with the stated number of samples.
+fn merged_entries(
+    manifests: &[PathBuf],
+    meta: &TableMeta,
+    dir: &Path,
+) -> Result<Vec<bearing_datasets::RecordEntry>> {
+    let mut by_case: BTreeMap<usize, (bearing_datasets::RecordEntry, PathBuf)> = BTreeMap::new();
+    for path in manifests {
+        let text =
+            bearing_io::read_text_bounded(path, bearing_datasets::manifest::MAX_MANIFEST_BYTES)
+                .context(
+                    "the records manifest of a shard (was the shard run with `records: true`?)",
+                )?;
+        let entries = bearing_datasets::parse_manifest(bearing_io::strip_bom(&text), path)?;
+        for e in entries {
+            let case = e
+                .truth
+                .as_ref()
+                .map(|t| t.case)
+                .filter(|c| *c < meta.n_cases);
+            let Some(case) = case.filter(|c| {
+                e.id == bearing_sweep::records::record_file_name(*c).trim_end_matches(".npy")
+            }) else {
+                bail!(
+                    "{}: entry `{}` is not a record of this sweep's cases 0..{}",
+                    path.display(),
+                    io::excerpt(&e.id),
+                    meta.n_cases
+                );
+            };
+            match by_case.get(&case) {
+                Some((other, from)) if other != &e => bail!(
+                    "the record entry of case {case} differs between {} and {}",
+                    from.display(),
+                    path.display()
+                ),
+                Some(_) => {}
+                None => {
+                    by_case.insert(case, (e, path.clone()));
+                }
+            }
+        }
+    }
+    if let Some(missing) = (0..meta.n_cases).find(|c| !by_case.contains_key(c)) {
+        bail!(
+            "no records manifest lists case {missing} ({} of {} cases listed); rerun its shard",
+            by_case.len(),
+            meta.n_cases
+        );
+    }
+    for (e, _) in by_case.values() {
+        let file = dir.join(&e.file);
+        if bearing_sweep::records::record_samples(&file) != Some(e.samples) {
+            bail!(
+                "{} is missing or does not hold the {} samples its manifest states: the records \
+                 of all shards must be in {} (shards in separate directories: copy their \
+                 records/*.npy there first)",
+                file.display(),
+                e.samples,
+                dir.display()
+            );
+        }
+    }
+    Ok(by_case.into_values().map(|(e, _)| e).collect())
 }

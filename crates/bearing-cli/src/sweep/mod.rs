@@ -15,6 +15,14 @@
 //!   directory's owner and the OS locks (module `lock`): a second process of the same shard, or a
 //!   different sweep while one runs, is refused with the holder's pid and host.
 //! * `OUT/signals/case-NNNNNN.npy`: the case's signal, on request (written before the case file).
+//! * `OUT/records/case-NNNNNN.npy` with `records: true` in SWEEP.ron: the case's measured record
+//!   in g (bearing-sweep's `records` module; written before the case file, and, like a signal, a
+//!   verified case whose record is missing or unreadable is run again, a finished one is never
+//!   rewritten). After the table, `OUT/records/manifest.ron` (unsharded) or
+//!   `OUT/records/manifest.shard-K-of-N.ron` (shard K of N; `merge` joins them into
+//!   `records/manifest.ron` beside the merged table): one entry per case in case order, with
+//!   the truth of each record, the set `cargo xtask diagnose-benchmark --dir OUT/records`
+//!   scores.
 //! * `OUT/results.csv` (+ `results.meta.ron`) for an unsharded run, or
 //!   `OUT/results.shard-K-of-N.csv` (+ `.meta.ron`) for shard K of N: the table assembled from the
 //!   case files in case order, written atomically at the end. The sidecar holds the digest of the
@@ -57,12 +65,16 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
             io::meta_path(&table_path),
             table_path,
             out_dir.join("sweep-claim.ron"),
+            records_dir(&out_dir).join(manifest_name(&shard.table_stem())),
         ],
         std::slice::from_ref(sweep_path),
     )?;
     let runner = runner::SimRunner::new(&file, args.save_signals || file.save_signals)?;
     let grid = Grid::build(&file, sweep_path.parent().unwrap_or_else(|| Path::new(".")))?;
     let cases = grid.cases(&runner)?;
+    if runner.writes_records() {
+        bearing_sweep::records::check(&cases)?;
+    }
     let progress = !(quiet || args.no_progress);
     let mine = cases.iter().filter(|c| shard.owns(c.id)).count();
     let pool = {
@@ -277,6 +289,10 @@ pub struct TableMeta {
     /// Digest of the table's text (header and rows); empty in tables of older versions.
     #[serde(default)]
     pub table_digest: String,
+    /// Whether the sweep wrote labelled records (`records: true`): the shard's manifest is
+    /// `records/manifest[.shard-K-of-N].ron` beside the table (left out when false).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub records: bool,
 }
 
 fn case_file(out: &Path, id: usize) -> PathBuf {
@@ -286,6 +302,25 @@ fn case_file(out: &Path, id: usize) -> PathBuf {
 /// Path of a case's saved signal.
 pub fn signal_file(out: &Path, id: usize) -> PathBuf {
     out.join("signals").join(format!("case-{id:06}.npy"))
+}
+
+/// The records directory of an output directory: `OUT/records`.
+pub fn records_dir(out: &Path) -> PathBuf {
+    out.join(bearing_sweep::records::RECORDS_DIR)
+}
+
+/// Path of a case's labelled record.
+pub fn record_file(out: &Path, id: usize) -> PathBuf {
+    records_dir(out).join(bearing_sweep::records::record_file_name(id))
+}
+
+/// File name of the records manifest of the table `stem`: `manifest.ron` for `results`,
+/// `manifest.shard-K-of-N.ron` for `results.shard-K-of-N`.
+pub fn manifest_name(stem: &str) -> String {
+    match stem.strip_prefix("results") {
+        Some(rest) => format!("manifest{rest}.ron"),
+        None => format!("manifest.{stem}.ron"),
+    }
 }
 
 /// A case file's state against this sweep.
@@ -321,18 +356,20 @@ fn case_state(out: &Path, case: &Case, n_fields: usize) -> CaseState {
 /// Cases to run: no case file, a case file that does not verify (edited, damaged, copied from
 /// another case, or left by another definition in a directory this sweep has claimed:
 /// recomputed with a warning, as the README says), or a verified case whose signal is wanted
-/// (`signals`) but missing.
+/// (`signals`) but missing, or whose record is wanted (`records`) but missing or unreadable.
 fn to_run<'c>(
     out: &Path,
     cases: &[&'c Case],
     n_fields: usize,
-    signals: bool,
+    (signals, records): (bool, bool),
 ) -> Result<Vec<&'c Case>> {
     let mut pending = Vec::new();
     let mut invalid = Vec::new();
+    let no_record = |id| bearing_sweep::records::record_samples(&record_file(out, id)).is_none();
     for c in cases {
         match case_state(out, c, n_fields) {
             CaseState::Done(_) if signals && !signal_file(out, c.id).is_file() => pending.push(*c),
+            CaseState::Done(_) if records && no_record(c.id) => pending.push(*c),
             CaseState::Done(_) => {}
             CaseState::Missing => pending.push(*c),
             CaseState::Invalid(why) => {
@@ -463,6 +500,10 @@ fn check_limits(
             ));
         }
         bytes = bytes.saturating_add(1024);
+        if runner.writes_records() {
+            // At most one float64 per simulated sample (fewer after decimation).
+            bytes = bytes.saturating_add(crate::plan::signal_bytes(cost.samples, 1, false));
+        }
         // Each case holds its analysed record in memory (the analysis needs all of it).
         let memory = crate::plan::signal_bytes(
             cost.samples,
@@ -513,11 +554,17 @@ fn execute(
     let _lock = lock::acquire(out, shard, &claim)?;
     std::fs::create_dir_all(out.join("cases"))
         .with_context(|| format!("cannot create {}", out.join("cases").display()))?;
-    if runner.saves_signals() {
-        std::fs::create_dir_all(out.join("signals"))
-            .with_context(|| format!("cannot create {}", out.join("signals").display()))?;
+    for (wanted, dir) in [
+        (runner.saves_signals(), out.join("signals")),
+        (runner.writes_records(), records_dir(out)),
+    ] {
+        if wanted {
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+        }
     }
-    let pending = to_run(out, &mine, n_fields, runner.saves_signals())?;
+    let wanted = (runner.saves_signals(), runner.writes_records());
+    let pending = to_run(out, &mine, n_fields, wanted)?;
     let skipped = mine.len() - pending.len();
     tracing::info!(
         total = cases.len(),
@@ -543,8 +590,12 @@ fn execute(
         cases: mine.iter().map(|c| c.id).collect(),
         header: header.clone(),
         table_digest: digest(&[&table]),
+        records: runner.writes_records(),
     };
     write_table(out, &shard.table_stem(), &table, &meta)?;
+    if runner.writes_records() {
+        write_records_manifest(&mine, out, &shard.table_stem())?;
+    }
     let table_path = out.join(format!("{}.csv", shard.table_stem()));
     eprintln!(
         "sweep: {} case(s) in this shard ({} run, {} already done) in {:.2} s -> {}",
@@ -572,12 +623,29 @@ pub fn write_table_at(path: &Path, table: &str, meta: &TableMeta) -> Result<()> 
     files.commit()
 }
 
+/// Writes the manifest of this shard's records (`records/manifest[.shard-K-of-N].ron`), the
+/// sample counts read from the records on disk, after the table.
+fn write_records_manifest(mine: &[&Case], out: &Path, stem: &str) -> Result<()> {
+    let dir = records_dir(out);
+    let entries = bearing_sweep::records::entries_on_disk(mine.iter().copied(), &dir)?;
+    bearing_datasets::synthetic::write_manifest_file(&dir.join(manifest_name(stem)), &entries)?;
+    Ok(())
+}
+
 fn run_case(runner: &runner::SimRunner, case: &Case, out: &Path) -> Result<()> {
     let t0 = Instant::now();
     let signal_path = runner.saves_signals().then(|| signal_file(out, case.id));
     let values = runner
         .run(case, signal_path.as_deref())
         .with_context(|| format!("parameters {}", case.describe()))?;
+    if runner.writes_records() {
+        bearing_sweep::records::write_record(case, &records_dir(out))
+            .map_err(|e| match e {
+                bearing_sweep::SweepError::Case { message, .. } => anyhow::anyhow!(message),
+                other => other.into(),
+            })
+            .with_context(|| format!("parameters {}", case.describe()))?;
+    }
     let mut rec = CaseRecord {
         case: case.id,
         digest: case.digest.clone(),
@@ -596,6 +664,13 @@ fn run_case(runner: &runner::SimRunner, case: &Case, out: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn manifest_names_follow_the_table_stem() {
+        assert_eq!(manifest_name("results"), "manifest.ron");
+        let stem = Shard { index: 2, count: 4 }.table_stem();
+        assert_eq!(manifest_name(&stem), "manifest.shard-2-of-4.ron");
+    }
 
     #[test]
     fn shard_parsing() {

@@ -1,5 +1,6 @@
 //! The command line's case runner: bearing-sweep's [`SimAnalysis`] (simulate, statistics,
-//! lines and sideband ratios of one channel) plus the saved signal of each case.
+//! lines and sideband ratios of one channel) plus the saved signal of each case (and, with
+//! `records: true`, its labelled record: `super::run_case`).
 
 use std::path::Path;
 
@@ -12,6 +13,7 @@ use crate::io;
 pub struct SimRunner {
     analysis: SimAnalysis,
     save_signals: bool,
+    records: bool,
     signal_channels: Vec<String>,
     /// Cases in which an estimate failed (written as `nan`).
     failed_estimates: std::sync::atomic::AtomicUsize,
@@ -23,6 +25,7 @@ impl SimRunner {
         Ok(Self {
             analysis: SimAnalysis::new(&file.analysis)?,
             save_signals,
+            records: file.records,
             signal_channels: file.signal_channels.clone(),
             failed_estimates: std::sync::atomic::AtomicUsize::new(0),
         })
@@ -37,6 +40,11 @@ impl SimRunner {
     /// Does it write signals?
     pub fn saves_signals(&self) -> bool {
         self.save_signals
+    }
+
+    /// Does it write labelled records (`records: true`)?
+    pub fn writes_records(&self) -> bool {
+        self.records
     }
 
     /// Number of channels of a saved signal.
