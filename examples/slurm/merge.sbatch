@@ -8,7 +8,8 @@
 # afterok waits for every task of the array. If a task fails or is cancelled, this job can never
 # start (squeue: "DependencyNeverSatisfied"): scancel it, rerun the shard (see sweep.sbatch) and
 # submit the merge again with --dependency=afterok:<the rerun's job id>. The merge refuses to
-# write anything while a case is missing. BEARING names the binary (default: `bearing` on PATH).
+# write anything while a case is missing. For a sweep with `records: true` it also writes
+# OUT_DIR/records/manifest.ron (score it: cargo xtask diagnose-benchmark --dir OUT_DIR/records). BEARING names the binary (default: `bearing` on PATH).
 #SBATCH --job-name=bearing-merge
 #SBATCH --cpus-per-task=1
 #SBATCH --time=00:10:00

@@ -14,6 +14,8 @@
 #   sbatch --array=2 examples/slurm/sweep.sbatch SWEEP.ron OUT_DIR --shard 2/4
 #
 # (`--shard` is needed there: a one-task array alone says nothing about the other shards.)
+# With `records: true` in SWEEP.ron every task also writes its cases' records to
+# OUT_DIR/records/ and OUT_DIR/records/manifest.shard-K-of-N.ron; merge.sbatch joins the manifests.
 # BEARING names the binary (default: `bearing` on PATH).
 #SBATCH --job-name=bearing-sweep
 #SBATCH --array=0-15
