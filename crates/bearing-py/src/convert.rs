@@ -270,7 +270,7 @@ impl ToPyErr for bearing_dynamics::SimulationError {
     fn to_py(&self) -> PyErr {
         use bearing_dynamics::SimulationError as E;
         match self {
-            E::Scenario(_) => PyValueError::new_err(self.to_string()),
+            E::Scenario(_) | E::Measurement(_) => PyValueError::new_err(self.to_string()),
             E::Equilibrium(_) | E::Integration(_) => PyRuntimeError::new_err(self.to_string()),
         }
     }

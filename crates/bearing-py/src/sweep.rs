@@ -69,14 +69,20 @@ fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
 ///         as {"File": "path.ron"} or {"Inline": {scenario fields}}, ``grid`` as a list of
 ///         {"name", "path", and one of "values", "linspace", "logspace"}, ``analysis``). A
 ///         relative base path is relative to the sweep file, else to the current directory.
-///         ``output``, ``save_signals`` and ``signal_channels`` belong to the command line and
-///         are ignored.
+///         ``records: true`` also writes a labelled data set, as `bearing sweep` does: each
+///         case's measured record in g as ``case-NNNNNN.npy`` and, last, ``manifest.ron`` with
+///         the truth of every record (score it with ``cargo xtask diagnose-benchmark --dir``),
+///         into ``records_dir``, else into ``OUTPUT/records`` of the definition's ``output``
+///         (relative as a base path is). Otherwise ``output``, ``save_signals`` and
+///         ``signal_channels`` belong to the command line and are ignored.
 ///     jobs: number of worker threads, 1..=1024 (default: one per core). The table is the same
 ///         for any.
 ///     max_steps: largest total of integration steps of all cases (default 1e10, as
 ///         `bearing sweep --max-steps`).
 ///     max_bytes: largest record one case holds in memory while it is analysed, bytes (the
 ///         analysis channel as float64; default 8e9, as `--max-bytes`).
+///     records_dir: directory of the labelled records of a definition with ``records: true``
+///         (str or path; created if needed). Refused for a definition without it.
 ///
 /// Returns:
 ///     dict of numpy arrays, one per column of the results.csv that `bearing sweep` writes, in
@@ -88,16 +94,17 @@ fn definition(value: &Bound<'_, PyAny>) -> PyResult<(SweepFile, PathBuf)> {
 ///
 /// Raises:
 ///     ValueError: the definition does not parse or is invalid (naming the grid parameter,
-///         field or case), a file cannot be read, a case's settings are refused (an unknown
+///         field or case; ``records`` without a directory, or a case that cannot be labelled),
+///         a file cannot be read, a case's settings are refused (an unknown
 ///         channel), ``jobs`` out of range, or the work is beyond max_steps / max_bytes.
 ///     TypeError: a bool or a non-number where a number is expected.
 ///     RuntimeError: a case's simulation failed (no static equilibrium, integrator failure,
-///         divergence), naming the case and its parameters.
+///         divergence), naming the case and its parameters; a record could not be written.
 ///     KeyboardInterrupt: Ctrl-C during the sweep (no case starts after it, running ones stop).
 #[pyfunction]
 #[pyo3(
-    signature = (definition, *, jobs=None, max_steps=None, max_bytes=None),
-    text_signature = "(definition, *, jobs=None, max_steps=10000000000, max_bytes=8000000000)"
+    signature = (definition, *, jobs=None, max_steps=None, max_bytes=None, records_dir=None),
+    text_signature = "(definition, *, jobs=None, max_steps=10000000000, max_bytes=8000000000, records_dir=None)"
 )]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -105,10 +112,17 @@ pub fn sweep<'py>(
     jobs: Option<&Bound<'py, PyAny>>,
     max_steps: Option<&Bound<'py, PyAny>>,
     max_bytes: Option<&Bound<'py, PyAny>>,
+    records_dir: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let limits = crate::sim::limits(max_steps, max_bytes)?;
     let jobs = size_opt(jobs, "jobs", 1, MAX_JOBS)?;
     let (file, dir) = self::definition(definition)?;
+    // As `bearing sweep`: OUTPUT/records when no directory is given.
+    let records_dir = match (records_dir, &file.output) {
+        (Some(d), _) => Some(d),
+        (None, Some(o)) if file.records => Some(dir.join(o).join(lib::records::RECORDS_DIR)),
+        (None, _) => None,
+    };
     let spelling = Spelling {
         bytes_verb: "hold a record of",
         ..Spelling::PYTHON
@@ -118,6 +132,7 @@ pub fn sweep<'py>(
             jobs,
             limits: Some((limits, spelling)),
             cancel: Some(cancel),
+            records: records_dir.as_deref(),
         };
         lib::run_with(&file, &dir, &options)
     })?;

@@ -167,3 +167,70 @@ def test_python_threads_run_while_sweeping():
     during = [t for t in ticks if start < t < end]
     assert core > 0.05
     assert len(during) >= 5, (len(during), end - start)
+
+
+# Labelled records (`records: true`): a healthy case (a defect of depth 0) and an outer-race
+# spall, 0.1 s of RK45 output at 48 kHz measured at 12 kHz with noise at 10 dB.
+LABELLED = """(
+    base: Inline(
+        name: "lab",
+        geometry: (n_balls: 9, ball_diameter_m: 0.00794004, pitch_diameter_m: 0.0390398,
+                   contact_angle_deg: 0.0),
+        speed: (outer_rpm: 0.0, inner_rpm: 1797.0),
+        contact: (load_deflection_factor: 9281710720.971014),
+        faults: [
+            ConstantLoad(fx_n: 500.0, fy_n: 0.0),
+            LocalizedDefect(location: OuterRace, depth_m: 0.0, width: Deg(0.6),
+                            initial_angle: Deg(180.0)),
+        ],
+        mass_kg: 1.0,
+        damping_n_s_per_m: 1000.0,
+        integrator: Rk45(rtol: 1e-6, atol: 1e-14),
+        transient_s: 0.02,
+        duration_s: 0.1,
+        output_rate_hz: 48000.0,
+        measurement: (
+            transmission: [(natural_hz: 3000.0, damping_ratio: 0.05, gain: 1.0)],
+            noise: (snr_db: 10.0, seed: 7),
+            sample_rate_hz: 12000.0,
+        ),
+    ),
+    grid: [(name: "depth_m", path: "faults.1.depth_m", values: [0.0, 1e-5])],
+    records: true,
+)"""
+
+
+def test_records_are_the_labelled_set_bearing_sweep_writes(cli, tmp_path):
+    mine = tmp_path / "py-records"
+    t = bd.sweep(LABELLED, jobs=2, records_dir=mine)
+    np.testing.assert_array_equal(t["depth_m"], [0.0, 1e-5])
+    manifest = (mine / "manifest.ron").read_text()
+    assert manifest.count("id: \"case-") == 2
+    assert "fault: Healthy" in manifest and "fault: OuterRace" in manifest
+    assert manifest.count("snr_db: 10.0") == 2
+    for i in range(2):
+        x = np.load(mine / f"case-{i:06d}.npy")
+        assert x.dtype == np.float64 and x.shape == (1200,) and np.all(np.isfinite(x))
+        assert "samples: 1200" in manifest
+    # The same bytes as the command line's OUT/records, and the same table.
+    path = tmp_path / "lab.ron"
+    path.write_text(LABELLED)
+    out = tmp_path / "out"
+    cli("sweep", path, "-o", out, "--jobs", "1")
+    for name in ["manifest.ron", "case-000000.npy", "case-000001.npy"]:
+        assert (mine / name).read_bytes() == (out / "records" / name).read_bytes(), name
+    rows = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
+    np.testing.assert_array_equal(t["rms"], [float(r["rms"]) for r in rows])
+    # A definition with `output` puts them in OUTPUT/records, relative to the sweep file.
+    path.write_text(LABELLED.replace("records: true", 'records: true, output: "o2"'))
+    bd.sweep(path, jobs=1)
+    assert (tmp_path / "o2" / "records" / "manifest.ron").read_bytes() == (mine / "manifest.ron").read_bytes()
+
+
+def test_records_need_the_flag_and_a_directory():
+    with pytest.raises(ValueError, match="records: .*no directory"):
+        bd.sweep(LABELLED, jobs=1)
+    with pytest.raises(ValueError, match="add `records: true`"):
+        bd.sweep(DEF, jobs=1, records_dir="never-written")
+    with pytest.raises(ValueError, match="`records` must be true or false"):
+        bd.sweep(LABELLED.replace("records: true", "records: 2"), jobs=1, records_dir="never-written")

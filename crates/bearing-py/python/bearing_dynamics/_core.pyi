@@ -170,5 +170,7 @@ def sweep(
     # As `bearing sweep`: total steps of all cases; the record one case holds in memory.
     max_steps: int = 10_000_000_000,
     max_bytes: int = 8_000_000_000,
+    # With `records: true` in the definition: where the labelled records + manifest.ron go.
+    records_dir: Optional[Union[str, os.PathLike[str]]] = None,
 ) -> Dict[str, npt.NDArray[Any]]: ...
 def _last_core_seconds() -> float: ...
