@@ -110,7 +110,7 @@ pub enum RecordProblem {
         message: String,
     },
     /// The scenario of a record does not validate
-    /// ([`entry_for_scenario`](crate::entry_for_scenario)).
+    /// ([`entry_for_scenario`]).
     #[error("invalid scenario: {0}")]
     Scenario(Box<bearing_dynamics::ScenarioError>),
     /// Simulating a synthetic record failed.

@@ -5,9 +5,9 @@
 //! `cargo xtask diagnose-benchmark --dir DIR` scores as it scores the measured ones.
 //!
 //! * Record of case i: `DIR/case-NNNNNN.npy` ([`record_file_name`]), a 1-D float64 array of the
-//!   case's [`simulate_measured`] signal divided by
-//!   [`STANDARD_GRAVITY_M_S2`](bearing_datasets::synthetic::STANDARD_GRAVITY_M_S2), at the DAQ
-//!   rate `measurement.sample_rate_hz`. A scenario without `measurement` gives the raw ẍ at
+//!   case's [`simulate_measured`] signal divided by standard gravity
+//!   ([`STANDARD_GRAVITY_M_S2`], bearing-datasets' constant), at the DAQ rate
+//!   `measurement.sample_rate_hz`. A scenario without `measurement` gives the raw ẍ at
 //!   `output_rate_hz` (the default chain). Written atomically ([`write_record`]).
 //! * Its entry ([`entry`]): id `case-NNNNNN`, `truth.case` = the case id, `truth.seed` = the
 //!   noise seed, the sample count read back from the written file.

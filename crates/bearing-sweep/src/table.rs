@@ -189,7 +189,7 @@ pub struct RunOptions<'a> {
     /// case's simulation.
     pub cancel: Option<&'a AtomicBool>,
     /// Where the labelled records of a definition with `records: true` go (the records, then
-    /// `manifest.ron`; see [`records`](crate::records)); required by such a definition, refused
+    /// `manifest.ron`; see the [`records`](mod@crate::records) module); required by such a definition, refused
     /// by any other.
     pub records: Option<&'a Path>,
 }
