@@ -5,11 +5,17 @@
 //! **Noise model.** Away from discrete lines, the (squared) envelope spectrum of a stationary
 //! random signal has bins whose power |A_k|² is exponentially distributed (a complex Gaussian
 //! DFT bin; Antoni 2007, MSSP 21, 108–124, §3, and any text on periodograms). For such a bin,
-//! P(|A_k|² > c · median|A|²) = 2^{−c}, whatever the noise level. The floor is the median power
-//! of the neighbourhood `[f − W, f + W]` (W = a quarter of the fundamental, at least 25 bins)
-//! without the bins within one resolution of any known line. A band of M bins holds about
-//! M / ENBW independent bins (Hann: ENBW = 1.5), so the probability that noise alone puts a peak
-//! as large as the one found anywhere in the band is `p = 1 − (1 − 2^{−c})^{M/ENBW}`.
+//! P(|A_k|² > c · median|A|²) = 2^{−c} when the median is known, whatever the noise level. The
+//! floor is the median power of the neighbourhood `[f − W, f + W]` (W = a quarter of the
+//! fundamental, at least 25 bins) without the bins within one resolution of any known line: a
+//! *sample* median of L bins, itself random. With X and the L floor bins independent
+//! exponentials, the median is their order statistic r = ⌊L/2⌋ + 1, which by Rényi's
+//! representation is Σ_{i=1}^{r} E_i/(L − i + 1) (E_i standard exponentials), so exactly
+//! P(X > c · median) = E[e^{−c · median}] = Π_{i=1}^{r} (L − i + 1)/(L − i + 1 + c)
+//! ([`bin_exceedance`]; → 2^{−c} as L → ∞; for L = 40 and c = 16.6, 7e-5 instead of 1e-5).
+//! A band of M bins holds about M / ENBW independent bins (Hann: ENBW = 1.5), so the
+//! probability that noise alone puts a peak as large as the one found anywhere in the band is
+//! `p = 1 − (1 − p_bin)^{M/ENBW}` ([`band_false_alarm_of`]).
 //! The peak must be a local maximum of the spectrum inside the band (not the skirt of a line
 //! outside it); otherwise the band holds no peak.
 
@@ -56,6 +62,7 @@ pub fn band_metrics(
     }
     let enbw = spectrum.window.enbw_bins();
     let floor_power = noise_floor_power(spectrum, band, fundamental_hz, known, scratch)?;
+    let floor_bins = scratch.len();
     let band_power = range.clone().map(|k| a[k] * a[k]).sum::<f64>() / (2.0 * enbw);
     let bins = range.len();
     let local_max = range
@@ -84,18 +91,41 @@ pub fn band_metrics(
         band_power,
         noise_floor: floor_power.sqrt(),
         snr_db: 10.0 * c.log10(),
-        false_alarm_probability: band_false_alarm(c, independent),
+        false_alarm_probability: band_false_alarm_of(bin_exceedance(c, floor_bins), independent),
         bins,
     })
 }
 
-/// `1 − (1 − 2^{−c})^m`, computed without cancellation.
+/// `1 − (1 − 2^{−c})^m`, computed without cancellation: [`band_false_alarm_of`] with the median
+/// known exactly (an infinite floor neighbourhood).
 pub fn band_false_alarm(power_ratio: f64, independent_bins: f64) -> f64 {
-    let p_bin = (-power_ratio * std::f64::consts::LN_2).exp();
+    band_false_alarm_of(
+        (-power_ratio * std::f64::consts::LN_2).exp(),
+        independent_bins,
+    )
+}
+
+/// `1 − (1 − p_bin)^m`, computed without cancellation.
+pub fn band_false_alarm_of(p_bin: f64, independent_bins: f64) -> f64 {
     if p_bin >= 1.0 {
         return 1.0;
     }
     (-(independent_bins * (-p_bin).ln_1p()).exp_m1()).clamp(0.0, 1.0)
+}
+
+/// P(X > c · m̂) for X and the `floor_bins` = L bins of the floor independent exponentials and m̂
+/// their sample median (the order statistic r = ⌊L/2⌋ + 1, as the floor takes it): exactly
+/// Π_{i=1}^{r} (L − i + 1)/(L − i + 1 + c) (Rényi's representation of exponential order
+/// statistics; H. A. David, H. N. Nagaraja, *Order Statistics*, 3rd ed., §2.5). Summed in logs.
+pub fn bin_exceedance(power_ratio: f64, floor_bins: usize) -> f64 {
+    if power_ratio.is_nan() || power_ratio <= 0.0 || floor_bins == 0 {
+        return 1.0;
+    }
+    let r = floor_bins / 2 + 1;
+    let log_p: f64 = (0..r)
+        .map(|i| -(power_ratio / (floor_bins - i) as f64).ln_1p())
+        .sum();
+    log_p.exp()
 }
 
 fn noise_floor_power(
@@ -134,4 +164,50 @@ fn noise_floor_power(
     let (_, m, _) = scratch.select_nth_unstable_by(mid, |x, y| x.total_cmp(y));
     let m = *m;
     (m > 0.0).then_some(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bearing_kinematics::random::uniform_open;
+
+    /// Monte Carlo of the noise model: a bin X and L = 40 floor bins, all standard exponentials
+    /// (−ln U), the floor their order statistic ⌊L/2⌋ + 1 as `noise_floor_power` takes it. The
+    /// fraction of 200 000 trials with X > c · floor matches `bin_exceedance` within 5 standard
+    /// errors at c = 2 and c = 6, and is far from the known-median 2^{−c} at c = 6.
+    #[test]
+    fn bin_exceedance_is_the_exceedance_of_a_sample_median_floor() {
+        let (l, trials) = (40usize, 200_000u64);
+        let mut floor = vec![0.0; l];
+        let (mut hits2, mut hits6) = (0u64, 0u64);
+        for t in 0..trials {
+            for (i, f) in floor.iter_mut().enumerate() {
+                *f = -uniform_open(9, t, i as u64 + 1).ln();
+            }
+            let x = -uniform_open(9, t, 0).ln();
+            let mid = l / 2;
+            let (_, m, _) = floor.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+            hits2 += u64::from(x > 2.0 * *m);
+            hits6 += u64::from(x > 6.0 * *m);
+        }
+        for (c, hits) in [(2.0, hits2), (6.0, hits6)] {
+            let p = bin_exceedance(c, l);
+            let se = (p * (1.0 - p) / trials as f64).sqrt();
+            let obs = hits as f64 / trials as f64;
+            assert!(
+                (obs - p).abs() < 5.0 * se,
+                "c {c}: observed {obs}, stated {p}"
+            );
+        }
+        // The median treated as exact would state 2^-6 = 0.0156; the sample median gives more.
+        assert!(bin_exceedance(6.0, l) > 1.2 * 2f64.powi(-6));
+    }
+
+    #[test]
+    fn bin_exceedance_tends_to_the_known_median_law() {
+        let p = bin_exceedance(10.0, 1_000_000);
+        assert!((p / 2f64.powi(-10) - 1.0).abs() < 1e-3, "{p}");
+        assert_eq!(bin_exceedance(0.0, 40), 1.0);
+        assert_eq!(bin_exceedance(f64::NAN, 40), 1.0);
+    }
 }
