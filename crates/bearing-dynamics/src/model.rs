@@ -67,8 +67,9 @@ pub struct BearingModel {
     /// several times at one t (Newton iterations, internal + external force).
     trig: Cell<(f64, f64, f64)>,
     fast: FastRotation,
-    /// The speed profile's warped time τ(t) (None: constant speed, τ = t).
-    warp: Option<TimeWarp>,
+    /// The speed profile's warped time τ(t) (None: constant speed, τ = t). Boxed, so the
+    /// constant-speed model keeps its size and layout.
+    warp: Option<Box<TimeWarp>>,
 }
 
 /// Parameters of [`BearingModel::new`] (all SI, validated by the scenario).
@@ -143,7 +144,7 @@ impl BearingModel {
     /// scale with the square of the speed factor. The fault state is reset to the segment at 0.
     #[must_use]
     pub fn with_time_warp(mut self, warp: TimeWarp) -> Self {
-        self.warp = Some(warp);
+        self.warp = Some(Box::new(warp));
         self.trig.set((f64::NAN, 1.0, 0.0));
         self.set_segment_from(0.0);
         self
@@ -152,7 +153,7 @@ impl BearingModel {
     /// The speed profile's time warp, if the speed varies.
     #[must_use]
     pub fn time_warp(&self) -> Option<&TimeWarp> {
-        self.warp.as_ref()
+        self.warp.as_deref()
     }
 
     /// τ(t): t itself at constant speed (the same bits), else the warped time.
@@ -160,7 +161,7 @@ impl BearingModel {
     fn tau(&self, t: f64) -> f64 {
         match &self.warp {
             None => t,
-            Some(w) => w.warped(t),
+            Some(w) => warped_time(w, t),
         }
     }
 
@@ -330,6 +331,13 @@ impl BearingModel {
     pub fn contact_energy(&self, t: f64, x: f64, y: f64) -> f64 {
         self.contacts.energy(self.rotation(t), x, y)
     }
+}
+
+/// τ(t) under a profile, kept out of line so the constant-speed loop stays as small as before.
+#[cold]
+#[inline(never)]
+fn warped_time(w: &TimeWarp, t: f64) -> f64 {
+    w.warped(t)
 }
 
 impl SecondOrderSystem for BearingModel {

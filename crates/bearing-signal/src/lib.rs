@@ -52,6 +52,7 @@ pub mod error;
 pub mod filter;
 pub mod kurtogram;
 pub mod lines;
+pub mod plan_cache;
 pub mod prewhiten;
 pub mod sidebands;
 pub mod spectrum;

@@ -250,7 +250,10 @@ impl SpectrumAnalyzer {
     /// done, for records so long that memory matters more than planning time: a plan of a real
     /// FFT of length n holds twiddle factors of about 1.5 × 8n bytes (n/4 of realfft's, n/2 of
     /// the inner complex FFT's), and a cached forward and inverse plan together take three times
-    /// the record's bytes. Results are the same bits (a plan is deterministic).
+    /// the record's bytes. Results are the same bits (a plan is deterministic). Plans small
+    /// enough for the process-wide cache ([`crate::plan_cache`], bounded to
+    /// [`PLAN_CACHE_BYTES`](crate::plan_cache::PLAN_CACHE_BYTES)) are still taken from and kept
+    /// there; only this analyzer's own planner and scratch are freed.
     pub fn without_plan_cache() -> Self {
         Self {
             cache_plans: false,
@@ -293,7 +296,7 @@ impl SpectrumAnalyzer {
     /// that size exactly). `input` is destroyed.
     pub(crate) fn forward_of(&mut self, input: &mut [f64]) -> Result<()> {
         let n = input.len();
-        let plan = self.planner.plan_fft_forward(n);
+        let plan = crate::plan_cache::forward(&mut self.planner, n);
         self.spec_buf.clear();
         self.spec_buf.reserve_exact(n / 2 + 1);
         self.spec_buf.resize(n / 2 + 1, Complex64::new(0.0, 0.0));
@@ -322,7 +325,7 @@ impl SpectrumAnalyzer {
     /// imaginary parts of DC (and Nyquist for even lengths) are zeroed first. `spec` is destroyed.
     pub(crate) fn inverse_of(&mut self, spec: &mut [Complex64], out: &mut [f64]) -> Result<()> {
         let n = out.len();
-        let plan = self.planner.plan_fft_inverse(n);
+        let plan = crate::plan_cache::inverse(&mut self.planner, n);
         spec[0].im = 0.0;
         if n.is_multiple_of(2) {
             spec[n / 2].im = 0.0;
