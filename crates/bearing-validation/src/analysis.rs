@@ -67,7 +67,7 @@ impl EnvelopeAnalysis {
     }
 }
 
-fn err(step: &str) -> impl Fn(bearing_diagnosis::DiagnosisError) -> ValidationError + '_ {
+fn err(step: &'static str) -> impl Fn(bearing_diagnosis::DiagnosisError) -> ValidationError {
     move |e| ValidationError::analysis(step, e)
 }
 
@@ -77,9 +77,9 @@ pub fn envelope_analysis(x: &[f64], fs_hz: f64) -> Result<EnvelopeAnalysis, Vali
     let e = measure::demodulate(x, fs_hz, &DemodulationOptions::report(), &mut an)
         .map_err(err("envelope"))?;
     Ok(EnvelopeAnalysis {
-        spectrum: e
-            .spectrum
-            .ok_or_else(|| ValidationError::analysis("envelope", "no envelope spectrum"))?,
+        spectrum: e.spectrum.ok_or_else(|| {
+            ValidationError::analysis("envelope", crate::error::AnalysisCause::NoEnvelopeSpectrum)
+        })?,
         envelope: e.signal,
         envelope_fs_hz: e.sample_rate_hz,
         duration_s: e.duration_s,

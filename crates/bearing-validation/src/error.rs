@@ -20,20 +20,20 @@ pub enum ValidationError {
     #[error(transparent)]
     Read(#[from] bearing_io::ReadError),
     /// A RON document did not parse.
-    #[error("parsing {path}: {message}")]
+    #[error("parsing {}: {source}", .path.display())]
     Parse {
         /// The file.
         path: PathBuf,
-        /// What the parser said.
-        message: String,
+        /// What the parser said (line, column and message).
+        source: Box<ron::error::SpannedError>,
     },
     /// Serialising a value failed.
-    #[error("serialising {what}: {message}")]
+    #[error("serialising {what}: {source}")]
     Serialize {
         /// What was serialised.
         what: String,
         /// What the serialiser said.
-        message: String,
+        source: Box<ron::Error>,
     },
     /// A set of records (manifest, record file) is not valid.
     #[error(transparent)]
@@ -45,40 +45,57 @@ pub enum ValidationError {
     #[error(transparent)]
     Simulation(#[from] crate::simulate::SimError),
     /// A signal-analysis step failed.
-    #[error("analysis `{step}`: {message}")]
+    #[error("analysis `{step}`: {cause}")]
     Analysis {
         /// The step.
-        step: String,
+        step: &'static str,
         /// What went wrong.
-        message: String,
+        cause: AnalysisCause,
     },
-    /// A configuration value is invalid.
-    #[error("configuration field `{field}`: {message}")]
-    Config {
-        /// The field.
-        field: String,
-        /// What is wrong with it.
-        message: String,
+    /// `bless` refused to write an experiment's golden.
+    #[error("experiment `{experiment}`: golden not written: {reason}")]
+    Bless {
+        /// The experiment.
+        experiment: String,
+        /// Why.
+        reason: BlessRefusal,
     },
     /// An experiment id given by the user does not exist.
     #[error("unknown experiment `{0}` (known: {1})")]
     UnknownExperiment(String, String),
-    /// A measured recording could not be loaded.
-    #[error("recording `{id}`: {message}")]
-    Recording {
-        /// Record id from the manifest.
-        id: String,
-        /// What went wrong.
-        message: String,
-    },
+}
+
+/// Why an analysis step failed.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisCause {
+    /// The diagnosis crate's measurement refused its input.
+    #[error(transparent)]
+    Diagnosis(#[from] bearing_diagnosis::DiagnosisError),
+    /// Race speeds could not be formed.
+    #[error(transparent)]
+    Speed(#[from] bearing_kinematics::SpeedError),
+    /// The demodulation returned no envelope spectrum.
+    #[error("no envelope spectrum")]
+    NoEnvelopeSpectrum,
+}
+
+/// Why `bless` refused to write a golden.
+#[derive(Debug, thiserror::Error)]
+pub enum BlessRefusal {
+    /// The experiment ran without the measured data it needs (its golden would lose it).
+    #[error("measured data absent ({0}); bless the other experiments with --only")]
+    DataAbsent(String),
+    /// The experiment failed.
+    #[error("the experiment failed: {0}")]
+    Failed(String),
 }
 
 impl ValidationError {
-    /// Shorthand for an analysis error.
-    pub fn analysis(step: impl Into<String>, e: impl std::fmt::Display) -> Self {
+    /// An analysis error of `step`.
+    pub fn analysis(step: &'static str, cause: impl Into<AnalysisCause>) -> Self {
         Self::Analysis {
-            step: step.into(),
-            message: e.to_string(),
+            step,
+            cause: cause.into(),
         }
     }
 }

@@ -179,7 +179,7 @@ impl GoldenFile {
         let body = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::new().depth_limit(5))
             .map_err(|e| ValidationError::Serialize {
             what: format!("golden {}", self.experiment),
-            message: e.to_string(),
+            source: Box::new(e),
         })?;
         Ok(format!(
             "// Golden results of experiment `{}` ({} configuration). Written by `cargo xtask bless`;\n\
@@ -196,7 +196,7 @@ impl GoldenFile {
         })?;
         ron::from_str(&text).map_err(|e| ValidationError::Parse {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            source: Box::new(e),
         })
     }
 }

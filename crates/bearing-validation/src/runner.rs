@@ -191,19 +191,18 @@ pub fn check(summary: &RunSummary, golden_dir: &Path) -> CheckReport {
 /// (its golden file would lose that data).
 pub fn bless(summary: &RunSummary, golden_dir: &Path) -> Result<Vec<PathBuf>, ValidationError> {
     if let Some(r) = summary.runs.iter().find(|r| r.missing_data.is_some()) {
-        return Err(ValidationError::Config {
-            field: r.id.to_string(),
-            message: format!(
-                "golden not written: measured data absent ({}); bless the other experiments with --only",
-                r.missing_data.as_deref().unwrap_or_default()
+        return Err(ValidationError::Bless {
+            experiment: r.id.to_string(),
+            reason: crate::error::BlessRefusal::DataAbsent(
+                r.missing_data.clone().unwrap_or_default(),
             ),
         });
     }
     let mut v = Vec::new();
     for r in &summary.runs {
-        let out = r.result.as_ref().map_err(|e| ValidationError::Config {
-            field: r.id.to_string(),
-            message: format!("experiment failed, golden not written: {e}"),
+        let out = r.result.as_ref().map_err(|e| ValidationError::Bless {
+            experiment: r.id.to_string(),
+            reason: crate::error::BlessRefusal::Failed(e.to_string()),
         })?;
         let p = golden_dir.join(format!("{}.ron", r.id));
         write_atomic_creating_dirs(
