@@ -50,7 +50,6 @@ pub mod output;
 pub mod plan;
 pub mod plot;
 pub mod record;
-pub mod ronnode;
 pub mod simulate;
 pub mod sweep;
 
@@ -82,3 +81,7 @@ pub fn command() -> clap::Command {
     let long: &'static str = Box::leak(long_version().into_boxed_str());
     cli::Cli::command().long_version(long)
 }
+
+/// The RON document tree that keeps struct and enum-variant names (owned by
+/// [`bearing_sweep::node`]); this path is kept for one release.
+pub use bearing_sweep::node as ronnode;

@@ -6,8 +6,8 @@ use std::io::Write;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use crate::ronnode::{to_node, Node};
 pub use bearing_io::{csv_field, excerpt};
+use bearing_sweep::node::{to_node, Node};
 
 /// Writes a report to stdout. A closed pipe (`bearing ... | head`) is not an error.
 pub fn emit(text: &str) -> Result<()> {

@@ -43,7 +43,7 @@ pub enum ValidationError {
     Plot(#[from] bearing_plot::PlotError),
     /// A simulation failed.
     #[error(transparent)]
-    Simulation(#[from] crate::simulate::SimError),
+    Simulation(#[from] crate::simulation::SimError),
     /// A signal-analysis step failed.
     #[error("analysis `{step}`: {cause}")]
     Analysis {

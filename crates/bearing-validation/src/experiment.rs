@@ -4,8 +4,8 @@ use crate::claims::Claim;
 use crate::error::ValidationError;
 use crate::golden::GoldenData;
 use crate::plot::Figure;
-use crate::sim::SimCache;
-use crate::simulate::Simulation;
+use crate::sim_cache::SimCache;
+use crate::simulation::Simulation;
 use crate::table::Table;
 use std::path::{Path, PathBuf};
 

@@ -12,9 +12,9 @@
 //!   tables ([`table::Table`]), checked claims ([`claims::Claim`]) and golden data
 //!   ([`golden::GoldenData`]). [`experiments::registry`] lists them in report order.
 //! * A [`Config`] is `Full` (4 s records after a 0.2 s transient, model.md §6) or `Quick`
-//!   (0.5 s records, for tests and goldens). An experiment asks for a [`simulate::Simulation`]: a
+//!   (0.5 s records, for tests and goldens). An experiment asks for a [`simulation::Simulation`]: a
 //!   `bearing_dynamics::Scenario` (built by [`experiments::scenarios`] from the paper's Table 1)
-//!   and the outputs to keep. Simulations go through a shared cache ([`sim::SimCache`]), keyed by
+//!   and the outputs to keep. Simulations go through a shared cache ([`sim_cache::SimCache`]), keyed by
 //!   the scenario's canonical RON text, so a scenario used by several experiments is simulated
 //!   once.
 //! * [`runner::run`] runs experiments in parallel (rayon) and collects them in registry order, so
@@ -82,8 +82,8 @@ pub mod io {
 }
 pub mod report;
 pub mod runner;
-pub mod sim;
-pub mod simulate;
+pub mod sim_cache;
+pub mod simulation;
 /// The parameter-sweep library moved to the `bearing-sweep` crate; this path is kept for one
 /// release (use `bearing_sweep` directly).
 pub use bearing_sweep as sweep;
@@ -96,3 +96,8 @@ pub use experiment::{Config, Experiment, ExperimentOutput, Profile};
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The former name of [`sim_cache`] (kept for one release; use `sim_cache`).
+pub use sim_cache as sim;
+/// The former name of [`simulation`] (kept for one release; use `simulation`).
+pub use simulation as simulate;

@@ -14,7 +14,7 @@ use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::golden::{self, GoldenFile};
 use crate::io::write_atomic_creating_dirs;
-use crate::simulate::Simulation;
+use crate::simulation::Simulation;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -10,7 +10,7 @@ use crate::claims::{monotonicity, nums, spearman, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, LineChart, Series};
-use crate::simulate::Simulation;
+use crate::simulation::Simulation;
 use rayon::prelude::*;
 
 /// Waveforms and envelopes at three f_ce.

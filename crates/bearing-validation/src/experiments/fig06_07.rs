@@ -5,7 +5,7 @@ use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::Figure;
-use crate::simulate::Simulation;
+use crate::simulation::Simulation;
 
 /// Healthy bearing.
 pub struct Fig06_07;

@@ -7,7 +7,7 @@ use crate::claims::{nums, spearman, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, LineChart, Series};
-use crate::simulate::Simulation;
+use crate::simulation::Simulation;
 use rayon::prelude::*;
 
 /// ξ sweep.

@@ -17,7 +17,7 @@ use crate::claims::{num, nums, spearman, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, HeatMap, LineChart, Series};
-use crate::simulate::{SimResult, Simulation};
+use crate::simulation::{SimResult, Simulation};
 use std::f64::consts::TAU;
 use std::sync::Arc;
 

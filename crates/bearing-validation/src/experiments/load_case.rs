@@ -10,7 +10,7 @@ use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::Figure;
-use crate::simulate::{SimResult, Simulation};
+use crate::simulation::{SimResult, Simulation};
 use bearing_signal::Estimator;
 
 /// Light-load case (Figs. 8–9).

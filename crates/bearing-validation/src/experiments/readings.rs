@@ -16,7 +16,7 @@ use crate::claims::{num, Claim, Verdict};
 use crate::error::ValidationError;
 use crate::experiment::{Config, Experiment, ExperimentOutput};
 use crate::plot::{Figure, HeatMap, LineChart, Series};
-use crate::simulate::Simulation;
+use crate::simulation::Simulation;
 use bearing_dynamics::bearing_faults::Angle;
 use bearing_dynamics::{Scenario, SignConvention, Theta0};
 use rayon::prelude::*;

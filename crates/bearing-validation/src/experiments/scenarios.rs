@@ -11,7 +11,7 @@
 //! [`reading`] describes them.
 
 use crate::experiment::Config;
-use crate::simulate::{Simulation, SIM_RATE_HZ};
+use crate::simulation::{Simulation, SIM_RATE_HZ};
 use bearing_dynamics::bearing_faults::{Angle, CageFriction, ConstantLoad, Fault, OutOfBalance};
 use bearing_dynamics::{Scenario, SignConvention, Theta0};
 

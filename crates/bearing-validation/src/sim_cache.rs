@@ -1,6 +1,6 @@
 //! A shared cache so a simulation used by several experiments is run once.
 
-use crate::simulate::{self, SimError, SimKey, SimResult, Simulation};
+use crate::simulation::{self, SimError, SimKey, SimResult, Simulation};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -21,7 +21,7 @@ impl SimCache {
             let mut m = self.slots.lock().unwrap_or_else(|p| p.into_inner());
             m.entry(key).or_default().clone()
         };
-        slot.get_or_init(|| simulate::run(sim).map(Arc::new))
+        slot.get_or_init(|| simulation::run(sim).map(Arc::new))
             .clone()
     }
     /// Number of distinct simulations held.
