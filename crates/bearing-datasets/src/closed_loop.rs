@@ -37,11 +37,7 @@ pub struct ScoredRecord {
 impl ScoredRecord {
     /// The fault types found present.
     pub fn present(&self) -> Vec<FaultKind> {
-        self.verdicts
-            .iter()
-            .filter(|v| v.status == Status::Present)
-            .map(|v| v.fault)
-            .collect()
+        bearing_diagnosis::present_faults(&self.verdicts)
     }
     /// Whether the true fault is present.
     pub fn found(&self) -> bool {

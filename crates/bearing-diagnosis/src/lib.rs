@@ -120,12 +120,17 @@ impl Diagnosis {
 
     /// The faults found present.
     pub fn present(&self) -> Vec<FaultKind> {
-        self.verdicts
-            .iter()
-            .filter(|v| v.status == Status::Present)
-            .map(|v| v.fault)
-            .collect()
+        present_faults(&self.verdicts)
     }
+}
+
+/// The fault types whose verdict among `verdicts` is present, in their order.
+pub fn present_faults(verdicts: &[Verdict]) -> Vec<FaultKind> {
+    verdicts
+        .iter()
+        .filter(|v| v.status == Status::Present)
+        .map(|v| v.fault)
+        .collect()
 }
 
 /// Facts of the record.
