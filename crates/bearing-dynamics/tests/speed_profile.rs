@@ -92,7 +92,8 @@ fn run_up_impacts_follow_the_integral_of_the_speed() {
     );
 }
 
-/// With slip the warped spacing of the impacts varies by the stated fraction.
+/// With slip the warped spacing of the impacts varies by the stated fraction (5 s: the run-up,
+/// then 4 s at the top speed).
 #[test]
 fn slip_jitters_the_run_up_impacts() {
     let mut s = ramp_scenario();
@@ -102,7 +103,8 @@ fn slip_jitters_the_run_up_impacts() {
     };
     let bpfo = s.frequencies().unwrap().bpfo_hz;
     let w = s.time_warp().unwrap().unwrap();
-    let times = entry_times(&s, 1.1);
+    s.duration_s = 5.0;
+    let times = entry_times(&s, 5.1);
     let gaps: Vec<f64> = times
         .windows(2)
         .map(|p| (w.warped(p[1]) - w.warped(p[0])) * bpfo)
@@ -111,7 +113,8 @@ fn slip_jitters_the_run_up_impacts() {
     let mean = gaps.iter().sum::<f64>() / n;
     let sd = (gaps.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n).sqrt();
     assert!((mean - 1.0).abs() < 0.005, "mean {mean}");
-    assert!((sd / 0.02 - 1.0).abs() < 0.25, "sd {sd} on {n} gaps");
+    // ~1 030 gaps: the sample sd has a relative standard error of 1/√(2n) ≈ 2.2 %.
+    assert!((sd / 0.02 - 1.0).abs() < 0.1, "sd {sd} on {n} gaps");
 }
 
 /// An unbalance force grows with the square of the speed and turns with the warped angle:

@@ -366,7 +366,8 @@ fn tiny_slip_reproduces_the_exact_defect_windows() {
 }
 
 /// With 2 % slip the spacing of successive defect entries has a standard deviation of 2 % of
-/// the mean spacing 1/BPFO (within 15 % on ~1 000 impacts), and the mean spacing stays 1/BPFO.
+/// the mean spacing 1/BPFO (within 10 %, 4.5 standard errors, on ~1 000 impacts), and the
+/// mean spacing stays 1/BPFO.
 #[test]
 fn slip_jitters_the_impact_spacing_by_the_stated_fraction() {
     let slip = Slip {
@@ -385,8 +386,9 @@ fn slip_jitters_the_impact_spacing_by_the_stated_fraction() {
     let sd = (gaps.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n).sqrt();
     let bpfo = 9.0 * (60.0 - 36.058);
     assert!((mean * bpfo - 1.0).abs() < 1e-3, "mean gap {mean}");
+    // ~1 070 gaps: the sample sd has a relative standard error of 1/√(2n) ≈ 2.2 %.
     assert!(
-        (sd * bpfo / 0.02 - 1.0).abs() < 0.15,
+        (sd * bpfo / 0.02 - 1.0).abs() < 0.1,
         "sd {} of the spacing",
         sd * bpfo
     );

@@ -114,7 +114,6 @@ mod tests {
     /// Fixed values: a change of the formulas (which would change every simulated record) fails.
     #[test]
     fn values_are_frozen() {
-        assert_eq!(hash3(0, 0, 0), hash3(0, 0, 0));
         let u = uniform_open(0, 0, 0);
         let z = standard_normal(0, 0, 0);
         assert!(u > 0.0 && u < 1.0 && z.is_finite());

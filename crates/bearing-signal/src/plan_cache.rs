@@ -55,41 +55,42 @@ fn cacheable(n: usize) -> bool {
     plan_bytes(n) <= PLAN_CACHE_BYTES / 4
 }
 
-/// The forward plan of length `n`: from the cache, else made by `planner` (and cached when it
-/// is small enough).
-pub(crate) fn forward(planner: &mut RealFftPlanner<f64>, n: usize) -> Arc<dyn RealToComplex<f64>> {
+/// The plan of length `n` in the map `pick` selects: from the cache, else made by `make` (and
+/// cached when it is small enough).
+fn cached<T: ?Sized>(
+    n: usize,
+    pick: fn(&mut Cache) -> &mut HashMap<usize, Arc<T>>,
+    make: impl FnOnce() -> Arc<T>,
+) -> Arc<T> {
     if !cacheable(n) {
-        return planner.plan_fft_forward(n);
+        return make();
     }
-    if let Some(p) = cache().lock().ok().and_then(|c| c.forward.get(&n).cloned()) {
+    if let Some(p) = cache()
+        .lock()
+        .ok()
+        .and_then(|mut c| pick(&mut c).get(&n).cloned())
+    {
         return p;
     }
-    let plan = planner.plan_fft_forward(n);
+    let plan = make();
     if let Ok(mut c) = cache().lock() {
-        if !c.forward.contains_key(&n) {
+        if !pick(&mut c).contains_key(&n) {
             c.reserve(plan_bytes(n));
-            c.forward.insert(n, Arc::clone(&plan));
+            pick(&mut c).insert(n, Arc::clone(&plan));
         }
     }
     plan
 }
 
+/// The forward plan of length `n`: from the cache, else made by `planner` (and cached when it
+/// is small enough).
+pub(crate) fn forward(planner: &mut RealFftPlanner<f64>, n: usize) -> Arc<dyn RealToComplex<f64>> {
+    cached(n, |c| &mut c.forward, || planner.plan_fft_forward(n))
+}
+
 /// The inverse plan of length `n` (see [`forward`]).
 pub(crate) fn inverse(planner: &mut RealFftPlanner<f64>, n: usize) -> Arc<dyn ComplexToReal<f64>> {
-    if !cacheable(n) {
-        return planner.plan_fft_inverse(n);
-    }
-    if let Some(p) = cache().lock().ok().and_then(|c| c.inverse.get(&n).cloned()) {
-        return p;
-    }
-    let plan = planner.plan_fft_inverse(n);
-    if let Ok(mut c) = cache().lock() {
-        if !c.inverse.contains_key(&n) {
-            c.reserve(plan_bytes(n));
-            c.inverse.insert(n, Arc::clone(&plan));
-        }
-    }
-    plan
+    cached(n, |c| &mut c.inverse, || planner.plan_fft_inverse(n))
 }
 
 /// Bytes of plans the cache holds now (for tests and diagnostics).
