@@ -4,9 +4,9 @@
 //! `z(t) = Σ_{k=lo}^{hi} c_k e^{j2πkt/n}` with `c_k = 2 X_k / n` (`X_k` the DFT of the record of
 //! n samples; Bendat & Piersol, *Random Data*, 4th ed., §13.1). Its squared envelope `|z|²`
 //! holds only the differences `k − k'` of the band's bins, `|k − k'| ≤ hi − lo`: it is band
-//! limited to the band's width B, and so is the (periodic) Hann or rectangular window times it
-//! widened by one bin. Shifted down by `lo` bins (which leaves `|z|` unchanged) and sampled on
-//! `m ≥ 2 (hi − lo) + 3` points of the same record duration, it is therefore *exactly* the
+//! limited to the band's width B, and so is a periodic cosine-sum window of T terms times it,
+//! widened by T − 1 bins. Shifted down by `lo` bins (which leaves `|z|` unchanged) and sampled on
+//! `m ≥ 2 (hi − lo) + max(2T − 1, 3)` points of the same record duration, it is therefore *exactly* the
 //! full-rate squared envelope at those instants, and its windowed DFT of length m is the
 //! full-rate windowed DFT (times m/n, which the window sum cancels), bin for bin up to the band
 //! width — computed from one inverse complex FFT and one real FFT of length m ≈ 2n·B/f_s instead
@@ -16,11 +16,15 @@
 //! [`SpectrumAnalyzer::band_squared_envelope_spectrum`] reads a band from it (the squared
 //! envelope only: |z| itself is not band limited). The test
 //! `band_envelope_matches_the_full_rate_envelope` checks it against
-//! [`SpectrumAnalyzer::envelope_spectrum`] to 1e-9.
+//! [`SpectrumAnalyzer::envelope_spectrum`] to 1e-9. The squared envelope spectrum of a band
+//! that [`SpectrumAnalyzer::envelope_spectrum`] (and its memory-lean forms) returns is computed
+//! this way whenever m < n (no zero padding asked): the full-rate numbers to round-off (checked
+//! to 1e-12 of the largest line on every bin), its bins above the decimated Nyquist frequency
+//! exactly 0.
 
 use crate::envelope::{Band, EnvelopeOptions, EnvelopeSpectrum};
 use crate::error::{check_sample_rate, check_signal, Result};
-use crate::spectrum::{apply_window, FrequencyAxis, SpectrumAnalyzer};
+use crate::spectrum::{apply_window, AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
 use crate::window::Window;
 use crate::Complex64;
 
@@ -121,9 +125,49 @@ impl SpectrumAnalyzer {
     ) -> Result<EnvelopeSpectrum> {
         let n = spectrum.samples;
         let fs = spectrum.sample_rate_hz;
-        let (lo, hi) = self.band_bins(n, fs, band)?;
-        let m = next_fast_len(2 * (hi - lo) + 3);
-        let mut z = std::mem::take(&mut self.complex_buf);
+        let bins = self.band_bins(n, fs, band)?;
+        let (out, env_mean) =
+            self.decimated_squared_envelope(&spectrum.bins, n, fs, bins, window)?;
+        Ok(EnvelopeSpectrum {
+            spectrum: out,
+            options: EnvelopeOptions {
+                band: Some(*band),
+                squared: true,
+                window,
+                n_fft: None,
+            },
+            envelope_mean: env_mean,
+        })
+    }
+
+    /// The windowed squared envelope spectrum of the bins `lo..=hi` of the spectrum `bins` (the
+    /// unnormalised DFT of n samples at `fs`, DC ignored: the mean is removed) and the
+    /// envelope's mean, computed on `m = band_envelope_len(hi − lo, window)` points (module
+    /// docs), on the axis of that rate.
+    fn decimated_squared_envelope(
+        &mut self,
+        bins: &[Complex64],
+        n: usize,
+        fs: f64,
+        band_bins: (usize, usize),
+        window: Window,
+    ) -> Result<(AmplitudeSpectrum, f64)> {
+        self.band_baseband(bins, n, band_bins, window);
+        self.squared_envelope_of_baseband(n, fs, window)
+    }
+
+    /// The analytic signal of the bins `lo..=hi` of `bins` (of a record of n samples), shifted
+    /// down by `lo` bins, as its spectrum on `band_envelope_len(hi − lo, window)` points, into
+    /// `complex_buf`.
+    pub(crate) fn band_baseband(
+        &mut self,
+        bins: &[Complex64],
+        n: usize,
+        (lo, hi): (usize, usize),
+        window: Window,
+    ) {
+        let m = band_envelope_len(hi - lo, window);
+        let z = &mut self.complex_buf;
         z.clear();
         z.resize(m, Complex64::new(0.0, 0.0));
         let nyquist_bin = n.is_multiple_of(2).then_some(n / 2);
@@ -136,37 +180,95 @@ impl SpectrumAnalyzer {
             } else {
                 2.0
             };
-            *zk = spectrum.bins[k] * (weight / n as f64);
+            *zk = bins[k] * (weight / n as f64);
         }
+    }
+
+    /// The windowed spectrum of `|z|²` of the baseband analytic signal in `complex_buf` (its m
+    /// points spanning a record of n samples at `fs`) and its mean (`real_buf` and `spec_buf`
+    /// are the work space).
+    pub(crate) fn squared_envelope_of_baseband(
+        &mut self,
+        n: usize,
+        fs: f64,
+        window: Window,
+    ) -> Result<(AmplitudeSpectrum, f64)> {
+        let mut z = std::mem::take(&mut self.complex_buf);
         self.complex_inverse_in_place(&mut z);
-        let mut env = std::mem::take(&mut self.real_buf2);
+        let m = z.len();
+        let mut env = std::mem::take(&mut self.real_buf);
         env.clear();
         env.extend(z.iter().map(|c| c.norm_sqr()));
         self.complex_buf = z;
         let env_mean = env.iter().sum::<f64>() / m as f64;
         let win_sum = apply_window(window, &mut env, env_mean);
         self.forward_of(&mut env)?;
-        self.real_buf2 = env;
+        self.real_buf = env;
         let rate = fs * m as f64 / n as f64;
-        let out = self.amplitude_of_spec_buf(rate, m, m, window, win_sum);
-        debug_assert_eq!(
-            out.axis,
-            FrequencyAxis {
-                sample_rate_hz: rate,
-                n_fft: m
-            }
-        );
-        Ok(EnvelopeSpectrum {
-            spectrum: out,
-            options: EnvelopeOptions {
-                band: Some(*band),
-                squared: true,
-                window,
-                n_fft: None,
-            },
-            envelope_mean: env_mean,
-        })
+        Ok((
+            self.amplitude_of_spec_buf(rate, m, m, window, win_sum),
+            env_mean,
+        ))
     }
+
+    /// The windowed squared envelope spectrum of the bins `lo..=hi` of the spectrum `bins` of n
+    /// samples at `fs` (as [`Self::decimated_squared_envelope`]) on the record's own axis
+    /// (n/2 + 1 bins at `fs`): the numbers of the full-rate computation to round-off, and the
+    /// bins above the decimated rate's Nyquist frequency (beyond the windowed envelope's band
+    /// limit) exactly 0, where the full-rate computation holds round-off. Worth it when
+    /// [`decimation_shortens`] says so.
+    pub(crate) fn squared_envelope_at_band_rate(
+        &mut self,
+        bins: &[Complex64],
+        n: usize,
+        fs: f64,
+        band_bins: (usize, usize),
+        window: Window,
+    ) -> Result<(AmplitudeSpectrum, f64)> {
+        let (dec, env_mean) = self.decimated_squared_envelope(bins, n, fs, band_bins, window)?;
+        Ok(Self::on_record_axis(dec, n, fs, window, env_mean))
+    }
+
+    /// A decimated squared envelope spectrum `dec` laid on the axis of the record (n samples at
+    /// `fs`): its bins below its Nyquist bin, zeros above.
+    pub(crate) fn on_record_axis(
+        dec: AmplitudeSpectrum,
+        n: usize,
+        fs: f64,
+        window: Window,
+        env_mean: f64,
+    ) -> (AmplitudeSpectrum, f64) {
+        let mut amplitude = vec![0.0; n / 2 + 1];
+        // The decimated bins below its Nyquist bin (which holds nothing: the band limit is below).
+        let keep = dec.axis.n_fft.div_ceil(2).min(amplitude.len());
+        amplitude[..keep].copy_from_slice(&dec.amplitude[..keep]);
+        let spectrum = AmplitudeSpectrum {
+            axis: FrequencyAxis {
+                sample_rate_hz: fs,
+                n_fft: n,
+            },
+            n_signal: n,
+            window,
+            amplitude,
+        };
+        (spectrum, env_mean)
+    }
+}
+
+/// Length of the decimated squared envelope of a band `width_bins` wide under `window`: the
+/// windowed |z|² reaches `width_bins` plus the window's `terms − 1` bins on each side, so a DFT
+/// of `2·width_bins + 2·terms − 1` points (at least 3 more than twice the width) holds it
+/// without aliasing; the next fast FFT length.
+pub(crate) fn band_envelope_len(width_bins: usize, window: Window) -> usize {
+    let spread = 2 * window.cosine_coefficients().len() - 1;
+    next_fast_len(2 * width_bins + spread.max(3))
+}
+
+/// Whether the squared envelope spectrum of the bins `lo..=hi` of a record of `n` samples is
+/// computed on fewer points at the band's rate than at the record's (three transforms of the
+/// decimated length m, one of them complex, against three real ones of n).
+pub(crate) fn decimation_shortens(n: usize, (lo, hi): (usize, usize), window: Window) -> bool {
+    band_envelope_len(hi - lo, window) < n
 }
 
 #[cfg(test)]
@@ -231,6 +333,71 @@ mod tests {
                     (fast.envelope_mean - full.envelope_mean).abs()
                         <= 1e-12 * full.envelope_mean.abs().max(1.0)
                 );
+            }
+        }
+    }
+
+    /// The squared envelope spectrum in a band, which `envelope_spectrum` (and its memory-lean
+    /// forms, bit for bit) computes at the band's rate, agrees with the full-rate computation
+    /// (the same options with an explicit `n_fft = n`) to 1e-12 of its largest line on every bin,
+    /// for every window, odd and even lengths, bands holding DC or the Nyquist frequency; above
+    /// the decimated rate's Nyquist frequency it is exactly 0.
+    #[test]
+    fn envelope_spectrum_at_the_band_rate_matches_the_full_rate_one() {
+        let fs = 12_000.0;
+        let windows = [
+            Window::Hann,
+            Window::Rectangular,
+            Window::FlatTop,
+            Window::BlackmanHarris,
+        ];
+        for n in [12_000usize, 12_001] {
+            let x = test_signal(n, fs);
+            for (lo, hi) in [
+                (0.0, 1500.0),
+                (2250.0, 3750.0),
+                (4000.0, 6000.0),
+                (10.0, 60.0),
+            ] {
+                let band = Band::new(lo, hi).unwrap();
+                for window in windows {
+                    let mut opts = EnvelopeOptions {
+                        band: Some(band),
+                        squared: true,
+                        window,
+                        n_fft: None,
+                    };
+                    let mut an = SpectrumAnalyzer::new();
+                    let fast = an.envelope_spectrum(&x, fs, &opts).unwrap();
+                    let lean = an.envelope_spectrum_of(x.clone(), fs, &opts).unwrap();
+                    let (_, both) = an
+                        .envelope_and_spectrum_of(x.clone(), fs, &band, &opts)
+                        .unwrap();
+                    assert_eq!(fast, lean);
+                    assert_eq!(fast, both);
+                    opts.n_fft = Some(n);
+                    let full = an.envelope_spectrum(&x, fs, &opts).unwrap();
+                    let (a, b) = (&fast.spectrum, &full.spectrum);
+                    assert_eq!(
+                        (a.axis, a.n_signal, a.window),
+                        (b.axis, b.n_signal, b.window)
+                    );
+                    assert_eq!(a.amplitude.len(), b.amplitude.len());
+                    let top = b.amplitude.iter().cloned().fold(0.0, f64::max);
+                    for (k, (u, v)) in a.amplitude.iter().zip(&b.amplitude).enumerate() {
+                        assert!(
+                            (u - v).abs() <= 1e-12 * top,
+                            "n {n} {band:?} {window:?} bin {k}: {u} vs {v}"
+                        );
+                    }
+                    let mean = full.envelope_mean;
+                    assert!((fast.envelope_mean - mean).abs() <= 1e-12 * mean.abs());
+                    let (l, h) = an.band_bins(n, fs, &band).unwrap();
+                    let m = band_envelope_len(h - l, window);
+                    if m < n {
+                        assert!(a.amplitude[m.div_ceil(2)..].iter().all(|&v| v == 0.0));
+                    }
+                }
             }
         }
     }

@@ -266,9 +266,12 @@ impl SpectrumAnalyzer {
 
     /// Envelope spectrum following model.md §7 (see the module docs).
     ///
-    /// Memory besides `x`: a copy of it, its spectrum and a second spectrum, `Re z`, `Im z` and
-    /// the window, all kept in the analyzer for reuse; [`Self::envelope_spectrum_of`] needs a
-    /// third of that.
+    /// A squared envelope in a band with no zero padding is computed at the band's own rate
+    /// ([`crate::band_envelope`]: one FFT of `x`, then two of about 2n·B/f_s points instead of
+    /// three of n; the full-rate numbers to round-off, the bins above that rate's Nyquist
+    /// frequency exactly 0). Otherwise memory besides `x`: a copy of it, its spectrum and a
+    /// second spectrum, `Re z`, `Im z` and the window (from the process-wide cache), kept for
+    /// reuse; [`Self::envelope_spectrum_of`] needs a third of that.
     pub fn envelope_spectrum(
         &mut self,
         x: &[f64],
@@ -283,6 +286,12 @@ impl SpectrumAnalyzer {
             Some(b) => Some(self.band_bins(n, sample_rate_hz, b)?),
             None => None,
         };
+        if let Some(b) = bins.filter(|&b| at_band_rate(options, n, b)) {
+            self.real_buf.clear();
+            self.real_buf.extend_from_slice(x);
+            self.forward_in_place(n)?;
+            return self.band_rate_envelope_spectrum(n, sample_rate_hz, b, options);
+        }
         let banded = bins.is_some();
         self.analytic_parts(x, true, bins, false)?;
         // Envelope into real_buf (overwriting Im z), then its mean.
@@ -303,12 +312,11 @@ impl SpectrumAnalyzer {
             }
         }
         let env_mean = env.iter().sum::<f64>() / n as f64;
-        let w = self.take_window(options.window, n);
+        let w = crate::spectrum::window_coefficients(options.window, n);
         let win_sum: f64 = w.iter().sum();
-        for (e, wi) in env.iter_mut().zip(&w) {
+        for (e, wi) in env.iter_mut().zip(w.iter()) {
             *e = (*e - env_mean) * wi;
         }
-        self.put_window(options.window, n, w);
         env.resize(n_fft, 0.0);
         self.real_buf = env;
         self.forward_in_place(n_fft)?;
@@ -316,6 +324,32 @@ impl SpectrumAnalyzer {
             spectrum: self.amplitude_of_spec_buf(sample_rate_hz, n, n_fft, options.window, win_sum),
             options: *options,
             envelope_mean: env_mean,
+        })
+    }
+}
+
+impl SpectrumAnalyzer {
+    /// The squared envelope spectrum of the band bins `b` with `options` at the band's rate,
+    /// from the spectrum of the record of `n` samples that `spec_buf` holds.
+    fn band_rate_envelope_spectrum(
+        &mut self,
+        n: usize,
+        sample_rate_hz: f64,
+        b: (usize, usize),
+        options: &EnvelopeOptions,
+    ) -> Result<EnvelopeSpectrum> {
+        // The band's analytic signal read from the record's spectrum, whose buffer (and the
+        // record's) the decimated transforms then reuse.
+        let spec = std::mem::take(&mut self.spec_buf);
+        self.band_baseband(&spec, n, b, options.window);
+        self.spec_buf = spec;
+        let dec = self.squared_envelope_of_baseband(n, sample_rate_hz, options.window)?;
+        let (spectrum, envelope_mean) =
+            Self::on_record_axis(dec.0, n, sample_rate_hz, options.window, dec.1);
+        Ok(EnvelopeSpectrum {
+            spectrum,
+            options: *options,
+            envelope_mean,
         })
     }
 }
@@ -342,6 +376,10 @@ impl SpectrumAnalyzer {
         let (lo, hi) = self.band_bins(n, sample_rate_hz, band)?;
         // The spectrum of x, DC removed (the mean); x's buffer becomes Re z.
         self.forward_of(&mut x)?;
+        if at_band_rate(options, n, (lo, hi)) {
+            self.real_buf = x;
+            return self.band_rate_envelope_spectrum(n, sample_rate_hz, (lo, hi), options);
+        }
         let mut spec = std::mem::take(&mut self.spec_buf);
         let mut band_spec = std::mem::take(&mut self.spec_buf2);
         band_spectrum_into(&spec, &mut band_spec, n, (lo, hi), Complex64::new(0.0, 0.0));
@@ -396,12 +434,23 @@ impl SpectrumAnalyzer {
         let (lo, hi) = self.band_bins(n, sample_rate_hz, band)?;
         self.forward_of(&mut x)?;
         let mut spec = std::mem::take(&mut self.spec_buf);
+        // The squared envelope spectrum at the band's rate, when that is shorter.
+        let banded_options = EnvelopeOptions {
+            band: Some(*band),
+            ..*options
+        };
+        let at_rate = if at_band_rate(&banded_options, n, (lo, hi)) {
+            let b = (lo, hi);
+            Some(self.squared_envelope_at_band_rate(&spec, n, sample_rate_hz, b, options.window)?)
+        } else {
+            None
+        };
         // Re z of the envelope (DC kept) into x's buffer.
         let mut band_spec = std::mem::take(&mut self.spec_buf2);
         band_spectrum_into(&spec, &mut band_spec, n, (lo, hi), spec[0]);
         self.inverse_of(&mut band_spec, &mut x)?;
         // Re z of the envelope spectrum (DC removed first): the same unless the band holds DC.
-        let re_without_dc = if lo == 0 {
+        let re_without_dc = if lo == 0 && at_rate.is_none() {
             band_spectrum_into(&spec, &mut band_spec, n, (lo, hi), Complex64::new(0.0, 0.0));
             let mut r = vec![0.0; n];
             self.inverse_of(&mut band_spec, &mut r)?;
@@ -416,6 +465,17 @@ impl SpectrumAnalyzer {
         self.inverse_of(&mut spec, &mut env)?;
         self.spec_buf = spec;
         // |z| into x's buffer; the envelope of the spectrum into env (overwriting Im z).
+        if let Some((spectrum, envelope_mean)) = at_rate {
+            for (r, im) in x.iter_mut().zip(&env) {
+                *r = r.hypot(*im);
+            }
+            let spectrum = EnvelopeSpectrum {
+                spectrum,
+                options: banded_options,
+                envelope_mean,
+            };
+            return Ok((x, spectrum));
+        }
         let squared = options.squared;
         for (i, (r, e)) in x.iter_mut().zip(env.iter_mut()).enumerate() {
             let im = *e;
@@ -434,14 +494,20 @@ impl SpectrumAnalyzer {
                 options.window,
                 env_mean,
             )?,
-            options: EnvelopeOptions {
-                band: Some(*band),
-                ..*options
-            },
+            options: banded_options,
             envelope_mean: env_mean,
         };
         Ok((x, spectrum))
     }
+}
+
+/// Whether the envelope spectrum of `options` over the band bins `b` of a record of `n` samples
+/// is computed at the band's rate ([`crate::band_envelope`]): a squared envelope, no zero
+/// padding, and fewer points than the record's.
+fn at_band_rate(options: &EnvelopeOptions, n: usize, b: (usize, usize)) -> bool {
+    options.squared
+        && options.n_fft.is_none()
+        && crate::band_envelope::decimation_shortens(n, b, options.window)
 }
 
 /// The spectrum of `Re z` of the band `lo..=hi` of the spectrum `spec` of a length-`n` signal,

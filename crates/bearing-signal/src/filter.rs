@@ -266,26 +266,54 @@ impl SosFilter {
 
     /// Causal filtering (direct form II transposed) in place, starting from state `zi` scaled by
     /// `x0` (steady state for a constant input `x0`) or from rest (`None`).
-    fn run(&self, x: &mut [f64], x0: Option<f64>) {
-        let mut scale = 1.0;
-        for s in &self.sections {
-            let (mut z0, mut z1) = match x0 {
-                Some(v) => {
-                    let zi = s.zi();
-                    (zi[0] * v * scale, zi[1] * v * scale)
+    fn run<'a>(&self, samples: impl Iterator<Item = &'a mut f64>, x0: Option<f64>) {
+        match self.sections.len() {
+            1 => self.run_cascade::<1>(samples, x0),
+            2 => self.run_cascade::<2>(samples, x0),
+            3 => self.run_cascade::<3>(samples, x0),
+            4 => self.run_cascade::<4>(samples, x0),
+            5 => self.run_cascade::<5>(samples, x0),
+            6 => self.run_cascade::<6>(samples, x0),
+            7 => self.run_cascade::<7>(samples, x0),
+            8 => self.run_cascade::<8>(samples, x0),
+            _ => {
+                let mut state = vec![[0.0; 2]; self.sections.len()];
+                self.initial_state(&mut state, x0);
+                for v in samples {
+                    *v = cascade_step(&self.sections, &mut state, *v);
                 }
-                None => (0.0, 0.0),
-            };
-            scale *= s.dc_gain();
-            let [b0, b1, b2] = s.b;
-            let [a1, a2] = s.a;
-            for v in x.iter_mut() {
-                let xi = *v;
-                let y = b0 * xi + z0;
-                z0 = b1 * xi - a1 * y + z1;
-                z1 = b2 * xi - a2 * y;
-                *v = y;
             }
+        }
+    }
+
+    /// [`Self::run`] of a cascade of `N` sections, its state held in registers.
+    fn run_cascade<'a, const N: usize>(
+        &self,
+        samples: impl Iterator<Item = &'a mut f64>,
+        x0: Option<f64>,
+    ) {
+        let Ok(sections) = <&[Biquad; N]>::try_from(&self.sections[..]) else {
+            return;
+        };
+        let mut state = [[0.0; 2]; N];
+        self.initial_state(&mut state, x0);
+        for v in samples {
+            *v = cascade_step(sections, &mut state, *v);
+        }
+    }
+
+    /// Each section's state for the steady state of a constant input `x0` (its `zi` scaled by
+    /// `x0` and the DC gain of the sections before it), or rest for `None`.
+    fn initial_state(&self, state: &mut [[f64; 2]], x0: Option<f64>) {
+        let Some(v) = x0 else {
+            state.fill([0.0; 2]);
+            return;
+        };
+        let mut scale = 1.0;
+        for (s, z) in self.sections.iter().zip(state.iter_mut()) {
+            let zi = s.zi();
+            *z = [zi[0] * v * scale, zi[1] * v * scale];
+            scale *= s.dc_gain();
         }
     }
 
@@ -293,7 +321,7 @@ impl SosFilter {
     pub fn filter(&self, x: &[f64]) -> Result<Vec<f64>> {
         check_signal("signal", x, 1)?;
         let mut y = x.to_vec();
-        self.run(&mut y, None);
+        self.run(y.iter_mut(), None);
         Ok(y)
     }
 
@@ -311,13 +339,31 @@ impl SosFilter {
         ext.extend_from_slice(x);
         ext.extend((1..=pad).map(|i| 2.0 * last - x[n - 1 - i]));
         let e0 = ext[0];
-        self.run(&mut ext, Some(e0));
-        ext.reverse();
-        let e0 = ext[0];
-        self.run(&mut ext, Some(e0));
-        ext.reverse();
-        Ok(ext[pad..pad + n].to_vec())
+        self.run(ext.iter_mut(), Some(e0));
+        let e_last = ext[ext.len() - 1];
+        self.run(ext.iter_mut().rev(), Some(e_last));
+        ext.truncate(pad + n);
+        ext.drain(..pad);
+        Ok(ext)
     }
+}
+
+/// One sample `x` through every section of a cascade in turn (direct form II transposed), the
+/// sections' states updated: the arithmetic of a section-by-section pass, operation for
+/// operation, so the same bits, but sample-major, so that the sections' recursions overlap in
+/// the CPU instead of running one after another.
+#[inline(always)]
+fn cascade_step(sections: &[Biquad], state: &mut [[f64; 2]], x: f64) -> f64 {
+    let mut v = x;
+    for (s, z) in sections.iter().zip(state.iter_mut()) {
+        let [b0, b1, b2] = s.b;
+        let [a1, a2] = s.a;
+        let y = b0 * v + z[0];
+        z[0] = b1 * v - a1 * y + z[1];
+        z[1] = b2 * v - a2 * y;
+        v = y;
+    }
+    v
 }
 
 /// Largest natural frequency of [`SosFilter::sdof_transmissibility`] as a fraction of the sample
@@ -337,16 +383,7 @@ impl SosStream<'_> {
     /// is that of [`SosFilter::filter`] (same operations in the same order): the same bits.
     #[inline]
     pub fn push(&mut self, x: f64) -> f64 {
-        let mut v = x;
-        for (s, z) in self.filter.sections.iter().zip(self.state.iter_mut()) {
-            let [b0, b1, b2] = s.b;
-            let [a1, a2] = s.a;
-            let y = b0 * v + z[0];
-            z[0] = b1 * v - a1 * y + z[1];
-            z[1] = b2 * v - a2 * y;
-            v = y;
-        }
-        v
+        cascade_step(&self.filter.sections, &mut self.state, x)
     }
 }
 
@@ -403,4 +440,77 @@ pub fn decimate(x: &[f64], sample_rate_hz: f64, factor: usize) -> Result<Decimat
         signal: y.iter().step_by(factor).copied().collect(),
         sample_rate_hz: new_fs,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The section-by-section pass of the textbook (each section over the whole signal in
+    /// turn), the reference the sample-major cascade must match bit for bit.
+    fn naive_run(f: &SosFilter, x: &mut [f64], x0: Option<f64>) {
+        let mut scale = 1.0;
+        for s in &f.sections {
+            let (mut z0, mut z1) = match x0 {
+                Some(v) => (s.zi()[0] * v * scale, s.zi()[1] * v * scale),
+                None => (0.0, 0.0),
+            };
+            scale *= s.dc_gain();
+            for v in x.iter_mut() {
+                let xi = *v;
+                let y = s.b[0] * xi + z0;
+                z0 = s.b[1] * xi - s.a[0] * y + z1;
+                z1 = s.b[2] * xi - s.a[1] * y;
+                *v = y;
+            }
+        }
+    }
+
+    fn naive_filtfilt(f: &SosFilter, x: &[f64]) -> Vec<f64> {
+        let n = x.len();
+        let pad = (3 * (2 * f.sections.len() + 1)).min(n - 1);
+        let mut ext: Vec<f64> = (1..=pad).rev().map(|i| 2.0 * x[0] - x[i]).collect();
+        ext.extend_from_slice(x);
+        ext.extend((1..=pad).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
+        let e0 = ext[0];
+        naive_run(f, &mut ext, Some(e0));
+        ext.reverse();
+        let e0 = ext[0];
+        naive_run(f, &mut ext, Some(e0));
+        ext.reverse();
+        ext[pad..pad + n].to_vec()
+    }
+
+    /// Every cascade length (1 to 20 sections: the fixed-size and the general path) filters,
+    /// forward–backward and causally, to the same bits as the section-by-section reference.
+    #[test]
+    fn sample_major_cascade_matches_the_section_by_section_pass_bit_for_bit() {
+        let fs = 10_000.0;
+        let x: Vec<f64> = (0..3000)
+            .map(|i| (i as f64 * 0.731).sin() + 0.3 * (i as f64 * 2.1).cos() + 0.5)
+            .collect();
+        let mut filters: Vec<SosFilter> = (1..=20)
+            .map(|o| SosFilter::butterworth_lowpass(o, 1200.0, fs).unwrap())
+            .collect();
+        filters.extend((1..=20).map(|o| {
+            SosFilter::butterworth_bandpass(o, &Band::new(800.0, 2500.0).unwrap(), fs).unwrap()
+        }));
+        let mut lengths = std::collections::BTreeSet::new();
+        for f in &filters {
+            lengths.insert(f.sections.len());
+            let fast = f.filtfilt(&x).unwrap();
+            let slow = naive_filtfilt(f, &x);
+            assert!(fast
+                .iter()
+                .zip(&slow)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            let mut causal = x.clone();
+            naive_run(f, &mut causal, None);
+            assert_eq!(f.filter(&x).unwrap(), causal);
+            let mut stream = f.stream();
+            let streamed: Vec<f64> = x.iter().map(|&v| stream.push(v)).collect();
+            assert_eq!(streamed, causal);
+        }
+        assert_eq!(lengths.len(), 20, "{lengths:?}");
+    }
 }

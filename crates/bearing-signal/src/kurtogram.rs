@@ -414,7 +414,7 @@ impl SpectrumAnalyzer {
         check_signal("signal", x, segment_len)?;
         let hop = (segment_len / 4).max(1);
         let n_segments = (x.len() - segment_len) / hop + 1;
-        let w = self.take_window(Window::Hann, segment_len);
+        let w = crate::spectrum::window_coefficients(Window::Hann, segment_len);
         let nb = segment_len / 2 + 1;
         let (mut s2, mut s4) = (vec![0.0; nb], vec![0.0; nb]);
         for s in 0..n_segments {
@@ -422,7 +422,7 @@ impl SpectrumAnalyzer {
             let m = seg.iter().sum::<f64>() / segment_len as f64;
             self.real_buf.clear();
             self.real_buf
-                .extend(seg.iter().zip(&w).map(|(v, wi)| (v - m) * wi));
+                .extend(seg.iter().zip(w.iter()).map(|(v, wi)| (v - m) * wi));
             self.forward_in_place(segment_len)?;
             for k in 0..nb {
                 let p = self.spec_buf[k].norm_sqr();
@@ -430,7 +430,6 @@ impl SpectrumAnalyzer {
                 s4[k] += p * p;
             }
         }
-        self.put_window(Window::Hann, segment_len, w);
         let ns = n_segments as f64;
         let sk = s2
             .iter()

@@ -217,7 +217,6 @@ pub struct SpectrumAnalyzer {
     /// Complex FFT planner and buffer of the band envelopes ([`crate::band_envelope`]).
     complex_planner: rustfft::FftPlanner<f64>,
     pub(crate) complex_buf: Vec<Complex64>,
-    window_cache: Option<(Window, usize, Vec<f64>)>,
     /// Keep FFT plans (and the FFT scratch) for reuse; see [`Self::without_plan_cache`].
     cache_plans: bool,
 }
@@ -246,7 +245,6 @@ impl SpectrumAnalyzer {
             scratch: Vec::new(),
             complex_planner: rustfft::FftPlanner::new(),
             complex_buf: Vec::new(),
-            window_cache: None,
             cache_plans: true,
         }
     }
@@ -285,20 +283,6 @@ impl SpectrumAnalyzer {
         plan.process_with_scratch(z, &mut self.scratch[..need]);
         drop(plan);
         self.after_transform();
-    }
-
-    /// Takes the cached periodic window of length `n` out of the cache (computing it on a miss);
-    /// give it back with [`Self::put_window`].
-    pub(crate) fn take_window(&mut self, window: Window, n: usize) -> Vec<f64> {
-        match self.window_cache.take() {
-            Some((w, len, v)) if w == window && len == n => v,
-            _ => window.coefficients(n),
-        }
-    }
-
-    /// Returns a window to the cache.
-    pub(crate) fn put_window(&mut self, window: Window, n: usize, v: Vec<f64>) {
-        self.window_cache = Some((window, n, v));
     }
 
     /// Forward real FFT of `self.real_buf` (length `n`) into `self.spec_buf` (n/2+1 bins).
@@ -387,12 +371,11 @@ impl SpectrumAnalyzer {
         } else {
             0.0
         };
-        let w = self.take_window(options.window, n);
+        let w = window_coefficients(options.window, n);
         let win_sum: f64 = w.iter().sum();
         self.real_buf.clear();
         self.real_buf
-            .extend(x.iter().zip(&w).map(|(xi, wi)| (xi - mean) * wi));
-        self.put_window(options.window, n, w);
+            .extend(x.iter().zip(w.iter()).map(|(xi, wi)| (xi - mean) * wi));
         self.real_buf.resize(n_fft, 0.0);
         self.forward_in_place(n_fft)?;
         Ok(self.amplitude_of_spec_buf(sample_rate_hz, n, n_fft, options.window, win_sum))
@@ -485,7 +468,7 @@ impl SpectrumAnalyzer {
         check_signal("signal", x, m)?;
         let step = m - options.overlap;
         let n_segments = (x.len() - m) / step + 1;
-        let w = self.take_window(options.window, m);
+        let w = window_coefficients(options.window, m);
         let w2: f64 = w.iter().map(|v| v * v).sum();
         let nb = m / 2 + 1;
         let mut acc = vec![0.0; nb];
@@ -498,13 +481,12 @@ impl SpectrumAnalyzer {
             };
             self.real_buf.clear();
             self.real_buf
-                .extend(seg.iter().zip(&w).map(|(xi, wi)| (xi - mean) * wi));
+                .extend(seg.iter().zip(w.iter()).map(|(xi, wi)| (xi - mean) * wi));
             self.forward_in_place(m)?;
             for (a, c) in acc.iter_mut().zip(&self.spec_buf[..nb]) {
                 *a += c.norm_sqr();
             }
         }
-        self.put_window(options.window, m, w);
         let scale = 1.0 / (sample_rate_hz * w2 * n_segments as f64);
         for (k, a) in acc.iter_mut().enumerate() {
             let edge = k == 0 || (m.is_multiple_of(2) && k == m / 2);
@@ -527,11 +509,28 @@ impl SpectrumAnalyzer {
 /// returns `Σ w[i]`, summed in the order `Σ` of the stored coefficients is.
 pub(crate) fn apply_window(window: Window, x: &mut [f64], offset: f64) -> f64 {
     let n = x.len();
-    let win_sum: f64 = (0..n).map(|i| window.value(i, n)).sum();
+    if let Some(w) = crate::plan_cache::window(window, n) {
+        let win_sum: f64 = w.iter().sum();
+        for (v, wi) in x.iter_mut().zip(w.iter()) {
+            *v = (*v - offset) * wi;
+        }
+        return win_sum;
+    }
+    // Too long to be cached: each coefficient computed once, as it is applied (the same sum in
+    // the same order, so the same bits).
+    let mut win_sum = -0.0;
     for (i, v) in x.iter_mut().enumerate() {
-        *v = (*v - offset) * window.value(i, n);
+        let wi = window.value(i, n);
+        win_sum += wi;
+        *v = (*v - offset) * wi;
     }
     win_sum
+}
+
+/// The periodic `window` of length `n` ([`Window::coefficients`]): from the process-wide cache
+/// ([`crate::plan_cache`]), or computed when it is too long to be kept there.
+pub(crate) fn window_coefficients(window: Window, n: usize) -> std::sync::Arc<[f64]> {
+    crate::plan_cache::window(window, n).unwrap_or_else(|| window.coefficients(n).into())
 }
 
 /// Amplitude scaling of a single-sided DFT (see module docs).
@@ -541,9 +540,22 @@ pub(crate) fn scale_amplitude(spec: &[Complex64], n_fft: usize, win_sum: f64) ->
         .enumerate()
         .map(|(k, c)| {
             let edge = k == 0 || (n_fft.is_multiple_of(2) && k == n_fft / 2);
-            c.norm() * if edge { inv } else { 2.0 * inv }
+            magnitude(*c) * if edge { inv } else { 2.0 * inv }
         })
         .collect()
+}
+
+/// `|c|`: `√(re² + im²)` (correctly rounded square root of the rounded sum, within an ulp of the
+/// exact value), with `hypot`'s scaling only where the squares would overflow or underflow:
+/// the same number as [`Complex64::norm`] to an ulp, at a fraction of its cost on every bin.
+#[inline]
+pub(crate) fn magnitude(c: Complex64) -> f64 {
+    let s = c.re * c.re + c.im * c.im;
+    if s.is_finite() && s >= f64::MIN_POSITIVE {
+        s.sqrt()
+    } else {
+        c.norm()
+    }
 }
 
 /// Single-sided amplitude spectrum with a temporary [`SpectrumAnalyzer`].
@@ -562,4 +574,37 @@ pub fn welch_psd(
     options: &WelchOptions,
 ) -> Result<PowerSpectralDensity> {
     SpectrumAnalyzer::new().welch_psd(x, sample_rate_hz, options)
+}
+
+#[cfg(test)]
+mod magnitude_tests {
+    use super::*;
+
+    /// `magnitude` is within an ulp of `hypot` from subnormal to near-overflow values.
+    #[test]
+    fn magnitude_is_hypot_to_an_ulp_at_every_scale() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for e in (-320..=307).step_by(7) {
+            let scale = 10f64.powi(e);
+            for _ in 0..50 {
+                let c = Complex64::new(next() * scale, next() * scale);
+                let (a, b) = (magnitude(c), c.norm());
+                let ulps = (a.to_bits() as i64 - b.to_bits() as i64).abs();
+                assert!(ulps <= 1, "{c}: {a} vs {b}");
+            }
+        }
+        assert_eq!(magnitude(Complex64::new(0.0, 0.0)), 0.0);
+        assert_eq!(magnitude(Complex64::new(3.0, -4.0)), 5.0);
+        assert_eq!(
+            magnitude(Complex64::new(1e300, 1e300)),
+            Complex64::new(1e300, 1e300).norm()
+        );
+        assert!(magnitude(Complex64::new(f64::NAN, 1.0)).is_nan());
+    }
 }

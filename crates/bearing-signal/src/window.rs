@@ -66,14 +66,12 @@ impl Window {
     /// Value of the periodic window of length `n` at sample `i` (0-based).
     pub fn value(self, i: usize, n: usize) -> f64 {
         let x = 2.0 * PI * i as f64 / n.max(1) as f64;
-        self.cosine_coefficients()
-            .iter()
-            .enumerate()
-            .map(|(m, a)| {
-                let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
-                sign * a * (m as f64 * x).cos()
-            })
-            .sum()
+        let a = self.cosine_coefficients();
+        // The m = 0 term is a_0 exactly (cos 0 = 1), so it is not computed.
+        a.iter().enumerate().skip(1).fold(a[0], |s, (m, am)| {
+            let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+            s + sign * am * (m as f64 * x).cos()
+        })
     }
 
     /// The periodic window of length `n`.
