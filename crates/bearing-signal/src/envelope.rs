@@ -22,7 +22,7 @@
 use crate::error::{
     check_frequency, check_sample_rate, check_signal, dft_length, Result, SignalError,
 };
-use crate::spectrum::{AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
+use crate::spectrum::{with_thread_analyzer, AmplitudeSpectrum, FrequencyAxis, SpectrumAnalyzer};
 use crate::window::Window;
 use realfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -546,21 +546,21 @@ fn hilbert_spectrum_in_place(spec: &mut [Complex64], n: usize, lo: usize, hi: us
     }
 }
 
-/// Analytic signal with a temporary [`SpectrumAnalyzer`].
+/// Analytic signal with this thread's reusable [`SpectrumAnalyzer`].
 pub fn analytic_signal(x: &[f64]) -> Result<Vec<Complex64>> {
-    SpectrumAnalyzer::new().analytic_signal(x)
+    with_thread_analyzer(|a| a.analytic_signal(x))
 }
 
-/// Hilbert envelope `|x + jH{x}|` (full band) with a temporary [`SpectrumAnalyzer`].
+/// Hilbert envelope `|x + jH{x}|` (full band) with this thread's reusable [`SpectrumAnalyzer`].
 pub fn hilbert_envelope(x: &[f64]) -> Result<Vec<f64>> {
-    SpectrumAnalyzer::new().envelope(x, 1.0, None)
+    with_thread_analyzer(|a| a.envelope(x, 1.0, None))
 }
 
-/// Envelope spectrum with a temporary [`SpectrumAnalyzer`].
+/// Envelope spectrum with this thread's reusable [`SpectrumAnalyzer`].
 pub fn envelope_spectrum(
     x: &[f64],
     sample_rate_hz: f64,
     options: &EnvelopeOptions,
 ) -> Result<EnvelopeSpectrum> {
-    SpectrumAnalyzer::new().envelope_spectrum(x, sample_rate_hz, options)
+    with_thread_analyzer(|a| a.envelope_spectrum(x, sample_rate_hz, options))
 }

@@ -111,7 +111,7 @@ pub fn band_rms(
 ) -> Result<f64> {
     check_band(x, sample_rate_hz, band, integration)?;
     let n = x.len();
-    let spec = SpectrumAnalyzer::new().fft(x)?;
+    let spec = crate::spectrum::with_thread_analyzer(|a| a.fft(x))?;
     let df = sample_rate_hz / n as f64;
     let mut sum = 0.0;
     for k in band_bins(n, sample_rate_hz, band) {

@@ -93,8 +93,9 @@ pub use sidebands::{
     UnresolvedLine,
 };
 pub use spectrum::{
-    amplitude_spectrum, resolution_hz, welch_psd, AmplitudeSpectrum, FrequencyAxis,
-    PowerSpectralDensity, SpectrumAnalyzer, SpectrumOptions, WelchOptions,
+    amplitude_spectrum, release_thread_work_buffers, resolution_hz, welch_psd, AmplitudeSpectrum,
+    FrequencyAxis, PowerSpectralDensity, SpectrumAnalyzer, SpectrumOptions, WelchOptions,
+    MAX_RETAINED_WORK_BYTES,
 };
 pub use speed_track::{TrackOptions, TrackedSpeed};
 pub use stats::{crest_factor, kurtosis, peak, rms, skewness, statistics, Statistics};

@@ -750,5 +750,7 @@ pub fn estimate_lines(
     context_hz: &[f64],
     estimator: &Estimator,
 ) -> Result<LineFit> {
-    SpectrumAnalyzer::new().estimate_lines(x, sample_rate_hz, lines_hz, context_hz, estimator)
+    crate::spectrum::with_thread_analyzer(|a| {
+        a.estimate_lines(x, sample_rate_hz, lines_hz, context_hz, estimator)
+    })
 }

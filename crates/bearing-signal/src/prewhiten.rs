@@ -69,7 +69,7 @@ fn unit_phasor(c: Complex64) -> Complex64 {
 
 /// [`SpectrumAnalyzer::cepstrum_prewhiten`] with a temporary analyzer.
 pub fn cepstrum_prewhiten(x: &[f64]) -> Result<Vec<f64>> {
-    SpectrumAnalyzer::new().cepstrum_prewhiten(x)
+    crate::spectrum::with_thread_analyzer(|a| a.cepstrum_prewhiten(x))
 }
 
 #[cfg(test)]

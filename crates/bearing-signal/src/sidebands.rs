@@ -255,15 +255,17 @@ pub fn sideband_family(
     context_hz: &[f64],
     estimator: &Estimator,
 ) -> Result<SidebandFamily> {
-    SpectrumAnalyzer::new().sideband_family(
-        x,
-        sample_rate_hz,
-        carrier_hz,
-        spacing_hz,
-        orders,
-        context_hz,
-        estimator,
-    )
+    crate::spectrum::with_thread_analyzer(|a| {
+        a.sideband_family(
+            x,
+            sample_rate_hz,
+            carrier_hz,
+            spacing_hz,
+            orders,
+            context_hz,
+            estimator,
+        )
+    })
 }
 
 /// Sideband ratio (orders 1 and 2) with a temporary analyzer.

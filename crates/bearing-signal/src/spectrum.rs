@@ -558,22 +558,69 @@ pub(crate) fn magnitude(c: Complex64) -> f64 {
     }
 }
 
-/// Single-sided amplitude spectrum with a temporary [`SpectrumAnalyzer`].
+/// Largest work space, bytes, that a thread's analyzer of the free functions keeps between calls
+/// (256 MiB: the buffers of a 4 M-point envelope spectrum, about 130 MB, stay; a larger call's
+/// are freed when it returns).
+pub const MAX_RETAINED_WORK_BYTES: usize = 256 << 20;
+
+impl SpectrumAnalyzer {
+    /// Bytes of the work buffers this analyzer holds.
+    fn work_bytes(&self) -> usize {
+        let reals = self.real_buf.capacity() + self.real_buf2.capacity();
+        let complexes = self.spec_buf.capacity()
+            + self.spec_buf2.capacity()
+            + self.scratch.capacity()
+            + self.complex_buf.capacity();
+        reals * 8 + complexes * 16
+    }
+}
+
+/// Runs `f` on this thread's analyzer of the free functions: its work buffers are reused from
+/// call to call (a one-shot call of a long record then touches no fresh memory), and freed when
+/// they exceed [`MAX_RETAINED_WORK_BYTES`]; its planners are emptied after each call (the plans
+/// live in the process-wide cache, [`crate::plan_cache`]). Buffers are overwritten before they
+/// are read, so results are the same bits as with a fresh analyzer. A nested call (from inside
+/// `f`) gets a fresh analyzer.
+pub(crate) fn with_thread_analyzer<R>(f: impl FnOnce(&mut SpectrumAnalyzer) -> R) -> R {
+    thread_local! {
+        static ANALYZER: std::cell::RefCell<SpectrumAnalyzer> =
+            std::cell::RefCell::new(SpectrumAnalyzer::new());
+    }
+    ANALYZER.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut a) => {
+            let r = f(&mut a);
+            a.planner = RealFftPlanner::new();
+            a.complex_planner = rustfft::FftPlanner::new();
+            if a.work_bytes() > MAX_RETAINED_WORK_BYTES {
+                *a = SpectrumAnalyzer::new();
+            }
+            r
+        }
+        Err(_) => f(&mut SpectrumAnalyzer::new()),
+    })
+}
+
+/// Frees this thread's work buffers of the free functions ([`MAX_RETAINED_WORK_BYTES`] at most).
+pub fn release_thread_work_buffers() {
+    with_thread_analyzer(|a| *a = SpectrumAnalyzer::new());
+}
+
+/// Single-sided amplitude spectrum with this thread's reusable [`SpectrumAnalyzer`].
 pub fn amplitude_spectrum(
     x: &[f64],
     sample_rate_hz: f64,
     options: &SpectrumOptions,
 ) -> Result<AmplitudeSpectrum> {
-    SpectrumAnalyzer::new().amplitude_spectrum(x, sample_rate_hz, options)
+    with_thread_analyzer(|a| a.amplitude_spectrum(x, sample_rate_hz, options))
 }
 
-/// Welch PSD with a temporary [`SpectrumAnalyzer`].
+/// Welch PSD with this thread's reusable [`SpectrumAnalyzer`].
 pub fn welch_psd(
     x: &[f64],
     sample_rate_hz: f64,
     options: &WelchOptions,
 ) -> Result<PowerSpectralDensity> {
-    SpectrumAnalyzer::new().welch_psd(x, sample_rate_hz, options)
+    with_thread_analyzer(|a| a.welch_psd(x, sample_rate_hz, options))
 }
 
 #[cfg(test)]
@@ -606,5 +653,58 @@ mod magnitude_tests {
             Complex64::new(1e300, 1e300).norm()
         );
         assert!(magnitude(Complex64::new(f64::NAN, 1.0)).is_nan());
+    }
+}
+
+#[cfg(test)]
+mod thread_analyzer_tests {
+    use super::*;
+    use crate::{Band, EnvelopeOptions};
+
+    /// The free functions, run one after another on this thread's reused analyzer (other
+    /// lengths, other functions in between), give the bits of a fresh analyzer, and the
+    /// analyzer keeps no more than its bound.
+    #[test]
+    fn reused_thread_analyzer_gives_the_bits_of_a_fresh_one() {
+        let fs = 10_000.0;
+        let sig = |n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| (i as f64 * 0.61).sin() * (1.0 + (i as f64 * 0.013).cos()))
+                .collect()
+        };
+        let opts = EnvelopeOptions {
+            band: Some(Band::new(1000.0, 3000.0).unwrap()),
+            squared: true,
+            ..EnvelopeOptions::default()
+        };
+        for n in [5000usize, 777, 5000, 12_345, 64] {
+            let x = sig(n);
+            let free = crate::envelope_spectrum(&x, fs, &opts).unwrap();
+            let fresh = SpectrumAnalyzer::new()
+                .envelope_spectrum(&x, fs, &opts)
+                .unwrap();
+            assert_eq!(free, fresh);
+            let so = SpectrumOptions::default();
+            let a = amplitude_spectrum(&x, fs, &so).unwrap();
+            assert_eq!(
+                a,
+                SpectrumAnalyzer::new()
+                    .amplitude_spectrum(&x, fs, &so)
+                    .unwrap()
+            );
+            let env = crate::hilbert_envelope(&x).unwrap();
+            assert_eq!(
+                env,
+                SpectrumAnalyzer::new().envelope(&x, 1.0, None).unwrap()
+            );
+            with_thread_analyzer(|a| assert!(a.work_bytes() > 0));
+        }
+        with_thread_analyzer(|a| assert!(a.work_bytes() <= MAX_RETAINED_WORK_BYTES));
+        release_thread_work_buffers();
+        with_thread_analyzer(|a| assert_eq!(a.work_bytes(), 0));
+        // A nested call gets its own analyzer.
+        let x = sig(1000);
+        let nested = with_thread_analyzer(|_| crate::hilbert_envelope(&x).unwrap());
+        assert_eq!(nested, crate::hilbert_envelope(&x).unwrap());
     }
 }
