@@ -266,30 +266,30 @@ impl SosFilter {
 
     /// Causal filtering (direct form II transposed) in place, starting from state `zi` scaled by
     /// `x0` (steady state for a constant input `x0`) or from rest (`None`).
-    fn run<'a>(&self, samples: impl Iterator<Item = &'a mut f64>, x0: Option<f64>) {
+    fn run(&self, segments: &mut [&mut [f64]], reverse: bool, x0: Option<f64>) {
         match self.sections.len() {
-            1 => self.run_cascade::<1>(samples, x0),
-            2 => self.run_cascade::<2>(samples, x0),
-            3 => self.run_cascade::<3>(samples, x0),
-            4 => self.run_cascade::<4>(samples, x0),
-            5 => self.run_cascade::<5>(samples, x0),
-            6 => self.run_cascade::<6>(samples, x0),
-            7 => self.run_cascade::<7>(samples, x0),
-            8 => self.run_cascade::<8>(samples, x0),
+            1 => self.run_cascade::<1>(segments, reverse, x0),
+            2 => self.run_cascade::<2>(segments, reverse, x0),
+            3 => self.run_cascade::<3>(segments, reverse, x0),
+            4 => self.run_cascade::<4>(segments, reverse, x0),
+            5 => self.run_cascade::<5>(segments, reverse, x0),
+            6 => self.run_cascade::<6>(segments, reverse, x0),
+            7 => self.run_cascade::<7>(segments, reverse, x0),
+            8 => self.run_cascade::<8>(segments, reverse, x0),
             _ => {
                 let mut state = vec![[0.0; 2]; self.sections.len()];
                 self.initial_state(&mut state, x0);
-                for v in samples {
-                    *v = cascade_step(&self.sections, &mut state, *v);
-                }
+                let mut step = |v: &mut f64| *v = cascade_step(&self.sections, &mut state, *v);
+                for_each_sample(segments, reverse, &mut step);
             }
         }
     }
 
     /// [`Self::run`] of a cascade of `N` sections, its state held in registers.
-    fn run_cascade<'a, const N: usize>(
+    fn run_cascade<const N: usize>(
         &self,
-        samples: impl Iterator<Item = &'a mut f64>,
+        segments: &mut [&mut [f64]],
+        reverse: bool,
         x0: Option<f64>,
     ) {
         let Ok(sections) = <&[Biquad; N]>::try_from(&self.sections[..]) else {
@@ -297,9 +297,26 @@ impl SosFilter {
         };
         let mut state = [[0.0; 2]; N];
         self.initial_state(&mut state, x0);
-        for v in samples {
-            *v = cascade_step(sections, &mut state, *v);
-        }
+        // Coefficients and states as separate scalars (not pairs), so that the compiler keeps
+        // the recursions in scalar registers instead of packing them with shuffles.
+        let (b0, b1, b2) = (
+            sections.map(|s| s.b[0]),
+            sections.map(|s| s.b[1]),
+            sections.map(|s| s.b[2]),
+        );
+        let (a1, a2) = (sections.map(|s| s.a[0]), sections.map(|s| s.a[1]));
+        let (mut z0, mut z1) = (state.map(|z| z[0]), state.map(|z| z[1]));
+        let mut step = |v: &mut f64| {
+            let mut u = *v;
+            for k in 0..N {
+                let y = b0[k] * u + z0[k];
+                z0[k] = b1[k] * u - a1[k] * y + z1[k];
+                z1[k] = b2[k] * u - a2[k] * y;
+                u = y;
+            }
+            *v = u;
+        };
+        for_each_sample(segments, reverse, &mut step);
     }
 
     /// Each section's state for the steady state of a constant input `x0` (its `zi` scaled by
@@ -321,7 +338,7 @@ impl SosFilter {
     pub fn filter(&self, x: &[f64]) -> Result<Vec<f64>> {
         check_signal("signal", x, 1)?;
         let mut y = x.to_vec();
-        self.run(y.iter_mut(), None);
+        self.run(&mut [&mut y], false, None);
         Ok(y)
     }
 
@@ -333,18 +350,30 @@ impl SosFilter {
         check_signal("signal", x, 2)?;
         let n = x.len();
         let pad = (3 * (2 * self.sections.len() + 1)).min(n - 1);
-        let mut ext = Vec::with_capacity(n + 2 * pad);
         let (first, last) = (x[0], x[n - 1]);
-        ext.extend((1..=pad).rev().map(|i| 2.0 * first - x[i]));
-        ext.extend_from_slice(x);
-        ext.extend((1..=pad).map(|i| 2.0 * last - x[n - 1 - i]));
-        let e0 = ext[0];
-        self.run(ext.iter_mut(), Some(e0));
-        let e_last = ext[ext.len() - 1];
-        self.run(ext.iter_mut().rev(), Some(e_last));
-        ext.truncate(pad + n);
-        ext.drain(..pad);
-        Ok(ext)
+        // The extended signal as three pieces (no copy of the record into a longer buffer).
+        let mut front: Vec<f64> = (1..=pad).rev().map(|i| 2.0 * first - x[i]).collect();
+        let mut y = x.to_vec();
+        let mut back: Vec<f64> = (1..=pad).map(|i| 2.0 * last - x[n - 1 - i]).collect();
+        let e0 = front.first().copied().unwrap_or(first);
+        self.run(&mut [&mut front, &mut y, &mut back], false, Some(e0));
+        let e_last = back.last().copied().unwrap_or(y[n - 1]);
+        self.run(&mut [&mut front, &mut y, &mut back], true, Some(e_last));
+        Ok(y)
+    }
+}
+
+/// Calls `step` on every sample of `segments` (one signal in pieces), in order or in reverse.
+#[inline(always)]
+fn for_each_sample(segments: &mut [&mut [f64]], reverse: bool, step: &mut impl FnMut(&mut f64)) {
+    if reverse {
+        for seg in segments.iter_mut().rev() {
+            seg.iter_mut().rev().for_each(&mut *step);
+        }
+    } else {
+        for seg in segments.iter_mut() {
+            seg.iter_mut().for_each(&mut *step);
+        }
     }
 }
 
