@@ -343,6 +343,51 @@ fn check_goldens(summary: &runner::RunSummary, cfg: &Config) -> bool {
     rep.ok()
 }
 
+/// `cargo xtask bless`: the quick experiments (or `only` of them) run and their goldens written.
+fn bless(
+    root: &std::path::Path,
+    only: &[String],
+    threads: Option<usize>,
+    t0: Instant,
+) -> Result<()> {
+    init_threads(threads)?;
+    let cfg = Config::new(Profile::Quick, root);
+    let summary = run_summary(&cfg, only)?;
+    let written = runner::bless(&summary, &cfg.fixtures_dir.join("golden"))?;
+    for p in &written {
+        println!("blessed {}", p.display());
+    }
+    println!("took {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The thread count asked for, else the machine's parallelism.
+fn default_threads(threads: Option<usize>) -> usize {
+    threads.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    })
+}
+
+/// `diagnose-benchmark --synthetic`: the report, then with `check` exit code 2 when the
+/// calibration or the wrong-class bound fails.
+fn run_synthetic(
+    args: &synthetic::SyntheticArgs,
+    out: &std::path::Path,
+    check: bool,
+    t0: Instant,
+) -> Result<()> {
+    let ok = synthetic::run(args, out)?;
+    println!("took {:.1} s", t0.elapsed().as_secs_f64());
+    if check && !ok {
+        eprintln!(
+            "synthetic check failed: see {}",
+            out.join("report.md").display()
+        );
+        std::process::exit(2);
+    }
+    Ok(())
+}
+
 fn main() -> Result<()> {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -374,10 +419,7 @@ fn main() -> Result<()> {
             ..
         } => {
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark-runup"));
-            let threads = threads.unwrap_or_else(|| {
-                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-            });
-            runup::run(quick, threads, &out)?;
+            runup::run(quick, default_threads(threads), &out)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());
         }
         Cmd::DiagnoseBenchmark {
@@ -394,24 +436,13 @@ fn main() -> Result<()> {
                 bail!("--synthetic generates its records; it takes no --dir");
             }
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark-synthetic"));
-            let threads = threads.unwrap_or_else(|| {
-                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-            });
             let args = synthetic::SyntheticArgs {
                 quick,
-                threads,
+                threads: default_threads(threads),
                 write_set,
                 measured_dirs: measured_healthy_dirs(&root),
             };
-            let ok = synthetic::run(&args, &out)?;
-            println!("took {:.1} s", t0.elapsed().as_secs_f64());
-            if check && !ok {
-                eprintln!(
-                    "synthetic check failed: see {}",
-                    out.join("report.md").display()
-                );
-                std::process::exit(2);
-            }
+            run_synthetic(&args, &out, check, t0)?;
         }
         Cmd::DiagnoseBenchmark {
             dirs,
@@ -429,16 +460,7 @@ fn main() -> Result<()> {
             diagnose_benchmark(&root, dirs, &out, &options)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());
         }
-        Cmd::Bless { only, threads } => {
-            init_threads(threads)?;
-            let cfg = Config::new(Profile::Quick, &root);
-            let summary = run_summary(&cfg, &only)?;
-            let written = runner::bless(&summary, &cfg.fixtures_dir.join("golden"))?;
-            for p in &written {
-                println!("blessed {}", p.display());
-            }
-            println!("took {:.1} s", t0.elapsed().as_secs_f64());
-        }
+        Cmd::Bless { only, threads } => bless(&root, &only, threads, t0)?,
     }
     Ok(())
 }

@@ -204,6 +204,28 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
     if scenario.measurement.is_some() {
         return run_measured(args, &scenario, &meta_out);
     }
+    let streamed = stream_to_file(args, &scenario, &channels, quiet)?;
+    commit_streamed(args, &scenario, &channels, &meta_out, streamed)
+}
+
+/// A simulation streamed to a temporary file, not yet committed.
+struct Streamed {
+    tmp: bearing_io::TempFile,
+    data_bytes: u64,
+    samples: usize,
+    seconds: f64,
+    summary: RunSummary,
+    extremes: Extremes,
+}
+
+/// Simulates `scenario` and writes `channels` sample by sample to a temporary file of
+/// `args.output`'s format (memory: one sample); a write error or a non-finite value ends it.
+fn stream_to_file(
+    args: &SimulateArgs,
+    scenario: &Scenario,
+    channels: &[Channel],
+    quiet: bool,
+) -> Result<Streamed> {
     let plan = scenario.plan()?;
     let names: Vec<String> = channels.iter().map(Channel::name).collect();
     let mut writer = io::SignalWriter::create(&args.output, &names, plan.samples as u64)?;
@@ -214,7 +236,7 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
     let mut bad = BadValues::default();
     let mut extremes = Extremes::default();
     let mut sink = |s: &Sample<'_>| {
-        for (k, (v, ch)) in values.iter_mut().zip(&channels).enumerate() {
+        for (k, (v, ch)) in values.iter_mut().zip(channels).enumerate() {
             *v = ch.value(s);
             if !v.is_finite() {
                 bad.count += 1;
@@ -231,7 +253,7 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
             pb.set_position(s.index as u64);
         }
     };
-    let summary = simulate_with_sink(&scenario, &mut sink).context("simulation failed")?;
+    let summary = simulate_with_sink(scenario, &mut sink).context("simulation failed")?;
     pb.finish_and_clear();
     if let Some(e) = io_error {
         return Err(e).with_context(|| format!("cannot write {}", args.output.display()));
@@ -245,37 +267,56 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
         );
     }
     let (tmp, data_bytes) = writer.finish()?;
-    let seconds = started.elapsed().as_secs_f64();
-    let warnings = extremes.warnings(&scenario);
+    Ok(Streamed {
+        tmp,
+        data_bytes,
+        samples: plan.samples,
+        seconds: started.elapsed().as_secs_f64(),
+        summary,
+        extremes,
+    })
+}
+
+/// Commits a streamed simulation: the data file and its sidecar (with the run's figures and
+/// warnings) together.
+fn commit_streamed(
+    args: &SimulateArgs,
+    scenario: &Scenario,
+    channels: &[Channel],
+    meta_out: &Path,
+    streamed: Streamed,
+) -> Result<()> {
+    let warnings = streamed.extremes.warnings(scenario);
     for w in &warnings {
         tracing::warn!("implausible result: {w}");
     }
     let run = RunInfo {
-        samples: plan.samples,
-        data_bytes,
-        seconds,
+        samples: streamed.samples,
+        data_bytes: streamed.data_bytes,
+        seconds: streamed.seconds,
         warnings: &warnings,
     };
     let rows = RowInfo {
         sample_rate_hz: scenario.output_rate_hz,
-        start_s: summary.plan.record_start_s,
-        end_s: summary.plan.record_end_s,
+        start_s: streamed.summary.plan.record_start_s,
+        end_s: streamed.summary.plan.record_end_s,
     };
+    let columns = raw_columns(channels);
     let meta = metadata(
         &args.scenario,
-        &scenario,
-        &raw_columns(&channels),
+        scenario,
+        &columns,
         &rows,
-        &summary,
+        &streamed.summary,
         &run,
     )?;
     let mut files = io::AtomicFiles::new();
-    files.stage_file(tmp, &args.output);
-    files.stage(&meta_out, meta.as_bytes())?;
+    files.stage_file(streamed.tmp, &args.output);
+    files.stage(meta_out, meta.as_bytes())?;
     files.commit()?;
     tracing::info!(
-        samples = plan.samples,
-        seconds,
+        samples = streamed.samples,
+        seconds = streamed.seconds,
         out = %args.output.display(),
         "simulate done"
     );

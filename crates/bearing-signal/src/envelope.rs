@@ -215,12 +215,17 @@ impl SpectrumAnalyzer {
     pub fn analytic_signal(&mut self, x: &[f64]) -> Result<Vec<Complex64>> {
         check_signal("signal", x, 1)?;
         self.analytic_parts(x, false, None, true)?;
-        Ok(self
-            .real_buf2
+        Ok(self.analytic_from_parts())
+    }
+
+    /// `z = Re z + j Im z` from the parts [`Self::analytic_parts`] left in `real_buf2` and
+    /// `real_buf`.
+    fn analytic_from_parts(&self) -> Vec<Complex64> {
+        self.real_buf2
             .iter()
             .zip(&self.real_buf)
             .map(|(&r, &i)| Complex64::new(r, i))
-            .collect())
+            .collect()
     }
 
     /// Analytic signal of `x` band-limited to `band` by the ideal FFT-domain band-pass.
@@ -234,12 +239,7 @@ impl SpectrumAnalyzer {
         check_sample_rate(sample_rate_hz)?;
         let bins = self.band_bins(x.len(), sample_rate_hz, band)?;
         self.analytic_parts(x, false, Some(bins), true)?;
-        Ok(self
-            .real_buf2
-            .iter()
-            .zip(&self.real_buf)
-            .map(|(&r, &i)| Complex64::new(r, i))
-            .collect())
+        Ok(self.analytic_from_parts())
     }
 
     /// Hilbert envelope `|z|` of `x` (no mean removal), optionally in a demodulation band.

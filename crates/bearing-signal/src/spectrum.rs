@@ -362,15 +362,7 @@ impl SpectrumAnalyzer {
         sample_rate_hz: f64,
         options: &SpectrumOptions,
     ) -> Result<AmplitudeSpectrum> {
-        check_signal("signal", x, 1)?;
-        check_sample_rate(sample_rate_hz)?;
-        let n = x.len();
-        let n_fft = dft_length(options.n_fft, n)?;
-        let mean = if options.remove_mean {
-            x.iter().sum::<f64>() / n as f64
-        } else {
-            0.0
-        };
+        let (n, n_fft, mean) = spectrum_inputs(x, sample_rate_hz, options)?;
         let w = window_coefficients(options.window, n);
         let win_sum: f64 = w.iter().sum();
         self.real_buf.clear();
@@ -382,23 +374,15 @@ impl SpectrumAnalyzer {
     }
 
     /// [`Self::amplitude_spectrum`] of the signal `x`, whose buffer it takes as work space: the
-    /// same bits, with no copy of `x` and no stored window (its coefficients are computed as they
-    /// are applied); memory besides `x` is its spectrum.
+    /// same bits, with no copy of `x` (the window from the process-wide cache, or computed as it
+    /// is applied when too long to be cached); memory besides `x` is its spectrum.
     pub fn amplitude_spectrum_of(
         &mut self,
         x: Vec<f64>,
         sample_rate_hz: f64,
         options: &SpectrumOptions,
     ) -> Result<AmplitudeSpectrum> {
-        check_signal("signal", &x, 1)?;
-        check_sample_rate(sample_rate_hz)?;
-        let n = x.len();
-        let n_fft = dft_length(options.n_fft, n)?;
-        let mean = if options.remove_mean {
-            x.iter().sum::<f64>() / n as f64
-        } else {
-            0.0
-        };
+        let (_, n_fft, mean) = spectrum_inputs(&x, sample_rate_hz, options)?;
         self.windowed_amplitude_of(x, sample_rate_hz, n_fft, options.window, mean)
     }
 
@@ -531,6 +515,25 @@ pub(crate) fn apply_window(window: Window, x: &mut [f64], offset: f64) -> f64 {
 /// ([`crate::plan_cache`]), or computed when it is too long to be kept there.
 pub(crate) fn window_coefficients(window: Window, n: usize) -> std::sync::Arc<[f64]> {
     crate::plan_cache::window(window, n).unwrap_or_else(|| window.coefficients(n).into())
+}
+
+/// The checked inputs of an amplitude spectrum of `x`: its length, the DFT length, and the mean
+/// to remove (0 unless `options.remove_mean`).
+fn spectrum_inputs(
+    x: &[f64],
+    sample_rate_hz: f64,
+    options: &SpectrumOptions,
+) -> Result<(usize, usize, f64)> {
+    check_signal("signal", x, 1)?;
+    check_sample_rate(sample_rate_hz)?;
+    let n = x.len();
+    let n_fft = dft_length(options.n_fft, n)?;
+    let mean = if options.remove_mean {
+        x.iter().sum::<f64>() / n as f64
+    } else {
+        0.0
+    };
+    Ok((n, n_fft, mean))
 }
 
 /// Amplitude scaling of a single-sided DFT (see module docs).

@@ -193,13 +193,19 @@ impl Experiment for Fig16_21 {
     }
 }
 
+/// The figure numbers of the heavy case (`first`) and the three light cases after it (f_ce =
+/// 1.2, 8, 100 N), each with its f_ce (`None`: heavy).
+const fn heavy_then_light(first: u32) -> [(u32, Option<f64>); 4] {
+    [
+        (first, None),
+        (first + 1, Some(1.2)),
+        (first + 2, Some(8.0)),
+        (first + 3, Some(100.0)),
+    ]
+}
+
 /// The heavy case and three light cases of Figs. 16 (heavy) and 17–19 (f_ce = 1.2, 8, 100 N).
-const FORCE_FIGURES: [(u32, Option<f64>); 4] = [
-    (16, None),
-    (17, Some(1.2)),
-    (18, Some(8.0)),
-    (19, Some(100.0)),
-];
+const FORCE_FIGURES: [(u32, Option<f64>); 4] = heavy_then_light(16);
 
 /// Figs. 16–19: the force of ball #2 in each case; returns each case's label and peak statistics.
 fn force_figures(
@@ -497,12 +503,7 @@ impl Experiment for Fig22_26 {
 }
 
 /// The heavy case and three light cases of Figs. 22 (heavy) and 23–25 (f_ce = 1.2, 8, 100 N).
-const REGION_FIGURES: [(u32, Option<f64>); 4] = [
-    (22, None),
-    (23, Some(1.2)),
-    (24, Some(8.0)),
-    (25, Some(100.0)),
-];
+const REGION_FIGURES: [(u32, Option<f64>); 4] = heavy_then_light(22);
 
 /// Fig. 26: the fraction of time each angle lies in the load region, over the f_ce sweep.
 fn areal_map(sweep: &[LoadRegionStats]) -> Figure {
