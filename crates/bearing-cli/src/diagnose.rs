@@ -118,7 +118,8 @@ struct WithSeverity<'a, T: serde::Serialize> {
     severity: &'a bearing_monitor::SeverityReport,
 }
 
-/// `bearing diagnose` with a varying speed: the chain in orders.
+/// `bearing diagnose` with a varying speed: the chain in orders
+/// ([`bearing_diagnosis::diagnose_varying`]).
 fn run_varying(
     args: &DiagnoseArgs,
     record: crate::record::Record,
@@ -129,28 +130,16 @@ fn run_varying(
     severity: &bearing_monitor::SeverityReport,
 ) -> Result<()> {
     let duration_s = record.samples.len() as f64 / record.fs_hz;
-    let (lo, hi) = v.angle.rate_range_hz(0.0, duration_s);
-    let m = machine(30.0 * (lo + hi));
-    let (d, resampling) = bearing_diagnosis::diagnose_in_orders(
+    let m = bearing_diagnosis::orders::machine_at_mid_speed(&machine(1.0), &v.angle, duration_s);
+    let sd = bearing_diagnosis::diagnose_varying(
         &record.samples,
         record.fs_hz,
         &m,
-        &v.angle,
+        v,
         options,
         args.speed.samples_per_rev,
     )
     .with_context(|| format!("{}: diagnosis in orders", args.signal.display()))?;
-    let report = bearing_diagnosis::orders::speed_report(
-        v.source,
-        resampling,
-        duration_s,
-        v.uncertainty_rpm,
-        v.tacho_pulses,
-    );
-    let sd = SpeedDiagnosis {
-        diagnosis: d,
-        speed: report,
-    };
     emit_orders(args, &sd, what, &m, (&v.angle, duration_s), severity)
 }
 
@@ -217,7 +206,7 @@ fn emit_orders(
     let text = match args.format {
         Format::Table => {
             speed_lines(sd)
-                + &table_text(d, what, &order_machine(machine))
+                + &table_text_in(d, what, &order_machine(machine), true)
                 + &severity_line(severity)
         }
         Format::Json => output::json(&WithSeverity {
@@ -269,8 +258,8 @@ fn speed_lines(sd: &SpeedDiagnosis) -> String {
     if let Some(r) = &s.resampling {
         out.push_str(&format!(
             "orders   {:.1} revolutions at {} samples/rev; orders up to {:.1} analysed. Below, \
-             every frequency is in orders of the shaft (\"Hz\" reads \"orders\", shaft = 1; the band \
-             is in Hz); mains lines are not orders\n",
+             every frequency is in orders of the shaft (× shaft speed, shaft = 1; the band is in \
+             Hz); mains lines are not orders\n",
             r.revolutions, r.samples_per_rev, r.max_order
         ));
     }
@@ -328,24 +317,57 @@ fn probability(p: f64) -> String {
     }
 }
 
-/// "162.0 Hz (-0.12 %)" or "-".
-fn line_found(v: &Verdict) -> String {
+/// "162.0 Hz (-0.12 %)", in orders "3.58 × (+0.00 %)", or "-".
+fn line_found(v: &Verdict, orders: bool) -> String {
+    let unit = if orders { "×" } else { "Hz" };
     match (v.measured_hz, v.slip) {
-        (Some(f), Some(s)) => format!("{f:.2} Hz ({:+.2} %)", 100.0 * s),
+        (Some(f), Some(s)) => format!("{f:.2} {unit} ({:+.2} %)", 100.0 * s),
         _ => "-".into(),
     }
 }
 
 /// The report for people: the record, the machine, the band and why; one row per fault type.
 pub fn table_text(d: &Diagnosis, what: &str, machine: &Machine) -> String {
+    table_text_in(d, what, machine, false)
+}
+
+/// The record and machine lines of the table in the order domain: every frequency in orders of
+/// the shaft (× shaft speed), the band in Hz.
+fn order_header(d: &Diagnosis, what: &str, machine: &Machine) -> String {
+    let r = &d.record;
+    let f = &d.frequencies;
+    format!(
+        "record   {what}: {} samples at {} Hz = {:.3} s; order resolution {:.3} (× shaft speed)\n\
+         machine  {} race turning; fault orders BPFO {:.2}, BPFI {:.2}, BSF {:.2}, FTF {:.2} \
+         (× shaft speed)\n",
+        r.samples,
+        r.samples as f64 / r.duration_s,
+        r.duration_s,
+        r.resolution_hz,
+        machine.rotating.name(),
+        f.bpfo_hz,
+        f.bpfi_hz,
+        f.ball_spin_twice_hz,
+        f.cage_hz,
+    )
+}
+
+/// [`table_text`], in orders when `orders` (the fault frequencies, lines found and the orders
+/// analysed are orders of the shaft; the band stays in Hz).
+fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> String {
     let r = &d.record;
     let f = &d.frequencies;
     let b = &d.band;
-    let mut s = format!(
-        "record   {what}: {} samples at {} Hz = {:.3} s; envelope resolution {:.2} Hz\n",
-        r.samples, r.sample_rate_hz, r.duration_s, r.resolution_hz
-    );
-    s.push_str(&format!(
+    let mut s = if orders {
+        order_header(d, what, machine)
+    } else {
+        format!(
+            "record   {what}: {} samples at {} Hz = {:.3} s; envelope resolution {:.2} Hz\n",
+            r.samples, r.sample_rate_hz, r.duration_s, r.resolution_hz
+        )
+    };
+    if !orders {
+        s.push_str(&format!(
         "machine  {} rpm ({} race turning), shaft {:.2} Hz; BPFO {:.2}, BPFI {:.2}, BSF {:.2}, FTF {:.2} Hz{}\n",
         machine.speed_rpm,
         machine.rotating.name(),
@@ -357,7 +379,8 @@ pub fn table_text(d: &Diagnosis, what: &str, machine: &Machine) -> String {
         machine
             .mains_hz
             .map_or(String::new(), |m| format!("; mains {m} Hz"))
-    ));
+        ));
+    }
     let level = match (b.level, b.kurtosis) {
         (Some(l), Some(k)) => format!(", level {l:.1}, spectral kurtosis {k:.2}"),
         _ => String::new(),
@@ -376,29 +399,16 @@ pub fn table_text(d: &Diagnosis, what: &str, machine: &Machine) -> String {
         envelope_name(d.options.envelope),
         d.options.min_harmonics, d.options.fault_false_alarm
     ));
-    let rows: Vec<Vec<String>> = d
-        .verdicts
-        .iter()
-        .map(|v| {
-            vec![
-                v.fault.name().to_owned(),
-                match v.status {
-                    Status::Present => "PRESENT".to_owned(),
-                    s => s.name().to_owned(),
-                },
-                format!("{:.2}", v.fundamental_hz),
-                line_found(v),
-                opt(v.snr_db, 1),
-                probability(v.false_alarm_probability),
-                v.reason.clone(),
-            ]
-        })
-        .collect();
+    let rows = verdict_rows(d, orders);
     s.push_str(&output::text_table(
         &[
             "fault",
             "verdict",
-            "nominal Hz",
+            if orders {
+                "nominal order"
+            } else {
+                "nominal Hz"
+            },
             "line found",
             "SNR dB",
             "false alarm",
@@ -408,6 +418,27 @@ pub fn table_text(d: &Diagnosis, what: &str, machine: &Machine) -> String {
         &[false, false, true, true, true, true, false],
     ));
     s
+}
+
+/// One table row per verdict.
+fn verdict_rows(d: &Diagnosis, orders: bool) -> Vec<Vec<String>> {
+    d.verdicts
+        .iter()
+        .map(|v| {
+            vec![
+                v.fault.name().to_owned(),
+                match v.status {
+                    Status::Present => "PRESENT".to_owned(),
+                    s => s.name().to_owned(),
+                },
+                format!("{:.2}", v.fundamental_hz),
+                line_found(v, orders),
+                opt(v.snr_db, 1),
+                probability(v.false_alarm_probability),
+                v.reason.clone(),
+            ]
+        })
+        .collect()
 }
 
 /// One row per fault type.

@@ -6,38 +6,16 @@
 //! for bit, as `bearing_kinematics::TimeWarp` treats `SpeedProfile::Constant`.
 
 use anyhow::{bail, Context, Result};
-use bearing_diagnosis::SpeedSource;
+use bearing_diagnosis::{SpeedInput, SpeedSource};
 use bearing_plot::{Figure, LineChart, Series};
-use bearing_signal::{ShaftAngle, SpectrumAnalyzer, TachoOptions, TrackOptions};
+use bearing_signal::{ShaftAngle, TachoOptions, TrackOptions};
 
 use crate::cli::{SpeedArgs, SpeedValue};
 
-/// The speed of a record: one value, or an angle to track orders with.
-pub enum Speed {
-    /// A constant speed, rpm, and where it came from (`--speed` or a constant profile).
-    Constant {
-        /// The speed, rpm.
-        rpm: f64,
-        /// `Constant` or `Profile`.
-        source: SpeedSource,
-    },
-    /// A varying speed.
-    Varying(Box<Varying>),
-}
+pub use bearing_diagnosis::{ResolvedSpeed as Speed, VaryingSpeed as Varying};
 
-/// A varying speed: the shaft angle and what its source said.
-pub struct Varying {
-    /// The shaft angle (t = 0 at the record's first sample).
-    pub angle: ShaftAngle,
-    /// Where it came from.
-    pub source: SpeedSource,
-    /// One standard deviation, rpm (tacholess).
-    pub uncertainty_rpm: Option<f64>,
-    /// Pulses used, missing, spurious (tachometer).
-    pub tacho_pulses: Option<[usize; 3]>,
-}
-
-/// Resolves the speed arguments for `record` (the analysed column of `signal`, at `fs_hz`).
+/// Resolves the speed arguments for `record` (the analysed column of `signal`, at `fs_hz`):
+/// the files are read here, the speed by [`bearing_diagnosis::resolve_speed`].
 pub fn resolve(
     args: &SpeedArgs,
     signal: &std::path::Path,
@@ -47,38 +25,28 @@ pub fn resolve(
 ) -> Result<Speed> {
     if let Some(path) = &args.speed_profile {
         let table = bearing_io::read_speed_table(path)?;
-        if table.iter().all(|p| p.1 == table[0].1) {
-            return Ok(Speed::Constant {
-                rpm: table[0].1,
-                source: SpeedSource::Profile,
-            });
-        }
-        let angle = ShaftAngle::from_speed_table(&table)
-            .with_context(|| format!("{}: speed profile", path.display()))?;
-        return Ok(varying(angle, SpeedSource::Profile, None, None));
+        return bearing_diagnosis::resolve_speed(&SpeedInput::Profile(&table), record, fs_hz)
+            .with_context(|| format!("{}: speed profile", path.display()));
     }
     if let Some(column) = &args.tacho {
         let tacho = crate::record::read_record(signal, Some(column), fs, 3)?;
-        let options = TachoOptions {
-            pulses_per_rev: args.ppr,
-            trigger_level: args.tacho_level,
-            ..TachoOptions::default()
+        let input = SpeedInput::Tachometer {
+            samples: &tacho.samples,
+            fs_hz: tacho.fs_hz,
+            options: TachoOptions {
+                pulses_per_rev: args.ppr,
+                trigger_level: args.tacho_level,
+                ..TachoOptions::default()
+            },
         };
-        let t = bearing_signal::tacho_angle(&tacho.samples, tacho.fs_hz, &options)
+        let speed = bearing_diagnosis::resolve_speed(&input, record, fs_hz)
             .with_context(|| format!("{} column {column}: tachometer", signal.display()))?;
-        tracing::info!(
-            pulses = t.pulses,
-            missing = t.missing_pulses,
-            spurious = t.rejected_pulses,
-            "tachometer"
-        );
-        let pulses = [t.pulses, t.missing_pulses, t.rejected_pulses];
-        return Ok(varying(
-            t.angle,
-            SpeedSource::Tachometer,
-            None,
-            Some(pulses),
-        ));
+        if let Speed::Varying(v) = &speed {
+            if let Some([p, m, r]) = v.tacho_pulses {
+                tracing::info!(pulses = p, missing = m, spurious = r, "tachometer");
+            }
+        }
+        return Ok(speed);
     }
     match args.speed {
         Some(SpeedValue::Rpm(rpm)) => Ok(Speed::Constant {
@@ -93,36 +61,21 @@ pub fn resolve(
                 max_rpm: hi,
                 ..TrackOptions::default()
             };
-            let tracked = SpectrumAnalyzer::new()
-                .track_speed(record, fs_hz, &options)
-                .with_context(|| format!("{}: --speed auto", signal.display()))?;
-            tracing::info!(
-                min_rpm = tracked.speed_min_rpm,
-                max_rpm = tracked.speed_max_rpm,
-                uncertainty_rpm = tracked.uncertainty_rpm,
-                "speed tracked from the record"
-            );
-            let u = Some(tracked.uncertainty_rpm);
-            Ok(varying(tracked.angle, SpeedSource::Tracked, u, None))
+            let speed =
+                bearing_diagnosis::resolve_speed(&SpeedInput::Tracked(options), record, fs_hz)
+                    .with_context(|| format!("{}: --speed auto", signal.display()))?;
+            if let Speed::Varying(v) = &speed {
+                tracing::info!(
+                    uncertainty_rpm = v.uncertainty_rpm,
+                    "speed tracked from the record"
+                );
+            }
+            Ok(speed)
         }
         None => bail!(
             "give the speed: --speed RPM, --speed auto, --tacho COLUMN or --speed-profile FILE"
         ),
     }
-}
-
-fn varying(
-    angle: ShaftAngle,
-    source: SpeedSource,
-    uncertainty_rpm: Option<f64>,
-    tacho_pulses: Option<[usize; 3]>,
-) -> Speed {
-    Speed::Varying(Box::new(Varying {
-        angle,
-        source,
-        uncertainty_rpm,
-        tacho_pulses,
-    }))
 }
 
 /// `LO:HI` rpm, 0 < LO < HI.

@@ -189,6 +189,8 @@ pub(crate) struct Inputs<'a> {
     pub bin_hz: f64,
     pub resolution_hz: f64,
     pub max_hz: f64,
+    /// Frequencies in orders of the shaft (the order domain), not Hz.
+    pub orders: bool,
 }
 
 /// First-pass state of one family in one envelope spectrum.
@@ -441,20 +443,27 @@ fn smallest_tested_p(harmonics: &[HarmonicEvidence]) -> f64 {
         .fold(1.0, f64::min)
 }
 
-/// "m harmonics agree (slip …) in the … envelope of …, false-alarm probability …".
-fn agreement(v: &Verdict, m: usize) -> String {
+/// "m harmonics agree (slip …) in the … envelope of …, false-alarm probability …"; in the
+/// order domain the band is the orders analysed, "orders 0.0–51.2 (× shaft speed)".
+fn agreement(v: &Verdict, m: usize, orders: bool) -> String {
     let searched = if v.spectra_searched > 1 {
         format!(" ({} spectra searched)", v.spectra_searched)
     } else {
         String::new()
     };
+    let band = if orders {
+        format!(
+            "order envelope spectrum, orders {:.1}–{:.1} (× shaft speed)",
+            v.band_hz[0], v.band_hz[1]
+        )
+    } else {
+        format!("envelope of {:.0}–{:.0} Hz", v.band_hz[0], v.band_hz[1])
+    };
     format!(
-        "{m} harmonics agree (slip {:+.2} %) in the {} envelope of {:.0}–{:.0} Hz, false-alarm \
-         probability {}{searched}",
+        "{m} harmonics agree (slip {:+.2} %) in the {} {band}, false-alarm probability \
+         {}{searched}",
         100.0 * v.slip.unwrap_or(0.0),
         v.envelope_source.name(),
-        v.band_hz[0],
-        v.band_hz[1],
         format_probability(v.false_alarm_log10),
     )
 }
@@ -613,11 +622,11 @@ fn finish(
         v.status = Status::Inconclusive;
         v.reason = format!(
             "{}, but not in the kurtogram's band: the band search alone never calls a fault present",
-            agreement(v, m)
+            agreement(v, m, inp.orders)
         );
     } else if confirmed {
         v.status = Status::Present;
-        v.reason = agreement(v, m);
+        v.reason = agreement(v, m, inp.orders);
     } else if c.testable < o.min_harmonics as usize {
         v.status = Status::Inconclusive;
         v.reason = format!(

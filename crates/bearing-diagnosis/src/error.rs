@@ -38,6 +38,15 @@ pub enum DiagnosisError {
     /// The machine description is invalid.
     #[error("machine: {0}")]
     Machine(String),
+    /// A speed source gave no speed: a tachometer channel without pulses, a record without an
+    /// order ridge (`from`: "tachometer", "speed profile", "tacholess speed").
+    #[error("{from}: {error}")]
+    Speed {
+        /// The speed source.
+        from: &'static str,
+        /// Its error.
+        error: bearing_signal::SignalError,
+    },
     /// A signal-processing step failed on valid input (a bug if it ever appears).
     #[error("{step}: {source}")]
     Signal {

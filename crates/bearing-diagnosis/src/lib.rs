@@ -95,7 +95,10 @@ pub use error::{DiagnosisError, Result};
 pub use machine::{FaultFamily, FaultKind, Machine, MAX_MAINS_HZ, MIN_MAINS_HZ};
 pub use metrics::{band_false_alarm, band_metrics, BandMetrics};
 pub use options::{BandChoice, DiagnosisOptions, EnvelopeKind, Prewhiten};
-pub use orders::{diagnose_in_orders, SpeedDiagnosis, SpeedReport, SpeedSource};
+pub use orders::{
+    diagnose_in_orders, diagnose_varying, resolve_speed, ResolvedSpeed, SpeedDiagnosis, SpeedInput,
+    SpeedReport, SpeedSource, VaryingSpeed,
+};
 
 use bearing_signal::{AmplitudeSpectrum, EnvelopeOptions, SpectrumAnalyzer, Statistics, Window};
 use serde::Serialize;
@@ -349,6 +352,7 @@ fn diagnose_analysed(
         families: &families,
         options,
         fs_hz,
+        orders: false,
     };
     let mut outcome = match options.envelope {
         EnvelopeKind::Squared => {
@@ -499,6 +503,7 @@ fn decide_with_limits(
         bin_hz: parts.bin_hz,
         resolution_hz: parts.resolution_hz,
         max_hz: parts.max_hz,
+        orders: chain.orders,
     };
     let mut verdicts = decision::decide_candidates(&ctx, parts.chosen);
     let mean_square = statistics.std_dev * statistics.std_dev;

@@ -27,7 +27,8 @@ use crate::options::{DiagnosisOptions, EnvelopeKind};
 use crate::{fast_fft_len, preprocess_in_place, Diagnosis, RecordInfo};
 use bearing_signal::orders::ANTI_ALIAS_FRACTION;
 use bearing_signal::{
-    OrderOptions, OrderRecord, ShaftAngle, SpectrumAnalyzer, SpectrumOptions, Window,
+    OrderOptions, OrderRecord, ShaftAngle, SpectrumAnalyzer, SpectrumOptions, TachoOptions,
+    TrackOptions, Window,
 };
 use serde::Serialize;
 
@@ -237,6 +238,7 @@ fn decide_in_orders(inp: DecideInputs<'_>) -> Result<Diagnosis> {
         families: &families,
         options: inp.options,
         fs_hz: inp.spectrum.axis.sample_rate_hz,
+        orders: true,
     };
     let source = match inp.options.prewhiten {
         crate::Prewhiten::Cepstrum => crate::EnvelopeSource::Prewhitened,
@@ -291,6 +293,176 @@ pub fn speed_report(
         resampling: Some(resampling),
         order_domain: true,
     }
+}
+
+/// The speed of a record as the user has it: the four sources of `bearing diagnose` (and of the
+/// Python `diagnose`), resolved by [`resolve_speed`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpeedInput<'a> {
+    /// One speed for the whole record, rpm (> 0).
+    Constant(f64),
+    /// A `(time_s, speed_rpm)` table, times strictly increasing, speeds > 0, linear between
+    /// points; time 0 is the record's first sample.
+    Profile(&'a [(f64, f64)]),
+    /// A tachometer channel sampled with the record (same first sample), at `fs_hz`.
+    Tachometer {
+        /// The channel's samples.
+        samples: &'a [f64],
+        /// Its sample rate, Hz.
+        fs_hz: f64,
+        /// Pulses per revolution, trigger level, hysteresis.
+        options: TachoOptions,
+    },
+    /// Estimated from the record itself ([`bearing_signal::speed_track`]).
+    Tracked(TrackOptions),
+}
+
+/// A speed resolved by [`resolve_speed`]: one value, or an angle to track orders with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ResolvedSpeed {
+    /// A constant speed: the constant-speed chain applies.
+    Constant {
+        /// The speed, rpm.
+        rpm: f64,
+        /// [`SpeedSource::Constant`], or [`SpeedSource::Profile`] for a table whose every point
+        /// has the same speed.
+        source: SpeedSource,
+    },
+    /// A varying speed: the chain runs in orders ([`diagnose_varying`]).
+    Varying(Box<VaryingSpeed>),
+}
+
+/// A varying speed: the shaft angle over the record and what its source said.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VaryingSpeed {
+    /// The shaft angle, t = 0 at the record's first sample.
+    pub angle: ShaftAngle,
+    /// Where it came from.
+    pub source: SpeedSource,
+    /// One standard deviation of the speed, rpm (tacholess only).
+    pub uncertainty_rpm: Option<f64>,
+    /// Tachometer pulses used, judged missing, judged spurious (tachometer only).
+    pub tacho_pulses: Option<[usize; 3]>,
+}
+
+/// The error of a speed source: a parameter out of range keeps its field's name, anything else
+/// is the source's own failure (a constant tachometer channel, no ridge in the record).
+fn speed_error(source: &'static str) -> impl Fn(bearing_signal::SignalError) -> DiagnosisError {
+    move |e| match e {
+        bearing_signal::SignalError::InvalidParameter {
+            field,
+            value,
+            reason,
+        } => DiagnosisError::InvalidParameter {
+            field,
+            value,
+            reason,
+        },
+        e => DiagnosisError::Speed {
+            from: source,
+            error: e,
+        },
+    }
+}
+
+/// Resolves a speed source for `record` sampled at `fs_hz` (the record is read only by
+/// [`SpeedInput::Tracked`]). A table whose every point has the same speed is that constant
+/// speed, so that the constant-speed chain runs on it bit for bit.
+///
+/// # Errors
+/// [`DiagnosisError::InvalidParameter`] naming the field out of range (`speed_rpm`,
+/// `speed_table.time_s`, `pulses_per_rev`, `min_rpm`, …), [`DiagnosisError::Speed`] when the
+/// source yields no speed (a tachometer channel without pulses, a record without a ridge).
+pub fn resolve_speed(input: &SpeedInput<'_>, record: &[f64], fs_hz: f64) -> Result<ResolvedSpeed> {
+    let varying = |angle, source, uncertainty_rpm, tacho_pulses| {
+        ResolvedSpeed::Varying(Box::new(VaryingSpeed {
+            angle,
+            source,
+            uncertainty_rpm,
+            tacho_pulses,
+        }))
+    };
+    match *input {
+        SpeedInput::Constant(rpm) => {
+            crate::error::check_positive("speed_rpm", rpm)?;
+            Ok(ResolvedSpeed::Constant {
+                rpm,
+                source: SpeedSource::Constant,
+            })
+        }
+        SpeedInput::Profile(table) => {
+            let angle =
+                ShaftAngle::from_speed_table(table).map_err(speed_error("speed profile"))?;
+            if table.iter().all(|p| p.1 == table[0].1) {
+                return Ok(ResolvedSpeed::Constant {
+                    rpm: table[0].1,
+                    source: SpeedSource::Profile,
+                });
+            }
+            Ok(varying(angle, SpeedSource::Profile, None, None))
+        }
+        SpeedInput::Tachometer {
+            samples,
+            fs_hz,
+            options,
+        } => {
+            let t = bearing_signal::tacho_angle(samples, fs_hz, &options)
+                .map_err(speed_error("tachometer"))?;
+            let pulses = [t.pulses, t.missing_pulses, t.rejected_pulses];
+            Ok(varying(
+                t.angle,
+                SpeedSource::Tachometer,
+                None,
+                Some(pulses),
+            ))
+        }
+        SpeedInput::Tracked(options) => {
+            let t = SpectrumAnalyzer::new()
+                .track_speed(record, fs_hz, &options)
+                .map_err(speed_error("tacholess speed"))?;
+            let u = Some(t.uncertainty_rpm);
+            Ok(varying(t.angle, SpeedSource::Tracked, u, None))
+        }
+    }
+}
+
+/// The machine of a record of varying speed as the reports state it: `machine` at the middle
+/// of the speed range over `duration_s` (its fault frequencies are never used in orders).
+pub fn machine_at_mid_speed(machine: &Machine, angle: &ShaftAngle, duration_s: f64) -> Machine {
+    let (lo, hi) = angle.rate_range_hz(0.0, duration_s);
+    Machine {
+        speed_rpm: 30.0 * (lo + hi),
+        ..*machine
+    }
+}
+
+/// [`diagnose_in_orders`] through a varying speed, with its [`SpeedReport`]: what `bearing
+/// diagnose` and the Python `diagnose` run for a tachometer, a varying profile or a tracked
+/// speed. `machine`'s speed is not used.
+///
+/// # Errors
+/// As [`diagnose_in_orders`].
+pub fn diagnose_varying(
+    record: &[f64],
+    fs_hz: f64,
+    machine: &Machine,
+    speed: &VaryingSpeed,
+    options: &DiagnosisOptions,
+    samples_per_rev: Option<usize>,
+) -> Result<SpeedDiagnosis> {
+    let duration_s = record.len() as f64 / fs_hz;
+    crate::error::check_positive("duration_s", duration_s)?;
+    let m = machine_at_mid_speed(machine, &speed.angle, duration_s);
+    let (diagnosis, resampling) =
+        diagnose_in_orders(record, fs_hz, &m, &speed.angle, options, samples_per_rev)?;
+    let speed = speed_report(
+        speed.source,
+        resampling,
+        duration_s,
+        speed.uncertainty_rpm,
+        speed.tacho_pulses,
+    );
+    Ok(SpeedDiagnosis { diagnosis, speed })
 }
 
 #[cfg(test)]
@@ -353,6 +525,19 @@ mod tests {
         let (d, r) = diagnose_in_orders(&x, fs, &machine, &angle, &o, None).unwrap();
         let v = d.verdict(FaultKind::OuterRace).unwrap();
         assert_eq!(v.status, Status::Present, "{}", v.reason);
+        // The reason speaks of orders, not Hz: the orders analysed are B / f_max, the band's
+        // width over the highest rate (30 Hz).
+        let top = (d.band.high_hz - d.band.low_hz) / 30.0;
+        let tail = v
+            .reason
+            .split("order envelope spectrum, orders 0.0–")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{}", v.reason));
+        let (stated, rest) = tail.split_once(' ').unwrap();
+        let stated: f64 = stated.parse().unwrap();
+        assert!((stated / top - 1.0).abs() < 0.01, "{stated} vs {top}");
+        assert!(rest.starts_with("(× shaft speed)"), "{}", v.reason);
+        assert!(!v.reason.contains("Hz"), "{}", v.reason);
         assert_eq!(d.present(), vec![FaultKind::OuterRace]);
         // The fault order measured within the slip of the impacts' spread.
         let bpfo = d.frequencies.bpfo_hz;

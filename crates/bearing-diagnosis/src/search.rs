@@ -110,6 +110,9 @@ pub(crate) struct Chain<'a> {
     pub families: &'a [FaultFamily],
     pub options: &'a DiagnosisOptions,
     pub fs_hz: f64,
+    /// Whether the spectrum is an order spectrum (frequencies in orders of the shaft): the
+    /// reasons then say so.
+    pub orders: bool,
 }
 
 impl Chain<'_> {
@@ -155,6 +158,7 @@ impl Chain<'_> {
             bin_hz,
             resolution_hz,
             max_hz,
+            orders: self.orders,
         });
         Searched {
             spectrum,
