@@ -15,7 +15,7 @@
 //! | `spectrum`, `envelope_spectrum`, `welch_psd` | [`bearing_signal::amplitude_spectrum`], [`bearing_signal::envelope_spectrum`], [`bearing_signal::welch_psd`] |
 //! | `kurtogram(x, fs, max_level)` | [`bearing_signal::fast_kurtogram`] |
 //! | `bandpass(x, fs, lo, hi, order)` | [`bearing_signal::bandpass_zero_phase`] |
-//! | `diagnose(x, fs, geometry, rpm, **options)` | [`bearing_diagnosis::diagnose`] |
+//! | `diagnose(x, fs, geometry, rpm, *, speed, tacho, ppr, speed_profile, **options)` | [`bearing_diagnosis::diagnose`]; a varying speed: [`bearing_diagnosis::resolve_speed`], [`bearing_diagnosis::diagnose_varying`] |
 //! | `sweep(definition, *, jobs, max_steps, max_bytes)` | [`bearing_sweep::run_with`] |
 //!
 //! Conventions: input signals that are float64, 1-D and C-contiguous are borrowed without a copy

@@ -9,7 +9,10 @@ the ``bearing`` command line); this package has no numerics of its own.
 - :func:`spectrum`, :func:`envelope_spectrum`, :func:`welch_psd`, :func:`kurtogram` and
   :func:`bandpass` analyse a signal;
 - :func:`diagnose` gives a verdict per fault type (present / absent / inconclusive) with the
-  evidence, the same fields as ``bearing diagnose --format json``;
+  evidence, the same fields as ``bearing diagnose --format json``; at a constant speed
+  (``rpm``), or through a changing one in the order domain: a tachometer channel
+  (``tacho=``, ``ppr=``), a speed profile (``speed_profile=`` a path or ``(t, rpm)`` arrays) or
+  ``speed="auto"`` (tracked from the record);
 - :func:`severity` gives the ISO 20816-3 (ISO 10816-3) vibration severity of a record, and
   :func:`trend` trends a machine's records over its life with a baseline and alarms
   (bearing-monitor, as ``bearing severity`` and ``bearing trend``);
