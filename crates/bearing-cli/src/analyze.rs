@@ -6,16 +6,19 @@
 //! formats the report (table, CSV, JSON, RON) and the plot.
 
 use anyhow::{bail, Context, Result};
-use bearing_diagnosis::analysis::{analyze_record, AnalysisRequest, LineEstimator, RecordInput};
+use bearing_diagnosis::analysis::{
+    analyze_record, analyze_record_in_orders, AnalysisRequest, LineEstimator, RecordInput,
+};
 pub use bearing_diagnosis::analysis::{
     AnalyzeReport, BandReport, LineReport, NamedLine, SidebandReport, SidebandSpec, StatsReport,
 };
-use bearing_diagnosis::{BandChoice, Machine, Prewhiten};
+use bearing_diagnosis::{BandChoice, Machine, Prewhiten, SpeedSource};
 
-use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice};
+use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice, SpeedArgs};
 use crate::io::{self, format_f64};
 use crate::output;
 use crate::plot::{envelope_svg, Family, LineLike};
+use crate::speed::Speed;
 
 impl LineLike for NamedLine {
     fn hz(&self) -> f64 {
@@ -74,14 +77,19 @@ fn resolve_freq(s: &str, lines: &[NamedLine]) -> Result<f64> {
 
 /// The lines to look for, the sideband families, and the machine when `--bearing` is given
 /// (its cage and shaft harmonics enter the resolution guard and the least-squares model).
-fn targets(args: &AnalyzeArgs) -> Result<(Option<Machine>, Vec<NamedLine>, Vec<SidebandSpec>)> {
+fn targets(
+    args: &AnalyzeArgs,
+    rpm: Option<f64>,
+) -> Result<(Option<Machine>, Vec<NamedLine>, Vec<SidebandSpec>)> {
     let Some(g) = &args.bearing else {
         let lines = parse_lines(&args.lines)?;
         let fam = families_of(&args.sidebands, &lines)?;
         return Ok((None, lines, fam));
     };
     let (_, geometry) = crate::geometry::load(g)?;
-    let speed = args.speed.context("--bearing needs --speed RPM")?;
+    let speed = rpm.context(
+        "--bearing needs a speed: --speed RPM|auto, --tacho COLUMN or --speed-profile FILE",
+    )?;
     let speeds = crate::geometry::speeds(args.rotating, speed)?;
     let machine = Machine {
         geometry,
@@ -129,24 +137,65 @@ fn band_choice(args: &AnalyzeArgs, fs: f64) -> Result<BandChoice> {
     })
 }
 
+/// The speed options of `bearing analyze` as those of `bearing diagnose`.
+fn speed_args(args: &AnalyzeArgs) -> SpeedArgs {
+    SpeedArgs {
+        speed: args.speed,
+        tacho: args.tacho.clone(),
+        ppr: args.ppr,
+        tacho_level: args.tacho_level,
+        speed_profile: args.speed_profile.clone(),
+        speed_range: args.speed_range.clone(),
+        track_order: args.track_order,
+        samples_per_rev: args.samples_per_rev,
+    }
+}
+
+/// The speed of `bearing analyze`: none (explicit lines in Hz), or resolved as `bearing
+/// diagnose` resolves it ([`crate::speed::resolve`]).
+fn speed_of(args: &AnalyzeArgs, record: &crate::record::Record) -> Result<Option<Speed>> {
+    if args.speed.is_none() && args.tacho.is_none() && args.speed_profile.is_none() {
+        return Ok(None);
+    }
+    let speed = crate::speed::resolve(
+        &speed_args(args),
+        &args.signal,
+        args.fs,
+        &record.samples,
+        record.fs_hz,
+    )?;
+    if matches!(speed, Speed::Constant { .. }) && args.bearing.is_none() {
+        bail!("a constant speed needs --bearing (the lines of --lines are in Hz)");
+    }
+    Ok(Some(speed))
+}
+
 /// Runs `bearing analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<()> {
     if let Some(p) = &args.plot {
         let mut inputs = vec![args.signal.clone(), io::meta_path(&args.signal)];
         inputs.extend(args.bearing.iter().cloned());
+        inputs.extend(args.speed_profile.iter().cloned());
         crate::atomic::refuse_overwriting_inputs(std::slice::from_ref(p), &inputs)?;
     }
     let record = crate::record::read_record(&args.signal, args.column.as_deref(), args.fs, 256)?;
-    let fs = record.fs_hz;
     if !(args.slip.is_finite() && (0.0..0.5).contains(&args.slip)) {
         bail!(
             "--slip {} must lie in [0, 0.5)",
             bearing_kinematics::Num(args.slip)
         );
     }
-    let (machine, lines, families) = targets(args)?;
-    for l in &lines {
-        if l.hz >= 0.5 * fs {
+    let speed = speed_of(args, &record)?;
+    let (rpm, varying, profile) = match speed {
+        None => (None, None, false),
+        Some(Speed::Constant { rpm, source }) => (Some(rpm), None, source == SpeedSource::Profile),
+        // In orders: the machine at 60 rpm, its shaft at order 1.
+        Some(Speed::Varying(v)) => (Some(60.0), Some(v), false),
+    };
+    let (machine, lines, families) = targets(args, rpm)?;
+    let fs = record.fs_hz;
+    if varying.is_none() {
+        if let Some(l) = lines.iter().find(|l| l.hz >= 0.5 * fs) {
             bail!(
                 "line {} at {} Hz lies above the Nyquist frequency {} Hz",
                 l.name,
@@ -177,7 +226,26 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         samples: record.samples,
         sample_rate_hz: fs,
     };
-    let mut analysis = analyze_record(input, &request)?;
+    let mut analysis = match &varying {
+        None => analyze_record(input, &request)?,
+        Some(v) => analyze_record_in_orders(input, &request, v, args.samples_per_rev)?,
+    };
+    emit(
+        args,
+        &mut analysis,
+        &lines,
+        profile.then_some(rpm).flatten(),
+    )
+}
+
+/// The outputs of `bearing analyze`; `constant_profile`: the speed of a constant
+/// `--speed-profile`, stated in the table.
+fn emit(
+    args: &AnalyzeArgs,
+    analysis: &mut bearing_diagnosis::analysis::Analysis,
+    lines: &[NamedLine],
+    constant_profile: Option<f64>,
+) -> Result<()> {
     let report = &mut analysis.report;
     match &args.band {
         Some(b) if b.trim().eq_ignore_ascii_case("full") => {
@@ -187,13 +255,24 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         None => {}
     }
     let text = match args.format {
-        Format::Table => table_text(report),
+        Format::Table => {
+            let mut t = table_text(report);
+            if let Some(rpm) = constant_profile {
+                t.insert_str(
+                    0,
+                    &format!(
+                        "speed {rpm} rpm throughout, from --speed-profile (a constant profile)\n"
+                    ),
+                );
+            }
+            t
+        }
         Format::Ron => output::ron_pretty(report)?,
         Format::Json => output::json(report)?,
         Format::Csv => csv_text(report),
     };
     if let Some(p) = &args.plot {
-        plot(p, &analysis, &lines, args.plot_max)?;
+        plot(p, analysis, lines, args.plot_max)?;
     }
     output::emit(&text)
 }
@@ -261,6 +340,11 @@ fn sig(x: f64) -> String {
 
 fn table_text(r: &AnalyzeReport) -> String {
     let mut s = String::new();
+    let orders = r.speed.is_some();
+    let unit = if orders { "orders" } else { "Hz" };
+    if let Some(sp) = &r.speed {
+        s.push_str(&crate::diagnose::speed_lines(sp));
+    }
     s.push_str(&format!(
         "signal {} [{}]: {} samples at {} Hz = {:.3} s\n",
         r.signal, r.column, r.samples, r.sample_rate_hz, r.duration_s
@@ -283,22 +367,23 @@ fn table_text(r: &AnalyzeReport) -> String {
         s.push_str(&format!(" (level {l:.2}, spectral kurtosis {k:.2})"));
     }
     s.push_str(&format!(
-        "\nenvelope spectrum: Hann window, amplitude-scaled, resolution {:.3} Hz\n\n",
+        "\n{}envelope spectrum: Hann window, amplitude-scaled, resolution {:.3} {unit}\n\n",
+        if orders { "order " } else { "" },
         r.envelope_resolution_hz
     ));
     if !r.lines.is_empty() {
-        s.push_str(&lines_table(&r.lines));
+        s.push_str(&lines_table(&r.lines, unit));
     }
     if !r.sidebands.is_empty() {
         s.push('\n');
-        s.push_str(&sidebands_table(&r.sidebands));
+        s.push_str(&sidebands_table(&r.sidebands, unit));
         s.push_str("R_L = A(c-2s)/A(c-s), R_U = A(c+2s)/A(c+s) (Chen et al. 2022); a NO means a neighbouring known line lies within the resolution: do not trust that number.\n");
     }
     s
 }
 
 /// The table of the characteristic lines.
-fn lines_table(lines: &[LineReport]) -> String {
+fn lines_table(lines: &[LineReport], unit: &str) -> String {
     let rows: Vec<Vec<String>> = lines
         .iter()
         .map(|l| {
@@ -320,8 +405,8 @@ fn lines_table(lines: &[LineReport]) -> String {
     output::text_table(
         &[
             "line",
-            "nominal Hz",
-            "found Hz",
+            &format!("nominal {unit}"),
+            &format!("found {unit}"),
             "amplitude",
             "peak/median",
             "resolved",
@@ -333,7 +418,7 @@ fn lines_table(lines: &[LineReport]) -> String {
 }
 
 /// The table of the sideband families.
-fn sidebands_table(sidebands: &[SidebandReport]) -> String {
+fn sidebands_table(sidebands: &[SidebandReport], unit: &str) -> String {
     let rows: Vec<Vec<String>> = sidebands
         .iter()
         .map(|f| {
@@ -360,8 +445,8 @@ fn sidebands_table(sidebands: &[SidebandReport]) -> String {
     output::text_table(
         &[
             "family",
-            "carrier Hz",
-            "spacing Hz",
+            &format!("carrier {unit}"),
+            &format!("spacing {unit}"),
             "A(c-2s)",
             "A(c-s)",
             "A(c)",

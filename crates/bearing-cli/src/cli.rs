@@ -150,26 +150,54 @@ pub struct AnalyzeArgs {
     /// Sample rate, Hz (may be left out for a `bearing simulate` output with its .meta.ron).
     #[arg(long, value_name = "HZ")]
     pub fs: Option<f64>,
-    /// Bearing geometry (RON) for the characteristic lines; needs --speed.
-    #[arg(
-        long,
-        value_name = "GEOMETRY.ron",
-        requires = "speed",
-        conflicts_with = "lines"
-    )]
+    /// Bearing geometry (RON) for the characteristic lines; needs a speed (--speed, --tacho or
+    /// --speed-profile).
+    #[arg(long, value_name = "GEOMETRY.ron", conflicts_with = "lines")]
     pub bearing: Option<PathBuf>,
-    /// Shaft speed, rpm.
+    /// Shaft speed, rpm (with --bearing); or `auto`: tracked from the record (the ridge of a
+    /// shaft order, searched within --speed-range). A speed that changes (auto, --tacho,
+    /// --speed-profile) reads the envelope in orders: the lines of --bearing become fault
+    /// orders, and --lines NAME=ORDER are orders of the shaft.
     #[arg(
         long,
-        value_name = "RPM",
-        requires = "bearing",
-        allow_negative_numbers = true
+        value_name = "RPM|auto",
+        allow_negative_numbers = true,
+        value_parser = parse_speed,
+        conflicts_with_all = ["tacho", "speed_profile"]
     )]
-    pub speed: Option<f64>,
+    pub speed: Option<SpeedValue>,
+    /// Tachometer column of the signal file (index or header name): the speed from its pulses.
+    #[arg(long, value_name = "COLUMN", conflicts_with = "speed_profile")]
+    pub tacho: Option<String>,
+    /// Tachometer pulses per revolution.
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "tacho")]
+    pub ppr: u32,
+    /// Tachometer trigger level in the channel's units (default: midway between its extremes).
+    #[arg(
+        long,
+        value_name = "LEVEL",
+        allow_negative_numbers = true,
+        requires = "tacho"
+    )]
+    pub tacho_level: Option<f64>,
+    /// Speed profile: a (time_s, speed_rpm) table, .csv or .ron (as `bearing diagnose`).
+    #[arg(long, value_name = "FILE")]
+    pub speed_profile: Option<PathBuf>,
+    /// With --speed auto: the speed range searched, LO:HI rpm.
+    #[arg(long, value_name = "LO:HI", default_value = "60:6000")]
+    pub speed_range: String,
+    /// With --speed auto: the shaft order whose ridge is tracked.
+    #[arg(long, value_name = "ORDER", default_value_t = 1.0)]
+    pub track_order: f64,
+    /// Samples per revolution of the order-domain envelope (default: chosen so that the
+    /// demodulation band is neither filtered nor folded).
+    #[arg(long, value_name = "S")]
+    pub samples_per_rev: Option<usize>,
     /// Which race turns.
     #[arg(long, value_parser = rotating_race(), default_value = "inner", requires = "bearing")]
     pub rotating: RotatingRace,
-    /// Explicit lines instead of a bearing: NAME=HZ,NAME=HZ,...
+    /// Explicit lines instead of a bearing: NAME=HZ,NAME=HZ,... (orders of the shaft through
+    /// a changing speed).
     #[arg(long, value_delimiter = ',', value_name = "NAME=HZ")]
     pub lines: Vec<String>,
     /// Demodulation band LO:HI in Hz, or `full` (the whole band, model.md §7); default: the band

@@ -205,7 +205,7 @@ fn emit_orders(
     let d = &sd.diagnosis;
     let text = match args.format {
         Format::Table => {
-            speed_lines(sd)
+            speed_lines(&sd.speed)
                 + &table_text_in(d, what, &order_machine(machine), true)
                 + &severity_line(severity)
         }
@@ -238,9 +238,8 @@ fn order_machine(m: &Machine) -> Machine {
     }
 }
 
-/// The lines of the table that state the speed and the order domain.
-fn speed_lines(sd: &SpeedDiagnosis) -> String {
-    let s = &sd.speed;
+/// The lines of the table that state the speed and the order domain (also `bearing analyze`'s).
+pub(crate) fn speed_lines(s: &bearing_diagnosis::SpeedReport) -> String {
     let mut out = format!(
         "speed    from {}: {:.1} to {:.1} rpm (mean {:.1})",
         crate::speed::source_name(s.source),

@@ -118,3 +118,79 @@ fn run_up_outer_race_is_found_in_orders_and_missed_at_constant_speed() {
         "the constant-speed JSON is unchanged"
     );
 }
+
+fn analyze_json(rec: &Path, extra: &[&str]) -> Value {
+    let mut args = vec!["analyze", s(rec), "--format", "json"];
+    args.extend_from_slice(extra);
+    serde_json::from_str(&ok(&args)).expect("valid JSON")
+}
+
+fn line<'a>(v: &'a Value, name: &str) -> &'a Value {
+    v["lines"]
+        .as_array()
+        .expect("lines")
+        .iter()
+        .find(|l| l["name"] == name)
+        .unwrap_or_else(|| panic!("no line {name}: {v}"))
+}
+
+/// `bearing analyze` through the README's run-up: with the tachometer the speed is the
+/// scenario's ramp (900 -> 1800 rpm over 2 s), the lines are fault orders and BPFO stands out
+/// at 3.5848 x shaft; at the mean speed in time it is smeared; a constant profile is `--speed`.
+#[test]
+fn analyze_reads_the_run_up_in_orders() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("runup.csv");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let scenario = root.join("fixtures/scenarios/runup_outer_race.ron");
+    ok(&[
+        "simulate",
+        s(&scenario),
+        "-o",
+        s(&rec),
+        "--tacho-ppr",
+        "1",
+        "--no-progress",
+    ]);
+    let g = geometry();
+    let base = ["--column", "measured", "--bearing", s(&g)];
+    let t = analyze_json(&rec, &[&base[..], &["--tacho", "tacho"]].concat());
+    let sp = &t["speed"];
+    assert_eq!(sp["source"], "tachometer");
+    // The truth: 900 rpm at the first sample, 900 + 450 t at the last (t = 23 999 / 12 000 s).
+    let lo = sp["speed_min_rpm"].as_f64().unwrap();
+    let hi = sp["speed_max_rpm"].as_f64().unwrap();
+    let t_end = 23_999.0 / 12_000.0;
+    assert!((lo / 900.0 - 1.0).abs() < 2e-3, "{lo}");
+    assert!((hi / (900.0 + 450.0 * t_end) - 1.0).abs() < 2e-3, "{hi}");
+    let mean = sp["speed_mean_rpm"].as_f64().unwrap();
+    assert!((mean / 1350.0 - 1.0).abs() < 2e-3, "{mean}");
+    let bpfo = line(&t, "BPFO");
+    assert!((bpfo["nominal_hz"].as_f64().unwrap() - 3.5848).abs() < 1e-3);
+    let found = bpfo["measured_hz"].as_f64().unwrap();
+    assert!((found / 3.5848 - 1.0).abs() < 0.01, "{found}");
+    let ratio = bpfo["peak_to_median"].as_f64().unwrap();
+    // At the mean speed in time, the same line is smeared over ±33 %.
+    let c = analyze_json(&rec, &[&base[..], &["--speed", "1350"]].concat());
+    assert!(
+        c.get("speed").is_none(),
+        "the constant-speed JSON is unchanged"
+    );
+    let ratio_c = line(&c, "BPFO")["peak_to_median"].as_f64().unwrap();
+    assert!(
+        ratio > 10.0 && ratio > 3.0 * ratio_c,
+        "orders {ratio}, time {ratio_c}"
+    );
+    // The table says orders.
+    let table = ok(&[&["analyze", s(&rec)], &base[..], &["--tacho", "tacho"]].concat());
+    assert!(table.contains("speed    from --tacho: 900."), "{table}");
+    assert!(table.contains("nominal orders"), "{table}");
+    // A constant profile is --speed, bit for bit.
+    let constant = dir.path().join("constant.csv");
+    std::fs::write(&constant, "time_s,speed_rpm\n0,1350\n5,1350\n").unwrap();
+    let p = analyze_json(
+        &rec,
+        &[&base[..], &["--speed-profile", s(&constant)]].concat(),
+    );
+    assert_eq!(p, c);
+}

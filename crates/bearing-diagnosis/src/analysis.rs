@@ -252,6 +252,11 @@ pub struct AnalyzeReport {
     pub lines: Vec<LineReport>,
     /// The sideband families.
     pub sidebands: Vec<SidebandReport>,
+    /// Through a varying speed ([`analyze_record_in_orders`]): the speed and the resampling;
+    /// the envelope resolution, the lines and the sideband families are then in orders of the
+    /// shaft (the band in Hz). Absent at a constant speed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<crate::SpeedReport>,
 }
 
 /// A report and the envelope spectrum it read (for a plot).
@@ -699,13 +704,50 @@ pub fn analyze_record(
     let (env, es) = SpectrumAnalyzer::without_plan_cache()
         .envelope_and_spectrum_of(xc, fs, &b, &EnvelopeOptions::default())
         .map_err(signal_step("envelope spectrum"))?;
-    let env_spectrum = peak_spectrum(request.estimator, &env, fs)?;
+    let front = Front {
+        signal: record.signal,
+        column: record.column,
+        statistics: st,
+        samples: n,
+        sample_rate_hz: fs,
+        band,
+        fault_families,
+    };
+    read_lines(front, &env, es, fs, request)
+}
+
+/// What the first half of an analysis found: the record, its statistics, the band, and the
+/// fault families in the units of the envelope's axis.
+struct Front {
+    signal: String,
+    column: String,
+    statistics: bearing_signal::Statistics,
+    samples: usize,
+    sample_rate_hz: f64,
+    band: BandReport,
+    fault_families: Vec<FaultFamily>,
+}
+
+/// The second half of an analysis: the lines and sideband families read in the envelope `env`
+/// (at `fs`, Hz or samples per revolution) and its spectrum `es`.
+fn read_lines(
+    front: Front,
+    env: &[f64],
+    es: EnvelopeSpectrum,
+    fs: f64,
+    request: &AnalysisRequest<'_>,
+) -> AnalysisResult<Analysis> {
+    let (lines, families) = (request.lines, request.families);
+    let fault_families = &front.fault_families;
+    let st = front.statistics;
+    let n_env = env.len();
+    let env_spectrum = peak_spectrum(request.estimator, env, fs)?;
     let resolution = es.spectrum.resolution_hz();
     let bin_hz = es.spectrum.axis.bin_width_hz();
     let set = KnownSet::new(lines, families, |top_hz| {
         analysis_context_lines(
             request.machine,
-            &fault_families,
+            fault_families,
             top_hz,
             fs,
             resolution,
@@ -714,14 +756,14 @@ pub fn analyze_record(
     });
     let cx = LineContext {
         estimator: request.estimator,
-        env: &env,
+        env,
         fs,
         set: &set,
         ls_gap: request
             .estimator
             .fit()
             .unwrap_or(Estimator::LeastSquares)
-            .resolution_limit_hz(n, fs),
+            .resolution_limit_hz(n_env, fs),
         slip: request.slip,
         resolution,
         env_spectrum: env_spectrum.as_ref(),
@@ -731,11 +773,11 @@ pub fn analyze_record(
     let line_reports = cx.line_reports(lines, &estimates, &es);
     let sidebands = cx.sideband_reports(&mut analyzer, families)?;
     let report = AnalyzeReport {
-        signal: record.signal,
-        column: record.column,
-        samples: n,
-        sample_rate_hz: fs,
-        duration_s: n as f64 / fs,
+        signal: front.signal,
+        column: front.column,
+        samples: front.samples,
+        sample_rate_hz: front.sample_rate_hz,
+        duration_s: front.samples as f64 / front.sample_rate_hz,
         envelope_resolution_hz: resolution,
         statistics: StatsReport {
             mean: st.mean,
@@ -744,14 +786,140 @@ pub fn analyze_record(
             crest_factor: st.crest_factor,
             kurtosis: st.kurtosis,
         },
-        band,
+        band: front.band,
         lines: line_reports,
         sidebands,
+        speed: None,
     };
     Ok(Analysis {
         report,
         spectrum: es,
     })
+}
+
+/// The request's lines, families and machine at the shaft rate `rate_hz`: in orders, they are
+/// scaled to Hz there (the band must hold them at the highest speed).
+fn families_at_rate(
+    request: &AnalysisRequest<'_>,
+    rate_hz: f64,
+) -> crate::Result<Vec<FaultFamily>> {
+    let machine = request.machine.map(|m| Machine {
+        speed_rpm: 60.0 * rate_hz,
+        ..*m
+    });
+    let lines: Vec<NamedLine> = request
+        .lines
+        .iter()
+        .map(|l| NamedLine {
+            name: l.name.clone(),
+            hz: l.hz * rate_hz,
+        })
+        .collect();
+    let families: Vec<SidebandSpec> = request
+        .families
+        .iter()
+        .map(|f| SidebandSpec {
+            name: f.name.clone(),
+            carrier_hz: f.carrier_hz * rate_hz,
+            spacing_hz: f.spacing_hz * rate_hz,
+        })
+        .collect();
+    band_families(machine.as_ref(), &lines, &families)
+}
+
+/// The envelope spectrum of the angular envelope `angular` (S = `s` samples per revolution):
+/// Hann, mean removed, amplitude-scaled, as at constant speed; its axis in orders.
+fn order_envelope_spectrum(
+    analyzer: &mut SpectrumAnalyzer,
+    angular: &[f64],
+    s: f64,
+) -> AnalysisResult<EnvelopeSpectrum> {
+    let options = EnvelopeOptions::default();
+    let spectrum = analyzer
+        .amplitude_spectrum_of(
+            angular.to_vec(),
+            s,
+            &SpectrumOptions {
+                window: options.window,
+                n_fft: None,
+                remove_mean: true,
+            },
+        )
+        .map_err(signal_step("order envelope spectrum"))?;
+    let envelope_mean = angular.iter().sum::<f64>() / angular.len().max(1) as f64;
+    Ok(EnvelopeSpectrum {
+        spectrum,
+        options,
+        envelope_mean,
+    })
+}
+
+/// [`analyze_record`] through a varying speed, in the order domain (the design of
+/// [`crate::orders`]): the request's lines and sideband families are **orders** of the shaft
+/// and its machine is at 60 rpm (shaft = order 1); the band is chosen on the time record for the
+/// lines at the highest speed, the Hilbert envelope is computed in time in that band, resampled
+/// at S samples per revolution of `speed.angle` (`samples_per_rev`, or the automatic S of
+/// [`crate::orders::auto_samples_per_rev`]), and the lines are read in it and its spectrum as
+/// at constant speed. The report's `speed` states the source and the resampling.
+///
+/// # Errors
+/// As [`analyze_record`]; a line above the orders the resampled envelope holds
+/// ([`AnalysisError::Invalid`] naming `lines`), and the resampling's errors.
+pub fn analyze_record_in_orders(
+    record: RecordInput,
+    request: &AnalysisRequest<'_>,
+    speed: &crate::VaryingSpeed,
+    samples_per_rev: Option<usize>,
+) -> AnalysisResult<Analysis> {
+    let fs = record.sample_rate_hz;
+    check_request(request, fs)?;
+    let n = record.samples.len();
+    let duration_s = n as f64 / fs;
+    let (w_min, w_max) = speed.angle.rate_range_hz(0.0, (n.max(1) - 1) as f64 / fs);
+    let st = bearing_signal::statistics(&record.samples).map_err(signal_step("statistics"))?;
+    let mut xc = record.samples;
+    let mut analyzer = SpectrumAnalyzer::without_plan_cache();
+    crate::preprocess_in_place(&mut xc, request.prewhiten, &mut analyzer)
+        .map_err(diagnosis_step("pre-processing"))?;
+    let fast = families_at_rate(request, w_max).map_err(diagnosis_step("fault families"))?;
+    let band = demodulation_band(&xc, fs, &fast, request.band)?;
+    let b = Band::new(band.low_hz, band.high_hz).map_err(signal_step("demodulation band"))?;
+    let env = analyzer
+        .envelope(&xc, fs, Some(&b))
+        .map_err(signal_step("envelope"))?;
+    drop(xc);
+    let s = samples_per_rev
+        .unwrap_or_else(|| crate::orders::auto_samples_per_rev(b.high_hz - b.low_hz, w_min));
+    let order_options = bearing_signal::OrderOptions {
+        samples_per_rev: s,
+        anti_alias: true,
+    };
+    let mut angular = Vec::new();
+    let resampling = analyzer
+        .order_resample_into(&env, fs, 0.0, &speed.angle, &order_options, &mut angular)
+        .map_err(signal_step("angular resampling"))?;
+    drop(env);
+    check_request(request, s as f64)?;
+    let es = order_envelope_spectrum(&mut analyzer, &angular, s as f64)?;
+    let front = Front {
+        signal: record.signal,
+        column: record.column,
+        statistics: st,
+        samples: n,
+        sample_rate_hz: fs,
+        band,
+        fault_families: band_families(request.machine, request.lines, request.families)
+            .map_err(diagnosis_step("fault families"))?,
+    };
+    let mut a = read_lines(front, &angular, es, s as f64, request)?;
+    a.report.speed = Some(crate::orders::speed_report(
+        speed.source,
+        resampling,
+        duration_s,
+        speed.uncertainty_rpm,
+        speed.tacho_pulses,
+    ));
+    Ok(a)
 }
 
 #[cfg(test)]
