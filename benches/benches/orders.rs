@@ -6,7 +6,8 @@
 //!   constant-speed diagnosis of the same record.
 //!
 //! Run: `cargo bench -p bearing-benches --bench orders`. Besides criterion's report, each bench
-//! prints the median of a few timed single runs.
+//! prints the median of a few timed single runs, wall and thread CPU time (the measure on a
+//! shared machine).
 use bearing_diagnosis::{diagnose, diagnose_in_orders, DiagnosisOptions, Machine};
 use bearing_kinematics::Geometry;
 use bearing_signal::{
@@ -42,16 +43,25 @@ fn record() -> (Vec<f64>, Vec<f64>, ShaftAngle) {
     (x, tacho, angle)
 }
 
-fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
-    let mut v: Vec<f64> = (0..runs)
+/// CPU time of the calling thread, ms (not wall time: the machine is shared).
+fn thread_cpu_ms() -> f64 {
+    let ts = rustix::time::clock_gettime(rustix::time::ClockId::ThreadCPUTime);
+    ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
+}
+
+/// The median over `runs` runs of `f`: (wall ms, thread CPU ms). Every benchmarked function
+/// runs on the calling thread alone, so its CPU time is the time it would take on an idle core.
+fn median_ms(mut f: impl FnMut(), runs: usize) -> (f64, f64) {
+    let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..runs)
         .map(|_| {
-            let t = Instant::now();
+            let (t, c) = (Instant::now(), thread_cpu_ms());
             f();
-            t.elapsed().as_secs_f64() * 1e3
+            (t.elapsed().as_secs_f64() * 1e3, thread_cpu_ms() - c)
         })
-        .collect();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+        .unzip();
+    wall.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    (wall[runs / 2], cpu[runs / 2])
 }
 
 fn bench(c: &mut Criterion) {
@@ -63,9 +73,9 @@ fn bench(c: &mut Criterion) {
         an.order_resample_into(black_box(&x), FS, 0.0, &angle, &o, &mut out)
             .unwrap();
     };
+    let (wall, cpu) = median_ms(&mut resample, 11);
     println!(
-        "angular resampling, 10 s at 48 kHz: median {:.1} ms (target 30)",
-        median_ms(&mut resample, 7)
+        "angular resampling, 10 s at 48 kHz: median {wall:.1} ms wall, {cpu:.1} ms CPU (target 30)"
     );
     let mut g = c.benchmark_group("orders");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
@@ -79,9 +89,9 @@ fn bench(c: &mut Criterion) {
     let mut tracked = || {
         black_box(an2.track_speed(black_box(&x), FS, &track).unwrap());
     };
+    let (wall, cpu) = median_ms(&mut tracked, 7);
     println!(
-        "tacholess speed, 10 s at 48 kHz: median {:.1} ms (target 100)",
-        median_ms(&mut tracked, 5)
+        "tacholess speed, 10 s at 48 kHz: median {wall:.1} ms wall, {cpu:.1} ms CPU (target 100)"
     );
     g.bench_function("track_speed_10s_48k", |b| b.iter(&mut tracked));
     let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1350.0);
@@ -93,9 +103,9 @@ fn bench(c: &mut Criterion) {
         let t = tacho_angle(&tacho, FS, &TachoOptions::default()).unwrap();
         black_box(diagnose_in_orders(black_box(&x), FS, &machine, &t.angle, &opts, None).unwrap());
     };
-    let tc = median_ms(constant, 5);
-    let tt = median_ms(with_tacho, 5);
-    println!("diagnose 10 s at 48 kHz: constant speed {tc:.1} ms, with a tachometer {tt:.1} ms ({:.2}x; target <= 2x)", tt / tc);
+    let tc = median_ms(constant, 5).1;
+    let tt = median_ms(with_tacho, 5).1;
+    println!("diagnose 10 s at 48 kHz (CPU): constant speed {tc:.1} ms, with a tachometer {tt:.1} ms ({:.2}x; target <= 2x)", tt / tc);
     g.bench_function("diagnose_constant_10s_48k", |b| b.iter(constant));
     g.bench_function("diagnose_tacho_10s_48k", |b| b.iter(with_tacho));
     g.finish();

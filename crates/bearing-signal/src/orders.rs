@@ -293,22 +293,38 @@ impl ShaftAngle {
     /// The time at which the angle is `turns`, starting the search at interval `k` (returned
     /// updated: the searches of increasing angles march forward). Safeguarded Newton on the
     /// cubic: bisection whenever a Newton step leaves the bracket.
+    #[cfg(test)]
     fn time_of(&self, turns: f64, k: &mut usize) -> f64 {
+        self.time_of_near(turns, k, None).0
+    }
+
+    /// [`Self::time_of`] with a first guess (used when it lies inside the interval): the
+    /// resampling passes the previous sample's time advanced at its rate, a guess within
+    /// O(Δt²) of the root, so that Newton converges in one or two steps. Also returns the rate
+    /// at the last Newton iterate (a guess's rate, not exact at the returned time).
+    fn time_of_near(&self, turns: f64, k: &mut usize, guess: Option<f64>) -> (f64, f64) {
         let last = self.time_s.len() - 1;
         if turns <= self.turns[0] {
-            return self.time_s[0] + (turns - self.turns[0]) / self.rate_hz[0];
+            let w = self.rate_hz[0];
+            return (self.time_s[0] + (turns - self.turns[0]) / w, w);
         }
         if turns >= self.turns[last] {
-            return self.time_s[last] + (turns - self.turns[last]) / self.rate_hz[last];
+            let w = self.rate_hz[last];
+            return (self.time_s[last] + (turns - self.turns[last]) / w, w);
         }
         while *k + 1 < last && self.turns[*k + 1] < turns {
             *k += 1;
         }
         let (mut a, mut b) = (self.time_s[*k], self.time_s[*k + 1]);
         let (p0, p1) = (self.turns[*k], self.turns[*k + 1]);
-        let mut t = a + (turns - p0) / (p1 - p0) * (b - a);
+        let mut t = match guess {
+            Some(g) if g > a && g < b => g,
+            _ => a + (turns - p0) / (p1 - p0) * (b - a),
+        };
+        let mut rate = self.rate_hz[*k];
         for _ in 0..60 {
             let (v, d) = self.eval(*k, t);
+            rate = d;
             let f = v - turns;
             if f > 0.0 {
                 b = t;
@@ -324,11 +340,11 @@ impl ShaftAngle {
             if (next - t).abs() <= 1e-15 * t.abs().max(1e-300)
                 || b - a <= 4.0 * f64::EPSILON * b.abs()
             {
-                return next;
+                return (next, rate);
             }
             t = next;
         }
-        t
+        (t, rate)
     }
 }
 
@@ -414,7 +430,8 @@ fn keys_weights(u: f64) -> [f64; 4] {
 #[inline]
 fn interpolate(x: &[f64], p: f64) -> f64 {
     let n = x.len();
-    let i = (p.floor() as usize).min(n - 1);
+    // p ≥ 0: truncation is the floor (without a call to libm's floor).
+    let i = (p as usize).min(n - 1);
     let u = p - i as f64;
     let w = keys_weights(u);
     let at = |j: isize| x[(i as isize + j).clamp(0, n as isize - 1) as usize];
@@ -587,10 +604,13 @@ fn resample_loop(
     out.reserve(m);
     let mut k = angle.interval(t0_s);
     let last = (x.len() - 1) as f64;
+    let mut guess = None;
     for j in 0..m {
-        let t = angle.time_of(start_turns + j as f64 / s, &mut k);
+        let (t, rate) = angle.time_of_near(start_turns + j as f64 / s, &mut k, guess);
         let p = ((t - t0_s) * fs_hz).clamp(0.0, last);
         out.push(interpolate(x, p));
+        // The next sample's time at this one's rate: 1/S turn later.
+        guess = (rate > 0.0).then(|| t + 1.0 / (s * rate));
     }
 }
 

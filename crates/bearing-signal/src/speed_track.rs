@@ -110,6 +110,9 @@ const RATE_SPREAD_KNOTS: usize = 4;
 /// Degree of the polynomial speed model fitted to the whole record.
 const POLY_DEGREE: usize = 2;
 
+/// Samples per block of the objective's phasor recurrence (`PolySpeed::objective`).
+const OBJECTIVE_BLOCK: usize = 256;
+
 /// Grid step of the coarse ridge (relative).
 const GRID_STEP: f64 = 0.005;
 
@@ -537,17 +540,50 @@ impl PolySpeed {
         self.c.iter().rev().fold(0.0, |acc, ck| acc * u + ck)
     }
 
+    /// θ and its first three derivatives at `t` (turns, turns/s, …): the angle is a cubic
+    /// (the speed a quadratic), so its Taylor expansion at `t` to the third order is exact.
+    fn taylor(&self, t: f64) -> [f64; 4] {
+        const { assert!(POLY_DEGREE == 2, "taylor() expands a cubic angle") };
+        let h = 0.5 * self.duration_s;
+        let u = t / h - 1.0;
+        let [c0, c1, c2] = self.c;
+        [
+            self.turns(t),
+            c0 + u * (c1 + u * c2),
+            (c1 + 2.0 * u * c2) / h,
+            2.0 * c2 / (h * h),
+        ]
+    }
+
+    /// J = Σ_h |Σ_j y_j e^{−j2π h o θ(t_j)}|² over the first `o.harmonics` harmonics. The
+    /// phasor of each block of [`OBJECTIVE_BLOCK`] samples starts from the exact phase and
+    /// advances by the cubic's forward differences (phasor products: no sine or cosine per
+    /// sample); the rounding error restarts with every block (about 1e-13 of a turn).
     fn objective(&self, y: &[f64], fs_d: f64, o: &TrackOptions) -> f64 {
         let mut acc = [Complex64::new(0.0, 0.0); 8];
         let hs = o.harmonics as usize;
-        for (j, &v) in y.iter().enumerate() {
-            let ph = TAU * o.order * self.turns(j as f64 / fs_d);
-            let (sn, cs) = ph.sin_cos();
-            let base = Complex64::new(cs, -sn);
-            let mut z = base;
-            for a in acc.iter_mut().take(hs) {
-                *a += z * v;
-                z *= base;
+        let dt = 1.0 / fs_d;
+        let cis = |phase_turns: f64| {
+            let (sn, cs) = (-TAU * o.order * phase_turns).sin_cos();
+            Complex64::new(cs, sn)
+        };
+        for (b, block) in y.chunks(OBJECTIVE_BLOCK).enumerate() {
+            let [th, w1, w2, w3] = self.taylor((b * OBJECTIVE_BLOCK) as f64 * dt);
+            // θ(t_b + k dt) − θ(t_b) = d1 k + d2 k² + d3 k³; its forward differences at k = 0.
+            let (d1, d2, d3) = (w1 * dt, 0.5 * w2 * dt * dt, w3 * dt * dt * dt / 6.0);
+            let mut z = cis(th);
+            let mut r = cis(d1 + d2 + d3);
+            let mut s = cis(2.0 * d2 + 6.0 * d3);
+            let q = cis(6.0 * d3);
+            for &v in block {
+                let mut zh = z;
+                for a in acc.iter_mut().take(hs) {
+                    *a += zh * v;
+                    zh *= z;
+                }
+                z *= r;
+                r *= s;
+                s *= q;
             }
         }
         acc.iter().take(hs).map(|a| a.norm_sqr()).sum()
@@ -838,6 +874,39 @@ mod tests {
             "tacholess ±10 %: worst relative speed error {e:.2e} inside, {e_all:.2e} overall"
         );
         assert!(e_all < 0.03, "worst relative error at the ends {e_all}");
+    }
+
+    #[test]
+    fn objective_recurrence_is_the_direct_sum() {
+        // A quadratic speed over 3.3 s at 97 Hz (not a whole number of blocks), harmonics 1–3.
+        let fs = 97.0;
+        let p = PolySpeed {
+            c: [21.0, 6.5, -1.25],
+            duration_s: 3.3,
+        };
+        let mut seed = 11u64;
+        let y: Vec<f64> = (0..320).map(|_| noise(&mut seed)).collect();
+        let o = TrackOptions {
+            order: 1.5,
+            harmonics: 3,
+            ..TrackOptions::default()
+        };
+        let direct: f64 = (1..=3)
+            .map(|h| {
+                let z: Complex64 = y
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &v)| {
+                        let ph = -TAU * f64::from(h) * 1.5 * p.turns(j as f64 / fs);
+                        Complex64::new(ph.cos(), ph.sin()) * v
+                    })
+                    .sum();
+                z.norm_sqr()
+            })
+            .sum();
+        let fast = p.objective(&y, fs, &o);
+        // Both round the phase of some 1000 turns: agreement to 1e-9.
+        assert!((fast / direct - 1.0).abs() < 1e-9, "{fast} {direct}");
     }
 
     #[test]
