@@ -13,12 +13,16 @@
 //!    (the sum peaks at the fundamental, not at a multiple or a sub-multiple); the ridge is the
 //!    path of largest total log score whose speed changes by at most `max_change_per_s` of
 //!    itself per second (Viterbi dynamic programming).
-//! 3. **Whole-record fit** (the default estimate). A quadratic speed f_r(t) is fitted to the
-//!    ridge by least squares, then moved to the maximum of the coherent power of the order over the whole record,
-//!    |Σ_j y_j e^{−j2π o θ(t_j)}|² (coordinate scans): a polynomial-phase maximum-likelihood
-//!    estimate, which integrates over every revolution of the record (the whole record's
-//!    processing gain, where the coarse ridge only has one frame's). It suits run-ups and
-//!    coast-downs.
+//! 3. **Whole-record fit** (the default estimate). The coherent power of the order over the
+//!    whole record, |Σ_j y_j e^{−j2π o θ(t_j)}|², is maximised over quadratic speeds f_r(t)
+//!    (a polynomial-phase maximum-likelihood estimate, which integrates over every revolution of
+//!    the record: the whole record's processing gain, where the coarse ridge only has one
+//!    frame's) from two starts, the better kept: the ridge's least-squares quadratic (a grid
+//!    over its mean and slope, then coordinate scans), and the best **linear chirp** over the
+//!    whole speed range (every slope on a grid of 1/(o T), the record dechirped and one FFT for
+//!    every mean speed, then coordinate scans). The chirp search finds the order where it is
+//!    buried in the noise frame by frame, so that the ridge wanders (a fault's broadband noise);
+//!    the ridge's start helps where the speed curves. It suits run-ups and coast-downs.
 //! 4. **Phase refinement** (`local_refinement`, instead of 3). The decimated record is
 //!    heterodyned by the ridge's phase 2π o θ̂(t) and averaged over a Hann window of four periods of the lowest shaft rate, which
 //!    rejects every other order of the shaft; the residual phase φ(t), unwrapped, corrects the
@@ -239,8 +243,7 @@ impl SpectrumAnalyzer {
             });
         }
         let ridge = self.coarse_ridge(&y, fs_d, frame, o)?;
-        let poly = PolySpeed::fit(&ridge, duration);
-        let poly = poly.maximise(&y, fs_d, o);
+        let poly = best_fit(&y, fs_d, o, &ridge, duration);
         let base = poly.angle(duration)?;
         let (lo, _) = base.rate_range_hz(0.0, duration);
         let avg_s = AVERAGING_PERIODS / lo;
@@ -603,6 +606,12 @@ impl PolySpeed {
         for s in span.iter_mut().skip(2) {
             *s = (3.0 * GRID_STEP * self.c[0]).max(2.0 * lobe);
         }
+        self.scan(y, fs_d, o, span)
+    }
+
+    /// Five rounds of coordinate scans, 21 points each over ± `span`, the span shrinking
+    /// fourfold per round.
+    fn scan(mut self, y: &[f64], fs_d: f64, o: &TrackOptions, mut span: [f64; 3]) -> Self {
         let mut best = self.objective(y, fs_d, o);
         for _round in 0..5 {
             #[allow(clippy::needless_range_loop)]
@@ -690,6 +699,116 @@ impl PolySpeed {
             / (std::f64::consts::PI * amp.max(f64::MIN_POSITIVE) * duration_s * n.sqrt())
             / o.order
     }
+}
+
+/// The whole-record fit (step 3): of the two starting points, the ridge's least-squares
+/// quadratic and the best linear chirp of the whole record ([`PolySpeed::chirp_search`]), each
+/// refined by [`PolySpeed::maximise`], the one of larger coherent power. The ridge has one
+/// frame's processing gain, the chirp search the whole record's: where the order is buried in
+/// the noise frame by frame (a fault's broadband noise at 0 dB), the ridge wanders and only the
+/// chirp search finds it; where the speed curves, the ridge's quadratic starts closer.
+fn best_fit(
+    y: &[f64],
+    fs_d: f64,
+    o: &TrackOptions,
+    ridge: &[(f64, f64)],
+    duration: f64,
+) -> PolySpeed {
+    let from_ridge = PolySpeed::fit(ridge, duration).maximise(y, fs_d, o);
+    let Some(chirp) = PolySpeed::chirp_search(y, fs_d, o, duration) else {
+        return from_ridge;
+    };
+    let one = TrackOptions { harmonics: 1, ..*o };
+    let from_chirp = chirp.refine(y, fs_d, &one);
+    if from_chirp.objective(y, fs_d, &one) > from_ridge.objective(y, fs_d, &one) {
+        from_chirp
+    } else {
+        from_ridge
+    }
+}
+
+/// Most slopes the chirp search scans (its step is widened beyond that).
+const MAX_CHIRP_SLOPES: usize = 1024;
+
+impl PolySpeed {
+    /// The linear speed f_r(t) = c₀ + c₁ u (u = 2t/T − 1) of largest coherent power of the
+    /// order over the whole record, among those whose speed stays within the options' range and
+    /// changes by at most `max_change_per_s`: for each slope c₁ on a grid of steps 1/(o T) (half
+    /// a step leaves a quadratic phase error of at most π/4 peak to peak), the record is
+    /// dechirped by c₁'s phase, 2π o c₁ (t²/T − t), and one zero-padded FFT gives the power at
+    /// every mean speed c₀ (bins a quarter of the main lobe apart). `None` when the record or
+    /// the range leaves nothing to scan.
+    fn chirp_search(y: &[f64], fs_d: f64, o: &TrackOptions, duration: f64) -> Option<Self> {
+        let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
+        let reach = (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi);
+        let step = (1.0 / (o.order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
+        let n_slopes = (reach / step).floor() as usize;
+        let len = (4 * y.len()).next_power_of_two();
+        if y.len() < 16 || len > 1 << 24 {
+            return None;
+        }
+        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
+        let mut buf = vec![Complex64::new(0.0, 0.0); len];
+        let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        let bin_hz = fs_d / len as f64 / o.order;
+        let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
+        for i in 0..=2 * n_slopes {
+            let c1 = (i as f64 - n_slopes as f64) * step;
+            dechirp_into(y, fs_d, o.order * c1, duration, &mut buf);
+            fft.process_with_scratch(&mut buf, &mut scratch);
+            // Mean speeds whose ends stay in [lo, hi]; bins of f = o c₀ below Nyquist.
+            let k0 = ((lo + c1.abs()) / bin_hz).ceil() as usize;
+            let k1 = (((hi - c1.abs()) / bin_hz).floor() as usize).min(len / 2);
+            for (k, z) in buf.iter().enumerate().take(k1 + 1).skip(k0) {
+                let p = z.norm_sqr();
+                if p > best.0 {
+                    best = (p, k as f64 * bin_hz, c1);
+                }
+            }
+        }
+        (best.0 > 0.0).then_some(Self {
+            c: [best.1, best.2, 0.0],
+            duration_s: duration,
+        })
+    }
+
+    /// Coordinate scans (as [`Self::maximise`] after its grid) from a start within a main lobe
+    /// and a slope step of the optimum: spans of a lobe, a slope step and the curvature's.
+    fn refine(self, y: &[f64], fs_d: f64, o: &TrackOptions) -> Self {
+        let lobe = 1.0 / (self.duration_s * o.order);
+        let span = [lobe, lobe, (3.0 * GRID_STEP * self.c[0]).max(2.0 * lobe)];
+        self.scan(y, fs_d, o, span)
+    }
+}
+
+/// `y` (at `fs_d`, zero-padded to `buf`'s length) times e^{−j2π a (t²/T − t)}, the phasor
+/// advanced by its forward differences from the exact phase every [`OBJECTIVE_BLOCK`] samples.
+fn dechirp_into(y: &[f64], fs_d: f64, a: f64, duration: f64, buf: &mut [Complex64]) {
+    let dt = 1.0 / fs_d;
+    let cis = |turns: f64| {
+        let (sn, cs) = (-TAU * turns).sin_cos();
+        Complex64::new(cs, sn)
+    };
+    for (b, (block, out)) in y
+        .chunks(OBJECTIVE_BLOCK)
+        .zip(buf.chunks_mut(OBJECTIVE_BLOCK))
+        .enumerate()
+    {
+        let t = (b * OBJECTIVE_BLOCK) as f64 * dt;
+        // a ((t + k dt)²/T − (t + k dt)) = phase(t) + d1 k + d2 k².
+        let (d1, d2) = (a * (2.0 * t / duration - 1.0) * dt, a * dt * dt / duration);
+        let mut z = cis(a * (t * t / duration - t));
+        let mut r = cis(d1 + d2);
+        let s = cis(2.0 * d2);
+        for (o, &v) in out.iter_mut().zip(block) {
+            *o = z * v;
+            z *= r;
+            r *= s;
+        }
+    }
+    buf[y.len()..]
+        .iter_mut()
+        .for_each(|v| *v = Complex64::new(0.0, 0.0));
 }
 
 /// Solves the m × m system `a x = b` by Gaussian elimination with partial pivoting (NaN when
