@@ -275,6 +275,16 @@ pub fn diagnose<'py>(
             (units, class),
         )
     }))?;
+    outcome_dict(py, outcome, return_spectrum)
+}
+
+/// The dict of a diagnosis: its fields (and `speed` through a varying speed), `severity`, and
+/// with `return_spectrum` the envelope spectrum (its axis `frequencies_hz`, or `orders`).
+fn outcome_dict(
+    py: Python<'_>,
+    outcome: Outcome,
+    return_spectrum: bool,
+) -> PyResult<Bound<'_, PyAny>> {
     let (out, spectrum) = match outcome {
         Outcome::Constant(d, severity) => {
             let out = to_python(py, &d)?;
