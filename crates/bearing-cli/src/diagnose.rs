@@ -17,8 +17,10 @@ use crate::cli::{DiagnoseArgs, EnvelopeChoice, Format, PrewhitenChoice, SpeedVal
 use crate::io::format_f64;
 use crate::output;
 
-/// Runs `bearing diagnose`.
-pub fn run(args: &DiagnoseArgs) -> Result<()> {
+/// Checks what `bearing diagnose` can check before reading the record: the plot outputs do not
+/// overwrite an input, the bearing file, a given speed and the mains frequency. Returns the
+/// bearing's geometry.
+fn check_inputs(args: &DiagnoseArgs) -> Result<bearing_kinematics::Geometry> {
     if let Some(p) = &args.plot {
         let mut inputs = vec![
             args.signal.clone(),
@@ -49,6 +51,12 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         .check()
         .context("--mains")?;
     }
+    Ok(geometry)
+}
+
+/// Runs `bearing diagnose`.
+pub fn run(args: &DiagnoseArgs) -> Result<()> {
+    let geometry = check_inputs(args)?;
     let record = crate::record::read_record(
         &args.signal,
         args.column.as_deref(),
