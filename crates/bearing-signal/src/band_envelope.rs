@@ -261,7 +261,21 @@ impl SpectrumAnalyzer {
 /// without aliasing; the next fast FFT length.
 pub(crate) fn band_envelope_len(width_bins: usize, window: Window) -> usize {
     let spread = 2 * window.cosine_coefficients().len() - 1;
-    next_fast_len(2 * width_bins + spread.max(3))
+    transform_len_at_least(2 * width_bins + spread.max(3))
+}
+
+/// The length ≥ `n` of the cheapest FFT for a length free to grow: the next power of two when
+/// it is at most 5 % longer than the next 5-smooth length (rustfft's radix-2 kernels are about
+/// 15 % faster per point than its mixed-radix ones: 36 against 42 ms for complex FFTs of 2^21
+/// and 2 025 000 points here), else the next 5-smooth length.
+fn transform_len_at_least(n: usize) -> usize {
+    let smooth = next_fast_len(n);
+    let pow2 = n.checked_next_power_of_two().unwrap_or(smooth);
+    if (pow2 as f64) <= 1.05 * smooth as f64 {
+        pow2
+    } else {
+        smooth
+    }
 }
 
 /// Whether the squared envelope spectrum of the bins `lo..=hi` of a record of `n` samples is
@@ -413,6 +427,18 @@ mod tests {
         let derived = an.record_spectrum(&x, fs).unwrap().prewhitened();
         for (a, b) in direct.bins.iter().zip(&derived.bins) {
             assert!((a - b).norm() < 1e-12, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn transform_len_prefers_a_power_of_two_within_5_percent() {
+        assert_eq!(transform_len_at_least(2_000_003), 2_097_152);
+        assert_eq!(transform_len_at_least(1_500_000), 1_500_000);
+        assert_eq!(transform_len_at_least(1000), 1024);
+        assert_eq!(transform_len_at_least(1025), 1080);
+        for n in 1..5000 {
+            let m = transform_len_at_least(n);
+            assert!(m >= n && m <= next_fast_len(n) * 21 / 20, "{n} -> {m}");
         }
     }
 
