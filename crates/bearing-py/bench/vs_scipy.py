@@ -2,6 +2,7 @@
 depend on the host). Needs scipy:
 
     python crates/bearing-py/bench/vs_scipy.py [n]        # n samples, default 4_000_000
+    python crates/bearing-py/bench/vs_scipy.py [n] --interleaved   # alternating, min of 9
 
 For each function it prints the wall time of the first call in the process (one-shot: FFT plans
 not yet cached), the median of warm calls, the time of the Rust core inside the call
@@ -54,8 +55,22 @@ def bench(label, ours, theirs):
     )
 
 
+def interleaved(label, ours, theirs, runs=9):
+    """Ours and scipy's alternating call by call (both see the same load), min of `runs` each."""
+    ours(), theirs()
+    a, b = [], []
+    for _ in range(runs):
+        a.append(timed(ours)[0])
+        b.append(timed(theirs)[0])
+    print(f"{label:20s} interleaved min {min(a) * 1e3:8.1f} ms  scipy {min(b) * 1e3:8.1f} ms  speed-up {min(b) / min(a):5.2f}x")
+
+
 def main():
-    n = int(float(sys.argv[1])) if len(sys.argv) > 1 else 4_000_000
+    args = [a for a in sys.argv[1:] if a != "--interleaved"]
+    if "--interleaved" in sys.argv[1:]:
+        global bench
+        bench = interleaved
+    n = int(float(args[0])) if args else 4_000_000
     x = np.random.default_rng(1).standard_normal(n)
     win = scipy.signal.get_window("hann", n)
     print(f"n = {n}, fs = {FS} Hz, bearing_dynamics {bd.__version__}, scipy {scipy.__version__}, numpy {np.__version__}")
