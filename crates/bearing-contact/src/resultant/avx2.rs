@@ -83,11 +83,7 @@ unsafe fn sums_body<const TANGENT: bool>(
 ) -> [f64; 5] {
     // SAFETY: the caller guarantees AVX2 (see above).
     unsafe {
-        use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd,
-            _mm256_max_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_sqrt_pd,
-            _mm256_sub_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
-        };
+        use std::arch::x86_64::*;
         // Macros, not helper functions: they expand inside this unsafe block.
         macro_rules! load {
             // Lane l = v[j + l]: one `vmovupd` from a bounds-checked sub-slice of 4.
@@ -147,16 +143,10 @@ unsafe fn sums_body<const TANGENT: bool>(
             }
             j += LANES;
         }
-        if TANGENT {
-            [
-                hsum!(acc[0]),
-                hsum!(acc[1]),
-                hsum!(acc[2]),
-                hsum!(acc[3]),
-                hsum!(acc[4]),
-            ]
-        } else {
-            [hsum!(acc[0]), hsum!(acc[1]), 0.0, 0.0, 0.0]
+        let mut out = [0.0; 5];
+        for (o, a) in out.iter_mut().zip(&acc).take(sums) {
+            *o = hsum!(*a);
         }
+        out
     }
 }
