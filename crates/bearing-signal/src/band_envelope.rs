@@ -126,8 +126,8 @@ impl SpectrumAnalyzer {
         let n = spectrum.samples;
         let fs = spectrum.sample_rate_hz;
         let bins = self.band_bins(n, fs, band)?;
-        let (out, env_mean) =
-            self.decimated_squared_envelope(&spectrum.bins, n, fs, bins, window)?;
+        self.band_baseband(&spectrum.bins, n, bins, window);
+        let (out, env_mean) = self.squared_envelope_of_baseband(n, fs, window)?;
         Ok(EnvelopeSpectrum {
             spectrum: out,
             options: EnvelopeOptions {
@@ -138,22 +138,6 @@ impl SpectrumAnalyzer {
             },
             envelope_mean: env_mean,
         })
-    }
-
-    /// The windowed squared envelope spectrum of the bins `lo..=hi` of the spectrum `bins` (the
-    /// unnormalised DFT of n samples at `fs`, DC ignored: the mean is removed) and the
-    /// envelope's mean, computed on `m = band_envelope_len(hi − lo, window)` points (module
-    /// docs), on the axis of that rate.
-    fn decimated_squared_envelope(
-        &mut self,
-        bins: &[Complex64],
-        n: usize,
-        fs: f64,
-        band_bins: (usize, usize),
-        window: Window,
-    ) -> Result<(AmplitudeSpectrum, f64)> {
-        self.band_baseband(bins, n, band_bins, window);
-        self.squared_envelope_of_baseband(n, fs, window)
     }
 
     /// The analytic signal of the bins `lo..=hi` of `bins` (of a record of n samples), shifted
@@ -212,7 +196,8 @@ impl SpectrumAnalyzer {
     }
 
     /// The windowed squared envelope spectrum of the bins `lo..=hi` of the spectrum `bins` of n
-    /// samples at `fs` (as [`Self::decimated_squared_envelope`]) on the record's own axis
+    /// samples at `fs` (the windowed |z|² of the band on `band_envelope_len(hi − lo, window)`
+    /// points, module docs) on the record's own axis
     /// (n/2 + 1 bins at `fs`): the numbers of the full-rate computation to round-off, and the
     /// bins above the decimated rate's Nyquist frequency (beyond the windowed envelope's band
     /// limit) exactly 0, where the full-rate computation holds round-off. Worth it when
@@ -225,7 +210,8 @@ impl SpectrumAnalyzer {
         band_bins: (usize, usize),
         window: Window,
     ) -> Result<(AmplitudeSpectrum, f64)> {
-        let (dec, env_mean) = self.decimated_squared_envelope(bins, n, fs, band_bins, window)?;
+        self.band_baseband(bins, n, band_bins, window);
+        let (dec, env_mean) = self.squared_envelope_of_baseband(n, fs, window)?;
         Ok(Self::on_record_axis(dec, n, fs, window, env_mean))
     }
 

@@ -329,6 +329,31 @@ impl SpectrumAnalyzer {
 }
 
 impl SpectrumAnalyzer {
+    /// The envelope spectrum of the full-rate envelope `env` (its buffer the work space): its
+    /// mean removed, windowed and zero-padded to `n_fft` as `options` say.
+    fn spectrum_of_envelope(
+        &mut self,
+        env: Vec<f64>,
+        sample_rate_hz: f64,
+        n_fft: usize,
+        options: EnvelopeOptions,
+    ) -> Result<EnvelopeSpectrum> {
+        let env_mean = env.iter().sum::<f64>() / env.len() as f64;
+        Ok(EnvelopeSpectrum {
+            spectrum: self.windowed_amplitude_of(
+                env,
+                sample_rate_hz,
+                n_fft,
+                options.window,
+                env_mean,
+            )?,
+            options,
+            envelope_mean: env_mean,
+        })
+    }
+}
+
+impl SpectrumAnalyzer {
     /// The squared envelope spectrum of the band bins `b` with `options` at the band's rate,
     /// from the spectrum of the record of `n` samples that `spec_buf` holds.
     fn band_rate_envelope_spectrum(
@@ -397,18 +422,7 @@ impl SpectrumAnalyzer {
             *e = if squared { p } else { p.sqrt() };
         }
         drop(x);
-        let env_mean = env.iter().sum::<f64>() / n as f64;
-        Ok(EnvelopeSpectrum {
-            spectrum: self.windowed_amplitude_of(
-                env,
-                sample_rate_hz,
-                n_fft,
-                options.window,
-                env_mean,
-            )?,
-            options: *options,
-            envelope_mean: env_mean,
-        })
+        self.spectrum_of_envelope(env, sample_rate_hz, n_fft, *options)
     }
 }
 
@@ -485,18 +499,7 @@ impl SpectrumAnalyzer {
             *r = r.hypot(im);
         }
         drop(re_without_dc);
-        let env_mean = env.iter().sum::<f64>() / n as f64;
-        let spectrum = EnvelopeSpectrum {
-            spectrum: self.windowed_amplitude_of(
-                env,
-                sample_rate_hz,
-                n_fft,
-                options.window,
-                env_mean,
-            )?,
-            options: banded_options,
-            envelope_mean: env_mean,
-        };
+        let spectrum = self.spectrum_of_envelope(env, sample_rate_hz, n_fft, banded_options)?;
         Ok((x, spectrum))
     }
 }
