@@ -63,10 +63,10 @@ fn constant_speed_profile_gives_the_verdicts_of_speed() {
     }
 }
 
-/// The README's worked example: the run-up's outer-race fault is present through the tachometer,
-/// the speed profile and the tacholess estimate, and not at the mean speed in time.
-#[test]
-fn run_up_outer_race_is_found_in_orders_and_missed_at_constant_speed() {
+/// The README's simulated run-up (`fixtures/scenarios/runup_outer_race.ron`) written by `bearing
+/// simulate --tacho-ppr 1` as `runup.csv` in a fresh directory (kept alive by the returned
+/// guard), with the repository root.
+fn simulated_run_up() -> (tempfile::TempDir, PathBuf, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("runup.csv");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -80,6 +80,14 @@ fn run_up_outer_race_is_found_in_orders_and_missed_at_constant_speed() {
         "1",
         "--no-progress",
     ]);
+    (dir, rec, root)
+}
+
+/// The README's worked example: the run-up's outer-race fault is present through the tachometer,
+/// the speed profile and the tacholess estimate, and not at the mean speed in time.
+#[test]
+fn run_up_outer_race_is_found_in_orders_and_missed_at_constant_speed() {
+    let (_dir, rec, root) = simulated_run_up();
     let profile = root.join("fixtures/scenarios/runup_profile.csv");
     let col = ["--column", "measured"];
     let t = diagnose_json(&rec, &[&col[..], &["--tacho", "tacho"]].concat());
@@ -139,19 +147,7 @@ fn line<'a>(v: &'a Value, name: &str) -> &'a Value {
 /// at 3.5848 x shaft; at the mean speed in time it is smeared; a constant profile is `--speed`.
 #[test]
 fn analyze_reads_the_run_up_in_orders() {
-    let dir = tempfile::tempdir().unwrap();
-    let rec = dir.path().join("runup.csv");
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scenario = root.join("fixtures/scenarios/runup_outer_race.ron");
-    ok(&[
-        "simulate",
-        s(&scenario),
-        "-o",
-        s(&rec),
-        "--tacho-ppr",
-        "1",
-        "--no-progress",
-    ]);
+    let (dir, rec, _) = simulated_run_up();
     let g = geometry();
     let base = ["--column", "measured", "--bearing", s(&g)];
     let t = analyze_json(&rec, &[&base[..], &["--tacho", "tacho"]].concat());

@@ -172,20 +172,11 @@ fn order_envelope(
     let mut angular = Vec::new();
     let resampling = analyzer
         .order_resample_into(&env, fs_hz, 0.0, angle, &order_options, &mut angular)
-        .map_err(|e| match e {
-            bearing_signal::SignalError::InvalidParameter {
-                field,
-                value,
-                reason,
-            } => DiagnosisError::InvalidParameter {
-                field,
-                value,
-                reason,
-            },
-            e => DiagnosisError::Signal {
+        .map_err(|e| {
+            keep_parameter(e, |source| DiagnosisError::Signal {
                 step: "angular resampling",
-                source: e,
-            },
+                source,
+            })
         })?;
     drop(env);
     if angular.len() < crate::MIN_SAMPLES {
@@ -345,10 +336,13 @@ pub struct VaryingSpeed {
     pub tacho_pulses: Option<[usize; 3]>,
 }
 
-/// The error of a speed source: a parameter out of range keeps its field's name, anything else
-/// is the source's own failure (a constant tachometer channel, no ridge in the record).
-fn speed_error(source: &'static str) -> impl Fn(bearing_signal::SignalError) -> DiagnosisError {
-    move |e| match e {
+/// A signal error as a diagnosis error: a parameter out of range keeps its field's name,
+/// anything else becomes `other(e)`.
+fn keep_parameter(
+    e: bearing_signal::SignalError,
+    other: impl FnOnce(bearing_signal::SignalError) -> DiagnosisError,
+) -> DiagnosisError {
+    match e {
         bearing_signal::SignalError::InvalidParameter {
             field,
             value,
@@ -358,10 +352,18 @@ fn speed_error(source: &'static str) -> impl Fn(bearing_signal::SignalError) -> 
             value,
             reason,
         },
-        e => DiagnosisError::Speed {
+        e => other(e),
+    }
+}
+
+/// The error of a speed source: a parameter out of range keeps its field's name, anything else
+/// is the source's own failure (a constant tachometer channel, no ridge in the record).
+fn speed_error(source: &'static str) -> impl Fn(bearing_signal::SignalError) -> DiagnosisError {
+    move |e| {
+        keep_parameter(e, |error| DiagnosisError::Speed {
             from: source,
-            error: e,
-        },
+            error,
+        })
     }
 }
 
@@ -472,12 +474,7 @@ mod tests {
     use bearing_kinematics::Geometry;
     use std::f64::consts::TAU;
 
-    fn uniform(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
+    use bearing_testkit::lcg_uniform as uniform;
 
     /// A 2:1 run-up (900 -> 1800 rpm over 4 s at 12 kHz) with impacts at the outer-race fault
     /// order of the CWRU 6205 (each 0.5 % early or late), ringing at 3 kHz, in noise.

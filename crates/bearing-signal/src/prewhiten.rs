@@ -108,12 +108,7 @@ mod tests {
     fn scale_invariant_and_unit_rms_for_noise() {
         let mut s = 12345u64;
         let x: Vec<f64> = (0..4097)
-            .map(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
+            .map(|_| bearing_testkit::lcg_uniform(&mut s))
             .collect();
         let a = cepstrum_prewhiten(&x).unwrap();
         let y: Vec<f64> = x.iter().map(|v| -37.5 * v).collect();

@@ -889,14 +889,7 @@ mod tests {
 
     fn noise(seed: &mut u64) -> f64 {
         // Sum of 4 uniforms: roughly Gaussian, variance 1/3.
-        (0..4)
-            .map(|_| {
-                *seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-            .sum()
+        (0..4).map(|_| bearing_testkit::lcg_uniform(seed)).sum()
     }
 
     /// Shaft harmonics 1–3 following `turns`, an impulsive fault train at order 3.58 ringing at

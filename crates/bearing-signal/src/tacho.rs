@@ -290,13 +290,7 @@ pub fn angle_of_pulses(raw: &[f64], ppr: f64, span: Option<(f64, f64)>) -> Resul
 mod tests {
     use super::*;
 
-    /// Deterministic uniform deviates in (−0.5, 0.5).
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
+    use bearing_testkit::lcg_uniform as lcg;
 
     /// A pulse train of the truth angle `turns(t)`: pulse k at θ = k/P with jitter, the edge a
     /// linear rise over 2 samples, pulses of 0.3/P turns; pulse `drop` left out.

@@ -58,3 +58,13 @@ pub fn rel(a: f64, b: f64) -> f64 {
 pub fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
+
+/// Deterministic uniform deviates in [−0.5, 0.5) for test signals: Knuth's MMIX linear
+/// congruential step on `seed`, its top 53 bits as the fraction (the same numbers on any
+/// machine and in any test order).
+pub fn lcg_uniform(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+}
