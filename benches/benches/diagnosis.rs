@@ -7,27 +7,11 @@
 //! Run: `cargo bench -p bearing-benches --bench diagnosis -- --warm-up-time 1 --measurement-time 3`.
 //! Besides criterion's report, each case prints the median wall and thread-CPU time of 7 runs.
 use bearing_benches::diagnosis_record;
+use bearing_benches::timing::median_ms;
 use bearing_diagnosis::{diagnose, DiagnosisOptions, FaultKind, Machine, Status};
 use bearing_kinematics::Geometry;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use std::time::Instant;
-
-/// CPU time of the calling thread (user + system), s, from `/proc/thread-self/stat` (Linux,
-/// 100 Hz clock ticks: 10 ms resolution); `None` elsewhere.
-fn thread_cpu_s() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
-    let rest = &stat[stat.rfind(')')? + 1..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
-}
 
 fn bench_rate(c: &mut Criterion, fs: f64, target_ms: f64, search: bool) {
     let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
@@ -41,30 +25,20 @@ fn bench_rate(c: &mut Criterion, fs: f64, target_ms: f64, search: bool) {
     let d = diagnose(&x, fs, &machine, &opts).expect("diagnosis");
     let outer = d.verdict(FaultKind::OuterRace).expect("outer-race verdict");
     assert_eq!(outer.status, Status::Present, "{}", outer.reason);
-    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
-    for _ in 0..7 {
-        let c0 = thread_cpu_s();
-        let t = Instant::now();
-        black_box(diagnose(black_box(&x), fs, &machine, &opts).ok());
-        wall.push(t.elapsed().as_secs_f64() * 1e3);
-        if let (Some(a), Some(b)) = (c0, thread_cpu_s()) {
-            cpu.push((b - a) * 1e3);
-        }
-    }
-    let cpu = if cpu.len() == 7 {
-        format!("{:.0} ms", median(cpu))
-    } else {
-        "n/a".into()
-    };
+    let (wall, cpu) = median_ms(
+        || {
+            black_box(diagnose(black_box(&x), fs, &machine, &opts).ok());
+        },
+        7,
+    );
     println!(
         "diagnose{tag}, 10 s at {:.0} kHz ({} samples, band {:.0}-{:.0} Hz, {} spectra): median \
-         wall {:.1} ms, thread CPU {cpu} (target <= {target_ms} ms on one core)",
+         wall {wall:.1} ms, thread CPU {cpu:.0} ms (target <= {target_ms} ms on one core)",
         fs / 1e3,
         x.len(),
         d.band.low_hz,
         d.band.high_hz,
         d.spectra_searched,
-        median(wall),
     );
     let mut g = c.benchmark_group("diagnosis");
     g.sample_size(10);

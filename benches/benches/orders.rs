@@ -8,6 +8,7 @@
 //! Run: `cargo bench -p bearing-benches --bench orders`. Besides criterion's report, each bench
 //! prints the median of a few timed single runs, wall and thread CPU time (the measure on a
 //! shared machine).
+use bearing_benches::timing::median_ms;
 use bearing_diagnosis::{diagnose, diagnose_in_orders, DiagnosisOptions, Machine};
 use bearing_kinematics::Geometry;
 use bearing_signal::{
@@ -16,7 +17,7 @@ use bearing_signal::{
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::f64::consts::TAU;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const FS: f64 = 48_000.0;
 const N: usize = 480_000;
@@ -41,27 +42,6 @@ fn record() -> (Vec<f64>, Vec<f64>, ShaftAngle) {
         tacho.push(if th.fract() < 0.5 { 5.0 } else { 0.0 });
     }
     (x, tacho, angle)
-}
-
-/// CPU time of the calling thread, ms (not wall time: the machine is shared).
-fn thread_cpu_ms() -> f64 {
-    let ts = rustix::time::clock_gettime(rustix::time::ClockId::ThreadCPUTime);
-    ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
-}
-
-/// The median over `runs` runs of `f`: (wall ms, thread CPU ms). Every benchmarked function
-/// runs on the calling thread alone, so its CPU time is the time it would take on an idle core.
-fn median_ms(mut f: impl FnMut(), runs: usize) -> (f64, f64) {
-    let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..runs)
-        .map(|_| {
-            let (t, c) = (Instant::now(), thread_cpu_ms());
-            f();
-            (t.elapsed().as_secs_f64() * 1e3, thread_cpu_ms() - c)
-        })
-        .unzip();
-    wall.sort_by(f64::total_cmp);
-    cpu.sort_by(f64::total_cmp);
-    (wall[runs / 2], cpu[runs / 2])
 }
 
 fn bench(c: &mut Criterion) {

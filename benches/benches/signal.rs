@@ -4,11 +4,12 @@
 //!
 //! Run: `cargo bench -p bearing-benches --bench signal`. Besides criterion's report, each bench
 //! prints the median of a few timed single runs.
+use bearing_benches::timing::median_ms;
 use bearing_signal::{fast_kurtogram, EnvelopeOptions, KurtogramOptions, SpectrumAnalyzer};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::f64::consts::PI;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Impulsive test signal: a 3 kHz resonance excited at 142.5 Hz plus a 36 Hz modulation and a
 /// deterministic pseudo-random noise floor.
@@ -28,46 +29,17 @@ fn test_signal(n: usize, fs: f64) -> Vec<f64> {
         .collect()
 }
 
-/// CPU time consumed by the calling thread (user + system), seconds, from
-/// `/proc/thread-self/stat` (Linux; clock ticks assumed to be 100 Hz, resolution 10 ms).
-/// `None` where that file does not exist.
-fn thread_cpu_s() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
-    let rest = &stat[stat.rfind(')')? + 1..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
-}
-
-/// Median wall time and median thread CPU time (ms) of `runs` calls. On a shared, loaded
-/// machine the CPU time is the better estimate of the one-core cost.
-fn median_ms(mut f: impl FnMut(), runs: usize) -> (f64, Option<f64>) {
-    let mut wall = Vec::new();
-    let mut cpu = Vec::new();
-    for _ in 0..runs {
-        let c0 = thread_cpu_s();
-        let t = Instant::now();
-        f();
-        wall.push(t.elapsed().as_secs_f64() * 1e3);
-        if let (Some(a), Some(b)) = (c0, thread_cpu_s()) {
-            cpu.push((b - a) * 1e3);
-        }
-    }
-    let med = |v: &mut Vec<f64>| {
-        v.sort_by(|a, b| a.total_cmp(b));
-        v[v.len() / 2]
-    };
-    let c = if cpu.len() == runs {
-        Some(med(&mut cpu))
-    } else {
-        None
-    };
-    (med(&mut wall), c)
-}
-
-fn fmt_cpu(c: Option<f64>) -> String {
-    c.map_or_else(|| "n/a".to_string(), |v| format!("{v:.0} ms"))
+/// Prints the median wall and thread-CPU time of `runs` calls of `f` after `what`, then runs it
+/// as the criterion benchmark `signal/name` (10 samples, 4 s).
+fn measure_and_bench(c: &mut Criterion, name: &str, what: &str, runs: usize, mut f: impl FnMut()) {
+    let (wall, cpu) = median_ms(&mut f, runs);
+    println!("{what}: median wall {wall:.1} ms, thread CPU {cpu:.0} ms");
+    let mut g = c.benchmark_group("signal");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(4));
+    g.bench_function(name, |b| b.iter(&mut f));
+    g.finish();
 }
 
 fn envelope_4s_1mhz(c: &mut Criterion) {
@@ -77,50 +49,30 @@ fn envelope_4s_1mhz(c: &mut Criterion) {
     let opts = EnvelopeOptions::default();
     // Warm the plan cache (plans are built once per length).
     let _ = analyzer.envelope_spectrum(&x, fs, &opts);
-    let ms = median_ms(
+    measure_and_bench(
+        c,
+        "envelope_spectrum_4M",
+        "envelope spectrum, 4 000 000 samples (4 s at 1 MHz) (target <= 400 ms on one core)",
+        7,
         || {
             black_box(analyzer.envelope_spectrum(black_box(&x), fs, &opts).ok());
         },
-        7,
     );
-    println!(
-        "envelope spectrum, 4 000 000 samples (4 s at 1 MHz): median wall {:.1} ms, thread CPU {} (target <= 400 ms on one core)",
-        ms.0,
-        fmt_cpu(ms.1)
-    );
-    let mut g = c.benchmark_group("signal");
-    g.sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(4));
-    g.bench_function("envelope_spectrum_4M", |b| {
-        b.iter(|| black_box(analyzer.envelope_spectrum(black_box(&x), fs, &opts).ok()))
-    });
-    g.finish();
 }
 
 fn kurtogram_2p20_level6(c: &mut Criterion) {
     let fs = 20_000.0;
     let x = test_signal(1 << 20, fs);
     let opts = KurtogramOptions::new(6);
-    let ms = median_ms(
+    measure_and_bench(
+        c,
+        "fast_kurtogram_2p20_l6",
+        "fast kurtogram, 2^20 samples, level 6",
+        5,
         || {
             black_box(fast_kurtogram(black_box(&x), fs, &opts).ok());
         },
-        5,
     );
-    println!(
-        "fast kurtogram, 2^20 samples, level 6: median wall {:.1} ms, thread CPU {}",
-        ms.0,
-        fmt_cpu(ms.1)
-    );
-    let mut g = c.benchmark_group("signal");
-    g.sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(4));
-    g.bench_function("fast_kurtogram_2p20_l6", |b| {
-        b.iter(|| black_box(fast_kurtogram(black_box(&x), fs, &opts).ok()))
-    });
-    g.finish();
 }
 
 criterion_group!(benches, envelope_4s_1mhz, kurtogram_2p20_level6);

@@ -4,5 +4,6 @@
 
 mod diagnosis_record;
 pub mod integrator_models;
+pub mod timing;
 
 pub use diagnosis_record::diagnosis_record;

@@ -14,7 +14,7 @@ pub use bearing_diagnosis::analysis::{
 };
 use bearing_diagnosis::{BandChoice, Machine, Prewhiten, SpeedSource};
 
-use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice, SpeedArgs};
+use crate::cli::{AnalyzeArgs, EstimatorChoice, Format, PrewhitenChoice};
 use crate::io::{self, format_f64};
 use crate::output;
 use crate::plot::{envelope_svg, Family, LineLike};
@@ -137,33 +137,13 @@ fn band_choice(args: &AnalyzeArgs, fs: f64) -> Result<BandChoice> {
     })
 }
 
-/// The speed options of `bearing analyze` as those of `bearing diagnose`.
-fn speed_args(args: &AnalyzeArgs) -> SpeedArgs {
-    SpeedArgs {
-        speed: args.speed,
-        tacho: args.tacho.clone(),
-        ppr: args.ppr,
-        tacho_level: args.tacho_level,
-        speed_profile: args.speed_profile.clone(),
-        speed_range: args.speed_range.clone(),
-        track_order: args.track_order,
-        samples_per_rev: args.samples_per_rev,
-    }
-}
-
 /// The speed of `bearing analyze`: none (explicit lines in Hz), or resolved as `bearing
 /// diagnose` resolves it ([`crate::speed::resolve`]).
 fn speed_of(args: &AnalyzeArgs, record: &crate::record::Record) -> Result<Option<Speed>> {
-    if args.speed.is_none() && args.tacho.is_none() && args.speed_profile.is_none() {
+    if !args.speed.given() {
         return Ok(None);
     }
-    let speed = crate::speed::resolve(
-        &speed_args(args),
-        &args.signal,
-        args.fs,
-        &record.samples,
-        record.fs_hz,
-    )?;
+    let speed = crate::speed::resolve(&args.speed, &args.signal, args.fs, record)?;
     if matches!(speed, Speed::Constant { .. }) && args.bearing.is_none() {
         bail!("a constant speed needs --bearing (the lines of --lines are in Hz)");
     }
@@ -175,7 +155,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     if let Some(p) = &args.plot {
         let mut inputs = vec![args.signal.clone(), io::meta_path(&args.signal)];
         inputs.extend(args.bearing.iter().cloned());
-        inputs.extend(args.speed_profile.iter().cloned());
+        inputs.extend(args.speed.speed_profile.iter().cloned());
         crate::atomic::refuse_overwriting_inputs(std::slice::from_ref(p), &inputs)?;
     }
     let record = crate::record::read_record(&args.signal, args.column.as_deref(), args.fs, 256)?;
@@ -228,7 +208,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     };
     let mut analysis = match &varying {
         None => analyze_record(input, &request)?,
-        Some(v) => analyze_record_in_orders(input, &request, v, args.samples_per_rev)?,
+        Some(v) => analyze_record_in_orders(input, &request, v, args.speed.samples_per_rev)?,
     };
     emit(
         args,
@@ -302,7 +282,19 @@ fn plot(
         report.band.high_hz,
         report.band.chosen_by
     );
-    let svg = envelope_svg(&analysis.spectrum, lines, &families, caption, plot_max)?;
+    // Through a varying speed the envelope spectrum's axis is in orders of the shaft.
+    let x_label = match report.speed {
+        Some(_) => "order (× shaft speed)",
+        None => "frequency (Hz)",
+    };
+    let svg = envelope_svg(
+        &analysis.spectrum,
+        lines,
+        &families,
+        caption,
+        plot_max,
+        x_label,
+    )?;
     io::write_atomic(path, svg.as_bytes())?;
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use bearing_kinematics::RotatingRace;
 use bearing_monitor::severity::{MachineClass, MachineGroup, Support, VibrationUnit};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
 
 /// Simulate rolling-bearing vibration and diagnose bearing faults from vibration records.
 #[derive(Debug, Parser)]
@@ -104,15 +104,9 @@ pub struct SimulateArgs {
     /// Override the integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorChoice>,
-    /// Refuse a run of more integration steps than this (the plan is checked before it starts).
-    #[arg(long, value_name = "N", default_value = "1e10", value_parser = crate::plan::parse_count)]
-    pub max_steps: u64,
-    /// Refuse a run that would write more bytes than this.
-    #[arg(long, value_name = "BYTES", default_value = "8e9", value_parser = crate::plan::parse_count)]
-    pub max_bytes: u64,
-    /// Never draw a progress bar.
-    #[arg(long)]
-    pub no_progress: bool,
+    /// The run's bounds and progress bar.
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     /// Also write a tachometer column `tacho` (0/5 V, N pulses per revolution of the driven race,
     /// from the scenario's speed profile; edges rising over 2 samples) beside `measured`. Only for
     /// a scenario with a `measurement`.
@@ -154,45 +148,12 @@ pub struct AnalyzeArgs {
     /// --speed-profile).
     #[arg(long, value_name = "GEOMETRY.ron", conflicts_with = "lines")]
     pub bearing: Option<PathBuf>,
-    /// Shaft speed, rpm (with --bearing); or `auto`: tracked from the record (the ridge of a
-    /// shaft order, searched within --speed-range). A speed that changes (auto, --tacho,
-    /// --speed-profile) reads the envelope in orders: the lines of --bearing become fault
-    /// orders, and --lines NAME=ORDER are orders of the shaft.
-    #[arg(
-        long,
-        value_name = "RPM|auto",
-        allow_negative_numbers = true,
-        value_parser = parse_speed,
-        conflicts_with_all = ["tacho", "speed_profile"]
-    )]
-    pub speed: Option<SpeedValue>,
-    /// Tachometer column of the signal file (index or header name): the speed from its pulses.
-    #[arg(long, value_name = "COLUMN", conflicts_with = "speed_profile")]
-    pub tacho: Option<String>,
-    /// Tachometer pulses per revolution.
-    #[arg(long, value_name = "N", default_value_t = 1, requires = "tacho")]
-    pub ppr: u32,
-    /// Tachometer trigger level in the channel's units (default: midway between its extremes).
-    #[arg(
-        long,
-        value_name = "LEVEL",
-        allow_negative_numbers = true,
-        requires = "tacho"
-    )]
-    pub tacho_level: Option<f64>,
-    /// Speed profile: a (time_s, speed_rpm) table, .csv or .ron (as `bearing diagnose`).
-    #[arg(long, value_name = "FILE")]
-    pub speed_profile: Option<PathBuf>,
-    /// With --speed auto: the speed range searched, LO:HI rpm.
-    #[arg(long, value_name = "LO:HI", default_value = "60:6000")]
-    pub speed_range: String,
-    /// With --speed auto: the shaft order whose ridge is tracked.
-    #[arg(long, value_name = "ORDER", default_value_t = 1.0)]
-    pub track_order: f64,
-    /// Samples per revolution of the order-domain envelope (default: chosen so that the
-    /// demodulation band is neither filtered nor folded).
-    #[arg(long, value_name = "S")]
-    pub samples_per_rev: Option<usize>,
+    /// How the speed is known (with --bearing): --speed RPM, --speed auto, --tacho COLUMN or
+    /// --speed-profile FILE. A speed that changes (auto, --tacho, --speed-profile) reads the
+    /// envelope in orders: the lines of --bearing become fault orders, and --lines NAME=ORDER
+    /// are orders of the shaft.
+    #[command(flatten)]
+    pub speed: SpeedArgs,
     /// Which race turns.
     #[arg(long, value_parser = rotating_race(), default_value = "inner", requires = "bearing")]
     pub rotating: RotatingRace,
@@ -229,7 +190,8 @@ pub struct AnalyzeArgs {
     /// Also draw the envelope spectrum with the lines marked, as SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-    /// Upper frequency of the plot, Hz (default: a little above the highest line).
+    /// Upper frequency of the plot, Hz, or order through a varying speed (default: a little
+    /// above the highest line).
     #[arg(long, value_name = "HZ")]
     pub plot_max: Option<f64>,
 }
@@ -273,7 +235,8 @@ fn parse_speed(s: &str) -> Result<SpeedValue, String> {
 
 /// How the speed of a record is known (issue 25): one of --speed RPM, --speed auto, --tacho
 /// COLUMN (with --ppr) or --speed-profile FILE. Every source but a constant speed runs the
-/// diagnosis in the order domain.
+/// diagnosis in the order domain. `bearing diagnose` requires one (its group `speed_source`);
+/// `bearing analyze` takes none for explicit lines in Hz.
 #[derive(Debug, Clone, Args)]
 pub struct SpeedArgs {
     /// Speed of the turning race, rpm; or `auto`: tracked from the record (the ridge of a shaft
@@ -283,7 +246,6 @@ pub struct SpeedArgs {
         value_name = "RPM|auto",
         allow_negative_numbers = true,
         value_parser = parse_speed,
-        required_unless_present_any = ["tacho", "speed_profile"],
         conflicts_with_all = ["tacho", "speed_profile"]
     )]
     pub speed: Option<SpeedValue>,
@@ -317,6 +279,39 @@ pub struct SpeedArgs {
     pub samples_per_rev: Option<usize>,
 }
 
+impl SpeedArgs {
+    /// Whether any speed source was given.
+    pub fn given(&self) -> bool {
+        self.speed.is_some() || self.tacho.is_some() || self.speed_profile.is_some()
+    }
+}
+
+/// The bounds of a long run (`bearing simulate`, `bearing sweep run`), checked on its plan before
+/// it starts, and its progress bar.
+#[derive(Debug, Clone, Args)]
+pub struct BudgetArgs {
+    /// Refuse a run (a sweep: this shard) of more integration steps in total than this (the
+    /// plan is checked before it starts).
+    #[arg(long, value_name = "N", default_value = "1e10", value_parser = crate::plan::parse_count)]
+    pub max_steps: u64,
+    /// Refuse a run (a sweep: this shard) that would write more bytes than this.
+    #[arg(long, value_name = "BYTES", default_value = "8e9", value_parser = crate::plan::parse_count)]
+    pub max_bytes: u64,
+    /// Never draw a progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+impl BudgetArgs {
+    /// The bounds as [`crate::plan::Limits`].
+    pub fn limits(&self) -> crate::plan::Limits {
+        crate::plan::Limits {
+            max_steps: self.max_steps,
+            max_bytes: self.max_bytes,
+        }
+    }
+}
+
 /// `bearing diagnose`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
@@ -339,6 +334,7 @@ with the line found, its SNR, the false-alarm probability of the evidence and th
 kurtogram (or --band), squared envelope spectrum, fault bands trimmed against shaft, mains and the
 other families' lines, a stated test per fault type. The JSON output is a documented contract
 (README, section Diagnosis).")]
+#[command(group(ArgGroup::new("speed_source").args(["speed", "tacho", "speed_profile"]).required(true)))]
 pub struct DiagnoseArgs {
     /// Signal file: .npy (1-D, or 2-D samples x channels) or .csv with a header.
     pub signal: PathBuf,
@@ -619,15 +615,9 @@ pub struct SweepArgs {
     /// Also write each case's signal to OUT/signals/case-NNNNNN.npy.
     #[arg(long)]
     pub save_signals: bool,
-    /// Refuse a sweep (this shard) of more integration steps in total than this.
-    #[arg(long, value_name = "N", default_value = "1e10", value_parser = crate::plan::parse_count)]
-    pub max_steps: u64,
-    /// Refuse a sweep (this shard) that would write more bytes than this.
-    #[arg(long, value_name = "BYTES", default_value = "8e9", value_parser = crate::plan::parse_count)]
-    pub max_bytes: u64,
-    /// Never draw a progress bar.
-    #[arg(long)]
-    pub no_progress: bool,
+    /// The sweep's (this shard's) bounds and progress bar.
+    #[command(flatten)]
+    pub budget: BudgetArgs,
 }
 
 /// Sub-actions of `bearing sweep`.

@@ -63,13 +63,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         args.fs,
         bearing_diagnosis::MIN_SAMPLES,
     )?;
-    let speed = crate::speed::resolve(
-        &args.speed,
-        &args.signal,
-        args.fs,
-        &record.samples,
-        record.fs_hz,
-    )?;
+    let speed = crate::speed::resolve(&args.speed, &args.signal, args.fs, &record)?;
     let options = options(args, record.fs_hz)?;
     let what = format!("{} [{}]", args.signal.display(), record.column);
     let machine = |speed_rpm| Machine {

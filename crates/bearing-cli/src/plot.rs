@@ -28,13 +28,15 @@ pub struct Family<'a> {
 
 /// Renders the envelope spectrum up to `max_hz` (default: 10 % above the highest marked line,
 /// at least 50 Hz, at most Nyquist) with the characteristic lines, their second harmonics and
-/// the sideband families marked; `caption` is the figure's caption.
+/// the sideband families marked; `caption` is the figure's caption, `x_label` the title of its
+/// axis (frequency in Hz, or orders of the shaft through a varying speed).
 pub fn envelope_svg(
     es: &EnvelopeSpectrum,
     lines: &[impl LineLike],
     families: &[Family<'_>],
     caption: String,
     max_hz: Option<f64>,
+    x_label: &str,
 ) -> Result<String> {
     let nyq = 0.5 * es.spectrum.axis.sample_rate_hz;
     let mut marks: Vec<VLine> = lines
@@ -73,6 +75,7 @@ pub fn envelope_svg(
         &spectrum::envelope_y_label("units of the signal"),
     )
     .with_vlines(marks);
+    chart.x_label = x_label.to_owned();
     for (style, text) in legend {
         chart = chart.with_mark_legend(style, text);
     }

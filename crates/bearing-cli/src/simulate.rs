@@ -143,10 +143,7 @@ fn preflight(args: &SimulateArgs, scenario: &Scenario, channels: &[Channel]) -> 
         channels.len() as u64,
         format == io::SignalFormat::Csv,
     );
-    let limits = crate::plan::Limits {
-        max_steps: args.max_steps,
-        max_bytes: args.max_bytes,
-    };
+    let limits = args.budget.limits();
     crate::plan::check(
         "the simulation",
         cost.steps,
@@ -229,7 +226,7 @@ fn stream_to_file(
     let plan = scenario.plan()?;
     let names: Vec<String> = channels.iter().map(Channel::name).collect();
     let mut writer = io::SignalWriter::create(&args.output, &names, plan.samples as u64)?;
-    let pb = progress_bar(plan.samples, quiet || args.no_progress);
+    let pb = progress_bar(plan.samples, quiet || args.budget.no_progress);
     let started = std::time::Instant::now();
     let mut values = vec![0.0; channels.len()];
     let mut io_error: Option<std::io::Error> = None;

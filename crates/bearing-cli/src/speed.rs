@@ -14,15 +14,16 @@ use crate::cli::{SpeedArgs, SpeedValue};
 
 pub use bearing_diagnosis::{ResolvedSpeed as Speed, VaryingSpeed as Varying};
 
-/// Resolves the speed arguments for `record` (the analysed column of `signal`, at `fs_hz`):
-/// the files are read here, the speed by [`bearing_diagnosis::resolve_speed`].
+/// Resolves the speed arguments for `record` (the analysed column of `signal`, whose sample
+/// rate was given as `fs`): the files are read here, the speed by
+/// [`bearing_diagnosis::resolve_speed`].
 pub fn resolve(
     args: &SpeedArgs,
     signal: &std::path::Path,
     fs: Option<f64>,
-    record: &[f64],
-    fs_hz: f64,
+    record: &crate::record::Record,
 ) -> Result<Speed> {
+    let (fs_hz, record) = (record.fs_hz, &record.samples[..]);
     if let Some(path) = &args.speed_profile {
         let table = bearing_io::read_speed_table(path)?;
         return bearing_diagnosis::resolve_speed(&SpeedInput::Profile(&table), record, fs_hz)

@@ -88,15 +88,7 @@ fn simulate_writes_the_measured_record_of_a_scenario_with_a_measurement() {
     let scen = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../fixtures/scenarios/measured_outer_race.ron");
     let npy = dir.path().join("m.npy");
-    ok(&[
-        "simulate",
-        s(&scen),
-        "-o",
-        s(&npy),
-        "--duration",
-        "0.1",
-        "-q",
-    ]);
+    simulate(&scen, &npy, &["--duration", "0.1", "-q"]);
     let (shape, v) = read_npy(&npy);
     assert_eq!(shape, vec![1200, 2]);
     let mut sc = bearing_dynamics::Scenario::from_ron_file(&scen).unwrap();
@@ -151,17 +143,11 @@ fn simulate_writes_npy_csv_and_metadata() {
     }
     // The same run as CSV, with a ball force and the integrator named explicitly: identical numbers.
     let csv = dir.path().join("out.csv");
-    ok(&[
-        "simulate",
-        s(&scen),
-        "-o",
-        s(&csv),
-        "--channels",
-        "t,ax,q2",
-        "--integrator",
-        "newmark",
-        "-q",
-    ]);
+    simulate(
+        &scen,
+        &csv,
+        &["--channels", "t,ax,q2", "--integrator", "newmark", "-q"],
+    );
     let text = std::fs::read_to_string(&csv).unwrap();
     let (h, rows) = read_csv(&text);
     assert_eq!(h, vec!["t", "ax", "q2"]);
@@ -182,30 +168,24 @@ fn simulate_rk45_and_newmark_agree_and_duration_override_applies() {
     let scen = data("short_light_load.ron");
     let a = dir.path().join("nm.npy");
     let b = dir.path().join("rk.npy");
-    ok(&[
-        "simulate",
-        s(&scen),
-        "-o",
-        s(&a),
-        "--channels",
-        "x,y",
-        "--duration",
-        "0.01",
-        "-q",
-    ]);
-    ok(&[
-        "simulate",
-        s(&scen),
-        "-o",
-        s(&b),
-        "--channels",
-        "x,y",
-        "--duration",
-        "0.01",
-        "--integrator",
-        "rk45",
-        "-q",
-    ]);
+    simulate(
+        &scen,
+        &a,
+        &["--channels", "x,y", "--duration", "0.01", "-q"],
+    );
+    simulate(
+        &scen,
+        &b,
+        &[
+            "--channels",
+            "x,y",
+            "--duration",
+            "0.01",
+            "--integrator",
+            "rk45",
+            "-q",
+        ],
+    );
     let (sa, va) = read_npy(&a);
     let (sb, vb) = read_npy(&b);
     assert_eq!(sa, vec![1000, 2]);
@@ -411,13 +391,7 @@ fn analyze_table_json_ron_and_plot() {
 fn analyze_reads_a_simulate_output_with_its_sidecar() {
     let dir = tempfile::tempdir().unwrap();
     let npy = dir.path().join("sim.npy");
-    ok(&[
-        "simulate",
-        s(&data("short_light_load.ron")),
-        "-o",
-        s(&npy),
-        "-q",
-    ]);
+    simulate(&data("short_light_load.ron"), &npy, &["-q"]);
     // No --fs: the sample rate and the channel names come from sim.meta.ron; column ax by default.
     let out = ok(&[
         "analyze",

@@ -71,15 +71,7 @@ fn simulated_run_up() -> (tempfile::TempDir, PathBuf, PathBuf) {
     let rec = dir.path().join("runup.csv");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let scenario = root.join("fixtures/scenarios/runup_outer_race.ron");
-    ok(&[
-        "simulate",
-        s(&scenario),
-        "-o",
-        s(&rec),
-        "--tacho-ppr",
-        "1",
-        "--no-progress",
-    ]);
+    simulate(&scenario, &rec, &["--tacho-ppr", "1", "--no-progress"]);
     (dir, rec, root)
 }
 
@@ -177,10 +169,23 @@ fn analyze_reads_the_run_up_in_orders() {
         ratio > 10.0 && ratio > 3.0 * ratio_c,
         "orders {ratio}, time {ratio_c}"
     );
-    // The table says orders.
-    let table = ok(&[&["analyze", s(&rec)], &base[..], &["--tacho", "tacho"]].concat());
+    // The table, the estimator's search width and the plot's axis say orders.
+    let svg = dir.path().join("orders.svg");
+    let table = ok(&[
+        &["analyze", s(&rec), "--plot", s(&svg)],
+        &base[..],
+        &["--tacho", "tacho"],
+    ]
+    .concat());
     assert!(table.contains("speed    from --tacho: 900."), "{table}");
     assert!(table.contains("nominal orders"), "{table}");
+    let est = bpfo["estimator"].as_str().unwrap();
+    assert!(est.contains(" orders k=") && !est.contains("Hz"), "{est}");
+    let svg = read(&svg);
+    assert!(svg.contains("order (× shaft speed)"), "the x axis");
+    assert!(!svg.contains("frequency (Hz)"), "no Hz axis in orders");
+    let est_c = line(&c, "BPFO")["estimator"].as_str().unwrap().to_owned();
+    assert!(est_c.contains(" Hz k="), "{est_c}");
     // A constant profile is --speed, bit for bit.
     let constant = dir.path().join("constant.csv");
     std::fs::write(&constant, "time_s,speed_rpm\n0,1350\n5,1350\n").unwrap();

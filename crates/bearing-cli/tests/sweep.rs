@@ -75,15 +75,11 @@ fn sweep_rms_equals_the_rms_of_the_simulated_signal() {
     let col = h.iter().position(|c| c == "rms").unwrap();
     let rms_table: f64 = rows[6][col].parse().unwrap();
     let npy = dir.path().join("base.npy");
-    ok(&[
-        "simulate",
-        s(&data("short_light_load.ron")),
-        "-o",
-        s(&npy),
-        "--channels",
-        "ax",
-        "-q",
-    ]);
+    simulate(
+        &data("short_light_load.ron"),
+        &npy,
+        &["--channels", "ax", "-q"],
+    );
     let (_, ax) = read_npy(&npy);
     let naive = (ax.iter().map(|a| a * a).sum::<f64>() / ax.len() as f64).sqrt();
     assert!(
@@ -278,13 +274,7 @@ fn saved_signals_are_the_simulated_channels() {
     let (shape, sig) = read_npy(&out.join("signals/case-000006.npy"));
     assert_eq!(shape, vec![2000, 3]);
     let npy = dir.path().join("base.npy");
-    ok(&[
-        "simulate",
-        s(&data("short_light_load.ron")),
-        "-o",
-        s(&npy),
-        "-q",
-    ]);
+    simulate(&data("short_light_load.ron"), &npy, &["-q"]);
     let (_, direct) = read_npy(&npy);
     assert_eq!(
         sig, direct,

@@ -9,39 +9,23 @@ use std::path::{Path, PathBuf};
 
 use bearing_datasets::{load_samples, read_manifest, RecordFault};
 
-/// 2 × 2 cases of 0.1 s: RK45 output at 48 kHz measured at 12 kHz (a 3 kHz sensor mode, noise
-/// at 10 dB), a defect of depth 0 (healthy) or an outer-race spall of 10 µm over 0.6°, at
-/// 1797 or 1750 rpm.
-const SWEEP: &str = r#"(
-    base: Inline(
-        name: "lab",
-        geometry: (n_balls: 9, ball_diameter_m: 0.00794004, pitch_diameter_m: 0.0390398,
-                   contact_angle_deg: 0.0),
-        speed: (outer_rpm: 0.0, inner_rpm: 1797.0),
-        contact: (load_deflection_factor: 9281710720.971014),
-        mass_kg: 1.0,
-        damping_n_s_per_m: 1000.0,
-        faults: [
-            ConstantLoad(fx_n: 500.0, fy_n: 0.0),
-            LocalizedDefect(location: OuterRace, depth_m: 0.0, width: Deg(0.6),
-                            initial_angle: Deg(180.0)),
-        ],
-        integrator: Rk45(rtol: 1e-6, atol: 1e-14),
-        transient_s: 0.02,
-        duration_s: 0.1,
-        output_rate_hz: 48000.0,
-        measurement: (
-            transmission: [(natural_hz: 3000.0, damping_ratio: 0.05, gain: 1.0)],
-            noise: (snr_db: 10.0, seed: 7),
-            sample_rate_hz: 12000.0,
-        ),
-    ),
+/// 2 × 2 cases of `fixtures/scenarios/lab_spall_12k.ron` (0.1 s, RK45 output at 48 kHz
+/// measured at 12 kHz, a 3 kHz sensor mode, noise at 10 dB): a defect of depth 0 (healthy) or an
+/// outer-race spall of 10 µm over 0.6°, at 1797 or 1750 rpm.
+fn sweep() -> String {
+    let base = bearing_testkit::fixtures_dir().join("scenarios/lab_spall_12k.ron");
+    format!(
+        r#"(
+    base: File("{}"),
     grid: [
         (name: "depth_m", path: "faults.1.depth_m", values: [0.0, 1e-5]),
         (name: "rpm", path: "speed.inner_rpm", values: [1797.0, 1750.0]),
     ],
     records: true,
-)"#;
+)"#,
+        base.display()
+    )
+}
 
 fn sweep_file(dir: &Path, name: &str, text: &str) -> PathBuf {
     write_file(dir, name, text)
@@ -63,7 +47,7 @@ fn mtimes(dir: &Path) -> Vec<(String, std::time::SystemTime)> {
 #[test]
 fn a_sweep_writes_labelled_records_that_read_back_with_the_grids_truth() {
     let dir = tempfile::tempdir().unwrap();
-    let def = sweep_file(dir.path(), "lab.ron", SWEEP);
+    let def = sweep_file(dir.path(), "lab.ron", &sweep());
     let whole = dir.path().join("whole");
     ok(&["sweep", s(&def), "-o", s(&whole), "--jobs", "2", "-q"]);
     let records = whole.join("records");
@@ -129,7 +113,7 @@ fn a_sweep_writes_labelled_records_that_read_back_with_the_grids_truth() {
     let plain_def = sweep_file(
         dir.path(),
         "plain.ron",
-        &SWEEP.replace("    records: true,\n", ""),
+        &sweep().replace("    records: true,\n", ""),
     );
     let plain = dir.path().join("plain");
     ok(&["sweep", s(&plain_def), "-o", s(&plain), "--jobs", "1", "-q"]);
@@ -176,7 +160,7 @@ fn a_sweep_writes_labelled_records_that_read_back_with_the_grids_truth() {
 #[test]
 fn shards_write_their_records_and_merge_writes_the_unsharded_manifest() {
     let dir = tempfile::tempdir().unwrap();
-    let def = sweep_file(dir.path(), "lab.ron", SWEEP);
+    let def = sweep_file(dir.path(), "lab.ron", &sweep());
     let whole = dir.path().join("whole");
     ok(&["sweep", s(&def), "-o", s(&whole), "--jobs", "1", "-q"]);
     let shared = dir.path().join("shared");
@@ -273,14 +257,14 @@ fn bad_records_settings_fail_in_one_line_naming_the_field() {
     let bad = sweep_file(
         dir.path(),
         "bad.ron",
-        &SWEEP.replace("records: true", "records: 1"),
+        &sweep().replace("records: true", "records: 1"),
     );
     let out = dir.path().join("out");
     let err = refused_with(&["sweep", s(&bad), "-o", s(&out)], &["`records`"], &[], 400);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!out.exists());
     // A case at 0 rpm is not a record of the benchmark: refused before anything runs.
-    let still = SWEEP.replace("values: [1797.0, 1750.0]", "values: [1797.0, 0.0]");
+    let still = sweep().replace("values: [1797.0, 1750.0]", "values: [1797.0, 0.0]");
     let still = sweep_file(dir.path(), "still.ron", &still);
     let err = refused_with(
         &["sweep", s(&still), "-o", s(&out)],

@@ -15,7 +15,7 @@ use bearing_signal::{
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::measure::{context_without, estimator_name, unique_lines};
+use crate::measure::{context_without, estimator_name_in, unique_lines};
 use crate::{
     BandChoice, BandPlan, DiagnosisError, DiagnosisOptions, FaultFamily, FaultKind, LineSource,
     Machine, Prewhiten,
@@ -411,6 +411,9 @@ pub struct LineContext<'a> {
     /// The envelope's amplitude spectrum (Hann, mean removed) the peak search reads; `None` for
     /// the least-squares fit.
     pub env_spectrum: Option<&'a AmplitudeSpectrum>,
+    /// The unit of the envelope's axis in the reports' labels: "Hz", or "orders" through a
+    /// varying speed.
+    pub axis_unit: &'static str,
 }
 
 impl LineContext<'_> {
@@ -518,7 +521,7 @@ impl LineContext<'_> {
                 resolved: e.resolved,
                 nearest_neighbour_hz: e.nearest_neighbour_hz,
                 resolution_limit_hz: e.resolution_limit_hz,
-                estimator: estimator_name(&e.estimator),
+                estimator: estimator_name_in(&e.estimator, self.axis_unit),
             });
         }
         line_reports
@@ -600,7 +603,7 @@ impl LineContext<'_> {
                 .iter()
                 .map(|u| (u.line_hz, u.neighbour_hz, u.resolution_limit_hz))
                 .collect(),
-            estimator: estimator_name(&r.estimator),
+            estimator: estimator_name_in(&r.estimator, self.axis_unit),
         })
     }
 }
@@ -712,6 +715,7 @@ pub fn analyze_record(
         sample_rate_hz: fs,
         band,
         fault_families,
+        axis_unit: "Hz",
     };
     read_lines(front, &env, es, fs, request)
 }
@@ -726,6 +730,8 @@ struct Front {
     sample_rate_hz: f64,
     band: BandReport,
     fault_families: Vec<FaultFamily>,
+    /// "Hz", or "orders" through a varying speed.
+    axis_unit: &'static str,
 }
 
 /// The second half of an analysis: the lines and sideband families read in the envelope `env`
@@ -767,6 +773,7 @@ fn read_lines(
         slip: request.slip,
         resolution,
         env_spectrum: env_spectrum.as_ref(),
+        axis_unit: front.axis_unit,
     };
     let mut analyzer = SpectrumAnalyzer::new();
     let estimates = cx.line_estimates(&mut analyzer)?;
@@ -910,6 +917,7 @@ pub fn analyze_record_in_orders(
         band,
         fault_families: band_families(request.machine, request.lines, request.families)
             .map_err(diagnosis_step("fault families"))?,
+        axis_unit: "orders",
     };
     let mut a = read_lines(front, &angular, es, s as f64, request)?;
     a.report.speed = Some(crate::orders::speed_report(

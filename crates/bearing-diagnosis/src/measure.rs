@@ -320,8 +320,15 @@ pub fn unique_lines(lines: &[f64]) -> Vec<f64> {
     uniq
 }
 
-/// Short name of an estimator, as the analysis report and the sweep table print it.
+/// Short name of an estimator, as the analysis report and the sweep table print it (its
+/// search width in Hz).
 pub fn estimator_name(e: &Estimator) -> String {
+    estimator_name_in(e, "Hz")
+}
+
+/// [`estimator_name`] with the search width in `unit`, the unit of the envelope's axis: "Hz",
+/// or "orders" for an analysis through a varying speed (whose lines are orders of the shaft).
+pub fn estimator_name_in(e: &Estimator, unit: &str) -> String {
     match e {
         Estimator::LeastSquares => "least-squares".into(),
         Estimator::WeightedLeastSquares { window } => format!("least-squares({window:?}-weighted)"),
@@ -330,7 +337,7 @@ pub fn estimator_name(e: &Estimator) -> String {
             search_half_width_hz,
             resolution_factor,
         } => {
-            format!("peak-search({window:?} +-{search_half_width_hz:.3} Hz k={resolution_factor})")
+            format!("peak-search({window:?} +-{search_half_width_hz:.3} {unit} k={resolution_factor})")
         }
     }
 }

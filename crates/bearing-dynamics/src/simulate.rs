@@ -1,14 +1,13 @@
 //! [`simulate`] and its streaming form [`simulate_with_sink`].
 
 use bearing_integrators::{
-    FirstOrderObserver, Newmark, NewmarkSettings, OutputGrid, Rk45, Rk45Settings,
-    SecondOrderObserver,
+    FirstOrderObserver, IntegrationError, Newmark, OutputGrid, Rk45, SecondOrderObserver,
 };
 use bearing_kinematics::CharacteristicFrequencies;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::equilibrium::static_equilibrium;
-use crate::error::SimulationError;
+use crate::error::{ScenarioError, SimulationError};
 use crate::model::BearingModel;
 // Defined beside `Integrator` (scenario owns the choice of integrator); re-exported here,
 // where it has always been public.
@@ -406,10 +405,14 @@ fn simulate_planned<K: SampleSink>(
     let mut stats = empty_stats();
     stats.equilibrium_iterations = eq_it;
     stats.equilibrium_residual_n = eq_res;
-    match &scenario.integrator {
-        Integrator::Newmark(s) => run_newmark(s, &plan, &mut model, &x0, &mut tap, &mut stats)?,
-        Integrator::Rk45(s) => run_rk45(s, &plan, &mut model, &x0, &mut tap, &mut stats)?,
-    }
+    run_integrator(
+        &scenario.integrator,
+        &plan,
+        &mut model,
+        &x0,
+        &mut tap,
+        &mut stats,
+    )?;
     stats.samples = tap.recorded;
     tracing::info!(
         steps = stats.steps,
@@ -426,58 +429,53 @@ fn simulate_planned<K: SampleSink>(
     })
 }
 
-/// Integrates the record with Newmark-β on the plan's grid (every `stride`-th step recorded)
-/// and fills the integrator's part of `stats`.
-fn run_newmark<K: SampleSink>(
-    s: &NewmarkSettings,
+/// Integrates the record and fills the integrator's part of `stats`: Newmark-β on the plan's
+/// grid (every `stride`-th step recorded), or RK45 with its dense output on the plan's uniform
+/// sample grid.
+fn run_integrator<K: SampleSink>(
+    integrator: &Integrator,
     plan: &Plan,
     model: &mut BearingModel,
     x0: &[f64; 2],
     tap: &mut Tap<'_, K>,
     stats: &mut RunStats,
 ) -> Result<(), SimulationError> {
-    let mut settings = s.clone();
-    settings.stride = plan.stride;
-    let dt = settings.dt;
-    let mut nm = Newmark::new(settings)
-        .map_err(|e| SimulationError::Scenario(crate::error::ScenarioError::from_integrator(&e)))?;
-    // Grid points k·stride·dt; end half a step past the last recorded one.
-    let t_end = (plan.first_sample + plan.samples - 1) as f64 * plan.stride as f64 * dt + 0.5 * dt;
-    let st = nm.integrate(model, 0.0, x0, &[0.0, 0.0], t_end, tap)?;
-    stats.integrator = IntegratorKind::Newmark;
-    stats.steps = st.steps;
-    stats.newton_iterations = st.newton_iterations;
-    stats.max_newton_iterations = st.max_newton_iterations;
-    stats.evaluations = st.newton_iterations;
-    stats.breakpoints = st.breakpoints_crossed;
-    Ok(())
-}
-
-/// Integrates the record with RK45, its dense output on the plan's uniform sample grid, and
-/// fills the integrator's part of `stats`.
-fn run_rk45<K: SampleSink>(
-    s: &Rk45Settings,
-    plan: &Plan,
-    model: &mut BearingModel,
-    x0: &[f64; 2],
-    tap: &mut Tap<'_, K>,
-    stats: &mut RunStats,
-) -> Result<(), SimulationError> {
-    let mut settings = s.clone();
-    settings.output = OutputGrid::Uniform {
-        start_s: plan.record_start_s,
-        interval_s: plan.sample_interval_s,
-    };
-    tap.next = plan.first_sample;
-    let mut rk = Rk45::new(settings)
-        .map_err(|e| SimulationError::Scenario(crate::error::ScenarioError::from_integrator(&e)))?;
-    let t_end = plan.record_end_s + 0.25 * plan.sample_interval_s;
-    let y0 = [x0[0], x0[1], 0.0, 0.0];
-    let st = rk.integrate(model, 0.0, &y0, t_end, tap)?;
-    stats.integrator = IntegratorKind::Rk45;
-    stats.steps = st.accepted;
-    stats.rejected_steps = st.rejected;
-    stats.evaluations = st.evaluations;
-    stats.breakpoints = st.breakpoints_crossed;
+    let settings_error =
+        |e: IntegrationError| SimulationError::Scenario(ScenarioError::from_integrator(&e));
+    match integrator {
+        Integrator::Newmark(s) => {
+            let mut settings = s.clone();
+            settings.stride = plan.stride;
+            let dt = settings.dt;
+            let mut nm = Newmark::new(settings).map_err(settings_error)?;
+            // Grid points k·stride·dt; end half a step past the last recorded one.
+            let last = (plan.first_sample + plan.samples - 1) as f64;
+            let t_end = last * plan.stride as f64 * dt + 0.5 * dt;
+            let st = nm.integrate(model, 0.0, x0, &[0.0, 0.0], t_end, tap)?;
+            stats.integrator = IntegratorKind::Newmark;
+            stats.steps = st.steps;
+            stats.newton_iterations = st.newton_iterations;
+            stats.max_newton_iterations = st.max_newton_iterations;
+            stats.evaluations = st.newton_iterations;
+            stats.breakpoints = st.breakpoints_crossed;
+        }
+        Integrator::Rk45(s) => {
+            let mut settings = s.clone();
+            settings.output = OutputGrid::Uniform {
+                start_s: plan.record_start_s,
+                interval_s: plan.sample_interval_s,
+            };
+            tap.next = plan.first_sample;
+            let mut rk = Rk45::new(settings).map_err(settings_error)?;
+            let t_end = plan.record_end_s + 0.25 * plan.sample_interval_s;
+            let y0 = [x0[0], x0[1], 0.0, 0.0];
+            let st = rk.integrate(model, 0.0, &y0, t_end, tap)?;
+            stats.integrator = IntegratorKind::Rk45;
+            stats.steps = st.accepted;
+            stats.rejected_steps = st.rejected;
+            stats.evaluations = st.evaluations;
+            stats.breakpoints = st.breakpoints_crossed;
+        }
+    }
     Ok(())
 }

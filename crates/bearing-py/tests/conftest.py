@@ -4,6 +4,8 @@ import json
 import os
 import pathlib
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -21,6 +23,29 @@ SHORT_RON = """(
     duration_s: 0.02,
     output_rate_hz: 1e5,
 )"""
+
+
+def ticks_during(call):
+    """Runs `call()` while a Python thread ticks every millisecond; returns (its result, the
+    number of ticks during the call, the call's wall time in s). With the GIL held the ticking
+    thread cannot advance, so a call that releases it shows ticks."""
+    done = threading.Event()
+    ticks = []
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    th = threading.Thread(target=count)
+    th.start()
+    time.sleep(0.01)
+    start = time.perf_counter()
+    result = call()
+    end = time.perf_counter()
+    done.set()
+    th.join()
+    return result, sum(1 for t in ticks if start < t < end), end - start
 
 
 def _cli_path():

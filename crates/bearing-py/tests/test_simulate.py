@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import bearing_dynamics as bd
-from conftest import SCENARIOS, SHORT_RON
+from conftest import SCENARIOS, SHORT_RON, ticks_during
 
 
 def test_default_channels_and_metadata():
@@ -121,26 +121,10 @@ LONG_RON = SHORT_RON.replace("duration_s: 0.02", "duration_s: 1.0")
 
 def test_python_threads_run_while_simulating():
     # With the GIL held, the counting thread could not advance during the call.
-    done = threading.Event()
-    ticks = []
-
-    def count():
-        while not done.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.001)
-
-    th = threading.Thread(target=count)
-    th.start()
-    time.sleep(0.01)
-    start = time.perf_counter()
-    r = bd.simulate(LONG_RON)
-    end = time.perf_counter()
-    done.set()
-    th.join()
-    during = [t for t in ticks if start < t < end]
+    r, during, elapsed = ticks_during(lambda: bd.simulate(LONG_RON))
     assert r["run"]["wall_time_s"] > 0.05
     # Held GIL: no tick during the call (one at most, at the hand-over).
-    assert len(during) >= 5, (len(during), end - start)
+    assert during >= 5, (during, elapsed)
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")

@@ -3,13 +3,12 @@ each case simulated on its own, thread-count independence, bad definitions, the 
 
 import csv
 import io
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import bearing_dynamics as bd
+from conftest import SCENARIOS, ticks_during
 
 # A 2 x 2 grid over a cage-friction + out-of-balance case: 20 ms records at 20 kHz after a 2 ms
 # transient, so that a debug build runs each case in a fraction of a second.
@@ -147,57 +146,20 @@ def test_a_failed_simulation_is_a_runtime_error_naming_the_case():
 def test_python_threads_run_while_sweeping():
     # With the GIL held, the counting thread could not advance during the call.
     long = DEF.replace("duration_s: 0.02", "duration_s: 0.25")
-    done = threading.Event()
-    ticks = []
-
-    def count():
-        while not done.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.001)
-
-    th = threading.Thread(target=count)
-    th.start()
-    time.sleep(0.01)
-    start = time.perf_counter()
-    bd.sweep(long, jobs=1)
-    end = time.perf_counter()
-    done.set()
-    th.join()
+    _, during, elapsed = ticks_during(lambda: bd.sweep(long, jobs=1))
     core = bd._core._last_core_seconds()
-    during = [t for t in ticks if start < t < end]
     assert core > 0.05
-    assert len(during) >= 5, (len(during), end - start)
+    assert during >= 5, (during, elapsed)
 
 
-# Labelled records (`records: true`): a healthy case (a defect of depth 0) and an outer-race
-# spall, 0.1 s of RK45 output at 48 kHz measured at 12 kHz with noise at 10 dB.
+# Labelled records (`records: true`) of fixtures/scenarios/lab_spall_12k.ron: a healthy case (a
+# defect of depth 0) and an outer-race spall, 0.1 s of RK45 output at 48 kHz measured at 12 kHz
+# with noise at 10 dB.
 LABELLED = """(
-    base: Inline(
-        name: "lab",
-        geometry: (n_balls: 9, ball_diameter_m: 0.00794004, pitch_diameter_m: 0.0390398,
-                   contact_angle_deg: 0.0),
-        speed: (outer_rpm: 0.0, inner_rpm: 1797.0),
-        contact: (load_deflection_factor: 9281710720.971014),
-        faults: [
-            ConstantLoad(fx_n: 500.0, fy_n: 0.0),
-            LocalizedDefect(location: OuterRace, depth_m: 0.0, width: Deg(0.6),
-                            initial_angle: Deg(180.0)),
-        ],
-        mass_kg: 1.0,
-        damping_n_s_per_m: 1000.0,
-        integrator: Rk45(rtol: 1e-6, atol: 1e-14),
-        transient_s: 0.02,
-        duration_s: 0.1,
-        output_rate_hz: 48000.0,
-        measurement: (
-            transmission: [(natural_hz: 3000.0, damping_ratio: 0.05, gain: 1.0)],
-            noise: (snr_db: 10.0, seed: 7),
-            sample_rate_hz: 12000.0,
-        ),
-    ),
+    base: File("%s"),
     grid: [(name: "depth_m", path: "faults.1.depth_m", values: [0.0, 1e-5])],
     records: true,
-)"""
+)""" % (SCENARIOS / "lab_spall_12k.ron")
 
 
 def test_records_are_the_labelled_set_bearing_sweep_writes(cli, tmp_path):

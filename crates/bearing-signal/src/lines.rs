@@ -204,6 +204,28 @@ pub struct LineFit {
 }
 
 impl LineFit {
+    /// The fit of the requested and the context lines (`(lines_hz, context_hz)`), each line
+    /// estimated by `est`; no mean nor residual (the least-squares fits set theirs).
+    fn of(
+        (lines_hz, context_hz): (&[f64], &[f64]),
+        est: impl Fn(f64) -> LineEstimate,
+        estimator: Estimator,
+        n_samples: usize,
+        sample_rate_hz: f64,
+    ) -> Self {
+        let lines: Vec<LineEstimate> = lines_hz.iter().map(|&f| est(f)).collect();
+        LineFit {
+            all_resolved: lines.iter().all(|l| l.resolved),
+            lines,
+            context: context_hz.iter().map(|&f| est(f)).collect(),
+            estimator,
+            mean: None,
+            residual_rms: None,
+            n_samples,
+            sample_rate_hz,
+        }
+    }
+
     /// Record duration `n / fs`, s.
     pub fn record_duration_s(&self) -> f64 {
         self.n_samples as f64 / self.sample_rate_hz
@@ -374,18 +396,13 @@ pub fn peak_search_lines(
             estimator,
         }
     };
-    let lines: Vec<LineEstimate> = lines_hz.iter().map(|&f| est(f)).collect();
-    let context = context_hz.iter().map(|&f| est(f)).collect();
-    Ok(LineFit {
-        all_resolved: lines.iter().all(|l| l.resolved),
-        lines,
-        context,
+    Ok(LineFit::of(
+        (lines_hz, context_hz),
+        est,
         estimator,
-        mean: None,
-        residual_rms: None,
-        n_samples: spectrum.n_signal,
-        sample_rate_hz: fs,
-    })
+        spectrum.n_signal,
+        fs,
+    ))
 }
 
 /// `Σ_{i<N} cos(θ (i − (N−1)/2)) = sin(Nθ/2)/sin(θ/2)`.
@@ -632,18 +649,10 @@ fn fit_lines(
     let limit = estimator.resolution_limit_hz(n, sample_rate_hz);
     let t_c = 0.5 * (n as f64 - 1.0) / sample_rate_hz;
     let est = |f: f64| line_estimate(f, &all, &rc, &rs, t_c, limit, estimator);
-    let lines: Vec<LineEstimate> = lines_hz.iter().map(|&f| est(f)).collect();
-    let context = context_hz.iter().map(|&f| est(f)).collect();
-    Ok(LineFit {
-        all_resolved: lines.iter().all(|l| l.resolved),
-        lines,
-        context,
-        estimator,
-        mean: Some(rc[0]),
-        residual_rms: Some(residual_rms),
-        n_samples: n,
-        sample_rate_hz,
-    })
+    let mut fit = LineFit::of((lines_hz, context_hz), est, estimator, n, sample_rate_hz);
+    fit.mean = Some(rc[0]);
+    fit.residual_rms = Some(residual_rms);
+    Ok(fit)
 }
 
 /// `x` times the window's weights centred on the record.

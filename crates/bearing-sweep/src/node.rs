@@ -639,46 +639,27 @@ impl SeqBuilder {
     }
 }
 
-impl ser::SerializeSeq for SeqBuilder {
-    type Ok = Node;
-    type Error = NodeError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NodeError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<Node, NodeError> {
-        Ok(self.finish())
-    }
+/// The four sequence traits of serde, all served by [`SeqBuilder`]: `$method` pushes one item.
+macro_rules! seq_builder_impl {
+    ($($trait_:ident :: $method:ident),* $(,)?) => {$(
+        impl ser::$trait_ for SeqBuilder {
+            type Ok = Node;
+            type Error = NodeError;
+            fn $method<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NodeError> {
+                self.push(value)
+            }
+            fn end(self) -> Result<Node, NodeError> {
+                Ok(self.finish())
+            }
+        }
+    )*};
 }
-impl ser::SerializeTuple for SeqBuilder {
-    type Ok = Node;
-    type Error = NodeError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NodeError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<Node, NodeError> {
-        Ok(self.finish())
-    }
-}
-impl ser::SerializeTupleStruct for SeqBuilder {
-    type Ok = Node;
-    type Error = NodeError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NodeError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<Node, NodeError> {
-        Ok(self.finish())
-    }
-}
-impl ser::SerializeTupleVariant for SeqBuilder {
-    type Ok = Node;
-    type Error = NodeError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NodeError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<Node, NodeError> {
-        Ok(self.finish())
-    }
-}
+seq_builder_impl!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field,
+);
 impl ser::SerializeMap for MapBuilder {
     type Ok = Node;
     type Error = NodeError;
@@ -706,36 +687,27 @@ impl StructBuilder {
         }
     }
 }
-impl ser::SerializeStruct for StructBuilder {
-    type Ok = Node;
-    type Error = NodeError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), NodeError> {
-        self.fields.push((key, value.serialize(NodeSerializer)?));
-        Ok(())
-    }
-    fn end(self) -> Result<Node, NodeError> {
-        Ok(self.finish())
-    }
+/// serde's two struct traits, both served by [`StructBuilder`].
+macro_rules! struct_builder_impl {
+    ($($trait_:ident),*) => {$(
+        impl ser::$trait_ for StructBuilder {
+            type Ok = Node;
+            type Error = NodeError;
+            fn serialize_field<T: Serialize + ?Sized>(
+                &mut self,
+                key: &'static str,
+                value: &T,
+            ) -> Result<(), NodeError> {
+                self.fields.push((key, value.serialize(NodeSerializer)?));
+                Ok(())
+            }
+            fn end(self) -> Result<Node, NodeError> {
+                Ok(self.finish())
+            }
+        }
+    )*};
 }
-impl ser::SerializeStructVariant for StructBuilder {
-    type Ok = Node;
-    type Error = NodeError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), NodeError> {
-        self.fields.push((key, value.serialize(NodeSerializer)?));
-        Ok(())
-    }
-    fn end(self) -> Result<Node, NodeError> {
-        Ok(self.finish())
-    }
-}
+struct_builder_impl!(SerializeStruct, SerializeStructVariant);
 
 #[cfg(test)]
 mod tests {

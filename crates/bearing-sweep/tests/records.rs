@@ -7,35 +7,20 @@ use bearing_datasets::synthetic::STANDARD_GRAVITY_M_S2;
 use bearing_datasets::{load_samples, read_manifest, RecordFault};
 use bearing_sweep::{run_with, Grid, RunOptions, SimAnalysis, SweepFile};
 
-/// Two cases of 0.1 s, 48 kHz RK45 output measured at 12 kHz with noise at 10 dB: a defect of
-/// depth 0 (healthy) and an outer-race spall of 10 µm over 0.6°.
-const SWEEP: &str = r#"(
-    base: Inline(
-        name: "lab",
-        geometry: (n_balls: 9, ball_diameter_m: 0.00794004, pitch_diameter_m: 0.0390398,
-                   contact_angle_deg: 0.0),
-        speed: (outer_rpm: 0.0, inner_rpm: 1797.0),
-        contact: (load_deflection_factor: 9281710720.971014),
-        mass_kg: 1.0,
-        damping_n_s_per_m: 1000.0,
-        faults: [
-            ConstantLoad(fx_n: 500.0, fy_n: 0.0),
-            LocalizedDefect(location: OuterRace, depth_m: 0.0, width: Deg(0.6),
-                            initial_angle: Deg(180.0)),
-        ],
-        integrator: Rk45(rtol: 1e-6, atol: 1e-14),
-        transient_s: 0.02,
-        duration_s: 0.1,
-        output_rate_hz: 48000.0,
-        measurement: (
-            transmission: [(natural_hz: 3000.0, damping_ratio: 0.05, gain: 1.0)],
-            noise: (snr_db: 10.0, seed: 7),
-            sample_rate_hz: 12000.0,
-        ),
-    ),
+/// Two cases of `fixtures/scenarios/lab_spall_12k.ron` (0.1 s, 48 kHz RK45 output measured at
+/// 12 kHz with noise at 10 dB): a defect of depth 0 (healthy) and an outer-race spall of 10 µm
+/// over 0.6°.
+fn sweep() -> String {
+    let base = bearing_testkit::fixtures_dir().join("scenarios/lab_spall_12k.ron");
+    format!(
+        r#"(
+    base: File("{}"),
     grid: [(name: "depth_m", path: "faults.1.depth_m", values: [0.0, 1e-5])],
     records: true,
-)"#;
+)"#,
+        base.display()
+    )
+}
 
 fn options(jobs: usize, dir: &Path) -> RunOptions<'_> {
     RunOptions {
@@ -47,7 +32,7 @@ fn options(jobs: usize, dir: &Path) -> RunOptions<'_> {
 
 #[test]
 fn records_and_manifest_carry_the_grid_and_the_measured_signals() {
-    let file = SweepFile::from_ron_str(SWEEP).unwrap();
+    let file = SweepFile::from_ron_str(&sweep()).unwrap();
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let here = Path::new(".");
     let table = run_with(&file, here, &options(1, a.path())).unwrap();
@@ -94,7 +79,7 @@ fn records_and_manifest_carry_the_grid_and_the_measured_signals() {
         );
     }
     // The table is the one without records.
-    let mut plain = SweepFile::from_ron_str(SWEEP).unwrap();
+    let mut plain = SweepFile::from_ron_str(&sweep()).unwrap();
     plain.records = false;
     let t3 = run_with(&plain, here, &RunOptions::default()).unwrap();
     assert_eq!(t3.to_csv(), table.to_csv());
@@ -102,20 +87,20 @@ fn records_and_manifest_carry_the_grid_and_the_measured_signals() {
 
 #[test]
 fn records_need_a_directory_and_a_flag_and_a_labellable_scenario() {
-    let file = SweepFile::from_ron_str(SWEEP).unwrap();
+    let file = SweepFile::from_ron_str(&sweep()).unwrap();
     let here = Path::new(".");
     let e = run_with(&file, here, &RunOptions::default()).unwrap_err();
     assert!(
         e.is_input() && e.to_string().starts_with("records: "),
         "{e}"
     );
-    let mut plain = SweepFile::from_ron_str(SWEEP).unwrap();
+    let mut plain = SweepFile::from_ron_str(&sweep()).unwrap();
     plain.records = false;
     let dir = tempfile::tempdir().unwrap();
     let e = run_with(&plain, here, &options(1, dir.path())).unwrap_err();
     assert!(e.to_string().contains("add `records: true`"), "{e}");
     // A case at 0 rpm cannot be a record of the benchmark: refused before anything runs.
-    let still = SWEEP.replace(
+    let still = sweep().replace(
         r#"values: [0.0, 1e-5])]"#,
         r#"values: [0.0, 1e-5]), (name: "rpm", path: "speed.inner_rpm", values: [0.0])]"#,
     );
@@ -128,7 +113,7 @@ fn records_need_a_directory_and_a_flag_and_a_labellable_scenario() {
     );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     // A wrong type is refused in one line naming the field.
-    let e = SweepFile::from_ron_str(&SWEEP.replace("records: true", "records: 3")).unwrap_err();
+    let e = SweepFile::from_ron_str(&sweep().replace("records: true", "records: 3")).unwrap_err();
     let text = e.to_string();
     assert!(
         text.contains("`records` must be true or false") && !text.contains('\n'),

@@ -186,6 +186,17 @@ impl Ratios {
             resolved: f.all_resolved,
         }
     }
+
+    /// The five amplitudes in frequency order: A(f−2f_c), A(f−f_c), A(f), A(f+f_c), A(f+2f_c).
+    pub fn amplitudes_in_order(&self) -> [f64; 5] {
+        [
+            self.lower[1],
+            self.lower[0],
+            self.carrier,
+            self.upper[0],
+            self.upper[1],
+        ]
+    }
 }
 
 /// Both estimators on one envelope, carrier f_b (1×).

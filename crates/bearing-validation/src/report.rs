@@ -33,16 +33,11 @@ pub fn claims_table(s: &RunSummary) -> Table {
         match &r.result {
             Ok(o) => {
                 for c in &o.claims {
-                    t.push(vec![
-                        r.id.to_string(),
-                        c.statement.clone(),
-                        c.reading.clone(),
-                        c.predicate.clone(),
-                        c.measured.clone(),
-                        c.estimator.clone(),
-                        c.verdict.short().to_string(),
-                        c.verdict.reason().unwrap_or_default().to_string(),
-                    ]);
+                    let mut row = vec![r.id.to_string()];
+                    row.extend(claim_cells(c));
+                    row.push(c.verdict.short().to_string());
+                    row.push(c.verdict.reason().unwrap_or_default().to_string());
+                    t.push(row);
                 }
             }
             Err(e) => t.push(vec![
@@ -136,20 +131,24 @@ const METHOD: &[&str] = &[
     "Readings: the default reading is docs/model.md's (outer-race sign of δ, θ₀ = π − μ = 100° for fault balls 2 and 4, φ = 5°, vertical channel ẍ). The readings section shows the light-load sideband claim under the printed sign, φ in radians, the horizontal channel and a θ₀ sweep.",
 ];
 
+/// The run's configuration line, its profile between `open` and `close` (bold markers).
+fn configuration(s: &RunSummary, (open, close): (&str, &str)) -> String {
+    format!(
+        "Configuration: {open}{}{close}; {} experiments, {} distinct simulations, wall time {:.1} s.",
+        s.profile,
+        s.runs.len(),
+        s.n_simulations,
+        s.wall_s
+    )
+}
+
 /// Report as Markdown; figures are linked as `<experiment>/<figure>.svg`.
 pub fn markdown(s: &RunSummary) -> String {
     let mut m = String::new();
     let summary = counts(s).summary();
     let _ = writeln!(m, "# Reproduction report: Chen et al., Sensors 2022\n");
     let _ = writeln!(m, "{INTRO}\n");
-    let _ = writeln!(
-        m,
-        "Configuration: **{}**; {} experiments, {} distinct simulations, wall time {:.1} s.\n",
-        s.profile,
-        s.runs.len(),
-        s.n_simulations,
-        s.wall_s
-    );
+    let _ = writeln!(m, "{}\n", configuration(s, ("**", "**")));
     let _ = writeln!(m, "## Summary of claims\n\n{summary}.\n");
     m.push_str(&claims_table(s).to_markdown());
     m.push('\n');
@@ -217,14 +216,7 @@ pub fn html(s: &RunSummary, svgs: &BTreeMap<(String, String), String>) -> String
         "<h1>Reproduction report: Chen et al., Sensors 2022</h1>\n<p>{}</p>",
         html_escape(INTRO)
     );
-    let _ = writeln!(
-        m,
-        "<p>Configuration: <b>{}</b>; {} experiments, {} distinct simulations, wall time {:.1} s.</p>",
-        s.profile,
-        s.runs.len(),
-        s.n_simulations,
-        s.wall_s
-    );
+    let _ = writeln!(m, "<p>{}</p>", configuration(s, ("<b>", "</b>")));
     let _ = writeln!(
         m,
         "<h2>Summary of claims</h2><p>{}.</p>",
@@ -342,6 +334,18 @@ pub fn write_outputs(
     Ok(written)
 }
 
+/// The cells of a claim that every claims table shows: statement, reading, predicate, measured,
+/// estimator.
+fn claim_cells(c: &Claim) -> [String; 5] {
+    [
+        c.statement.clone(),
+        c.reading.clone(),
+        c.predicate.clone(),
+        c.measured.clone(),
+        c.estimator.clone(),
+    ]
+}
+
 /// One experiment's claims as a table (claim, reading, predicate, measured, estimator, verdict),
 /// the same for the Markdown and the HTML report.
 fn experiment_claims_table(claims: &[Claim]) -> Table {
@@ -358,14 +362,9 @@ fn experiment_claims_table(claims: &[Claim]) -> Table {
         ],
     );
     for c in claims {
-        t.push(vec![
-            c.statement.clone(),
-            c.reading.clone(),
-            c.predicate.clone(),
-            c.measured.clone(),
-            c.estimator.clone(),
-            c.verdict.label(),
-        ]);
+        let mut row = claim_cells(c).to_vec();
+        row.push(c.verdict.label());
+        t.push(row);
     }
     t
 }

@@ -75,7 +75,7 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
     if runner.writes_records() {
         bearing_sweep::records::check(&cases)?;
     }
-    let progress = !(quiet || args.no_progress);
+    let progress = !(quiet || args.budget.no_progress);
     let mine = cases.iter().filter(|c| shard.owns(c.id)).count();
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
@@ -84,10 +84,7 @@ pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
         }
         b.build().context("cannot start the worker threads")?
     };
-    let limits = crate::plan::Limits {
-        max_steps: args.max_steps,
-        max_bytes: args.max_bytes,
-    };
+    let limits = args.budget.limits();
     pool.install(|| execute(&runner, &grid, &cases, &out_dir, shard, progress, &limits))
 }
 

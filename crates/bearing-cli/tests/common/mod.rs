@@ -58,6 +58,11 @@ pub fn ok(args: &[&str]) -> String {
     out
 }
 
+/// Runs `bearing simulate SCENARIO -o OUT EXTRA...` and asserts success; returns stdout.
+pub fn simulate(scenario: &Path, out: &Path, extra: &[&str]) -> String {
+    ok(&[&["simulate", s(scenario), "-o", s(out)], extra].concat())
+}
+
 /// Path as &str.
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")

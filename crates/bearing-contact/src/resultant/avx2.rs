@@ -43,7 +43,8 @@ impl Avx2 {
     }
 }
 
-/// [`sums_body`] compiled for AVX2.
+/// The kernel, compiled for AVX2 (the intrinsics become single instructions); inlined into
+/// callers compiled for AVX2.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -51,27 +52,6 @@ impl Avx2 {
 #[allow(clippy::too_many_arguments)]
 #[inline]
 unsafe fn sums_avx2<const TANGENT: bool>(
-    bc: &[f64],
-    bs: &[f64],
-    ks: &[f64],
-    gs: &[f64],
-    c0: f64,
-    s0: f64,
-    xs: f64,
-    ys: f64,
-) -> [f64; 5] {
-    // SAFETY: the caller guarantees AVX2; this function is compiled with it.
-    unsafe { sums_body::<TANGENT>(bc, bs, ks, gs, c0, s0, xs, ys) }
-}
-
-/// The kernel.
-///
-/// # Safety
-/// The CPU must support AVX2, and the function should only be inlined into code compiled for
-/// AVX2 (as [`sums_avx2`] is), where the intrinsics become single instructions.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-unsafe fn sums_body<const TANGENT: bool>(
     bc: &[f64],
     bs: &[f64],
     ks: &[f64],

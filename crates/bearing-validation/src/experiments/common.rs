@@ -89,20 +89,8 @@ pub fn zoom_figure(
     let f: Vec<f64> = (k0..=k1).map(|k| k as f64 * df).collect();
     let a: Vec<f64> = ea.spectrum.amplitude[k0..=k1].to_vec();
     let sb = vec![fb - 2.0 * fc, fb - fc, fb, fb + fc, fb + 2.0 * fc];
-    let lsq = vec![
-        ro.lsq.lower[1],
-        ro.lsq.lower[0],
-        ro.lsq.carrier,
-        ro.lsq.upper[0],
-        ro.lsq.upper[1],
-    ];
-    let pk = vec![
-        ro.peak.lower[1],
-        ro.peak.lower[0],
-        ro.peak.carrier,
-        ro.peak.upper[0],
-        ro.peak.upper[1],
-    ];
+    let lsq = ro.lsq.amplitudes_in_order().to_vec();
+    let pk = ro.peak.amplitudes_in_order().to_vec();
     let mut marks = analysis::markers(fb, fc, 9.0 * fc, true);
     marks.retain(|v| v.x >= lo && v.x <= hi);
     Figure::line(

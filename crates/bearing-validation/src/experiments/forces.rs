@@ -54,6 +54,18 @@ fn get(cfg: &Config, f: Option<f64>) -> Result<Arc<SimResult>, ValidationError> 
     Ok(cfg.cache.get(&sim)?)
 }
 
+/// The case of a figure: the heavy case `hv` already at hand (`f` = None), or a light case.
+fn case_of(
+    cfg: &Config,
+    hv: &Arc<SimResult>,
+    f: Option<f64>,
+) -> Result<Arc<SimResult>, ValidationError> {
+    match f {
+        None => Ok(Arc::clone(hv)),
+        Some(_) => get(cfg, f),
+    }
+}
+
 /// Moving average over `w` samples (centred, shrinking at the ends).
 pub fn smooth(x: &[f64], w: usize) -> Vec<f64> {
     let n = x.len();
@@ -215,11 +227,7 @@ fn force_figures(
     let hv = get(cfg, None)?;
     let mut stats = Vec::new();
     for (fig, f) in FORCE_FIGURES {
-        let r = if f.is_none() {
-            hv.clone()
-        } else {
-            get(cfg, f)?
-        };
+        let r = case_of(cfg, &hv, f)?;
         let label = case_label(f);
         out.figures.push(Figure::line(
             format!("fig{fig}_force_ball2"),
@@ -468,11 +476,7 @@ impl Experiment for Fig22_26 {
         let hs = load_region(&hv);
         let mut centre = Vec::new();
         for (fig, f) in REGION_FIGURES {
-            let r = if f.is_none() {
-                hv.clone()
-            } else {
-                get(cfg, f)?
-            };
+            let r = case_of(cfg, &hv, f)?;
             let label = case_label(f);
             out.figures.push(Figure::line(
                 format!("fig{fig}_load_region"),
