@@ -337,7 +337,9 @@ pub fn estimator_name_in(e: &Estimator, unit: &str) -> String {
             search_half_width_hz,
             resolution_factor,
         } => {
-            format!("peak-search({window:?} +-{search_half_width_hz:.3} {unit} k={resolution_factor})")
+            format!(
+                "peak-search({window:?} +-{search_half_width_hz:.3} {unit} k={resolution_factor})"
+            )
         }
     }
 }

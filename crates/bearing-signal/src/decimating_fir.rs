@@ -133,15 +133,27 @@ impl Polyphase {
         }
     }
 
+    /// Sizes the components for `len` samples decimated by `step`. The load that follows writes
+    /// every sample's slot, so only the padding slots (component `q` past its
+    /// `⌈(len − q)/step⌉` samples, at most one each) are zeroed here: zeroing the whole buffer
+    /// for every chunk cost about a tenth of the fast kurtogram (callgrind, 48 kHz record).
     fn reset(&mut self, len: usize, step: usize, complex: bool) {
         self.step = step;
         self.len = len;
-        self.comp_len = len.div_ceil(step);
-        self.re.clear();
-        self.re.resize(step * self.comp_len, 0.0);
-        self.im.clear();
+        let c = len.div_ceil(step);
+        self.comp_len = c;
+        self.re.resize(step * c, 0.0);
         if complex {
-            self.im.resize(step * self.comp_len, 0.0);
+            self.im.resize(step * c, 0.0);
+        } else {
+            self.im.clear();
+        }
+        for q in 0..step {
+            let samples = len.saturating_sub(q).div_ceil(step);
+            self.re[q * c + samples..(q + 1) * c].fill(0.0);
+            if complex {
+                self.im[q * c + samples..(q + 1) * c].fill(0.0);
+            }
         }
     }
 
@@ -176,12 +188,23 @@ impl Polyphase {
     }
 
     /// `LANES` consecutive outputs `p, p + step, …`, each summed tap by tap; every tap's samples
-    /// are `LANES` neighbours in one component.
+    /// are `LANES` neighbours in one component. Sample `p − i` of tap `i` lies at
+    /// [`Self::at`]`(p − i)`, found by stepping back one sample per tap (component `q − 1`, or
+    /// the last component one slot earlier) rather than by a division per tap, whose latency
+    /// outweighed the tap's arithmetic.
     #[inline(always)]
     fn block<const COMPLEX: bool>(&self, h: &[Complex64], p: usize) -> [Complex64; LANES] {
         let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
-        for (i, hi) in h.iter().enumerate() {
-            let start = self.at(p - i);
+        let (step, c) = (self.step, self.comp_len);
+        let (mut q, mut j) = (p % step, p / step);
+        for hi in h {
+            let start = q * c + j;
+            if q == 0 {
+                // After the last tap (sample 0) this wraps, unused.
+                (q, j) = (step - 1, j.wrapping_sub(1));
+            } else {
+                q -= 1;
+            }
             let xr: &[f64; LANES] = self.re[start..start + LANES].try_into().expect("lanes");
             if COMPLEX {
                 let xi: &[f64; LANES] = self.im[start..start + LANES].try_into().expect("lanes");
@@ -308,6 +331,9 @@ mod tests {
             phase in 0usize..4,
         ) {
             let (mut poly, mut out) = (Polyphase::default(), Vec::new());
+            // A reused buffer: NaN left in every slot by a longer signal, another step, must not
+            // reach the outputs (a load writes every sample's slot, reset zeroes the padding).
+            poly.load_complex(&vec![Complex64::new(f64::NAN, f64::NAN); 333], step + 1);
             poly.load_complex(&x, step);
             poly.filter_decimate(&h, phase, &mut out);
             prop_assert_eq!(bits(&out), bits(&reference(&x, &h, step, phase)));
@@ -341,6 +367,7 @@ mod tests {
             // The mean subtracted while loading = the filter of a centred copy, loaded at once.
             let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
             let (mut poly, mut whole) = (Polyphase::default(), Vec::new());
+            poly.load_real(&vec![f64::NAN; 777], step + 2);
             poly.load_real(&xc, step);
             poly.filter_decimate(&h, phase, &mut whole);
             let mut out = Vec::new();
