@@ -8,7 +8,8 @@
 //! ```
 //!
 //! Arguments: the sample rate in Hz (default 48000), then the repetitions (default 5), then
-//! `kurtogram` to run the fast kurtogram alone (the level the diagnosis computes).
+//! `kurtogram` to run the fast kurtogram alone (the level the diagnosis computes), or `search`
+//! to diagnose with the band search and the raw envelope (`--band-search --raw-envelope`).
 use bearing_benches::diagnosis_record;
 use bearing_diagnosis::{diagnose, DiagnosisOptions, Machine};
 use bearing_kinematics::Geometry;
@@ -21,8 +22,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let reps: usize = args.next().map_or(Ok(5), |s| s.parse())?;
     let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
     let x = diagnosis_record(&machine, fs);
-    let opts = DiagnosisOptions::default();
-    if args.next().as_deref() == Some("kurtogram") {
+    let mode = args.next();
+    let search = mode.as_deref() == Some("search");
+    let opts = DiagnosisOptions {
+        band_search: search,
+        raw_envelope: search,
+        ..DiagnosisOptions::default()
+    };
+    if mode.as_deref() == Some("kurtogram") {
         let d = diagnose(&x, fs, &machine, &opts)?;
         let level = ((fs / d.band.min_bandwidth_hz).log2() - 1.0)
             .floor()

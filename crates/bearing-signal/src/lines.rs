@@ -304,22 +304,54 @@ fn guard(f: f64, all: &[f64], limit: f64) -> (bool, Option<f64>) {
 /// Solves `|W(1−δ)|/|W(δ)| = ratio` for δ ∈ [0, 0.5] by bisection.
 fn solve_offset(window: Window, n: usize, ratio: f64) -> f64 {
     let r = |d: f64| window.kernel_exact(1.0 - d, n) / window.kernel_exact(d, n).max(1e-300);
-    if ratio <= r(0.0) {
+    let f0 = r(0.0) - ratio;
+    if f0 >= 0.0 {
         return 0.0;
     }
     if ratio >= 1.0 {
         return 0.5;
     }
-    let (mut lo, mut hi) = (0.0, 0.5);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if r(mid) < ratio {
-            lo = mid;
+    // r rises monotonically from r(0) to r(0.5) = 1 (a symmetric kernel): the root of
+    // r(d) − ratio in [0, 0.5] by the Illinois variant of false position (Dowell & Jarratt,
+    // BIT 11 (1971) 168–174), superlinear, bracketing. It needs about 8 evaluations where a
+    // bisection to the same precision took 60, each two exact kernels with several sines.
+    let (mut lo, mut f_lo, mut hi, mut f_hi) = (0.0, f0, 0.5, r(0.5) - ratio);
+    let mut best = if -f_lo < f_hi {
+        (-f_lo, lo)
+    } else {
+        (f_hi, hi)
+    };
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if hi - lo <= 4.0 * f64::EPSILON * hi || f_hi <= f_lo {
+            break;
+        }
+        let mut mid = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+        if !(mid > lo && mid < hi) {
+            mid = 0.5 * (lo + hi);
+        }
+        let f = r(mid) - ratio;
+        if f.abs() < best.0 {
+            best = (f.abs(), mid);
+        }
+        if f == 0.0 {
+            break;
+        }
+        if f < 0.0 {
+            (lo, f_lo) = (mid, f);
+            if side == -1 {
+                f_hi *= 0.5;
+            }
+            side = -1;
         } else {
-            hi = mid;
+            (hi, f_hi) = (mid, f);
+            if side == 1 {
+                f_lo *= 0.5;
+            }
+            side = 1;
         }
     }
-    0.5 * (lo + hi)
+    best.1
 }
 
 /// Interpolated peak reading of `spectrum` near `f_hz` (see the module docs):
@@ -762,4 +794,51 @@ pub fn estimate_lines(
     crate::spectrum::with_thread_analyzer(|a| {
         a.estimate_lines(x, sample_rate_hz, lines_hz, context_hz, estimator)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The offset whose bin ratio is `ratio`, by a bisection run to the end (the former method).
+    fn bisection(window: Window, n: usize, ratio: f64) -> f64 {
+        let r = |d: f64| window.kernel_exact(1.0 - d, n) / window.kernel_exact(d, n).max(1e-300);
+        let (mut lo, mut hi) = (0.0, 0.5);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if r(mid) < ratio {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn false_position_finds_the_offset_the_bisection_finds() {
+        let windows = [
+            Window::Rectangular,
+            Window::Hann,
+            Window::FlatTop,
+            Window::BlackmanHarris,
+        ];
+        for w in windows {
+            for n in [16, 1000, 480_000] {
+                for i in 1..50 {
+                    let d = 0.5 * i as f64 / 50.0;
+                    let ratio = w.kernel_exact(1.0 - d, n) / w.kernel_exact(d, n);
+                    let (fast, slow) = (solve_offset(w, n, ratio), bisection(w, n, ratio));
+                    assert!((fast - d).abs() < 1e-10, "{w:?} n {n} d {d}: {fast}");
+                    assert!(
+                        (fast - slow).abs() < 1e-12,
+                        "{w:?} n {n} d {d}: {fast} {slow}"
+                    );
+                }
+                // The ends: a ratio at or below r(0) is offset 0, one of 1 or more is 0.5.
+                assert_eq!(solve_offset(w, n, 0.0), 0.0);
+                assert_eq!(solve_offset(w, n, 1.0), 0.5);
+            }
+        }
+    }
 }
