@@ -370,6 +370,12 @@ pub struct DiagnoseArgs {
     /// inconclusive, never present).
     #[arg(long)]
     pub band_search: bool,
+    /// With --speed RPM: its tolerance, a fraction (0 to 0.2; e.g. 0.04 for a motor's nameplate
+    /// speed): the shaft speed is refined from the record's shaft harmonics within
+    /// RPM·(1 ± FRACTION) when they stand out at the stated false-alarm rate, else the speed is
+    /// kept and every fault band widens by the tolerance. The report states which.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.0)]
+    pub speed_tolerance: f64,
     /// Also read the raw record's squared envelope in the chosen band (finds an impulse train
     /// that does not slip, which pre-whitening removes; as evidence for inconclusive only).
     #[arg(long)]

@@ -163,6 +163,9 @@ fn emit_constant(
     let text = match args.format {
         Format::Table => {
             let mut t = table_text(d, what, machine) + &severity_line(severity);
+            if let Some(e) = &d.speed_estimate {
+                t.insert_str(0, &format!("speed    {}\n", e.reason));
+            }
             if source == SpeedSource::Profile {
                 t.insert_str(
                     0,
@@ -291,6 +294,7 @@ fn options(args: &DiagnoseArgs, fs_hz: f64) -> Result<DiagnosisOptions> {
         band,
         band_search: args.band_search,
         raw_envelope: args.raw_envelope,
+        speed_tolerance: args.speed_tolerance,
         ..DiagnosisOptions::default()
     })
 }
@@ -368,11 +372,15 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         )
     };
     if !orders {
+        // The speed the lines are at: refined from the record when its tolerance was given.
+        let (rpm, rpm_text) = match &d.speed_estimate {
+            Some(e) if e.refined => (e.rpm, format!("{:.2}", e.rpm)),
+            _ => (machine.speed_rpm, machine.speed_rpm.to_string()),
+        };
         s.push_str(&format!(
-        "machine  {} rpm ({} race turning), shaft {:.2} Hz; BPFO {:.2}, BPFI {:.2}, BSF {:.2}, FTF {:.2} Hz{}\n",
-        machine.speed_rpm,
+        "machine  {rpm_text} rpm ({} race turning), shaft {:.2} Hz; BPFO {:.2}, BPFI {:.2}, BSF {:.2}, FTF {:.2} Hz{}\n",
         machine.rotating.name(),
-        machine.shaft_hz(),
+        rpm / 60.0,
         f.bpfo_hz,
         f.bpfi_hz,
         f.ball_spin_twice_hz,

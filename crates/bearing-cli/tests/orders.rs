@@ -63,6 +63,67 @@ fn constant_speed_profile_gives_the_verdicts_of_speed() {
     }
 }
 
+/// A speed only roughly known (issue 24, item 5): each excerpt given 2.5 % slow, the speed of a
+/// nameplate, with --speed-tolerance 0.04: the speed is refined from the record's shaft lines to
+/// within its stated uncertainty of CWRU's (which is itself within a few rpm), and every verdict
+/// is the one at CWRU's speed; without the tolerance the same slow speed misses the race faults.
+/// Without a tolerance the JSON has no `speed_estimate`; a varying speed refuses one.
+#[test]
+fn a_roughly_known_speed_is_refined_from_the_shaft_lines() {
+    let mut missed = 0;
+    for (name, fs, rpm) in [
+        ("cwru_97_normal_48k_de.npy", "48000", 1796.0),
+        ("cwru_105_ir007_12k_de.npy", "12000", 1797.0),
+        ("cwru_130_or007_12k_de.npy", "12000", 1796.0),
+        ("cwru_118_b007_12k_de.npy", "12000", 1796.0),
+    ] {
+        let rec = excerpts().join(name);
+        let exact = diagnose_json(&rec, &["--fs", fs, "--speed", &rpm.to_string()]);
+        assert!(exact.get("speed_estimate").is_none(), "{name}");
+        let slow = (0.975 * rpm).to_string();
+        let rough = diagnose_json(
+            &rec,
+            &["--fs", fs, "--speed", &slow, "--speed-tolerance", "0.04"],
+        );
+        let e = &rough["speed_estimate"];
+        assert_eq!(e["refined"], true, "{name}: {e}");
+        let (got, u) = (
+            e["rpm"].as_f64().unwrap(),
+            e["uncertainty_rpm"].as_f64().unwrap(),
+        );
+        // CWRU's nominal speeds are good to a few rpm (the 0.06 % slip of the IR record).
+        assert!(
+            (got - rpm).abs() <= u + 3.0,
+            "{name}: {got} ± {u} against {rpm}"
+        );
+        assert_eq!(statuses(&rough), statuses(&exact), "{name}");
+        assert_eq!(rough["options"]["speed_tolerance"], 0.04);
+        let off = diagnose_json(&rec, &["--fs", fs, "--speed", &slow]);
+        missed += usize::from(statuses(&off) != statuses(&exact));
+    }
+    // The IR and OR excerpts' faults are not present 2.5 % off their speed with a 2 % slip band.
+    assert!(missed >= 2, "{missed}");
+    let (_dir, run_up, _) = simulated_run_up();
+    let g = geometry();
+    refused_with(
+        &[
+            "diagnose",
+            s(&run_up),
+            "--column",
+            "measured",
+            "--tacho",
+            "tacho",
+            "--bearing",
+            s(&g),
+            "--speed-tolerance",
+            "0.03",
+        ],
+        &["options.speed_tolerance", "constant speed only"],
+        &[],
+        400,
+    );
+}
+
 /// The README's simulated run-up (`fixtures/scenarios/runup_outer_race.ron`) written by `bearing
 /// simulate --tacho-ppr 1` as `runup.csv` in a fresh directory (kept alive by the returned
 /// guard), with the repository root.

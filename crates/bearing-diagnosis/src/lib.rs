@@ -13,6 +13,7 @@
 //! | fault bands | [`known_lines`], [`fault_bands`] | harmonics with sidebands, trimmed against shaft, mains and the other families' lines |
 //! | metrics | [`band_metrics`] | peak, band power, local noise floor, SNR, false-alarm probability |
 //! | decision | [`diagnose`] | the stated test of [`decision`] |
+//! | speed roughly known | [`estimate_speed`] | with [`DiagnosisOptions::speed_tolerance`]: the shaft speed refined from the record's shaft lines within the tolerance, or the fault bands widened by it ([`speed_refine`]) |
 //! | speed that changes | [`diagnose_in_orders`] | the same chain on the order envelope spectrum ([`orders`]) |
 //! | band search (opt-in) | [`search`] | every family's test in every band of the kurtogram's tree and in the raw record's envelope, the stated probability corrected for the spectra searched; evidence, never a verdict by itself |
 //!
@@ -84,6 +85,7 @@ pub mod metrics;
 pub mod options;
 pub mod orders;
 pub mod search;
+pub mod speed_refine;
 
 pub use band_select::{min_bandwidth_hz, select_band, select_band_with_kurtogram, BandReport};
 pub use bands::{fault_bands, known_lines, BandPlan, FaultBand, KnownLine, LineSource};
@@ -99,6 +101,7 @@ pub use orders::{
     diagnose_in_orders, diagnose_varying, resolve_speed, ResolvedSpeed, SpeedDiagnosis, SpeedInput,
     SpeedReport, SpeedSource, VaryingSpeed,
 };
+pub use speed_refine::{estimate_speed, SpeedEstimate};
 
 use bearing_signal::{AmplitudeSpectrum, EnvelopeOptions, SpectrumAnalyzer, Statistics, Window};
 use serde::Serialize;
@@ -131,6 +134,11 @@ pub struct Diagnosis {
     /// The kurtogram the band was chosen from (`None` for a fixed band; not serialised).
     #[serde(skip)]
     pub kurtogram: Option<bearing_signal::Kurtogram>,
+    /// With a speed only roughly known ([`DiagnosisOptions::speed_tolerance`] > 0): the speed
+    /// refined from the record's shaft lines, or kept with the fault bands widened
+    /// ([`speed_refine`]); absent from the JSON otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_estimate: Option<SpeedEstimate>,
 }
 
 impl Diagnosis {
@@ -331,13 +339,18 @@ fn diagnose_analysed(
 ) -> Result<Diagnosis> {
     let span = tracing::info_span!("diagnose", samples, fs_hz);
     let _g = span.enter();
-    let families = machine.fault_families()?;
     let used = x.len();
     preprocess_in_place(&mut x, Prewhiten::None, &mut SpectrumAnalyzer::new())?;
     // The raw record's spectrum (the pre-whitened one follows from it without a transform).
     let raw = SpectrumAnalyzer::without_plan_cache()
         .record_spectrum(&x, fs_hz)
         .map_err(DiagnosisError::signal("record spectrum"))?;
+    // A roughly known speed refined from the shaft lines (or the fault bands widened).
+    let (refined_machine, refined_options, speed_estimate) =
+        speed_refine::refined_inputs(&raw, machine, options);
+    let user_options = options;
+    let (machine, options) = (&refined_machine, &refined_options);
+    let families = machine.fault_families()?;
     if options.prewhiten == Prewhiten::Cepstrum {
         preprocess_in_place(
             &mut x,
@@ -386,11 +399,12 @@ fn diagnose_analysed(
             resolution_hz,
         },
         frequencies: machine.frequencies()?,
-        options: *options,
+        options: *user_options,
         spectra_searched: outcome.spectra,
         envelope_spectrum: primary.spectrum,
         known_lines: primary.known,
         kurtogram,
+        speed_estimate,
     })
 }
 

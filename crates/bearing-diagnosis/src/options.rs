@@ -87,6 +87,13 @@ pub struct DiagnosisOptions {
     /// difference lines of every pair of discrete components in the band, beyond the noise model
     /// (on the training records it made 12 of 20 healthy-bearing verdicts inconclusive).
     pub raw_envelope: bool,
+    /// The given speed's tolerance, a fraction (0 to 0.2): with a speed only roughly known (a
+    /// nameplate speed, an induction motor's slip) the shaft speed is refined from the record's
+    /// shaft lines within `speed_rpm · (1 ± speed_tolerance)`, or, where no shaft line stands
+    /// out, the given speed is kept and the fault bands widen by the tolerance
+    /// ([`crate::speed_refine`]). Default 0: the speed is taken as given (the slip allowance
+    /// already covers a speed off by less than `slip`). Constant speed only.
+    pub speed_tolerance: f64,
 }
 
 impl Default for DiagnosisOptions {
@@ -106,6 +113,7 @@ impl Default for DiagnosisOptions {
             min_harmonics: 2,
             band_search: false,
             raw_envelope: false,
+            speed_tolerance: 0.0,
         }
     }
 }
@@ -140,6 +148,7 @@ impl DiagnosisOptions {
             });
         }
         check_range("options.slip", self.slip, 0.0, 0.2)?;
+        check_range("options.speed_tolerance", self.speed_tolerance, 0.0, 0.2)?;
         check_range("options.slip_consistency", self.slip_consistency, 0.0, 0.2)?;
         check_range(
             "options.min_band_multiple",

@@ -109,6 +109,14 @@ pub fn diagnose_in_orders(
     samples_per_rev: Option<usize>,
 ) -> Result<(Diagnosis, OrderRecord)> {
     options.check()?;
+    if options.speed_tolerance > 0.0 {
+        return Err(DiagnosisError::InvalidParameter {
+            field: "options.speed_tolerance",
+            value: options.speed_tolerance,
+            reason: "applies to a constant speed only (a varying speed is measured or tracked, \
+                     with its own uncertainty)",
+        });
+    }
     machine.check()?;
     let statistics = crate::check_record(record, fs_hz)?;
     let span = tracing::info_span!("diagnose_in_orders", samples = record.len(), fs_hz);
@@ -263,6 +271,7 @@ fn decide_in_orders(inp: DecideInputs<'_>) -> Result<Diagnosis> {
         envelope_spectrum: spectrum,
         known_lines: primary.known,
         kurtogram: inp.kurtogram,
+        speed_estimate: None,
     })
 }
 

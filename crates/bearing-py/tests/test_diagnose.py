@@ -80,6 +80,20 @@ def test_committed_cwru_excerpts(name, rpm, fault):
     assert present == ([fault] if fault else []), present
 
 
+def test_a_roughly_known_speed_is_refined_as_the_cli_does(cli):
+    # The inner-race excerpt given 2.5 % slow (a nameplate speed) with a tolerance of 4 %: the
+    # speed is refined from its shaft lines and the inner race is present, as at 1797 rpm.
+    rec = EXCERPTS / "cwru_105_ir007_12k_de.npy"
+    d = bd.diagnose(np.load(rec), 12_000.0, GEOMETRY, 1752.0, speed_tolerance=0.04)
+    e = d["speed_estimate"]
+    assert e["refined"] and abs(e["rpm"] - 1797.0) <= e["uncertainty_rpm"] + 3.0, e
+    assert statuses(d)["inner_race"] == "present"
+    assert "speed_estimate" not in bd.diagnose(np.load(rec), 12_000.0, GEOMETRY, 1797.0)
+    report = cli.json("diagnose", rec, "--fs", "12000", "--bearing", GEOMETRY, "--speed", "1752",
+                      "--speed-tolerance", "0.04")
+    assert same(json.loads(json.dumps(d)), report) or same(d, report), (d, report)
+
+
 def test_options_and_the_spectrum(rng):
     x = outer_race_record(rng)
     d = bd.diagnose(x, 12_000.0, GEOMETRY, 1797.0, band=(2000.0, 4000.0), prewhiten="none",

@@ -173,6 +173,9 @@ def diagnose(
     line_false_alarm: float = ...,
     fault_false_alarm: float = ...,
     min_harmonics: int = ...,
+    band_search: bool = ...,
+    raw_envelope: bool = ...,
+    speed_tolerance: float = ...,
 ) -> Dict[str, Any]: ...
 def sweep(
     definition: SweepArg,
