@@ -15,20 +15,11 @@ use std::path::{Path, PathBuf};
 /// The summary table of all claims of the run (also `claims.csv`): one row per claim, with the
 /// verdict and, for a claim not evaluated, the reason.
 pub fn claims_table(s: &RunSummary) -> Table {
-    let mut t = Table::new(
-        "claims",
-        "All claims",
-        &[
-            "experiment",
-            "claim",
-            "reading",
-            "predicate",
-            "measured",
-            "estimator",
-            "verdict",
-            "reason",
-        ],
-    );
+    let columns: Vec<&str> = std::iter::once("experiment")
+        .chain(CLAIM_COLUMNS)
+        .chain(["verdict", "reason"])
+        .collect();
+    let mut t = Table::new("claims", "All claims", &columns);
     for r in &s.runs {
         match &r.result {
             Ok(o) => {
@@ -334,6 +325,9 @@ pub fn write_outputs(
     Ok(written)
 }
 
+/// The columns of [`claim_cells`].
+const CLAIM_COLUMNS: [&str; 5] = ["claim", "reading", "predicate", "measured", "estimator"];
+
 /// The cells of a claim that every claims table shows: statement, reading, predicate, measured,
 /// estimator.
 fn claim_cells(c: &Claim) -> [String; 5] {
@@ -349,18 +343,8 @@ fn claim_cells(c: &Claim) -> [String; 5] {
 /// One experiment's claims as a table (claim, reading, predicate, measured, estimator, verdict),
 /// the same for the Markdown and the HTML report.
 fn experiment_claims_table(claims: &[Claim]) -> Table {
-    let mut t = Table::new(
-        "c",
-        "claims",
-        &[
-            "claim",
-            "reading",
-            "predicate",
-            "measured",
-            "estimator",
-            "verdict",
-        ],
-    );
+    let columns: Vec<&str> = CLAIM_COLUMNS.into_iter().chain(["verdict"]).collect();
+    let mut t = Table::new("c", "claims", &columns);
     for c in claims {
         let mut row = claim_cells(c).to_vec();
         row.push(c.verdict.label());
