@@ -8,7 +8,15 @@
 //!    most `slip_consistency` plus one bin of each: slip moves every harmonic by the same
 //!    fraction. The largest agreeing set G is kept.
 //! 3. The fault's false-alarm probability is the probability that noise alone gives |G| such
-//!    detections among the T testable harmonics: `P = C(T, |G|) · Π_{h∈G} p_h`.
+//!    detections among the T testable harmonics, and the S sidebands that agree with their
+//!    carriers among the T_s testable sidebands of G's harmonics (the modulation the physics
+//!    gives each fault: ± shaft rate for the inner race, ± cage rate for a ball, which passes
+//!    in and out of the load zone; their bins are disjoint from the harmonics', so independent
+//!    under noise): `P = C(T, |G|) · Π_{h∈G} p_h · C(T_s, |S|) · Π_{s∈S} p_s`. A sideband
+//!    agrees when it is detected within the slip consistency (plus two bins) of its carrier's
+//!    measured frequency plus its nominal offset. Sidebands only ever lower P (with none
+//!    agreeing the factor is 1), and only once |G| ≥ `min_harmonics`: they strengthen a case
+//!    the harmonics make, never make one.
 //! 4. **Present** when `|G| ≥ min_harmonics` and `P ≤ fault_false_alarm`, unless the agreeing
 //!    lines are explained by a fault already found present (a line within the tolerance of
 //!    `h'·f_0'(1+s') + k·f_m'`, |k| ≤ 2K+1, of that fault with its measured slip s', or within
@@ -69,6 +77,13 @@ pub struct LineEvidence {
     pub metrics: Option<BandMetrics>,
     /// Whether it counts as detected (`p ≤ line_false_alarm`, not masked).
     pub detected: bool,
+    /// For a sideband: detected where its carrier's measured line puts it (the carrier's
+    /// measured frequency plus the sideband's nominal offset, within the slip consistency of its
+    /// frequency plus two bins): evidence of the fault's modulation, counted in the
+    /// false-alarm probability when its carrier is in the agreeing set. Always false for a
+    /// harmonic itself.
+    #[serde(default)]
+    pub agrees_with_carrier: bool,
 }
 
 impl LineEvidence {
@@ -88,7 +103,8 @@ pub struct HarmonicEvidence {
     pub line: LineEvidence,
     /// Whether it belongs to the agreeing set G.
     pub agrees: bool,
-    /// Its sidebands ±1..=K (supporting evidence, not counted in the decision).
+    /// Its sidebands ±1..=K; those that agree with it count in the false-alarm probability when
+    /// it is in the agreeing set ([`LineEvidence::agrees_with_carrier`]).
     pub sidebands: Vec<LineEvidence>,
 }
 
@@ -131,8 +147,13 @@ pub struct Verdict {
     /// [`DetectionLimit`]).
     #[serde(default)]
     pub detection_limit: Option<DetectionLimit>,
-    /// Detected sidebands over the sidebands testable (supporting evidence).
+    /// Detected sidebands over the sidebands testable, of every harmonic.
     pub sidebands_detected: [usize; 2],
+    /// Of the agreeing harmonics: the sidebands that agree with their carrier
+    /// ([`LineEvidence::agrees_with_carrier`]) over those testable; the agreeing ones are counted in the
+    /// false-alarm probability.
+    #[serde(default)]
+    pub sidebands_agreeing: [usize; 2],
     /// Why, in one sentence.
     pub reason: String,
 }
@@ -205,6 +226,9 @@ pub(crate) struct Candidate {
     /// Whether it is read in the primary spectrum (the kurtogram's band of the default record):
     /// only there can a fault be called present (see [`crate::search`]).
     pub primary: bool,
+    /// The options' `min_harmonics`: the agreeing set's sidebands count in the stated
+    /// probability only from this size on (they strengthen a case the harmonics make).
+    pub min_harmonics: usize,
 }
 
 impl Candidate {
@@ -273,6 +297,7 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
             masked_by,
             metrics,
             detected,
+            agrees_with_carrier: false,
         }
     };
     let mine: Vec<usize> = (0..inp.bands.len())
@@ -299,6 +324,10 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
             }
         })
         .collect();
+    let mut harmonics = harmonics;
+    for h in &mut harmonics {
+        mark_agreeing_sidebands(h, inp);
+    }
     let testable = harmonics
         .iter()
         .filter(|h| h.line.masked_by.is_none() && h.line.metrics.is_some())
@@ -319,6 +348,7 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
         spectra_searched: 1,
         detection_limit: None,
         sidebands_detected: [0, 0],
+        sidebands_agreeing: [0, 0],
         reason: String::new(),
     };
     for &g in &group {
@@ -330,9 +360,27 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
         testable,
         weight: 1.0,
         primary: true,
+        min_harmonics: inp.options.min_harmonics as usize,
     };
     summarise(&mut c);
     c
+}
+
+/// Marks the sidebands of `h` detected where its measured carrier puts them (see
+/// [`LineEvidence::agrees_with_carrier`]).
+fn mark_agreeing_sidebands(h: &mut HarmonicEvidence, inp: &Inputs<'_>) {
+    let Some(carrier_hz) = h.line.measured_hz().filter(|_| h.line.detected) else {
+        return;
+    };
+    let nominal_carrier = h.line.nominal_hz;
+    for sb in &mut h.sidebands {
+        let expected = carrier_hz + (sb.nominal_hz - nominal_carrier);
+        let tolerance = inp.options.slip_consistency * sb.nominal_hz.abs() + 2.0 * inp.bin_hz;
+        sb.agrees_with_carrier = sb.detected
+            && sb
+                .measured_hz()
+                .is_some_and(|f| (f - expected).abs() <= tolerance);
+    }
 }
 
 fn empty_line(fam: &FaultFamily, h: u32) -> LineEvidence {
@@ -344,6 +392,7 @@ fn empty_line(fam: &FaultFamily, h: u32) -> LineEvidence {
         masked_by: Some("above the analysed range".into()),
         metrics: None,
         detected: false,
+        agrees_with_carrier: false,
     }
 }
 
@@ -411,6 +460,19 @@ fn summarise(c: &mut Candidate) {
         .filter(|s| s.is_finite())
         .reduce(f64::max);
     let m = c.group.len();
+    // The sidebands of the agreeing harmonics: the testable ones, and those that agree.
+    let group_sidebands = || c.group.iter().flat_map(|&g| &v.harmonics[g].sidebands);
+    let sb_testable = group_sidebands()
+        .filter(|s| s.masked_by.is_none() && s.metrics.is_some())
+        .count();
+    // Sidebands strengthen a case the harmonics make, never make one: they count from
+    // `min_harmonics` agreeing harmonics on (a lone harmonic with sidebands stays unconfirmed, and
+    // its probability does not put it ahead of the faults tested first).
+    let sb_agreeing: Vec<f64> = group_sidebands()
+        .filter(|s| s.agrees_with_carrier && m >= c.min_harmonics)
+        .map(|s| s.p().max(f64::MIN_POSITIVE).log10())
+        .collect();
+    v.sidebands_agreeing = [sb_agreeing.len(), sb_testable];
     v.false_alarm_log10 = if m == 0 {
         0.0
     } else {
@@ -419,7 +481,9 @@ fn summarise(c: &mut Candidate) {
             .iter()
             .map(|&g| v.harmonics[g].line.p().max(f64::MIN_POSITIVE).log10())
             .sum();
-        (binomial(c.testable, m).log10() + log_prod - c.weight.log10()).min(0.0)
+        let sidebands =
+            binomial(sb_testable, sb_agreeing.len()).log10() + sb_agreeing.iter().sum::<f64>();
+        (binomial(c.testable, m).log10() + log_prod + sidebands - c.weight.log10()).min(0.0)
     };
     v.false_alarm_probability = 10f64
         .powf(v.false_alarm_log10)
@@ -459,9 +523,15 @@ fn agreement(v: &Verdict, m: usize, orders: bool) -> String {
     } else {
         format!("envelope of {:.0}–{:.0} Hz", v.band_hz[0], v.band_hz[1])
     };
+    let [k, t] = v.sidebands_agreeing;
+    let sidebands = if k > 0 {
+        format!(" with {k} of their {t} sidebands")
+    } else {
+        String::new()
+    };
     format!(
-        "{m} harmonics agree (slip {:+.2} %) in the {} {band}, false-alarm probability \
-         {}{searched}",
+        "{m} harmonics agree (slip {:+.2} %){sidebands} in the {} {band}, false-alarm \
+         probability {}{searched}",
         100.0 * v.slip.unwrap_or(0.0),
         v.envelope_source.name(),
         format_probability(v.false_alarm_log10),

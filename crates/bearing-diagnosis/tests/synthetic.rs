@@ -95,8 +95,54 @@ fn inner_race_impacts_with_shaft_modulation_are_present() {
     let d = diagnose(&x, FS, &m, &DiagnosisOptions::default()).unwrap();
     let v = d.verdict(FaultKind::InnerRace).unwrap();
     assert_eq!(v.status, Status::Present, "{}", v.reason);
-    // Sidebands at ± shaft are found as supporting evidence.
+    // Sidebands at ± shaft are found, and those at their carriers count in the evidence: the
+    // stated log-probability is that of the agreeing harmonics times C(T_s, |S|) Π p_s.
     assert!(v.sidebands_detected[0] >= 2, "{:?}", v.sidebands_detected);
+    let [k, t] = v.sidebands_agreeing;
+    assert!(k >= 2 && k <= t, "{:?}", v.sidebands_agreeing);
+    let p = |l: &bearing_diagnosis::LineEvidence| {
+        l.metrics
+            .unwrap()
+            .false_alarm_probability
+            .max(f64::MIN_POSITIVE)
+            .log10()
+    };
+    let group: Vec<_> = v.harmonics.iter().filter(|h| h.agrees).collect();
+    let choose = |n: usize, r: usize| -> f64 {
+        (0..r)
+            .map(|i| ((n - i) as f64 / (i + 1) as f64).log10())
+            .sum()
+    };
+    let testable = v
+        .harmonics
+        .iter()
+        .filter(|h| h.line.masked_by.is_none() && h.line.metrics.is_some())
+        .count();
+    let harmonics_only =
+        choose(testable, group.len()) + group.iter().map(|h| p(&h.line)).sum::<f64>();
+    let sidebands: f64 = group
+        .iter()
+        .flat_map(|h| &h.sidebands)
+        .filter(|s| s.agrees_with_carrier)
+        .map(p)
+        .sum::<f64>()
+        + choose(t, k);
+    let expected = (harmonics_only + sidebands).min(0.0);
+    assert!(
+        (v.false_alarm_log10 - expected).abs() < 1e-9 * expected.abs().max(1.0),
+        "{} vs {expected}",
+        v.false_alarm_log10
+    );
+    assert!(
+        v.false_alarm_log10 < harmonics_only,
+        "the sidebands strengthen the evidence"
+    );
+    assert!(
+        v.reason
+            .contains(&format!("with {k} of their {t} sidebands")),
+        "{}",
+        v.reason
+    );
     assert_eq!(d.present(), vec![FaultKind::InnerRace]);
 }
 
