@@ -82,6 +82,13 @@ enum Cmd {
         /// Measured records: diagnose with the raw envelope read too (`--raw-envelope`).
         #[arg(long)]
         raw_envelope: bool,
+        /// Measured records: give each record's speed as this factor times its manifest speed
+        /// (0.975: a speed 2.5 % slow, as a nameplate speed may be).
+        #[arg(long, value_name = "F", default_value_t = 1.0)]
+        speed_factor: f64,
+        /// Measured records: the speed's tolerance (`bearing diagnose --speed-tolerance`).
+        #[arg(long, value_name = "FRACTION", default_value_t = 0.0)]
+        speed_tolerance: f64,
     },
     /// Rewrite fixtures/golden/*.ron from a quick run.
     Bless {
@@ -192,8 +199,12 @@ fn diagnose_benchmark(
     dirs: Vec<PathBuf>,
     out: &Path,
     options: &bearing_diagnosis::DiagnosisOptions,
+    speed_factor: f64,
 ) -> Result<()> {
     use bearing_validation::benchmark as bm;
+    if !(speed_factor.is_finite() && speed_factor > 0.0) {
+        bail!("--speed-factor {speed_factor} must be a positive number");
+    }
     let dirs: Vec<PathBuf> = if dirs.is_empty() {
         use bearing_validation::experiment::shared_data_dir;
         [
@@ -215,10 +226,18 @@ fn diagnose_benchmark(
     if dirs.is_empty() {
         bail!("no benchmark data found; give --dir DIR (a directory with manifest.ron)");
     }
-    let records = bm::run_benchmark(&dirs, options)?;
+    let records = bm::run_benchmark_at(&dirs, options, speed_factor)?;
     let score = bm::score(&records);
+    let speeds = if speed_factor != 1.0 || options.speed_tolerance > 0.0 {
+        format!(
+            "\n\nSpeeds given as {speed_factor} × the manifest's, tolerance {} (`--speed-tolerance`).",
+            options.speed_tolerance
+        )
+    } else {
+        String::new()
+    };
     let md = format!(
-        "# Diagnosis benchmark\n\n{}\n\nDirectories: {}\n\n## Confusion table\n\n{}\n## Verdicts per class\n\n{}\n## Records\n\n{}",
+        "# Diagnosis benchmark\n\n{}\n\nDirectories: {}{speeds}\n\n## Confusion table\n\n{}\n## Verdicts per class\n\n{}\n## Records\n\n{}",
         bm::summary_line(&score),
         dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", "),
         bm::confusion_markdown(&records),
@@ -449,15 +468,18 @@ fn main() -> Result<()> {
             out,
             band_search,
             raw_envelope,
+            speed_factor,
+            speed_tolerance,
             ..
         } => {
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark"));
             let options = bearing_diagnosis::DiagnosisOptions {
                 band_search,
                 raw_envelope,
+                speed_tolerance,
                 ..bearing_diagnosis::DiagnosisOptions::default()
             };
-            diagnose_benchmark(&root, dirs, &out, &options)?;
+            diagnose_benchmark(&root, dirs, &out, &options, speed_factor)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());
         }
         Cmd::Bless { only, threads } => bless(&root, &only, threads, t0)?,

@@ -74,6 +74,17 @@ pub fn run_benchmark(
     dirs: &[PathBuf],
     options: &DiagnosisOptions,
 ) -> Result<Vec<BenchmarkRecord>, DatasetError> {
+    run_benchmark_at(dirs, options, 1.0)
+}
+
+/// [`run_benchmark`] with every record's speed given as `speed_factor` times its manifest speed:
+/// how the diagnosis fares with a speed that is off (a nameplate speed), alone or with
+/// [`DiagnosisOptions::speed_tolerance`]. A factor of 1 is [`run_benchmark`].
+pub fn run_benchmark_at(
+    dirs: &[PathBuf],
+    options: &DiagnosisOptions,
+    speed_factor: f64,
+) -> Result<Vec<BenchmarkRecord>, DatasetError> {
     let mut out = Vec::new();
     for dir in dirs {
         if !dir.join("manifest.ron").exists() {
@@ -81,7 +92,7 @@ pub fn run_benchmark(
             continue;
         }
         for entry in read_manifest(dir)? {
-            out.push(diagnose_entry(dir, entry, options)?);
+            out.push(diagnose_entry_at(dir, entry, options, speed_factor)?);
         }
     }
     Ok(out)
@@ -93,8 +104,19 @@ pub fn diagnose_entry(
     entry: RecordEntry,
     options: &DiagnosisOptions,
 ) -> Result<BenchmarkRecord, DatasetError> {
+    diagnose_entry_at(dir, entry, options, 1.0)
+}
+
+/// [`diagnose_entry`] with the speed given as `speed_factor` times the entry's.
+pub fn diagnose_entry_at(
+    dir: &Path,
+    entry: RecordEntry,
+    options: &DiagnosisOptions,
+    speed_factor: f64,
+) -> Result<BenchmarkRecord, DatasetError> {
     let x = load_samples(dir, &entry)?;
-    let machine = machine_of(&entry)?;
+    let mut machine = machine_of(&entry)?;
+    machine.speed_rpm *= speed_factor;
     let t0 = Instant::now();
     let diagnosis = diagnose(&x, entry.sample_rate_hz, &machine, options).map_err(|e| {
         DatasetError::Record {

@@ -281,50 +281,7 @@ pub(crate) fn decide_candidates(inp: &Inputs<'_>, mut cands: Vec<Candidate>) -> 
 }
 
 fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
-    let line = |b: usize| {
-        let band = &inp.bands[b];
-        let metrics = inp.metrics[b];
-        let masked_by = band.masked_by.map(|l: KnownLine| l.source.label());
-        let detected = masked_by.is_none()
-            && metrics.is_some_and(|m| {
-                m.peak_hz.is_some() && m.false_alarm_probability <= inp.options.line_false_alarm
-            });
-        LineEvidence {
-            harmonic: band.harmonic,
-            sideband: band.sideband,
-            nominal_hz: band.nominal_hz,
-            band_hz: [band.low_hz, band.high_hz],
-            masked_by,
-            metrics,
-            detected,
-            agrees_with_carrier: false,
-        }
-    };
-    let mine: Vec<usize> = (0..inp.bands.len())
-        .filter(|&b| inp.bands[b].fault == fam.fault)
-        .collect();
-    let harmonics: Vec<HarmonicEvidence> = (1..=inp.options.harmonics)
-        .map(|h| {
-            let of_h = |b: &&usize| inp.bands[**b].harmonic == h;
-            let carrier = mine
-                .iter()
-                .filter(of_h)
-                .find(|&&b| inp.bands[b].sideband == 0);
-            HarmonicEvidence {
-                line: carrier
-                    .map(|&b| line(b))
-                    .unwrap_or_else(|| empty_line(fam, h)),
-                agrees: false,
-                sidebands: mine
-                    .iter()
-                    .filter(of_h)
-                    .filter(|&&b| inp.bands[b].sideband != 0)
-                    .map(|&b| line(b))
-                    .collect(),
-            }
-        })
-        .collect();
-    let mut harmonics = harmonics;
+    let mut harmonics = harmonics_of(inp, fam);
     for h in &mut harmonics {
         mark_agreeing_sidebands(h, inp);
     }
@@ -364,6 +321,55 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
     };
     summarise(&mut c);
     c
+}
+
+/// The evidence of fault band `b` of `inp`.
+fn line_evidence(inp: &Inputs<'_>, b: usize) -> LineEvidence {
+    let band = &inp.bands[b];
+    let metrics = inp.metrics[b];
+    let masked_by = band.masked_by.map(|l: KnownLine| l.source.label());
+    let detected = masked_by.is_none()
+        && metrics.is_some_and(|m| {
+            m.peak_hz.is_some() && m.false_alarm_probability <= inp.options.line_false_alarm
+        });
+    LineEvidence {
+        harmonic: band.harmonic,
+        sideband: band.sideband,
+        nominal_hz: band.nominal_hz,
+        band_hz: [band.low_hz, band.high_hz],
+        masked_by,
+        metrics,
+        detected,
+        agrees_with_carrier: false,
+    }
+}
+
+/// Each harmonic 1..=H of `fam` with its sidebands, as its fault bands in `inp` show them.
+fn harmonics_of(inp: &Inputs<'_>, fam: &FaultFamily) -> Vec<HarmonicEvidence> {
+    let mine: Vec<usize> = (0..inp.bands.len())
+        .filter(|&b| inp.bands[b].fault == fam.fault)
+        .collect();
+    (1..=inp.options.harmonics)
+        .map(|h| {
+            let of_h = |b: &&usize| inp.bands[**b].harmonic == h;
+            let carrier = mine
+                .iter()
+                .filter(of_h)
+                .find(|&&b| inp.bands[b].sideband == 0);
+            HarmonicEvidence {
+                line: carrier
+                    .map(|&b| line_evidence(inp, b))
+                    .unwrap_or_else(|| empty_line(fam, h)),
+                agrees: false,
+                sidebands: mine
+                    .iter()
+                    .filter(of_h)
+                    .filter(|&&b| inp.bands[b].sideband != 0)
+                    .map(|&b| line_evidence(inp, b))
+                    .collect(),
+            }
+        })
+        .collect()
 }
 
 /// Marks the sidebands of `h` detected where its measured carrier puts them (see

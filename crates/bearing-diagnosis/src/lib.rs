@@ -347,7 +347,7 @@ fn diagnose_analysed(
         .map_err(DiagnosisError::signal("record spectrum"))?;
     // A roughly known speed refined from the shaft lines (or the fault bands widened).
     let (refined_machine, refined_options, speed_estimate) =
-        speed_refine::refined_inputs(&raw, machine, options);
+        speed_refine::refined_inputs(&raw, machine, options)?;
     let user_options = options;
     let (machine, options) = (&refined_machine, &refined_options);
     let families = machine.fault_families()?;

@@ -24,6 +24,7 @@
 //! The estimate uses the shaft lines only, not the fault lines, so it adds no search to the fault
 //! test itself.
 
+use crate::error::Result;
 use crate::machine::Machine;
 use crate::options::DiagnosisOptions;
 use bearing_signal::RecordSpectrum;
@@ -62,24 +63,30 @@ pub(crate) fn refined_inputs(
     raw: &RecordSpectrum,
     machine: &Machine,
     options: &DiagnosisOptions,
-) -> (Machine, DiagnosisOptions, Option<SpeedEstimate>) {
+) -> Result<(Machine, DiagnosisOptions, Option<SpeedEstimate>)> {
     if options.speed_tolerance <= 0.0 {
-        return (*machine, *options, None);
+        return Ok((*machine, *options, None));
     }
-    let est = estimate_speed(raw, machine, options);
+    let est = estimate_speed(raw, machine, options)?;
     let (mut m, mut o) = (*machine, *options);
     m.speed_rpm = est.rpm;
     o.slip = est.slip_used;
-    (m, o, Some(est))
+    Ok((m, o, Some(est)))
 }
 
 /// The shaft speed of the record within `machine.speed_rpm · (1 ± options.speed_tolerance)`
 /// (module docs).
+///
+/// # Errors
+/// [`crate::DiagnosisError::InvalidParameter`] naming the option or machine field out of range
+/// (the tolerance must lie in 0..=0.2).
 pub fn estimate_speed(
     raw: &RecordSpectrum,
     machine: &Machine,
     options: &DiagnosisOptions,
-) -> SpeedEstimate {
+) -> Result<SpeedEstimate> {
+    options.check()?;
+    machine.check()?;
     let (given_rpm, tol) = (machine.speed_rpm, options.speed_tolerance);
     let kept = |p: f64, why: String| {
         SpeedEstimate {
@@ -99,24 +106,27 @@ pub fn estimate_speed(
     };
     let search = match ShaftSearch::new(raw, machine, tol) {
         Some(s) => s,
-        None => return kept(1.0, "the record cannot resolve the shaft harmonics".into()),
+        None => {
+            return Ok(kept(
+                1.0,
+                "the record cannot resolve the shaft harmonics".into(),
+            ))
+        }
     };
     let (f_best, s_best) = search.best();
     // Never stated as 0 (as the verdicts' probabilities, clamped at 1e-300).
     let q = gamma_tail(SPEED_HARMONICS, s_best * std::f64::consts::LN_2);
     let p = (search.candidates() as f64 * q).clamp(1e-300, 1.0);
     if p > options.line_false_alarm {
-        return kept(
-            p,
-            format!(
-                "no shaft line stands out within ±{:.1} % (p = {p:.1e})",
-                100.0 * tol
-            ),
+        let why = format!(
+            "no shaft line stands out within ±{:.1} % (p = {p:.1e})",
+            100.0 * tol
         );
+        return Ok(kept(p, why));
     }
     let rpm = 60.0 * f_best;
     let uncertainty_rpm = 60.0 * search.bin_hz / (2.0 * f64::from(SPEED_HARMONICS));
-    SpeedEstimate {
+    Ok(SpeedEstimate {
         given_rpm,
         tolerance: tol,
         rpm,
@@ -129,7 +139,7 @@ pub fn estimate_speed(
              {uncertainty_rpm:.2} rpm ({:+.2} % from the given {given_rpm} rpm; p = {p:.1e})",
             100.0 * (rpm / given_rpm - 1.0)
         ),
-    }
+    })
 }
 
 /// The shaft-line search over one record (module docs).
@@ -280,7 +290,7 @@ mod tests {
         let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1800.0);
         for seed in 1..4 {
             let raw = spectrum(&record(1752.0 / 60.0, seed), 12_000.0);
-            let e = estimate_speed(&raw, &machine, &options(0.04));
+            let e = estimate_speed(&raw, &machine, &options(0.04)).unwrap();
             assert!(e.refined, "{e:?}");
             assert!((e.rpm - 1752.0).abs() <= e.uncertainty_rpm, "{e:?}");
             // Half a bin (0.1 Hz) of the third harmonic: 1 rpm.
@@ -298,7 +308,7 @@ mod tests {
         let mut kept = 0;
         for _ in 0..20 {
             let x: Vec<f64> = (0..120_000).map(|_| u()).collect();
-            let e = estimate_speed(&spectrum(&x, 12_000.0), &machine, &options(0.04));
+            let e = estimate_speed(&spectrum(&x, 12_000.0), &machine, &options(0.04)).unwrap();
             if !e.refined {
                 kept += 1;
                 assert_eq!(e.rpm, 1800.0);
@@ -323,7 +333,10 @@ mod tests {
         let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1800.0);
         let raw = spectrum(&record(29.2, 1), 12_000.0);
         let o = DiagnosisOptions::default();
-        let (m, o2, e) = refined_inputs(&raw, &machine, &o);
+        let (m, o2, e) = refined_inputs(&raw, &machine, &o).unwrap();
         assert_eq!((m, o2, e), (machine, o, None));
+        // A tolerance out of range is refused naming it, not searched.
+        let e = estimate_speed(&raw, &machine, &options(5.0)).unwrap_err();
+        assert!(e.to_string().contains("options.speed_tolerance"), "{e}");
     }
 }

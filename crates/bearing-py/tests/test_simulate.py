@@ -116,7 +116,8 @@ def test_bad_scenarios_are_value_errors(scenario, kwargs, match):
         bd.simulate(scenario, **kwargs)
 
 
-LONG_RON = SHORT_RON.replace("duration_s: 0.02", "duration_s: 1.0")
+# Long enough that a call takes well over 50 ms on a fast machine (1 s took 49 ms on one).
+LONG_RON = SHORT_RON.replace("duration_s: 0.02", "duration_s: 3.0")
 
 
 def test_python_threads_run_while_simulating():

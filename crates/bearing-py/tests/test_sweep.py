@@ -145,7 +145,7 @@ def test_a_failed_simulation_is_a_runtime_error_naming_the_case():
 
 def test_python_threads_run_while_sweeping():
     # With the GIL held, the counting thread could not advance during the call.
-    long = DEF.replace("duration_s: 0.02", "duration_s: 0.25")
+    long = DEF.replace("duration_s: 0.02", "duration_s: 0.75")
     _, during, elapsed = ticks_during(lambda: bd.sweep(long, jobs=1))
     core = bd._core._last_core_seconds()
     assert core > 0.05
