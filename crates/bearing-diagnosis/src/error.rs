@@ -35,9 +35,9 @@ pub enum DiagnosisError {
         /// What is wrong.
         reason: String,
     },
-    /// The machine description is invalid.
+    /// The machine description is invalid (its speed, as bearing-kinematics checks it).
     #[error("machine: {0}")]
-    Machine(String),
+    Machine(#[from] bearing_kinematics::SpeedError),
     /// A speed source gave no speed: a tachometer channel without pulses, a record without an
     /// order ridge (`from`: "tachometer", "speed profile", "tacholess speed").
     #[error("{from}: {error}")]

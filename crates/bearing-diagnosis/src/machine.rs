@@ -61,7 +61,7 @@ impl Machine {
     pub fn speeds(&self) -> Result<RaceSpeeds> {
         self.check()?;
         RaceSpeeds::from_rpm(self.rotating, self.speed_rpm)
-            .map_err(|e| DiagnosisError::Machine(e.to_string()))
+            .map_err(DiagnosisError::Machine)
     }
 
     /// Rotation rate of the turning race (the "shaft"), Hz.
