@@ -113,3 +113,62 @@ fn a_line_shared_by_two_faults_is_the_stronger_faults() {
         assert_ne!(status(FaultKind::InnerRace), Status::Present, "case {i}");
     }
 }
+
+/// The simulator's own spalls (issue 24): outer race, inner race and ball defects of 0.007 and
+/// 0.021 in, simulated through the closed loop's measurement chain (a sensor resonance, shaft
+/// lines, a speed fluctuation of up to 1 %, rolling elements that slip by 1–2 %), in noise at
+/// 10 dB and at 0 dB (noise as strong as the signal), three records of 2 s per cell with their
+/// own seeds: each is found present with the right class, and no other class is. (At 1 s, one
+/// 0.021 in inner-race record at 0 dB of the twelve is missed: the closed loop's power table puts
+/// that size's 90 % point at -0.5 dB for 1 s records.)
+#[test]
+fn simulated_spalls_are_found_with_the_right_class() {
+    let found = spall_verdicts((0.01, 0.02), &DiagnosisOptions::default());
+    assert!(found.iter().all(|&(_, f, wrong)| f && !wrong), "{found:?}");
+}
+
+/// The same spalls on balls that do not slip: cepstrum pre-whitening removes a strictly periodic
+/// impulse train, so by default they are not all found (28 of 36 when written; issue 24, item 3,
+/// not met), but a wrong class is never called; without pre-whitening every one is found.
+#[test]
+fn spalls_without_slip_never_give_a_wrong_class() {
+    let default = spall_verdicts((0.0, 0.0), &DiagnosisOptions::default());
+    assert!(default.iter().all(|&(_, _, wrong)| !wrong), "{default:?}");
+    let found = default.iter().filter(|r| r.1).count();
+    eprintln!(
+        "no slip, default options: {found} of {} found",
+        default.len()
+    );
+    let raw = DiagnosisOptions {
+        prewhiten: bearing_diagnosis::Prewhiten::None,
+        ..DiagnosisOptions::default()
+    };
+    let plain = spall_verdicts((0.0, 0.0), &raw);
+    assert!(plain.iter().all(|&(_, f, wrong)| f && !wrong), "{plain:?}");
+}
+
+/// (case, true fault present, another fault present) of the 36 spall records at `slip`.
+fn spall_verdicts(slip: (f64, f64), o: &DiagnosisOptions) -> Vec<(usize, bool, bool)> {
+    let spec = SyntheticSpec {
+        name: "spalls".into(),
+        healthy_records: 0,
+        records_per_cell: 3,
+        defect_lengths_m: vec![0.007 * 0.0254, 0.021 * 0.0254],
+        snr_db: vec![10.0, 0.0],
+        duration_s: 2.0,
+        variation: bearing_datasets::synthetic::Variation {
+            slip_fraction: slip,
+            ..Default::default()
+        },
+        ..SyntheticSpec::default()
+    };
+    let n = spec.cases().unwrap().len();
+    assert_eq!(n, 36);
+    (0..n)
+        .map(|i| {
+            let r = bearing_datasets::closed_loop::score_case(&spec, i, o).unwrap();
+            assert_ne!(r.entry.fault, RecordFault::Healthy);
+            (i, r.found(), r.wrong_class())
+        })
+        .collect()
+}

@@ -60,8 +60,7 @@ impl Machine {
     /// The race speeds (rotating race at `speed_rpm`, the other fixed).
     pub fn speeds(&self) -> Result<RaceSpeeds> {
         self.check()?;
-        RaceSpeeds::from_rpm(self.rotating, self.speed_rpm)
-            .map_err(DiagnosisError::Machine)
+        RaceSpeeds::from_rpm(self.rotating, self.speed_rpm).map_err(DiagnosisError::Machine)
     }
 
     /// Rotation rate of the turning race (the "shaft"), Hz.
