@@ -32,22 +32,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn busy_work_takes_cpu_time_and_the_median_is_a_middle_run() {
+    fn the_median_reports_the_calling_threads_cpu_time() {
+        // Each call spins until this thread has used 20 ms of CPU (not of wall time, which a
+        // loaded machine stretches): the CPU median is at least that, the wall median at least
+        // the CPU one (one thread cannot use more CPU than wall time).
         let mut n = 0u64;
         let (wall, cpu) = median_ms(
             || {
-                let t = Instant::now();
-                while t.elapsed().as_millis() < 20 {
+                let c0 = thread_cpu_ms();
+                while thread_cpu_ms() - c0 < 20.0 {
                     n = std::hint::black_box(n.wrapping_add(1));
                 }
             },
             3,
         );
-        assert!(wall >= 20.0, "wall {wall} ms");
-        // A spinning thread is charged for most of its wall time (10 ms of slack for a loaded VM).
-        assert!(
-            cpu > 10.0 && cpu <= wall + 1.0,
-            "cpu {cpu} ms, wall {wall} ms"
-        );
+        assert!(cpu >= 20.0, "cpu {cpu} ms");
+        assert!(wall + 1.0 >= cpu, "cpu {cpu} ms, wall {wall} ms");
     }
 }

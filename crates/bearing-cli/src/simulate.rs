@@ -209,7 +209,6 @@ pub fn run(args: &SimulateArgs, quiet: bool) -> Result<()> {
 struct Streamed {
     tmp: bearing_io::TempFile,
     data_bytes: u64,
-    samples: usize,
     seconds: f64,
     summary: RunSummary,
     extremes: Extremes,
@@ -267,7 +266,6 @@ fn stream_to_file(
     Ok(Streamed {
         tmp,
         data_bytes,
-        samples: plan.samples,
         seconds: started.elapsed().as_secs_f64(),
         summary,
         extremes,
@@ -288,7 +286,7 @@ fn commit_streamed(
         tracing::warn!("implausible result: {w}");
     }
     let run = RunInfo {
-        samples: streamed.samples,
+        samples: streamed.summary.plan.samples,
         data_bytes: streamed.data_bytes,
         seconds: streamed.seconds,
         warnings: &warnings,
@@ -312,7 +310,7 @@ fn commit_streamed(
     files.stage(meta_out, meta.as_bytes())?;
     files.commit()?;
     tracing::info!(
-        samples = streamed.samples,
+        samples = streamed.summary.plan.samples,
         seconds = streamed.seconds,
         out = %args.output.display(),
         "simulate done"

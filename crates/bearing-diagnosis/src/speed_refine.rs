@@ -88,30 +88,38 @@ pub fn estimate_speed(
     options.check()?;
     machine.check()?;
     let (given_rpm, tol) = (machine.speed_rpm, options.speed_tolerance);
-    let kept = |p: f64, why: String| {
-        SpeedEstimate {
+    let estimate = |rpm: f64, uncertainty_rpm: f64, p: f64, reason: String| SpeedEstimate {
         given_rpm,
         tolerance: tol,
-        rpm: given_rpm,
+        rpm,
         refined: false,
-        uncertainty_rpm: given_rpm * tol,
+        uncertainty_rpm,
         false_alarm_probability: p,
-        slip_used: options.slip + tol,
-        reason: format!(
-            "{why}: the given {given_rpm} rpm kept, the fault bands widened by ±{:.1} % (slip {:.1} %)",
-            100.0 * tol,
-            100.0 * (options.slip + tol)
-        ),
-    }
+        slip_used: options.slip,
+        reason,
     };
-    let search = match ShaftSearch::new(raw, machine, tol) {
-        Some(s) => s,
-        None => {
-            return Ok(kept(
-                1.0,
-                "the record cannot resolve the shaft harmonics".into(),
-            ))
+    let kept = |p: f64, why: String| {
+        let slip_used = options.slip + tol;
+        SpeedEstimate {
+            slip_used,
+            ..estimate(
+                given_rpm,
+                given_rpm * tol,
+                p,
+                format!(
+                    "{why}: the given {given_rpm} rpm kept, the fault bands widened by ±{:.1} % \
+                     (slip {:.1} %)",
+                    100.0 * tol,
+                    100.0 * slip_used
+                ),
+            )
         }
+    };
+    let Some(search) = ShaftSearch::new(raw, machine, tol) else {
+        return Ok(kept(
+            1.0,
+            "the record cannot resolve the shaft harmonics".into(),
+        ));
     };
     let (f_best, s_best) = search.best();
     // Never stated as 0 (as the verdicts' probabilities, clamped at 1e-300).
@@ -126,19 +134,14 @@ pub fn estimate_speed(
     }
     let rpm = 60.0 * f_best;
     let uncertainty_rpm = 60.0 * search.bin_hz / (2.0 * f64::from(SPEED_HARMONICS));
+    let reason = format!(
+        "refined from the shaft harmonics 1-{SPEED_HARMONICS} of the record: {rpm:.2} ± \
+         {uncertainty_rpm:.2} rpm ({:+.2} % from the given {given_rpm} rpm; p = {p:.1e})",
+        100.0 * (rpm / given_rpm - 1.0)
+    );
     Ok(SpeedEstimate {
-        given_rpm,
-        tolerance: tol,
-        rpm,
         refined: true,
-        uncertainty_rpm,
-        false_alarm_probability: p,
-        slip_used: options.slip,
-        reason: format!(
-            "refined from the shaft harmonics 1-{SPEED_HARMONICS} of the record: {rpm:.2} ± \
-             {uncertainty_rpm:.2} rpm ({:+.2} % from the given {given_rpm} rpm; p = {p:.1e})",
-            100.0 * (rpm / given_rpm - 1.0)
-        ),
+        ..estimate(rpm, uncertainty_rpm, p, reason)
     })
 }
 
