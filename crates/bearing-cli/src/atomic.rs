@@ -7,10 +7,9 @@
 //! [`install_signal_handlers`] starts a thread that waits for SIGINT or SIGTERM, deletes every
 //! registered temporary file (see [`TempFile`]) and exits with 130 (SIGINT) or 143 (SIGTERM).
 
-use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 
 use bearing_io::atomic as shared;
 pub use bearing_io::atomic::{parent_dir, remove_all_temps, write_atomic, TempFile};
@@ -64,66 +63,4 @@ pub fn install_signal_handlers() -> Result<()> {
     Ok(())
 }
 
-/// Refuses an output that is (resolves to, or is a hard link of) one of the inputs.
-pub fn refuse_overwriting_inputs(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<()> {
-    for out in outputs {
-        let o = resolve(out);
-        for inp in inputs {
-            let same = match (&o, resolve(inp)) {
-                (Some(a), Some(b)) => *a == b || same_file(out, inp),
-                _ => false,
-            };
-            if same {
-                bail!(
-                    "the output {} is the input {}: refusing to overwrite an input (choose \
-                     another output path)",
-                    out.display(),
-                    inp.display()
-                );
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The canonical path of `p`, or of its directory joined with its name when it does not exist.
-fn resolve(p: &Path) -> Option<PathBuf> {
-    if let Ok(c) = fs::canonicalize(p) {
-        return Some(c);
-    }
-    let dir = fs::canonicalize(parent_dir(p)).ok()?;
-    Some(dir.join(p.file_name()?))
-}
-
-#[cfg(unix)]
-fn same_file(a: &Path, b: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (fs::metadata(a), fs::metadata(b)) {
-        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
-        _ => false,
-    }
-}
-
-#[cfg(not(unix))]
-fn same_file(_a: &Path, _b: &Path) -> bool {
-    false
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn outputs_that_resolve_to_inputs_are_refused() {
-        let dir = tempfile::tempdir().unwrap();
-        let a = dir.path().join("a.csv");
-        fs::write(&a, "t\n1\n").unwrap();
-        let via_dot = dir.path().join(".").join("a.csv");
-        assert!(refuse_overwriting_inputs(&[via_dot], std::slice::from_ref(&a)).is_err());
-        let link = dir.path().join("l.csv");
-        fs::hard_link(&a, &link).unwrap();
-        assert!(refuse_overwriting_inputs(&[link], std::slice::from_ref(&a)).is_err());
-        let other = dir.path().join("b.csv");
-        refuse_overwriting_inputs(&[other], &[a]).unwrap();
-    }
-}
+pub use bearing_io::atomic::refuse_overwriting_inputs;

@@ -12,13 +12,10 @@ pub use bearing_kinematics::GeometryFile;
 /// Reads and validates a geometry file.
 pub fn load(path: &Path) -> Result<(GeometryFile, Geometry)> {
     // The strict form: a file must give the contact angle (0 for a deep-groove bearing).
-    let file: GeometryFile = crate::io::ron_file::<bearing_kinematics::StrictGeometryFile>(
-        path,
-        "geometry file",
-        &ron::Options::default(),
-    )
-    .context("invalid geometry file")?
-    .into();
+    let file: GeometryFile =
+        bearing_io::read_ron_file::<bearing_kinematics::StrictGeometryFile>(path)
+            .context("invalid geometry file")?
+            .into();
     let geometry = Geometry::try_from(file.spec())
         .with_context(|| format!("{}: invalid bearing geometry", path.display()))?;
     Ok((file, geometry))

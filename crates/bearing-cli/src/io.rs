@@ -67,31 +67,6 @@ pub fn check_finite(name: &str, data: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// A RON parse error as `FILE: line L, column C: message`.
-/// The message is sanitised: excerpts of the input are cut short and escaped.
-pub fn ron_error(path: &Path, e: &ron::error::SpannedError) -> anyhow::Error {
-    anyhow::anyhow!(
-        "{}: line {}, column {}: {}",
-        path.display(),
-        e.span.start.line,
-        e.span.start.col,
-        bearing_dynamics::error::sanitize_message(&e.code.to_string())
-    )
-}
-
-/// Parses a RON input file (bounded read; refuses a text that is not RON without quoting it).
-pub fn ron_file<T: serde::de::DeserializeOwned>(
-    path: &Path,
-    what: &str,
-    opts: &ron::Options,
-) -> Result<T> {
-    let text = read_text(path, what)?;
-    let text = bearing_io::strip_bom(&text);
-    bearing_dynamics::error::check_looks_like_ron(text)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    opts.from_str(text).map_err(|e| ron_error(path, &e))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,6 +9,18 @@ use serde::Serialize;
 pub use bearing_io::{csv_field, excerpt};
 use bearing_sweep::node::{to_node, Node};
 
+/// A progress bar of `len` steps in the command line's style (`template`: indicatif's, e.g.
+/// `"{spinner} sweep [{bar:40}] {pos}/{len} cases, {elapsed} elapsed, eta {eta}"`).
+pub fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    let pb = indicatif::ProgressBar::new(len);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb
+}
+
 /// Writes a report to stdout. A closed pipe (`bearing ... | head`) is not an error.
 pub fn emit(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();

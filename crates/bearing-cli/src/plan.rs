@@ -15,7 +15,7 @@ use bearing_dynamics::limits::{Spelling, Work};
 pub const CSV_BYTES_PER_VALUE: u64 = 24;
 
 /// The command line's spelling of the limits; its bytes are those of the files written.
-const CLI: Spelling = Spelling {
+pub const CLI: Spelling = Spelling {
     max_steps: "--max-steps ",
     max_bytes: "--max-bytes ",
     bytes_verb: "write",

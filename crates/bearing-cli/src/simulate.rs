@@ -166,13 +166,9 @@ fn progress_bar(samples: usize, hidden: bool) -> indicatif::ProgressBar {
     if hidden || samples < 20_000 {
         return indicatif::ProgressBar::hidden();
     }
-    let pb = indicatif::ProgressBar::new(samples as u64);
-    pb.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} simulate [{bar:40}] {percent}% of the record, {elapsed} elapsed, eta {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
+    let pb = crate::output::progress_bar(
+        samples as u64,
+        "{spinner} simulate [{bar:40}] {percent}% of the record, {elapsed} elapsed, eta {eta}",
     );
     pb.enable_steady_tick(std::time::Duration::from_millis(200));
     pb
@@ -462,12 +458,12 @@ struct RunInfo<'a> {
 
 /// A RON string literal.
 fn ron_str(s: &str) -> String {
-    ron::to_string(s).unwrap_or_else(|_| "\"\"".into())
+    bearing_io::to_ron(s).unwrap_or_else(|_| "\"\"".into())
 }
 
 /// A RON number.
 fn ron_f64(x: f64) -> String {
-    ron::to_string(&x).unwrap_or_else(|_| "0.0".into())
+    bearing_io::to_ron(&x).unwrap_or_else(|_| "0.0".into())
 }
 
 /// The `OUT.meta.ron` sidecar.

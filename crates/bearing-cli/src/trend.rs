@@ -90,15 +90,10 @@ fn progress_bar(n: usize, hidden: bool) -> indicatif::ProgressBar {
     if hidden || n < 2 {
         return indicatif::ProgressBar::hidden();
     }
-    let pb = indicatif::ProgressBar::new(n as u64);
-    pb.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} trend [{bar:40}] {pos}/{len} records, {elapsed} elapsed, eta {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    pb
+    crate::output::progress_bar(
+        n as u64,
+        "{spinner} trend [{bar:40}] {pos}/{len} records, {elapsed} elapsed, eta {eta}",
+    )
 }
 
 /// Runs `bearing trend`.

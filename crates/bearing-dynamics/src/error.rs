@@ -76,41 +76,7 @@ pub fn excerpt(s: &str) -> String {
 /// A parser message made safe to print: control characters escaped, every excerpt between
 /// backticks or double quotes cut to [`MAX_EXCERPT_CHARS`] characters, the whole message to 240.
 pub fn sanitize_message(message: &str) -> String {
-    let mut out = String::new();
-    let mut quote: Option<char> = None;
-    let mut run = 0usize;
-    for c in message.chars() {
-        if out.chars().count() >= 240 {
-            out.push_str("...");
-            break;
-        }
-        match quote {
-            Some(q) if c == q => {
-                quote = None;
-                out.push(c);
-            }
-            Some(_) => {
-                run += 1;
-                if run <= MAX_EXCERPT_CHARS {
-                    out.extend(c.escape_debug());
-                } else if run == MAX_EXCERPT_CHARS + 1 {
-                    out.push_str("...");
-                }
-            }
-            None => {
-                if c == '`' || c == '"' {
-                    quote = Some(c);
-                    run = 0;
-                    out.push(c);
-                } else if c.is_control() {
-                    out.extend(c.escape_debug());
-                } else {
-                    out.push(c);
-                }
-            }
-        }
-    }
-    out
+    bearing_io::ron_text::sanitize_message(message)
 }
 
 /// `text` without a leading UTF-8 byte-order mark (U+FEFF), which ron does not accept: every RON
@@ -124,42 +90,15 @@ pub fn strip_bom(text: &str) -> &str {
 /// `(`, `#![enable(...)]` or a struct name followed by `(`. The error quotes nothing of the
 /// input (a file given by mistake, say `/etc/shadow`, is not echoed).
 pub fn check_looks_like_ron(text: &str) -> Result<(), ScenarioError> {
-    let mut rest = text.trim_start_matches('\u{feff}');
-    loop {
-        rest = rest.trim_start();
-        if let Some(r) = rest.strip_prefix("//") {
-            rest = r.split_once('\n').map_or("", |(_, after)| after);
-        } else if let Some(r) = rest.strip_prefix("/*") {
-            rest = r.split_once("*/").map_or("", |(_, after)| after);
-        } else {
-            break;
-        }
+    match bearing_io::ron_text::not_ron_at(text) {
+        None => Ok(()),
+        Some((line, column)) => Err(ScenarioError::Syntax {
+            file: None,
+            line,
+            column,
+            message: bearing_io::ron_text::NOT_RON_MESSAGE.into(),
+        }),
     }
-    let ident_len = rest
-        .char_indices()
-        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_'))
-        .map_or(rest.len(), |(i, _)| i);
-    let after = rest[ident_len..].trim_start();
-    let ok = rest.starts_with('(')
-        || rest.starts_with("#!")
-        || (ident_len > 0 && after.starts_with('('));
-    if ok {
-        return Ok(());
-    }
-    let consumed = &text[..text.len() - rest.len()];
-    let line = consumed.matches('\n').count() + 1;
-    let column = consumed
-        .rsplit('\n')
-        .next()
-        .map_or(0, |l| l.chars().count())
-        + 1;
-    Err(ScenarioError::Syntax {
-        file: None,
-        line,
-        column,
-        message: "this is not a RON value: expected `(` (a scenario reads `(name: \"...\", ...)`)"
-            .into(),
-    })
 }
 
 /// How a field check run while deserialising (the scenario's geometry) words its error, so that

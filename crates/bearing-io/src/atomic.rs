@@ -453,6 +453,52 @@ fn set_mode(_path: &Path, _mode: u32) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Refuses an output that is (resolves to, or is a hard link of) one of the inputs.
+pub fn refuse_overwriting_inputs(
+    outputs: &[PathBuf],
+    inputs: &[PathBuf],
+) -> Result<(), OutputError> {
+    for out in outputs {
+        let o = resolve(out);
+        for inp in inputs {
+            let same = match (&o, resolve(inp)) {
+                (Some(a), Some(b)) => *a == b || same_file(out, inp),
+                _ => false,
+            };
+            if same {
+                return Err(OutputError::OverwritesInput {
+                    output: out.clone(),
+                    input: inp.clone(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The canonical path of `p`, or of its directory joined with its name when it does not exist.
+fn resolve(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = fs::canonicalize(p) {
+        return Some(c);
+    }
+    let dir = fs::canonicalize(parent_dir(p)).ok()?;
+    Some(dir.join(p.file_name()?))
+}
+
+#[cfg(unix)]
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (fs::metadata(a), fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_a: &Path, _b: &Path) -> bool {
+    false
+}
+
 /// The directory of `path` (`.` for a bare file name).
 pub fn parent_dir(path: &Path) -> &Path {
     match path.parent() {
@@ -464,6 +510,20 @@ pub fn parent_dir(path: &Path) -> &Path {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn outputs_that_resolve_to_inputs_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.csv");
+        fs::write(&a, "t\n1\n").unwrap();
+        let via_dot = dir.path().join(".").join("a.csv");
+        assert!(refuse_overwriting_inputs(&[via_dot], std::slice::from_ref(&a)).is_err());
+        let link = dir.path().join("l.csv");
+        fs::hard_link(&a, &link).unwrap();
+        assert!(refuse_overwriting_inputs(&[link], std::slice::from_ref(&a)).is_err());
+        let other = dir.path().join("b.csv");
+        refuse_overwriting_inputs(&[other], &[a]).unwrap();
+    }
 
     #[test]
     fn a_failed_commit_leaves_the_complete_old_set() {

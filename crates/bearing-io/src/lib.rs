@@ -20,6 +20,9 @@
 //!   existing file keeps its mode, a symbolic link is followed, a character device is written in
 //!   place and never renamed over, other special files are refused ([`output_target`]).
 //!
+//! * RON files ([`ron_text`]): [`read_ron_file`] and [`from_ron_str`] (a text that is not RON
+//!   refused unquoted, parse errors with file, line, column and a sanitised message),
+//!   [`to_ron`] / [`to_ron_pretty`].
 //! * Speed profiles: [`read_speed_table`] reads a (time_s, speed_rpm) table from CSV or RON
 //!   ([`speed_table`]), every point checked, errors naming the file, row and field.
 //! * Finding data: [`data_dir`] is the one lookup of the measured data sets in `../shared/data`
@@ -47,6 +50,7 @@ pub mod csv_table;
 pub mod data_dir;
 pub mod input;
 pub mod npy;
+pub mod ron_text;
 pub mod sidecar;
 pub mod speed_table;
 pub mod write;
@@ -63,6 +67,9 @@ pub use input::{
     MAX_EXCERPT_CHARS, MAX_TEXT_BYTES,
 };
 pub use npy::{read_columns, NpyError};
+pub use ron_text::{
+    from_ron_str, read_ron_file, to_ron, to_ron_pretty, RonEncodeError, RonFileError, RonParseError,
+};
 pub use sidecar::{Sidecar, SidecarError};
 pub use speed_table::{read_speed_table, SpeedTableError, MAX_SPEED_POINTS};
 pub use write::{
@@ -135,6 +142,20 @@ pub enum OutputError {
         path: PathBuf,
         /// The cause.
         source: std::io::Error,
+    },
+    /// The output is (resolves to, or is a hard link of) one of the command's inputs
+    /// ([`atomic::refuse_overwriting_inputs`]).
+    #[error(
+        "the output {} is the input {}: refusing to overwrite an input (choose another output \
+         path)",
+        .output.display(),
+        .input.display()
+    )]
+    OverwritesInput {
+        /// The output.
+        output: PathBuf,
+        /// The input it would overwrite.
+        input: PathBuf,
     },
     /// A directory stands where the file should go.
     #[error("cannot write {}: it is a directory", .path.display())]

@@ -26,9 +26,18 @@
 //! * [`SweepError`] ([`error`]): every message names the field, parameter or case at fault;
 //!   [`SweepError::is_input`] tells the input's fault from a failed computation.
 //!
-//! What a command line adds — case files and resume, locks, shards and Slurm arrays, progress
-//! bars, saved signals, `merge` — lives in bearing-cli's `sweep` module. This crate used to be
-//! the `sweep` module of bearing-validation, which re-exports it for one release.
+//! * [`run_in_directory`] ([`directory`]): a sweep run in an output directory, resumable and
+//!   shardable — one case file per finished case ([`store`]: verified by digests, so a rerun
+//!   skips what is done and recomputes what was edited or left by another definition), the
+//!   directory claimed and the shard locked by OS locks ([`claim`]), the shard's table and
+//!   sidecar written atomically at the end, saved signals and records beside it.
+//! * [`Shard`] ([`shard`]): K of N from `K/N` or a Slurm job array's `SLURM_ARRAY_TASK_*`
+//!   variables; [`merge::merge`] joins the shards' tables (and records manifests) into the
+//!   table an unsharded run writes, byte for byte.
+//!
+//! What the command line adds — its arguments, the worker pool, the progress bar — lives in
+//! bearing-cli's `sweep` module. This crate used to be the `sweep` module of
+//! bearing-validation, which re-exports it for one release.
 //!
 //! # Examples
 //!
@@ -73,17 +82,24 @@
 #![warn(missing_docs)]
 
 pub mod case;
+pub mod claim;
 pub mod definition;
+pub mod directory;
 pub mod error;
 pub mod grid;
+pub mod merge;
 pub mod node;
 pub mod records;
+pub mod shard;
+pub mod store;
 pub mod table;
 
 pub use case::{CaseOutput, SimAnalysis, Value};
 pub use definition::{AnalysisSpec, Base, Param, Spacing, SweepFile, MAX_CASES, MAX_TEXT_BYTES};
-pub use error::{CaseCause, DefinitionError, Result, SweepError};
+pub use directory::{run_in_directory, DirectoryOptions, DirectoryRun, DirectoryRunner};
+pub use error::{CaseCause, DefinitionError, DirectoryError, MergeError, Result, SweepError};
 pub use grid::{Case, CaseRunner, Grid};
+pub use shard::{Shard, ShardError};
 pub use table::{check_limits, run, run_with, Column, RunOptions, SweepTable};
 
 /// FNV-1a, 64 bit, as 16 hex digits: a stable digest (not cryptographic) of a case definition.

@@ -10,16 +10,40 @@
 //! of the same shard is refused, and so is a different sweep definition, whether the directory's
 //! sweep is running (the error names its holder) or finished (the error names who claimed it):
 //! results of two definitions never share a directory.
+//!
+//! ```
+//! use bearing_sweep::claim::{acquire, holder_text, Claim};
+//! use bearing_sweep::shard::Shard;
+//! let dir = tempfile::tempdir()?;
+//! let claim = Claim { sweep_digest: "ab".into(), n_cases: 4, holder: holder_text() };
+//! let held = acquire(dir.path(), Shard::WHOLE, &claim)?;
+//! assert!(acquire(dir.path(), Shard::WHOLE, &claim).is_err()); // the shard is running
+//! drop(held);
+//! let other = Claim { sweep_digest: "cd".into(), ..claim };
+//! assert!(acquire(dir.path(), Shard::WHOLE, &other).is_err()); // another sweep's directory
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::Shard;
-use crate::io;
+use crate::error::DirectoryError;
+use crate::shard::Shard;
+use bearing_io::excerpt;
+
+type Result<T> = std::result::Result<T, DirectoryError>;
+
+fn io_error(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> DirectoryError {
+    let path = path.to_path_buf();
+    move |source| DirectoryError::Io {
+        action,
+        path,
+        source,
+    }
+}
 
 /// Who claimed an output directory.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,7 +78,7 @@ pub fn holder_text() -> String {
     format!(
         "pid {} on host {}, started at UNIX time {t} s",
         std::process::id(),
-        io::excerpt(&host)
+        excerpt(&host)
     )
 }
 
@@ -65,7 +89,7 @@ fn open_lock(path: &Path) -> Result<File> {
         .read(true)
         .write(true)
         .open(path)
-        .with_context(|| format!("cannot open the lock file {}", path.display()))
+        .map_err(io_error("open the lock file", path))
 }
 
 fn read_holder(file: &mut File) -> String {
@@ -75,7 +99,7 @@ fn read_holder(file: &mut File) -> String {
     if s.is_empty() {
         "a process that has not written its name yet".into()
     } else {
-        io::excerpt(s)
+        excerpt(s)
     }
 }
 
@@ -86,13 +110,12 @@ fn try_lock(path: &Path) -> Result<Option<File>> {
     match file.try_lock() {
         Ok(()) => Ok(Some(file)),
         Err(std::fs::TryLockError::WouldBlock) => Ok(None),
-        Err(std::fs::TryLockError::Error(e)) => {
-            Err(e).with_context(|| format!("cannot lock {}", path.display()))
-        }
+        Err(std::fs::TryLockError::Error(e)) => Err(io_error("lock", path)(e)),
     }
 }
 
-fn shard_lock_path(out: &Path, shard: Shard) -> PathBuf {
+/// The lock file of shard K of N: `OUT/.bearing-lock.shard-K-of-N`.
+pub fn shard_lock_path(out: &Path, shard: Shard) -> PathBuf {
     out.join(format!(
         ".bearing-lock.shard-{}-of-{}",
         shard.index, shard.count
@@ -101,9 +124,9 @@ fn shard_lock_path(out: &Path, shard: Shard) -> PathBuf {
 
 /// A running holder of any shard lock in `out` other than `mine`: its text.
 fn running_holder(out: &Path, mine: &Path) -> Result<Option<String>> {
-    let rd = std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    let rd = std::fs::read_dir(out).map_err(io_error("read", out))?;
     for entry in rd {
-        let p = entry?.path();
+        let p = entry.map_err(io_error("read", out))?.path();
         let is_lock = p
             .file_name()
             .and_then(|n| n.to_str())
@@ -128,93 +151,92 @@ pub fn check_output_dir(out: &Path, force: bool) -> Result<()> {
     let meta = match std::fs::metadata(out) {
         Ok(m) => m,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-        Err(e) => bail!("cannot use the output directory {}: {e}", out.display()),
+        Err(e) => return Err(io_error("use the output directory", out)(e)),
     };
     if !meta.is_dir() {
-        bail!("the output {} exists and is not a directory", out.display());
+        return Err(DirectoryError::NotADirectory {
+            path: out.to_path_buf(),
+        });
     }
     if force || out.join("sweep-claim.ron").is_file() {
         return Ok(());
     }
-    let rd = std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    let rd = std::fs::read_dir(out).map_err(io_error("read", out))?;
     let mut foreign = Vec::new();
     for entry in rd {
-        let name = entry?.file_name().to_string_lossy().into_owned();
+        let name = entry
+            .map_err(io_error("read", out))?
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
         if !name.starts_with(".bearing-") {
-            foreign.push(io::excerpt(&name));
+            foreign.push(excerpt(&name));
         }
     }
     if foreign.is_empty() {
         return Ok(());
     }
     foreign.sort();
-    bail!(
-        "{} holds files that no sweep wrote ({}{}) and no sweep-claim.ron: refusing to write \
-         there (use an empty or new directory, or --force)",
-        out.display(),
-        foreign[..foreign.len().min(3)].join(", "),
-        if foreign.len() > 3 { ", ..." } else { "" }
-    );
+    Err(DirectoryError::ForeignFiles {
+        dir: out.to_path_buf(),
+        files: foreign,
+    })
 }
 
 /// Claims `out` for the sweep `claim` and locks `shard` in it (see the module documentation).
 pub fn acquire(out: &Path, shard: Shard, claim: &Claim) -> Result<ShardLock> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(io_error("create", out))?;
     let dir_lock_path = out.join(".bearing-sweep.lock");
     let dir_lock = open_lock(&dir_lock_path)?;
-    dir_lock
-        .lock()
-        .with_context(|| format!("cannot lock {}", dir_lock_path.display()))?;
+    dir_lock.lock().map_err(io_error("lock", &dir_lock_path))?;
     let mine = shard_lock_path(out, shard);
     let claim_path = out.join("sweep-claim.ron");
     let old: Option<Claim> = if claim_path.exists() {
-        let text = io::read_text(&claim_path, "the sweep claim")?;
-        ron::from_str(&text).ok()
+        let text = bearing_io::read_text_bounded(&claim_path, bearing_io::MAX_TEXT_BYTES).map_err(
+            |source| DirectoryError::Claim {
+                path: claim_path.clone(),
+                source,
+            },
+        )?;
+        bearing_io::from_ron_str(&text, &claim_path).ok()
     } else {
         None
     };
     let Some(mut file) = try_lock(&mine)? else {
         let mut f = open_lock(&mine)?;
-        bail!(
-            "{} is locked: shard {}/{} of a sweep is running there ({}); wait for it, or use \
-             another output directory",
-            out.display(),
-            shard.index,
-            shard.count,
-            read_holder(&mut f)
-        );
+        return Err(DirectoryError::ShardRunning {
+            dir: out.to_path_buf(),
+            shard,
+            holder: read_holder(&mut f),
+        });
     };
     let same = old
         .as_ref()
         .is_some_and(|o| o.sweep_digest == claim.sweep_digest);
     if !same {
         if let Some(holder) = running_holder(out, &mine)? {
-            bail!(
-                "{} is locked by a different sweep definition ({holder}; its digest is {}, this \
-                 one's is {}): use another output directory",
-                out.display(),
-                old.as_ref().map_or("unknown", |o| o.sweep_digest.as_str()),
-                claim.sweep_digest
-            );
+            return Err(DirectoryError::OtherSweepRunning {
+                dir: out.to_path_buf(),
+                holder,
+                theirs: old.map(|o| o.sweep_digest),
+                ours: claim.sweep_digest.clone(),
+            });
         }
-        if let Some(o) = &old {
-            bail!(
-                "{} holds the results of a different sweep definition (digest {}, claimed by {}; \
-                 this one's is {}): use a new output directory or delete {}",
-                out.display(),
-                o.sweep_digest,
-                io::excerpt(&o.holder),
-                claim.sweep_digest,
-                out.display()
-            );
+        if let Some(o) = old {
+            return Err(DirectoryError::OtherSweepClaimed {
+                dir: out.to_path_buf(),
+                theirs: o.sweep_digest,
+                holder: o.holder,
+                ours: claim.sweep_digest.clone(),
+            });
         }
-        let text = ron::to_string(claim).context("cannot encode the sweep claim")?;
-        io::write_atomic(&claim_path, text.as_bytes())?;
+        let text = bearing_io::to_ron(claim)?;
+        bearing_io::write_atomic(&claim_path, text.as_bytes())?;
     }
-    file.set_len(0)?;
-    writeln!(file, "{}, sweep {}", claim.holder, claim.sweep_digest)
+    file.set_len(0)
+        .and_then(|()| writeln!(file, "{}, sweep {}", claim.holder, claim.sweep_digest))
         .and_then(|()| file.flush())
-        .with_context(|| format!("cannot write {}", mine.display()))?;
+        .map_err(io_error("write", &mine))?;
     drop(dir_lock);
     tracing::debug!(lock = %mine.display(), "shard locked");
     Ok(ShardLock { _file: file })
