@@ -27,8 +27,13 @@ pub const MAX_TEXT_BYTES: u64 = bearing_io::MAX_TEXT_BYTES;
 /// Reads a text input of at most [`MAX_TEXT_BYTES`] (a regular file; see
 /// [`bearing_io::read_text_bounded`]); `what` names it in the error.
 pub fn read_text(path: &Path, what: &str) -> Result<String> {
-    bearing_dynamics::scenario::read_bounded(path, MAX_TEXT_BYTES)
-        .map_err(|e| anyhow::anyhow!("cannot read {what} {}: {e}", path.display()))
+    bearing_io::read_text_bounded(path, MAX_TEXT_BYTES).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot read {what} {}: {}",
+            path.display(),
+            e.without_path()
+        )
+    })
 }
 
 /// Largest magnitude a signal sample may have: beyond it the fourth moment of the statistics

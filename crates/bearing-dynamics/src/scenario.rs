@@ -295,11 +295,9 @@ pub struct Plan {
 /// refused before it is opened). Kept for one release: the owner is
 /// [`bearing_io::read_text_bounded`], whose typed error this flattens to its message without
 /// the path.
+#[deprecated(note = "use bearing_io::read_text_bounded (typed error; ReadError::without_path)")]
 pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
-    bearing_io::read_text_bounded(path, limit).map_err(|e| match e {
-        bearing_io::ReadError::Input { problem, .. } => problem.to_string(),
-        other => other.to_string(),
-    })
+    bearing_io::read_text_bounded(path, limit).map_err(|e| e.without_path())
 }
 
 fn ron_options() -> ron::Options {
@@ -367,7 +365,8 @@ impl Scenario {
             path: path.display().to_string(),
             message,
         };
-        let text = read_bounded(path, MAX_SCENARIO_FILE_BYTES).map_err(io_err)?;
+        let text = bearing_io::read_text_bounded(path, MAX_SCENARIO_FILE_BYTES)
+            .map_err(|e| io_err(e.without_path()))?;
         Self::from_ron_str(&text).map_err(|e| e.in_file(path))
     }
 

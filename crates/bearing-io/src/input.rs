@@ -155,6 +155,17 @@ pub enum ReadError {
     },
 }
 
+impl ReadError {
+    /// What is wrong, without the input's path (for a caller whose message names the input
+    /// itself: `cannot read the sweep file PATH: WHAT`).
+    pub fn without_path(&self) -> String {
+        match self {
+            ReadError::Input { problem, .. } => problem.to_string(),
+            other => other.to_string(),
+        }
+    }
+}
+
 /// Opens `path` for reading after checking that it is a regular file (symlinks followed);
 /// returns the file and its length in bytes.
 pub fn open_regular(path: &Path) -> Result<(fs::File, u64), ReadError> {

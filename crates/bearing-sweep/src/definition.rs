@@ -136,11 +136,11 @@ impl SweepFile {
     /// Reads a sweep file (ron extensions `implicit_some` and `unwrap_variant_newtypes` on;
     /// at most [`MAX_TEXT_BYTES`] are read).
     pub fn load(path: &Path) -> Result<SweepFile> {
-        let text = bearing_dynamics::scenario::read_bounded(path, MAX_TEXT_BYTES).map_err(|e| {
+        let text = bearing_io::read_text_bounded(path, MAX_TEXT_BYTES).map_err(|source| {
             SweepError::Read {
                 what: "sweep file",
                 path: path.to_path_buf(),
-                message: e.to_string(),
+                source: Box::new(source),
             }
         })?;
         Self::parse(&text).map_err(|e| {

@@ -10,14 +10,14 @@ pub enum SweepError {
     #[error(transparent)]
     Definition(#[from] DefinitionError),
     /// A file of the definition could not be read.
-    #[error("cannot read {what} {}: {message}", path.display())]
+    #[error("cannot read {what} {}: {}", path.display(), source.without_path())]
     Read {
         /// What the file is (sweep file, base scenario).
         what: &'static str,
         /// The file.
         path: PathBuf,
         /// The cause.
-        message: String,
+        source: Box<bearing_io::ReadError>,
     },
     /// A case failed while it ran.
     #[error("case {id} ({params}): {message}")]

@@ -180,17 +180,17 @@ impl Node {
     /// enum variant's name may be given as a segment. The new leaf must fit the old one: a number
     /// replaces a number (an integer field takes only whole numbers), a name replaces a unit
     /// variant or a string, a boolean a boolean.
-    pub fn set_path(&mut self, path: &str, leaf: &Leaf) -> Result<(), String> {
+    pub fn set_path(&mut self, path: &str, leaf: &Leaf) -> Result<(), PathError> {
         let segments: Vec<&str> = path.split('.').filter(|s| !s.is_empty()).collect();
         if segments.is_empty() {
-            return Err("the parameter path is empty".to_owned());
+            return Err(PathError::Empty);
         }
         // Messages quote the path as a short excerpt (a path may be any user text).
         let quoted = bearing_dynamics::error::excerpt(path);
         self.set_segments(&segments, &quoted, leaf)
     }
 
-    fn set_segments(&mut self, segs: &[&str], path: &str, leaf: &Leaf) -> Result<(), String> {
+    fn set_segments(&mut self, segs: &[&str], path: &str, leaf: &Leaf) -> Result<(), PathError> {
         let Some((first, rest)) = segs.split_first() else {
             return self.set_leaf(path, leaf);
         };
@@ -206,9 +206,10 @@ impl Node {
             }
             Node::StructVariant(name, fields) if name == first => match rest.split_first() {
                 Some((field, rest)) => struct_field(fields, field, rest, path, leaf),
-                None => Err(format!(
-                    "parameter path {path:?} ends at the variant {q:?}, not at a value"
-                )),
+                None => Err(PathError::EndsAtVariant {
+                    path: path.to_owned(),
+                    variant: q,
+                }),
             },
             Node::Struct(_, fields) | Node::StructVariant(_, fields) => {
                 struct_field(fields, first, rest, path, leaf)
@@ -218,14 +219,18 @@ impl Node {
             | Node::TupleStruct(_, items)
             | Node::TupleVariant(_, items) => {
                 let n = items.len();
-                let idx: usize = first.parse().map_err(|_| {
-                    format!("parameter path {path:?}: {q:?} must be an index 0..{n} here")
+                let idx: usize = first.parse().map_err(|_| PathError::NotAnIndex {
+                    path: path.to_owned(),
+                    segment: q.clone(),
+                    len: n,
                 })?;
                 match items.get_mut(idx) {
                     Some(v) => v.set_segments(rest, path, leaf),
-                    None => Err(format!(
-                        "parameter path {path:?}: index {idx} out of range (length {n})"
-                    )),
+                    None => Err(PathError::IndexOutOfRange {
+                        path: path.to_owned(),
+                        index: idx,
+                        len: n,
+                    }),
                 }
             }
             Node::Map(entries) => match entries
@@ -233,22 +238,26 @@ impl Node {
                 .find(|(k, _)| matches!(k, Node::Str(s) if s == first))
             {
                 Some((_, v)) => v.set_segments(rest, path, leaf),
-                None => Err(format!("parameter path {path:?}: no map key {q:?}")),
+                None => Err(PathError::NoKey {
+                    path: path.to_owned(),
+                    key: q,
+                }),
             },
-            other => Err(format!(
-                "parameter path {path:?}: cannot enter {q:?}, the value here is {}",
-                other.kind()
-            )),
+            other => Err(PathError::CannotEnter {
+                path: path.to_owned(),
+                segment: q,
+                kind: other.kind(),
+            }),
         }
     }
 
-    fn set_leaf(&mut self, path: &str, leaf: &Leaf) -> Result<(), String> {
+    fn set_leaf(&mut self, path: &str, leaf: &Leaf) -> Result<(), PathError> {
         let bad = |node: &Node| {
-            Err(format!(
-                "parameter path {path:?} points at {}, which cannot take the value {}",
-                node.kind(),
-                bearing_dynamics::error::excerpt(&leaf.to_string())
-            ))
+            Err(PathError::WrongValue {
+                path: path.to_owned(),
+                kind: node.kind(),
+                value: bearing_dynamics::error::excerpt(&leaf.to_string()),
+            })
         };
         match (&mut *self, leaf) {
             (Node::F64(v), Leaf::Number(x)) => *v = *x,
@@ -294,21 +303,97 @@ impl Node {
     }
 }
 
+/// Why a dotted parameter path cannot be set on a tree ([`Node::set_path`]); `path` and the
+/// segments are quoted as short excerpts.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PathError {
+    /// No segment.
+    #[error("the parameter path is empty")]
+    Empty,
+    /// The path ends at an enum variant's name.
+    #[error("parameter path {path:?} ends at the variant {variant:?}, not at a value")]
+    EndsAtVariant {
+        /// The path.
+        path: String,
+        /// The variant.
+        variant: String,
+    },
+    /// A list or tuple entered with a segment that is not an index.
+    #[error("parameter path {path:?}: {segment:?} must be an index 0..{len} here")]
+    NotAnIndex {
+        /// The path.
+        path: String,
+        /// The segment.
+        segment: String,
+        /// Length of the list.
+        len: usize,
+    },
+    /// An index beyond the list.
+    #[error("parameter path {path:?}: index {index} out of range (length {len})")]
+    IndexOutOfRange {
+        /// The path.
+        path: String,
+        /// The index.
+        index: usize,
+        /// Length of the list.
+        len: usize,
+    },
+    /// A map without the key.
+    #[error("parameter path {path:?}: no map key {key:?}")]
+    NoKey {
+        /// The path.
+        path: String,
+        /// The key.
+        key: String,
+    },
+    /// A struct without the field.
+    #[error("parameter path {path:?}: no field {field:?} here (fields: {fields})")]
+    NoField {
+        /// The path.
+        path: String,
+        /// The field.
+        field: String,
+        /// The struct's fields, comma separated.
+        fields: String,
+    },
+    /// A segment into a value that has no parts.
+    #[error("parameter path {path:?}: cannot enter {segment:?}, the value here is {kind}")]
+    CannotEnter {
+        /// The path.
+        path: String,
+        /// The segment.
+        segment: String,
+        /// What the value is (`a number`).
+        kind: &'static str,
+    },
+    /// The value does not fit the leaf.
+    #[error("parameter path {path:?} points at {kind}, which cannot take the value {value}")]
+    WrongValue {
+        /// The path.
+        path: String,
+        /// What the leaf is.
+        kind: &'static str,
+        /// The value given.
+        value: String,
+    },
+}
+
 fn struct_field(
     fields: &mut [(&'static str, Node)],
     first: &str,
     rest: &[&str],
     path: &str,
     leaf: &Leaf,
-) -> Result<(), String> {
+) -> Result<(), PathError> {
     let names: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
     let q = bearing_dynamics::error::excerpt(first);
     match fields.iter_mut().find(|(k, _)| *k == first) {
         Some((_, v)) => v.set_segments(rest, path, leaf),
-        None => Err(format!(
-            "parameter path {path:?}: no field {q:?} here (fields: {})",
-            names.join(", ")
-        )),
+        None => Err(PathError::NoField {
+            path: path.to_owned(),
+            field: q,
+            fields: names.join(", "),
+        }),
     }
 }
 
@@ -823,18 +908,30 @@ mod tests {
     #[test]
     fn set_path_rejects_bad_paths_and_values() {
         let mut node = to_node(&sample()).unwrap();
-        let e = node.set_path("speed", &Leaf::Number(1.0)).unwrap_err();
+        let err = node.set_path("speed", &Leaf::Number(1.0)).unwrap_err();
+        assert!(
+            matches!(&err, PathError::NoField { field, .. } if field == "speed"),
+            "{err}"
+        );
+        let e = err.to_string();
         assert!(
             e.contains("no field \"speed\"") && e.contains("speed_rpm"),
             "{e}"
         );
-        let e = node.set_path("n", &Leaf::Number(8.5)).unwrap_err();
+        let e = node
+            .set_path("n", &Leaf::Number(8.5))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("an integer"), "{e}");
         let e = node
             .set_path("faults.7.xi", &Leaf::Number(1.0))
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("out of range"), "{e}");
-        let e = node.set_path("faults.0", &Leaf::Number(1.0)).unwrap_err();
+        let e = node
+            .set_path("faults.0", &Leaf::Number(1.0))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("struct"), "{e}");
     }
 }

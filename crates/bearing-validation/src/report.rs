@@ -246,7 +246,7 @@ fn html_run(m: &mut String, r: &ExperimentRun, svgs: &BTreeMap<(String, String),
             let _ = writeln!(
                 m,
                 "<p><b>The experiment failed to run:</b> {}</p>",
-                html_escape(err)
+                html_escape(&err.to_string())
             );
         }
         Ok(o) => html_output(m, r.id, o, svgs),

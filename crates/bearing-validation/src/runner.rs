@@ -31,8 +31,8 @@ pub struct ExperimentRun {
     pub paper_figures: &'static str,
     /// What the paper shows.
     pub paper_shows: &'static str,
-    /// Output, or the error text.
-    pub result: Result<ExperimentOutput, String>,
+    /// Output, or why the experiment failed.
+    pub result: Result<ExperimentOutput, crate::ValidationError>,
     /// Wall time (s).
     pub wall_s: f64,
     /// Why the measured data this experiment needs is absent (`None`: present or not needed).
@@ -98,7 +98,7 @@ pub fn run(
         .with_max_len(1)
         .map(|e| {
             let t = Instant::now();
-            let result = e.run(cfg).map_err(|err| err.to_string());
+            let result = e.run(cfg);
             if let Err(m) = &result {
                 tracing::error!("experiment {} failed: {m}", e.id());
             }
