@@ -79,7 +79,8 @@ enum Cmd {
         /// Measured records: diagnose with the band search on (`bearing diagnose --band-search`).
         #[arg(long)]
         band_search: bool,
-        /// Measured records: diagnose with the raw envelope read too (`--raw-envelope`).
+        /// Measured records: also read the raw record's envelope coherence
+        /// (`bearing diagnose --raw-envelope`).
         #[arg(long)]
         raw_envelope: bool,
         /// Measured records: give each record's speed as this factor times its manifest speed

@@ -398,15 +398,25 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         "band     {:.1}-{:.1} Hz, chosen by {}{level}: {}\n",
         b.low_hz, b.high_hz, b.chosen_by, b.reason
     ));
+    let coherence = d.spectra_searched > 1
+        && d.options.raw_envelope
+        && d.options.prewhiten == Prewhiten::Cepstrum
+        && !orders;
     s.push_str(&format!(
-        "method   pre-whitening {}, {} envelope spectrum (Hann); present needs {} agreeing harmonics \
-         and a false-alarm probability <= {:.0e}\n\n",
+        "method   pre-whitening {}, {} envelope spectrum (Hann){}; present needs {} agreeing \
+         harmonics and a false-alarm probability <= {:.0e}\n\n",
         match d.options.prewhiten {
             Prewhiten::Cepstrum => "cepstrum",
             Prewhiten::None => "none",
         },
         envelope_name(d.options.envelope),
-        d.options.min_harmonics, d.options.fault_false_alarm
+        if coherence {
+            ", beside the raw record's envelope coherence"
+        } else {
+            ""
+        },
+        d.options.min_harmonics,
+        d.options.fault_false_alarm
     ));
     let rows = verdict_rows(d, orders);
     s.push_str(&output::text_table(

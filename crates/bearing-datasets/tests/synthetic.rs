@@ -129,15 +129,29 @@ fn simulated_spalls_are_found_with_the_right_class() {
 
 /// The same spalls on balls that do not slip: cepstrum pre-whitening removes a strictly periodic
 /// impulse train, so by default they are not all found (28 of 36 when written; issue 24, item 3,
-/// not met), but a wrong class is never called; without pre-whitening every one is found.
+/// not met), but a wrong class is never called; with the raw record's envelope coherence read
+/// too (`raw_envelope`) 34 of 36 (the two missed: outer race, 10 dB), never a wrong class;
+/// without pre-whitening every one is found.
 #[test]
 fn spalls_without_slip_never_give_a_wrong_class() {
     let default = spall_verdicts((0.0, 0.0), &DiagnosisOptions::default());
     assert!(default.iter().all(|&(_, _, wrong)| !wrong), "{default:?}");
     let found = default.iter().filter(|r| r.1).count();
+    let missed: Vec<usize> = default.iter().filter(|r| !r.1).map(|r| r.0).collect();
     eprintln!(
-        "no slip, default options: {found} of {} found",
+        "no slip, default options: {found} of {} found; missed cases {missed:?}",
         default.len()
+    );
+    let coherence = DiagnosisOptions {
+        raw_envelope: true,
+        ..DiagnosisOptions::default()
+    };
+    let with = spall_verdicts((0.0, 0.0), &coherence);
+    assert!(with.iter().all(|&(_, _, wrong)| !wrong), "{with:?}");
+    let found_with = with.iter().filter(|r| r.1).count();
+    assert!(
+        found_with >= found && found_with >= 34,
+        "{found_with} of 36"
     );
     let raw = DiagnosisOptions {
         prewhiten: bearing_diagnosis::Prewhiten::None,

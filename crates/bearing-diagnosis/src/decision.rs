@@ -173,14 +173,20 @@ pub enum EnvelopeSource {
     /// The record as measured (mean removed): keeps a strictly periodic impulse train, and the
     /// shaft and mains lines (masked as known lines).
     Raw,
+    /// The record as measured, its squared envelope spectrum normalised by its spread under
+    /// random phases ([`bearing_signal::envelope_coherence`]): keeps a strictly periodic impulse
+    /// train, while the beats of the record's unrelated discrete lines, which crowd the raw
+    /// squared envelope spectrum, are no more likely there than noise.
+    RawCoherence,
 }
 
 impl EnvelopeSource {
-    /// `prewhitened` or `raw`.
+    /// `prewhitened`, `raw` or `raw envelope coherence` (the reasons' words).
     pub fn name(self) -> &'static str {
         match self {
             EnvelopeSource::Prewhitened => "prewhitened",
             EnvelopeSource::Raw => "raw",
+            EnvelopeSource::RawCoherence => "raw envelope coherence",
         }
     }
 }
@@ -224,8 +230,12 @@ pub(crate) struct Candidate {
     /// [`crate::search`]); the stated probability is the spectrum's divided by it.
     pub weight: f64,
     /// Whether it is read in the primary spectrum (the kurtogram's band of the default record):
-    /// only there can a fault be called present (see [`crate::search`]).
+    /// only there, and in the raw record's coherence in that band, can a fault be called present
+    /// (see [`crate::search`]).
     pub primary: bool,
+    /// Whether it may call the fault present: the primary spectrum, or the raw record's envelope
+    /// coherence in the primary band.
+    pub may_call: bool,
     /// The options' `min_harmonics`: the agreeing set's sidebands count in the stated
     /// probability only from this size on (they strengthen a case the harmonics make).
     pub min_harmonics: usize,
@@ -240,6 +250,7 @@ impl Candidate {
     pub fn reweighted(mut self, weight: f64, primary: bool) -> Self {
         self.weight = weight;
         self.primary = primary;
+        self.may_call = primary;
         summarise(&mut self);
         self
     }
@@ -317,6 +328,7 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
         testable,
         weight: 1.0,
         primary: true,
+        may_call: true,
         min_harmonics: inp.options.min_harmonics as usize,
     };
     summarise(&mut c);
@@ -694,7 +706,7 @@ fn finish(
              same rate, so the envelope alone cannot single out a cage fault",
             format_probability(v.false_alarm_log10)
         );
-    } else if confirmed && !c.primary {
+    } else if confirmed && !c.may_call {
         v.status = Status::Inconclusive;
         v.reason = format!(
             "{}, but not in the kurtogram's band: the band search alone never calls a fault present",

@@ -423,8 +423,10 @@ fn searched_outcome(
     if let Some(p) = &pw {
         records.push((EnvelopeSource::Prewhitened, p));
     }
-    if options.raw_envelope || pw.is_none() {
+    if pw.is_none() {
         records.push((EnvelopeSource::Raw, raw));
+    } else if options.raw_envelope {
+        records.push((EnvelopeSource::RawCoherence, raw));
     }
     let narrowest = chain
         .families

@@ -81,11 +81,19 @@ pub struct DiagnosisOptions {
     /// missed (ball faults 0 of 6 either way; allowed to call faults present it called a wrong
     /// one on 5 of 21 faulted records) and made 3 more healthy-bearing verdicts inconclusive.
     pub band_search: bool,
-    /// Also read the raw record's squared envelope in the kurtogram's band when the default
+    /// Also read the raw record's envelope coherence in the kurtogram's band when the default
     /// record is pre-whitened (an impulse train that does not slip is strictly periodic and
-    /// pre-whitening removes it); default false: on measured records the raw envelope holds the
-    /// difference lines of every pair of discrete components in the band, beyond the noise model
-    /// (on the training records it made 12 of 20 healthy-bearing verdicts inconclusive).
+    /// pre-whitening removes it); it may call a fault present, with half the false-alarm budget
+    /// (the pre-whitened record holds the other half). The raw record's plain squared envelope
+    /// spectrum holds the beats of every pair of discrete components in the band, beyond the
+    /// noise model (read so, it made 12 of 20 healthy-bearing verdicts of the training records
+    /// inconclusive, with stated probabilities down to 1e-49 on a healthy channel); its coherence
+    /// ([`bearing_signal::envelope_coherence`]: the squared envelope spectrum over its spread
+    /// under random phases) is not fooled by them. Default false: on the training records it
+    /// finds the simulated spalls on balls that do not slip (34 of 36 instead of 28) but calls
+    /// the inner race present on a ball-fault record (CWRU 223, B021, P = 6e-19: a phase-locked
+    /// BPFI comb with shaft sidebands that the benchmark counts as a wrong class) and makes 2
+    /// more healthy-bearing verdicts inconclusive.
     pub raw_envelope: bool,
     /// The given speed's tolerance, a fraction (0 to 0.2): with a speed only roughly known (a
     /// nameplate speed, an induction motor's slip) the shaft speed is refined from the record's

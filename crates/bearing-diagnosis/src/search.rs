@@ -124,10 +124,17 @@ impl Chain<'_> {
         band: Band,
         source: EnvelopeSource,
     ) -> Result<Searched> {
-        let spectrum = analyzer
-            .band_squared_envelope_spectrum(record, &band, Window::Hann)
-            .map_err(DiagnosisError::signal("envelope spectrum"))?
-            .spectrum;
+        let spectrum = match source {
+            EnvelopeSource::RawCoherence => analyzer
+                .band_envelope_coherence(record, &band)
+                .map_err(DiagnosisError::signal("envelope coherence"))?,
+            EnvelopeSource::Prewhitened | EnvelopeSource::Raw => {
+                analyzer
+                    .band_squared_envelope_spectrum(record, &band, Window::Hann)
+                    .map_err(DiagnosisError::signal("envelope spectrum"))?
+                    .spectrum
+            }
+        };
         Ok(self.evaluate_spectrum(spectrum, band, source))
     }
 
@@ -197,7 +204,9 @@ impl Chain<'_> {
                 for (f, cand) in searched.candidates.iter().enumerate() {
                     if eligible(min_bw[f], band, i) {
                         let w = weight(is_primary, spectra[f]);
-                        best[f].consider(cand.clone().reweighted(w, is_primary), w, self.options);
+                        let mut cand = cand.clone().reweighted(w, is_primary);
+                        cand.may_call |= i == 0 && source == EnvelopeSource::RawCoherence;
+                        best[f].consider(cand, w, self.options);
                     }
                 }
                 if is_primary {

@@ -11,10 +11,15 @@ use bearing_kinematics::Geometry;
 
 const FS: f64 = 12_000.0;
 
-/// 10 s of a 3 kHz resonance struck at BPFO of the CWRU 6205 at 1797 rpm, each impact
-/// `jitter` (fraction of a period, uniform) early or late, plus Gaussian noise of `noise` times
-/// the train's standard deviation.
+/// 10 s of a 3 kHz resonance (decay 800 /s: a −3 dB width of 255 Hz, about two BPFO spacings)
+/// struck at BPFO of the CWRU 6205 at 1797 rpm, each impact `jitter` (fraction of a period,
+/// uniform) early or late, plus Gaussian noise of `noise` times the train's standard deviation.
 fn train(jitter: f64, noise: f64, seed: u64) -> (Vec<f64>, Machine) {
+    train_with_decay(jitter, noise, seed, 800.0)
+}
+
+/// [`train`] with the resonance's decay rate `decay` (1/s).
+fn train_with_decay(jitter: f64, noise: f64, seed: u64, decay: f64) -> (Vec<f64>, Machine) {
     let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
     let bpfo = machine.frequencies().unwrap().bpfo_hz;
     let n = 120_000;
@@ -24,7 +29,7 @@ fn train(jitter: f64, noise: f64, seed: u64) -> (Vec<f64>, Machine) {
         for i in (t0 * FS).ceil() as usize..((t0 + 0.008) * FS) as usize {
             let dt = i as f64 / FS - t0;
             if let Some(v) = x.get_mut(i) {
-                *v += (-dt * 800.0).exp() * (std::f64::consts::TAU * 3000.0 * dt).sin();
+                *v += (-dt * decay).exp() * (std::f64::consts::TAU * 3000.0 * dt).sin();
             }
         }
     }
@@ -33,6 +38,14 @@ fn train(jitter: f64, noise: f64, seed: u64) -> (Vec<f64>, Machine) {
         *v += noise * sd * standard_normal(seed, 2, i as u64);
     }
     (x, machine)
+}
+
+/// The default options with the raw record's envelope coherence read too.
+fn with_coherence() -> DiagnosisOptions {
+    DiagnosisOptions {
+        raw_envelope: true,
+        ..DiagnosisOptions::default()
+    }
 }
 
 fn status(d: &bearing_diagnosis::Diagnosis, f: FaultKind) -> Status {
@@ -59,9 +72,13 @@ fn slipping_outer_race_train_is_found_with_noise_up_to_its_own_level() {
     }
 }
 
-/// Without slip: pre-whitened, the train is gone (never a wrong fault); raw, it is the outer
-/// race (never the inner race, whose folded lattice holds BPFO = N f_r − BPFI), with a stated
-/// probability above 0 and its exact size in logs.
+/// Without slip: pre-whitened alone, the train is gone (never a wrong fault); raw, it is the
+/// outer race (never the inner race, whose folded lattice holds BPFO = N f_r − BPFI), with a
+/// stated probability above 0 and its exact size in logs. With `raw_envelope` the raw record's
+/// envelope coherence is read beside the pre-whitened one: it never calls a wrong fault, but on this
+/// narrow resonance (about six lines of the comb carry its power) the comb is no stronger
+/// evidence of locked phases than six tones would give by chance (module docs of
+/// `bearing_signal::envelope_coherence`), so it may stay absent.
 #[test]
 fn strictly_periodic_train_is_read_in_the_raw_envelope() {
     for (noise, seed) in [(0.0, 1), (0.5, 2), (1.0, 3)] {
@@ -71,6 +88,14 @@ fn strictly_periodic_train_is_read_in_the_raw_envelope() {
             // Pre-whitening removes the train; what is left is noise. (Noise-free, the floor is
             // the window's leakage of the comb, not noise, and the noise model does not hold.)
             assert!(d.present().is_empty(), "noise {noise}: {:?}", d.present());
+        }
+        if noise > 0.0 {
+            let d = diagnose(&x, FS, &m, &with_coherence()).unwrap();
+            let present = d.present();
+            assert!(
+                present.iter().all(|f| *f == FaultKind::OuterRace),
+                "noise {noise}: {present:?}"
+            );
         }
         let raw = DiagnosisOptions {
             prewhiten: Prewhiten::None,
@@ -97,19 +122,60 @@ fn strictly_periodic_train_is_read_in_the_raw_envelope() {
             assert!(v.false_alarm_probability > 0.0, "{v:?}");
             assert!(v.false_alarm_log10 <= 0.0);
         }
-        // Beside the pre-whitened record, the raw envelope is evidence, never a verdict.
-        let both = DiagnosisOptions {
-            raw_envelope: true,
-            ..DiagnosisOptions::default()
-        };
-        let d = diagnose(&x, FS, &m, &both).unwrap();
-        let outer = d.verdict(FaultKind::OuterRace).unwrap();
-        assert_ne!(
-            outer.status,
-            Status::Absent,
-            "noise {noise}: {}",
-            outer.reason
-        );
+    }
+}
+
+/// The same strictly periodic train on a broader resonance (decay 3000 /s: some twenty lines of
+/// the comb carry its power) in noise at half its level: over six seeds `raw_envelope` finds the
+/// outer race, from the raw record's envelope coherence, on at least four (five when written;
+/// on the narrow resonance of [`train`] none, at 800 and 1500 /s, as the physics bounds it), and
+/// never another fault, at either resonance or at noise up to the train's own level.
+#[test]
+fn strictly_periodic_train_on_a_broad_resonance_is_found_by_default() {
+    let mut found = 0;
+    for seed in 1..=6 {
+        for (decay, noise) in [(3000.0, 0.5), (3000.0, 1.0), (800.0, 0.5)] {
+            let (x, m) = train_with_decay(0.0, noise, seed, decay);
+            let d = diagnose(&x, FS, &m, &with_coherence()).unwrap();
+            let present = d.present();
+            assert!(
+                present.iter().all(|f| *f == FaultKind::OuterRace),
+                "seed {seed} decay {decay} noise {noise}: {present:?}"
+            );
+            if decay == 3000.0 && noise == 0.5 && present == vec![FaultKind::OuterRace] {
+                let outer = d.verdict(FaultKind::OuterRace).unwrap();
+                assert_eq!(outer.envelope_source, EnvelopeSource::RawCoherence);
+                assert_eq!(outer.spectra_searched, 2);
+                found += 1;
+            }
+        }
+    }
+    assert!(found >= 4, "{found} of 6");
+}
+
+/// Tones at the harmonics of BPFO with unrelated phases (a comb of lines that is not an impulse
+/// train: electrical or structural tones that happen to be spaced by BPFO) in noise: their beats
+/// stand at BPFO in the raw squared envelope spectrum, but the raw envelope coherence does not
+/// take them for a fault, over several seeds.
+#[test]
+fn a_comb_of_unlocked_tones_is_not_a_fault() {
+    for seed in 1..=4u64 {
+        let (_, m) = train(0.0, 0.0, seed);
+        let bpfo = m.frequencies().unwrap().bpfo_hz;
+        let x: Vec<f64> = (0..120_000)
+            .map(|i| {
+                let t = i as f64 / FS;
+                let tones: f64 = (20..40)
+                    .map(|k| {
+                        let phase = std::f64::consts::TAU * uniform_open(seed, 4, k);
+                        (std::f64::consts::TAU * k as f64 * bpfo * t + phase).cos()
+                    })
+                    .sum();
+                tones + 0.3 * standard_normal(seed, 5, i as u64)
+            })
+            .collect();
+        let d = diagnose(&x, FS, &m, &with_coherence()).unwrap();
+        assert!(d.present().is_empty(), "seed {seed}: {:?}", d.present());
     }
 }
 

@@ -127,7 +127,10 @@ fn inner_race_impacts_with_shaft_modulation_are_present() {
         .map(p)
         .sum::<f64>()
         + choose(t, k);
-    let expected = (harmonics_only + sidebands).min(0.0);
+    // Divided by the primary spectrum's Bonferroni weight: 1/2 of the budget when the raw
+    // record's envelope coherence is searched beside it (the default).
+    let weight: f64 = if v.spectra_searched > 1 { 0.5 } else { 1.0 };
+    let expected = (harmonics_only + sidebands - weight.log10()).min(0.0);
     assert!(
         (v.false_alarm_log10 - expected).abs() < 1e-9 * expected.abs().max(1.0),
         "{} vs {expected}",

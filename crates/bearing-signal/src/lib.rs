@@ -53,6 +53,7 @@
 pub mod band_envelope;
 mod decimating_fir;
 pub mod envelope;
+pub mod envelope_coherence;
 pub mod error;
 pub mod filter;
 pub mod integrate;

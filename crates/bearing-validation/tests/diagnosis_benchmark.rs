@@ -69,6 +69,16 @@ fn full_benchmark_meets_its_targets() {
     let recs = run_benchmark(&dirs, &DiagnosisOptions::default()).unwrap();
     let sc = score(&recs);
     eprintln!("{sc:?}");
+    for r in recs.iter().filter(|r| !r.false_alarms().is_empty()) {
+        for v in r
+            .diagnosis
+            .verdicts
+            .iter()
+            .filter(|v| v.status == Status::Present)
+        {
+            eprintln!("{}: {:?} present: {}", r.entry.id, v.fault, v.reason);
+        }
+    }
     assert_eq!(sc.records, 26);
     assert_eq!(sc.healthy_alarms, 0, "a fault present on a healthy channel");
     assert_eq!(sc.wrong_class, 0, "a wrong fault class present");

@@ -259,15 +259,16 @@ pub fn twin_spec(entry: &RecordEntry, length_m: f64) -> SyntheticSpec {
     }
 }
 
+/// Both records of a pair are read in the pre-whitened squared envelope spectrum alone: the
+/// lines compared (levels in dB, one line against another and simulated against measured) are
+/// then in the same units, which the raw record's envelope coherence (dimensionless) is not.
 fn diagnosed(x: &[f64], entry: &RecordEntry) -> Result<Diagnosis, ValidationError> {
     let machine = machine_of(entry)?;
-    diagnose(
-        x,
-        entry.sample_rate_hz,
-        &machine,
-        &DiagnosisOptions::default(),
-    )
-    .map_err(|e| {
+    let options = DiagnosisOptions {
+        raw_envelope: false,
+        ..DiagnosisOptions::default()
+    };
+    diagnose(x, entry.sample_rate_hz, &machine, &options).map_err(|e| {
         ValidationError::Dataset(DatasetError::Record {
             id: bearing_io::excerpt(&entry.id),
             problem: bearing_datasets::RecordProblem::Diagnosis(e),
