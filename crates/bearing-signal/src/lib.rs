@@ -97,7 +97,7 @@ pub use spectrum::{
     FrequencyAxis, PowerSpectralDensity, SpectrumAnalyzer, SpectrumOptions, WelchOptions,
     MAX_RETAINED_WORK_BYTES,
 };
-pub use speed_track::{TrackOptions, TrackedSpeed};
+pub use speed_track::{EnvelopeLock, EnvelopeOrders, TrackOptions, TrackedSpeed};
 pub use stats::{crest_factor, kurtosis, peak, rms, skewness, statistics, Statistics};
 pub use tacho::{tacho_angle, TachoAngle, TachoOptions};
 pub use window::Window;

@@ -46,6 +46,9 @@ use realfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
+mod envelope;
+pub use envelope::{EnvelopeLock, EnvelopeOrders};
+
 /// Options of [`SpectrumAnalyzer::track_speed`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -101,6 +104,10 @@ pub struct TrackedSpeed {
     pub speed_min_rpm: f64,
     /// Highest speed, rpm.
     pub speed_max_rpm: f64,
+    /// The fault-family search of [`SpectrumAnalyzer::track_speed_with_envelope`] (`None`
+    /// from [`SpectrumAnalyzer::track_speed`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<EnvelopeLock>,
 }
 
 /// Length of the phase averaging in periods of the lowest shaft rate of the coarse ridge: long
@@ -880,6 +887,7 @@ fn summarise(
         uncertainty_rpm: 60.0 * sigma_f,
         speed_min_rpm: 60.0 * lo,
         speed_max_rpm: 60.0 * hi,
+        envelope: None,
     }
 }
 
