@@ -187,7 +187,7 @@ fn speed_section(md: &mut String, records: &[ScoredRunup]) {
 
 fn csv(records: &[ScoredRunup]) -> String {
     let mut s = String::from(
-        "id,fault,snr_db,ratio,constant_present,tacho_present,tacholess_present,tacho_speed_error,tacholess_speed_error\n",
+        "id,fault,snr_db,ratio,constant_present,tacho_present,tacholess_present,tacho_speed_error,tacholess_speed_error,speed_set_by,family_search_log10,candidates,shaft_statistic,margin_log10,conflict\n",
     );
     let names = |v: Vec<bearing_diagnosis::FaultKind>| {
         v.iter().map(|f| f.name()).collect::<Vec<_>>().join(" ")
@@ -196,7 +196,7 @@ fn csv(records: &[ScoredRunup]) -> String {
         let e = &r.tacho.entry;
         let _ = writeln!(
             s,
-            "{},{:?},{},{},{},{},{},{},{}",
+            "{},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             e.id,
             e.fault,
             e.truth.as_ref().map_or(f64::NAN, |t| t.snr_db),
@@ -207,7 +207,17 @@ fn csv(records: &[ScoredRunup]) -> String {
                 .as_ref()
                 .map_or("failed".into(), |t| names(t.present())),
             r.tacho_speed_error,
-            r.tacholess_speed_error.map_or(f64::NAN, |v| v)
+            r.tacholess_speed_error.map_or(f64::NAN, |v| v),
+            r.fault_lock.map_or("shaft line", |l| l.fault.name()),
+            r.search.map_or(f64::NAN, |l| l.false_alarm_log10),
+            r.search.map_or(0, |l| l.candidates),
+            r.search
+                .and_then(|l| l.shaft_statistic)
+                .map_or(f64::NAN, |v| v),
+            r.search
+                .and_then(|l| l.margin_log10)
+                .map_or(f64::NAN, |v| v),
+            r.search.is_some_and(|l| l.conflict)
         );
     }
     s

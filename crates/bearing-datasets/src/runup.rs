@@ -14,15 +14,20 @@
 //! * **tachometer**: pulses at every revolution of the true shaft angle, each with a uniform
 //!   jitter of ± [`TACHO_JITTER_S`], one pulse dropped, read by
 //!   [`bearing_signal::tacho::angle_of_pulses`], then [`bearing_diagnosis::diagnose_in_orders`];
-//! * **tacholess**: the speed tracked from the record ([`bearing_signal::speed_track`],
-//!   searched in 0.4–1.2 × `top_rpm`), then the same.
+//! * **tacholess**: the speed tracked from the record, searched in 0.4–1.2 × `top_rpm`, by
+//!   [`bearing_diagnosis::resolve_speed_for_machine`] (the impulse trains of the bearing's race
+//!   faults in the envelope when one stands out after the union bound of its search, the shaft
+//!   line otherwise: [`bearing_diagnosis::tacholess`]), then [`bearing_diagnosis::diagnose_varying`].
 //!
 //! The speed recovered both ways is compared with the truth (largest relative error over the
 //! record).
 
-use bearing_diagnosis::{diagnose, diagnose_in_orders, DiagnosisOptions, Verdict};
+use bearing_diagnosis::{
+    diagnose, diagnose_in_orders, diagnose_varying, resolve_speed_for_machine, DiagnosisOptions,
+    ResolvedSpeed, SpeedInput, Verdict,
+};
 use bearing_kinematics::SpeedProfile;
-use bearing_signal::{ShaftAngle, SpectrumAnalyzer, TrackOptions};
+use bearing_signal::{ShaftAngle, TrackOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::benchmark::machine_of;
@@ -117,6 +122,10 @@ pub struct ScoredRunup {
     pub tacho_speed_error: f64,
     /// Largest relative error of the tracked speed (`None` when the tracking failed).
     pub tacholess_speed_error: Option<f64>,
+    /// The fault family that set the tracked speed (`None`: the shaft line's speed).
+    pub fault_lock: Option<bearing_diagnosis::FaultLock>,
+    /// The envelope's family search, accepted or not (`None` when the tracking failed).
+    pub search: Option<bearing_signal::EnvelopeLock>,
 }
 
 fn record_error(id: &str, e: bearing_diagnosis::DiagnosisError) -> DatasetError {
@@ -219,11 +228,15 @@ pub fn score_runup(
         max_rpm: 1.2 * top,
         ..TrackOptions::default()
     };
-    let tracked = SpectrumAnalyzer::new().track_speed(&x, fs, &track).ok();
+    let tracked =
+        match resolve_speed_for_machine(&SpeedInput::Tracked(track), &x, fs, &machine, options) {
+            Ok(ResolvedSpeed::Varying(v)) => Some(v),
+            _ => None,
+        };
     let tacholess = match &tracked {
-        Some(t) => diagnose_in_orders(&x, fs, &machine, &t.angle, options, None)
+        Some(v) => diagnose_varying(&x, fs, &machine, v, options, None)
             .ok()
-            .map(|(d, _)| scored(d.verdicts)),
+            .map(|d| scored(d.diagnosis.verdicts)),
         None => None,
     };
     Ok(ScoredRunup {
@@ -232,7 +245,11 @@ pub fn score_runup(
         tacho: scored(in_tacho.verdicts),
         tacholess,
         tacho_speed_error: tacho_error,
-        tacholess_speed_error: tracked.map(|t| worst_speed_error(&t.angle, &truth, duration)),
+        tacholess_speed_error: tracked
+            .as_ref()
+            .map(|t| worst_speed_error(&t.angle, &truth, duration)),
+        fault_lock: tracked.as_ref().and_then(|t| t.fault_lock),
+        search: tracked.and_then(|t| t.search),
     })
 }
 

@@ -86,6 +86,7 @@ pub mod options;
 pub mod orders;
 pub mod search;
 pub mod speed_refine;
+pub mod tacholess;
 
 pub use band_select::{min_bandwidth_hz, select_band, select_band_with_kurtogram, BandReport};
 pub use bands::{fault_bands, known_lines, BandPlan, FaultBand, KnownLine, LineSource};
@@ -98,10 +99,11 @@ pub use machine::{FaultFamily, FaultKind, Machine, MAX_MAINS_HZ, MIN_MAINS_HZ};
 pub use metrics::{band_false_alarm, band_metrics, BandMetrics};
 pub use options::{BandChoice, DiagnosisOptions, EnvelopeKind, Prewhiten};
 pub use orders::{
-    diagnose_in_orders, diagnose_varying, resolve_speed, ResolvedSpeed, SpeedDiagnosis, SpeedInput,
-    SpeedReport, SpeedSource, VaryingSpeed,
+    diagnose_in_orders, diagnose_varying, resolve_speed, resolve_speed_for_machine, ResolvedSpeed,
+    SpeedDiagnosis, SpeedInput, SpeedReport, SpeedSource, VaryingSpeed,
 };
 pub use speed_refine::{estimate_speed, SpeedEstimate};
+pub use tacholess::{track_speed_by_faults, FaultLock, FaultTrackedSpeed};
 
 use bearing_signal::{AmplitudeSpectrum, EnvelopeOptions, SpectrumAnalyzer, Statistics, Window};
 use serde::Serialize;

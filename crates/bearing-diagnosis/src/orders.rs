@@ -24,6 +24,7 @@ use crate::band_select::select_band_with_kurtogram;
 use crate::error::{DiagnosisError, Result};
 use crate::machine::Machine;
 use crate::options::{DiagnosisOptions, EnvelopeKind};
+use crate::tacholess::FaultLock;
 use crate::{fast_fft_len, preprocess_in_place, Diagnosis, RecordInfo};
 use bearing_signal::orders::ANTI_ALIAS_FRACTION;
 use bearing_signal::{
@@ -68,6 +69,10 @@ pub struct SpeedReport {
     pub resampling: Option<OrderRecord>,
     /// Whether the verdicts are in orders (true) or in Hz (a constant speed).
     pub order_domain: bool,
+    /// The fault family whose impulse train set a tacholess speed, and its search
+    /// ([`crate::tacholess`]; `None`: the speed did not come from a family).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault_lock: Option<FaultLock>,
 }
 
 /// A diagnosis with the speed it was made at. Serialised as the [`Diagnosis`]'s fields plus
@@ -292,6 +297,7 @@ pub fn speed_report(
         tacho_pulses,
         resampling: Some(resampling),
         order_domain: true,
+        fault_lock: None,
     }
 }
 
@@ -343,6 +349,12 @@ pub struct VaryingSpeed {
     pub uncertainty_rpm: Option<f64>,
     /// Tachometer pulses used, judged missing, judged spurious (tachometer only).
     pub tacho_pulses: Option<[usize; 3]>,
+    /// The fault family whose impulse train set a tacholess speed ([`crate::tacholess`]); its
+    /// verdict then states the search's false-alarm bound.
+    pub fault_lock: Option<FaultLock>,
+    /// The envelope's family search, whether or not it set the speed (tacholess with a
+    /// machine: [`resolve_speed_for_machine`]).
+    pub search: Option<bearing_signal::EnvelopeLock>,
 }
 
 /// A signal error as a diagnosis error: a parameter out of range keeps its field's name,
@@ -367,7 +379,9 @@ fn keep_parameter(
 
 /// The error of a speed source: a parameter out of range keeps its field's name, anything else
 /// is the source's own failure (a constant tachometer channel, no ridge in the record).
-fn speed_error(source: &'static str) -> impl Fn(bearing_signal::SignalError) -> DiagnosisError {
+pub(crate) fn speed_error(
+    source: &'static str,
+) -> impl Fn(bearing_signal::SignalError) -> DiagnosisError {
     move |e| {
         keep_parameter(e, |error| DiagnosisError::Speed {
             from: source,
@@ -391,6 +405,8 @@ pub fn resolve_speed(input: &SpeedInput<'_>, record: &[f64], fs_hz: f64) -> Resu
             source,
             uncertainty_rpm,
             tacho_pulses,
+            fault_lock: None,
+            search: None,
         }))
     };
     match *input {
@@ -437,6 +453,35 @@ pub fn resolve_speed(input: &SpeedInput<'_>, record: &[f64], fs_hz: f64) -> Resu
     }
 }
 
+/// [`resolve_speed`] with the bearing's own impulse trains for a tacholess speed: a
+/// [`SpeedInput::Tracked`] source is tracked by [`crate::tacholess::track_speed_by_faults`]
+/// (`machine`'s race fault orders, `options`' harmonics, slip and fault false-alarm
+/// probability), every other source as [`resolve_speed`] does.
+///
+/// # Errors
+/// As [`resolve_speed`], and [`DiagnosisError::InvalidParameter`] for `options` or `machine`
+/// out of range (tacholess only).
+pub fn resolve_speed_for_machine(
+    input: &SpeedInput<'_>,
+    record: &[f64],
+    fs_hz: f64,
+    machine: &Machine,
+    options: &DiagnosisOptions,
+) -> Result<ResolvedSpeed> {
+    let SpeedInput::Tracked(track) = *input else {
+        return resolve_speed(input, record, fs_hz);
+    };
+    let t = crate::tacholess::track_speed_by_faults(record, fs_hz, machine, &track, options)?;
+    Ok(ResolvedSpeed::Varying(Box::new(VaryingSpeed {
+        angle: t.tracked.angle,
+        source: SpeedSource::Tracked,
+        uncertainty_rpm: Some(t.tracked.uncertainty_rpm),
+        tacho_pulses: None,
+        fault_lock: t.lock,
+        search: t.tracked.envelope,
+    })))
+}
+
 /// The machine of a record of varying speed as the reports state it: `machine` at the middle
 /// of the speed range over `duration_s` (its fault frequencies are never used in orders).
 pub fn machine_at_mid_speed(machine: &Machine, angle: &ShaftAngle, duration_s: f64) -> Machine {
@@ -464,15 +509,20 @@ pub fn diagnose_varying(
     let duration_s = record.len() as f64 / fs_hz;
     crate::error::check_positive("duration_s", duration_s)?;
     let m = machine_at_mid_speed(machine, &speed.angle, duration_s);
-    let (diagnosis, resampling) =
+    let (mut diagnosis, resampling) =
         diagnose_in_orders(record, fs_hz, &m, &speed.angle, options, samples_per_rev)?;
-    let speed = speed_report(
+    if let Some(lock) = &speed.fault_lock {
+        crate::tacholess::account_for_search(&mut diagnosis, lock);
+    }
+    let fault_lock = speed.fault_lock;
+    let mut speed = speed_report(
         speed.source,
         resampling,
         duration_s,
         speed.uncertainty_rpm,
         speed.tacho_pulses,
     );
+    speed.fault_lock = fault_lock;
     Ok(SpeedDiagnosis { diagnosis, speed })
 }
 

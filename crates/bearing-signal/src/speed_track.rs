@@ -125,7 +125,7 @@ const POLY_DEGREE: usize = 2;
 const OBJECTIVE_BLOCK: usize = 256;
 
 /// Grid step of the coarse ridge (relative).
-const GRID_STEP: f64 = 0.005;
+pub(super) const GRID_STEP: f64 = 0.005;
 
 fn invalid(field: &'static str, value: f64, reason: &'static str) -> SignalError {
     SignalError::InvalidParameter {

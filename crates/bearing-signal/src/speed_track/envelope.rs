@@ -29,6 +29,14 @@
 //!    ([`SpectrumAnalyzer::track_speed`]), independent of the envelope.
 //! 4. **Refinement.** From the best cell, the coordinate scans of the whole-record fit maximise
 //!    Σ_h |Σ_j e_j e^{−j2π h O θ(t_j)}|² over quadratic speeds.
+//! 5. **Which family.** Family O at speed f_r(t) and family O' at f_r(t) · O / O' hold exactly
+//!    the same lines: the envelope cannot tell them apart. Of these equivalent speeds within the
+//!    range, the shaft line decides: the one whose 1× (the tracked order) has the largest
+//!    coherent power over its local floor, S (exponential of mean 1 in noise), kept only when
+//!    K · e^{−S} ≤ `shaft_false_alarm` for the K candidates (the chance that noise alone makes
+//!    one of them win is at most that). Otherwise the family is ambiguous and the shaft line's
+//!    own speed is kept, as when no family stands out. The candidates are fixed by the envelope
+//!    before the shaft line is read: K hypotheses, not a search.
 //!
 //! **Uncertainty.** The Cramér–Rao bound of the family's fundamental over the record (module
 //! docs of [`crate::speed_track`], at order O), and the orders' own uncertainty: a fault's
@@ -38,7 +46,7 @@
 
 use super::{
     check_options, dechirp_into, invalid, solve, summarise, PolySpeed, TrackOptions, TrackedSpeed,
-    AVERAGING_PERIODS, MAX_CHIRP_SLOPES,
+    AVERAGING_PERIODS, GRID_STEP, MAX_CHIRP_SLOPES,
 };
 use crate::error::{check_sample_rate, check_signal, Result, SignalError};
 use crate::spectrum::SpectrumAnalyzer;
@@ -62,6 +70,15 @@ pub struct EnvelopeOrders<'a> {
     pub false_alarm: f64,
     /// Relative uncertainty of the orders themselves (a fault's slip; in [0, 0.2)).
     pub order_tolerance: f64,
+    /// Modulation order of each family's lines (its sidebands' spacing × shaft speed; 0 or
+    /// missing: not modulated), for step 5.
+    pub modulation: &'a [f64],
+    /// Sidebands per side of each modulated family's lines (0..=10), for step 5.
+    pub sidebands: u32,
+    /// The single-line false-alarm probability of step 5 (in (0, 1)): the chosen family's
+    /// evidence must exceed the next one's by 1 / this, and a shaft line that is significant
+    /// at its own speed contradicts a family's speed where its line is weaker than this.
+    pub shaft_false_alarm: f64,
 }
 
 /// What the envelope's family search found.
@@ -79,6 +96,16 @@ pub struct EnvelopeLock {
     pub false_alarm_log10: f64,
     /// Whether the family set the speed (false: the shaft line's speed was kept).
     pub accepted: bool,
+    /// Equivalent speeds within the range (every family's lattice scaling of the best cell,
+    /// step 5).
+    pub candidates: usize,
+    /// log₁₀ of the evidence ratio of the chosen speed over the next candidate (step 5; `None`
+    /// with one candidate).
+    pub margin_log10: Option<f64>,
+    /// The shaft line's S at the chosen speed (step 5).
+    pub shaft_statistic: Option<f64>,
+    /// Whether the shaft line, significant at its own speed, contradicted the family's (step 5).
+    pub conflict: bool,
 }
 
 fn check_envelope(e: &EnvelopeOrders<'_>, n: usize, fs_hz: f64, o: &TrackOptions) -> Result<()> {
@@ -113,6 +140,23 @@ fn check_envelope(e: &EnvelopeOrders<'_>, n: usize, fs_hz: f64, o: &TrackOptions
     }
     if !(e.false_alarm > 0.0 && e.false_alarm < 1.0) {
         return Err(invalid("false_alarm", e.false_alarm, "must lie in (0, 1)"));
+    }
+    if e.sidebands > 10 {
+        return Err(invalid(
+            "sidebands",
+            f64::from(e.sidebands),
+            "must be in 0..=10",
+        ));
+    }
+    if let Some(&bad) = e.modulation.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        return Err(invalid("modulation", bad, "each must be finite and >= 0"));
+    }
+    if !(e.shaft_false_alarm > 0.0 && e.shaft_false_alarm < 1.0) {
+        return Err(invalid(
+            "shaft_false_alarm",
+            e.shaft_false_alarm,
+            "must lie in (0, 1)",
+        ));
     }
     if !(e.order_tolerance >= 0.0 && e.order_tolerance < 0.2) {
         return Err(invalid(
@@ -168,37 +212,53 @@ impl SpectrumAnalyzer {
         check_envelope(envelope, x.len(), fs_hz, options)?;
         let (y, fs_e) = self.detrended_envelope(envelope.envelope, fs_hz, envelope, options)?;
         let duration = y.len() as f64 / fs_e;
-        let found = family_search(&y, fs_e, options, envelope, duration);
-        match found {
-            Some(f) if f.lock.accepted => {
+        let mut found = family_search(&y, fs_e, options, envelope, duration);
+        let shaft = self.track_speed(x, fs_hz, options);
+        if let Some(f) = found.as_mut().filter(|f| f.lock.accepted) {
+            let o = TrackOptions {
+                order: f.lock.order,
+                harmonics: envelope.harmonics,
+                ..*options
+            };
+            let poly = PolySpeed {
+                c: [f.c[0], f.c[1], 0.0],
+                duration_s: duration,
+            }
+            .refine(&y, fs_e, &o);
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            let keep = 1.2 * options.order * options.max_rpm / 60.0;
+            let (ys, fs_s) = self.spectral_decimate(&centred, fs_hz, keep)?;
+            let records = Records {
+                y: &y,
+                fs_e,
+                ys: &ys,
+                fs_s,
+            };
+            let choice = choose_family(&records, options, envelope, &poly, f.lock.family);
+            f.lock.candidates = choice.candidates;
+            f.lock.margin_log10 = choice.margin_log10;
+            f.lock.shaft_statistic = Some(choice.shaft_statistic);
+            f.lock.conflict = shaft.as_ref().is_ok_and(|t| {
+                shaft_contradicts(&ys, fs_s, options, envelope, t, choice.shaft_statistic)
+            });
+            let decisive = choice
+                .margin_log10
+                .is_none_or(|m| m >= -envelope.shaft_false_alarm.log10());
+            if decisive && !f.lock.conflict {
+                f.lock.family = choice.family;
+                f.lock.order = envelope.orders[choice.family];
                 let o = TrackOptions {
                     order: f.lock.order,
-                    harmonics: envelope.harmonics,
-                    ..*options
+                    ..o
                 };
-                let poly = PolySpeed {
-                    c: [f.c[0], f.c[1], 0.0],
-                    duration_s: duration,
-                }
-                .refine(&y, fs_e, &o);
-                let angle = poly.angle(duration)?;
-                let (lo, _) = angle.rate_range_hz(0.0, duration);
-                let crb = poly.uncertainty_rpm(&y, fs_e, &o, duration);
-                let mean_rpm = 60.0 * angle.turns_at(duration) / duration;
-                let sys = envelope.order_tolerance / 3f64.sqrt() * mean_rpm;
-                let t = summarise(angle, duration, 0.0, o.order, AVERAGING_PERIODS / lo);
-                Ok(TrackedSpeed {
-                    uncertainty_rpm: crb.hypot(sys),
-                    envelope: Some(f.lock),
-                    ..t
-                })
+                return envelope_speed(&choice.poly, &y, fs_e, &o, envelope, f.lock);
             }
-            f => {
-                let mut t = self.track_speed(x, fs_hz, options)?;
-                t.envelope = f.map(|f| f.lock);
-                Ok(t)
-            }
+            f.lock.accepted = false;
         }
+        let mut t = shaft?;
+        t.envelope = found.map(|f| f.lock);
+        Ok(t)
     }
 
     /// The envelope, mean removed, decimated above the highest line searched, its quadratic
@@ -215,6 +275,209 @@ impl SpectrumAnalyzer {
         let (mut y, fs_e) = self.spectral_decimate(&centred, fs_hz, 1.2 * top_hz(env, o))?;
         detrend_quadratic(&mut y);
         Ok((y, fs_e))
+    }
+}
+
+/// The speed of a family's fit `poly` (order `o.order`), with its uncertainty (module docs).
+fn envelope_speed(
+    poly: &PolySpeed,
+    y: &[f64],
+    fs_e: f64,
+    o: &TrackOptions,
+    env: &EnvelopeOrders<'_>,
+    lock: EnvelopeLock,
+) -> Result<TrackedSpeed> {
+    let duration = poly.duration_s;
+    let angle = poly.angle(duration)?;
+    let (lo, _) = angle.rate_range_hz(0.0, duration);
+    let crb = poly.uncertainty_rpm(y, fs_e, o, duration);
+    let mean_rpm = 60.0 * angle.turns_at(duration) / duration;
+    let sys = env.order_tolerance / 3f64.sqrt() * mean_rpm;
+    let t = summarise(angle, duration, 0.0, o.order, AVERAGING_PERIODS / lo);
+    Ok(TrackedSpeed {
+        uncertainty_rpm: crb.hypot(sys),
+        envelope: Some(lock),
+        ..t
+    })
+}
+
+/// The decimated envelope and record.
+struct Records<'a> {
+    y: &'a [f64],
+    fs_e: f64,
+    ys: &'a [f64],
+    fs_s: f64,
+}
+
+/// The outcome of [`choose_family`].
+struct Choice {
+    poly: PolySpeed,
+    family: usize,
+    candidates: usize,
+    margin_log10: Option<f64>,
+    shaft_statistic: f64,
+}
+
+/// Of the speeds at which some family's lattice holds the lines found (module docs, step 5),
+/// the one of strongest joint evidence: the smallest ln Q_L(Σ S_q) + ln e^{−S_shaft} (the
+/// envelope's lattice of L lines and the shaft line, independent in noise).
+fn choose_family(
+    r: &Records<'_>,
+    o: &TrackOptions,
+    env: &EnvelopeOrders<'_>,
+    poly: &PolySpeed,
+    family: usize,
+) -> Choice {
+    let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
+    let of = env.orders[family];
+    let mut scored: Vec<(f64, PolySpeed, usize, f64)> = Vec::new();
+    for (g, &og) in env.orders.iter().enumerate() {
+        let m = env.modulation.get(g).copied().unwrap_or(0.0);
+        let n_sb = if m > 0.0 { i64::from(env.sidebands) } else { 0 };
+        for n in -n_sb..=n_sb {
+            let q = og + n as f64 * m;
+            if q <= 0.0 {
+                continue;
+            }
+            let mut c = poly.clone();
+            c.c.iter_mut().for_each(|v| *v *= of / q);
+            let (a, b) = (c.rate(0.0), c.rate(c.duration_s));
+            if a.min(b) < lo || a.max(b) > hi {
+                continue;
+            }
+            let shaft = line_statistic(r.ys, r.fs_s, o.order, &c);
+            let ln_p = lattice_ln_p(r.y, r.fs_e, &c, og, m, env) - shaft;
+            scored.push((ln_p, c, g, shaft));
+        }
+    }
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let k = scored.len();
+    let margin_log10 = (k > 1).then(|| (scored[1].0 - scored[0].0) / std::f64::consts::LN_10);
+    match scored.into_iter().next() {
+        Some((_, poly, family, shaft)) => Choice {
+            poly,
+            family,
+            candidates: k,
+            margin_log10,
+            shaft_statistic: shaft,
+        },
+        None => Choice {
+            poly: poly.clone(),
+            family,
+            candidates: 1,
+            margin_log10: None,
+            shaft_statistic: line_statistic(r.ys, r.fs_s, o.order, poly),
+        },
+    }
+}
+
+/// ln Q_L(Σ S_q) of family (order `og`, modulation `m`) along `poly`: its L lines
+/// q = h·og + n·m (h = 1..=H, |n| ≤ sidebands when modulated, q > 0), each's S (as
+/// [`line_statistic`]) on the envelope.
+fn lattice_ln_p(
+    y: &[f64],
+    fs_e: f64,
+    poly: &PolySpeed,
+    og: f64,
+    m: f64,
+    env: &EnvelopeOrders<'_>,
+) -> f64 {
+    let n_sb = if m > 0.0 { i64::from(env.sidebands) } else { 0 };
+    let mut sum = 0.0;
+    let mut lines = 0u32;
+    for h in 1..=env.harmonics {
+        for n in -n_sb..=n_sb {
+            let q = f64::from(h) * og + n as f64 * m;
+            if q > 0.0 {
+                sum += line_statistic(y, fs_e, q, poly);
+                lines += 1;
+            }
+        }
+    }
+    ln_gamma_tail(lines.max(1), sum)
+}
+
+/// Whether the shaft line contradicts the envelope's speed: significant at the shaft line's
+/// own speed `t` after the union bound of its search (cells as in the chirp search) at
+/// `false_alarm`, yet not even a single line's `shaft_false_alarm` at the envelope's speed
+/// (statistic `s_env`).
+fn shaft_contradicts(
+    ys: &[f64],
+    fs_s: f64,
+    o: &TrackOptions,
+    env: &EnvelopeOrders<'_>,
+    t: &TrackedSpeed,
+    s_env: f64,
+) -> bool {
+    let duration = ys.len() as f64 / fs_s;
+    let at = |u: f64| t.angle.speed_rpm_at(0.5 * duration * (u + 1.0)) / 60.0;
+    let (r0, rm, r1) = (at(-1.0), at(0.0), at(1.0));
+    let poly = PolySpeed {
+        c: [rm, 0.5 * (r1 - r0), 0.5 * (r0 + r1) - rm],
+        duration_s: duration,
+    };
+    let s = line_statistic(ys, fs_s, o.order, &poly);
+    let cells = shaft_search_cells(o, duration, fs_s, ys.len(), rm);
+    let significant = cells.ln() - s <= env.false_alarm.ln();
+    significant && s_env < -env.shaft_false_alarm.ln()
+}
+
+/// Hypotheses of the shaft line's own search ([`SpectrumAnalyzer::track_speed`]) on `n`
+/// samples at `fs`, mean speed `c0` Hz: the chirp search's grid cells and the ridge start's
+/// grid (41 × 41, [`PolySpeed::grid`]), each times the curvature's resolution cells that the
+/// refinement scans (± the span of [`PolySpeed::maximise`], in main lobes 1/(o T)).
+fn shaft_search_cells(o: &TrackOptions, duration: f64, fs: f64, n: usize, c0: f64) -> f64 {
+    let lobe = 1.0 / (duration * o.order);
+    let span = (3.0 * GRID_STEP * c0).max(2.0 * lobe);
+    let curvature_cells = (2.0 * span / lobe).ceil() + 1.0;
+    (chirp_cells(o, duration, fs, n) + 41.0 * 41.0) * curvature_cells
+}
+
+/// Cells of the shaft line's chirp search ([`PolySpeed::chirp_search`]) on `n` samples at
+/// `fs`.
+fn chirp_cells(o: &TrackOptions, duration: f64, fs: f64, n: usize) -> f64 {
+    let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
+    let reach = (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi);
+    let step = (1.0 / (o.order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
+    let n_slopes = (reach / step).floor() as i64;
+    let bin = fs / (4 * n).next_power_of_two() as f64 / o.order;
+    (-n_slopes..=n_slopes)
+        .map(|i| {
+            let c1 = (i as f64 * step).abs();
+            (((hi - c1) / bin).floor() - ((lo + c1) / bin).ceil() + 1.0).max(0.0)
+        })
+        .sum::<f64>()
+        .max(1.0)
+}
+
+/// S = J / σ² of order `q` along `poly` on `y`: J its coherent power over the record, σ² the
+/// median over ln 2 of the record's power, dechirped at `poly`'s slope, in the [`NOISE_BLOCK`]
+/// bins around the line (fewer in a short record), times [`floor_allowance`] (exponential of
+/// mean at most 1 in noise). 0 above the record's band.
+fn line_statistic(y: &[f64], fs: f64, q: f64, poly: &PolySpeed) -> f64 {
+    let len = (4 * y.len()).next_power_of_two();
+    let half = len / 2;
+    let centre = (q * poly.c[0] / (fs / len as f64)).round() as usize;
+    let block = NOISE_BLOCK.min(half - 1);
+    if centre >= half || block < 16 {
+        return 0.0;
+    }
+    let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
+    let mut buf = vec![Complex64::new(0.0, 0.0); len];
+    dechirp_into(y, fs, q * poly.c[1], poly.duration_s, &mut buf);
+    fft.process(&mut buf);
+    let a = centre.saturating_sub(block / 2).clamp(1, half - block);
+    let mut p: Vec<f64> = buf[a..a + block].iter().map(|z| z.norm_sqr()).collect();
+    let floor = median(&mut p) / std::f64::consts::LN_2 * floor_allowance(block);
+    let o = TrackOptions {
+        order: q,
+        harmonics: 1,
+        ..TrackOptions::default()
+    };
+    if floor > 0.0 {
+        poly.objective(y, fs, &o) / floor
+    } else {
+        0.0
     }
 }
 
@@ -262,6 +525,40 @@ fn median(v: &mut [f64]) -> f64 {
     *v.select_nth_unstable_by(m, f64::total_cmp).1
 }
 
+/// Bins per block of the local noise floor: 256 bins of the unpadded record (the padding is
+/// 4×), narrow enough to follow the envelope spectrum's slope over a band of a few hundred
+/// lines, wide enough that a line (a few bins) leaves the median alone.
+const NOISE_BLOCK: usize = 1024;
+
+/// The floor's allowance for its own estimation error: the median of n exponentials has a
+/// relative standard deviation of 1 / (ln 2 · √n) (asymptotically; n = `block` / 4
+/// independent bins of a block of `block` padded bins), and the floor is raised by two of them (so that a floor estimated too low,
+/// which would inflate every statistic of its block, is covered in 97.7 % of the blocks).
+fn floor_allowance(block: usize) -> f64 {
+    1.0 + 2.0 / (std::f64::consts::LN_2 * ((block / 4).max(1) as f64).sqrt())
+}
+
+/// `p` divided by its local noise floor: the median of its block of [`NOISE_BLOCK`] bins over
+/// ln 2 (the median of an exponential), times [`floor_allowance`] (a last block shorter than
+/// half a block is judged with the one before). Bins of a zero floor give 0.
+fn normalise_by_local_median(p: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(p.len(), 0.0);
+    let mut tmp = Vec::with_capacity(NOISE_BLOCK);
+    let mut floor = 0.0;
+    for (b, chunk) in p.chunks(NOISE_BLOCK).enumerate() {
+        if chunk.len() >= NOISE_BLOCK / 2 || b == 0 {
+            tmp.clear();
+            tmp.extend_from_slice(chunk);
+            floor = median(&mut tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len());
+        }
+        let o = &mut out[b * NOISE_BLOCK..b * NOISE_BLOCK + chunk.len()];
+        for (d, &v) in o.iter_mut().zip(chunk) {
+            *d = if floor > 0.0 { v / floor } else { 0.0 };
+        }
+    }
+}
+
 /// The family search (module docs, steps 2–3): the best cell over every family, with its
 /// statistic and union bound. `None` when the record or the range leaves nothing to scan.
 fn family_search(
@@ -301,14 +598,10 @@ fn family_search(
             for h in 1..=hs {
                 dechirp_into(y, fs_e, h as f64 * order * c1, duration, &mut buf);
                 fft.process_with_scratch(&mut buf, &mut scratch);
-                seg.clear();
-                seg.extend(buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr()));
-                let sigma2 = median(&mut seg) / std::f64::consts::LN_2;
-                if !(sigma2 > 0.0) {
-                    continue;
-                }
-                for (a, k) in acc.iter_mut().zip(k0..=k1) {
-                    *a += buf[h * k].norm_sqr() / sigma2;
+                let p: Vec<f64> = buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr()).collect();
+                normalise_by_local_median(&p, &mut seg);
+                for (a, k) in acc.iter_mut().zip(0..) {
+                    *a += seg[h * k];
                 }
             }
             cells += acc.len() as f64;
@@ -333,6 +626,10 @@ fn family_search(
             cells,
             false_alarm_log10,
             accepted: ln_p <= env.false_alarm.ln(),
+            candidates: 0,
+            margin_log10: None,
+            shaft_statistic: None,
+            conflict: false,
         },
     })
 }
@@ -401,6 +698,9 @@ mod tests {
             harmonics: 3,
             false_alarm: 1e-4,
             order_tolerance: 0.0,
+            modulation: &[0.0, 1.0],
+            sidebands: 2,
+            shaft_false_alarm: 1e-3,
         }
     }
 

@@ -1,0 +1,169 @@
+//! The tacholess speed with the bearing's own impulse trains (issue 25): the fault orders of
+//! the bearing's races handed to [`bearing_signal::SpectrumAnalyzer::track_speed_with_envelope`].
+//!
+//! A race spall is struck at a fixed order of the shaft (BPFO / f_r for the outer race, BPFI /
+//! f_r for the inner, from the bearing's kinematics): through a run-up its impacts are a chirp
+//! in the squared envelope of the resonance band, at 0 dB much stronger than the shaft line. The
+//! record is pre-processed as the diagnosis does it (`options.prewhiten`), the band is the one
+//! the diagnosis would choose for the lines at the highest speed searched (`max_rpm`; the
+//! kurtogram does not depend on the speed), and the squared envelope of that band is searched
+//! for the two race families with `options.harmonics` harmonics (at most 8). Ball and cage
+//! families are not searched: a ball's impacts come and go with the load zone at the cage rate,
+//! and every family searched raises the union bound of all.
+//!
+//! **Statistical honesty.** A family sets the speed only when its union bound over every speed
+//! hypothesis and family searched is at most `options.fault_false_alarm`; otherwise the shaft
+//! line's speed is kept, a statistic independent of the envelope. When the family sets the
+//! speed, the fault test of that family at that speed is biased toward "present" (the speed was
+//! chosen to maximise its lines): [`diagnose_varying`](crate::diagnose_varying) states that
+//! family's false-alarm probability as the larger of its own test's and the search's bound
+//! (the event "present" implies the event "the search's cell exceeded its threshold"), and
+//! says so in the reason. The order of a fault is known only to within its slip
+//! (`options.slip`): the stated uncertainty of the speed includes it.
+
+use crate::decision::format_probability;
+use crate::error::{DiagnosisError, Result};
+use crate::machine::{FaultKind, Machine};
+use crate::options::DiagnosisOptions;
+use crate::{preprocess_in_place, select_band_with_kurtogram, Diagnosis};
+use bearing_signal::{EnvelopeLock, EnvelopeOrders, SpectrumAnalyzer, TrackOptions, TrackedSpeed};
+use serde::Serialize;
+
+/// The families searched, in the order of [`EnvelopeOrders::orders`].
+const FAMILIES: [FaultKind; 2] = [FaultKind::OuterRace, FaultKind::InnerRace];
+
+/// The speed set by a fault family's impulse train.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FaultLock {
+    /// The family whose lines set the speed.
+    pub fault: FaultKind,
+    /// The search (statistic, cells, union bound).
+    pub search: EnvelopeLock,
+}
+
+/// A tacholess speed and, when a fault family set it, which.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultTrackedSpeed {
+    /// The speed.
+    pub tracked: TrackedSpeed,
+    /// The family that set it (`None`: the shaft line's speed).
+    pub lock: Option<FaultLock>,
+}
+
+/// The fault orders of `machine`'s races (× shaft speed) and their modulation orders (the
+/// sideband spacing of [`Machine::fault_families`]: the inner race's load-zone passes), in the
+/// order of `FAMILIES`.
+fn race_orders(machine: &Machine) -> Result<([f64; 2], [f64; 2])> {
+    let per_hz = Machine {
+        speed_rpm: 60.0,
+        ..*machine
+    };
+    let fam = per_hz.fault_families()?;
+    let of = |k: FaultKind| fam.iter().find(|f| f.fault == k);
+    let mut orders = [0.0; 2];
+    let mut modulation = [0.0; 2];
+    for (i, k) in FAMILIES.iter().enumerate() {
+        let f = of(*k).ok_or(DiagnosisError::InvalidParameter {
+            field: "machine",
+            value: 0.0,
+            reason: "has no race fault family",
+        })?;
+        orders[i] = f.fundamental_hz;
+        modulation[i] = f.modulation_hz.unwrap_or(0.0);
+    }
+    Ok((orders, modulation))
+}
+
+/// The squared envelope of the pre-processed record in the band the diagnosis chooses for the
+/// lines at `max_rpm`.
+fn band_squared_envelope(
+    record: &[f64],
+    fs_hz: f64,
+    machine: &Machine,
+    max_rpm: f64,
+    options: &DiagnosisOptions,
+) -> Result<Vec<f64>> {
+    let mut x = record.to_vec();
+    let mut analyzer = SpectrumAnalyzer::without_plan_cache();
+    preprocess_in_place(&mut x, options.prewhiten, &mut analyzer)?;
+    let fastest = Machine {
+        speed_rpm: max_rpm,
+        ..*machine
+    };
+    let (band, _) = select_band_with_kurtogram(&x, fs_hz, &fastest.fault_families()?, options)?;
+    let env = analyzer
+        .envelope(&x, fs_hz, Some(&band.band()))
+        .map_err(DiagnosisError::signal("envelope"))?;
+    Ok(env.iter().map(|v| v * v).collect())
+}
+
+/// The speed of `record` without a tachometer, searched with `track` and the impulse trains of
+/// `machine`'s race faults (module docs).
+///
+/// # Errors
+/// [`DiagnosisError::InvalidParameter`] for options or a machine out of range,
+/// [`DiagnosisError::Speed`] when neither a family nor the shaft line gives a speed.
+pub fn track_speed_by_faults(
+    record: &[f64],
+    fs_hz: f64,
+    machine: &Machine,
+    track: &TrackOptions,
+    options: &DiagnosisOptions,
+) -> Result<FaultTrackedSpeed> {
+    options.check()?;
+    machine.check()?;
+    crate::check_record(record, fs_hz)?;
+    crate::error::check_positive("max_rpm", track.max_rpm)?;
+    let env = band_squared_envelope(record, fs_hz, machine, track.max_rpm, options)?;
+    let (orders, modulation) = race_orders(machine)?;
+    let spec = EnvelopeOrders {
+        envelope: &env,
+        orders: &orders,
+        harmonics: options.harmonics.min(8),
+        false_alarm: options.fault_false_alarm,
+        order_tolerance: options.slip.min(0.19),
+        modulation: &modulation,
+        sidebands: options.sidebands,
+        shaft_false_alarm: options.line_false_alarm,
+    };
+    let tracked = SpectrumAnalyzer::new()
+        .track_speed_with_envelope(record, fs_hz, track, &spec)
+        .map_err(crate::orders::speed_error("tacholess speed"))?;
+    let lock = tracked
+        .envelope
+        .filter(|l| l.accepted)
+        .map(|search| FaultLock {
+            fault: FAMILIES[search.family.min(FAMILIES.len() - 1)],
+            search,
+        });
+    Ok(FaultTrackedSpeed { tracked, lock })
+}
+
+/// States the search in the verdict of the family that set the speed (module docs): its
+/// false-alarm probability becomes the larger of its own and the search's bound, and a verdict
+/// present above `options.fault_false_alarm` is no longer present.
+pub fn account_for_search(diagnosis: &mut Diagnosis, lock: &FaultLock) {
+    let alpha = diagnosis.options.fault_false_alarm;
+    let Some(v) = diagnosis
+        .verdicts
+        .iter_mut()
+        .find(|v| v.fault == lock.fault)
+    else {
+        return;
+    };
+    let bound = lock.search.false_alarm_log10;
+    if bound > v.false_alarm_log10 {
+        v.false_alarm_log10 = bound;
+        v.false_alarm_probability = 10f64.powf(bound);
+    }
+    v.reason.push_str(&format!(
+        "; the speed was set by this family's lines (searched over {:.0} cells, speed hypotheses \
+         × {} families: false-alarm probability {} after the search)",
+        lock.search.cells,
+        FAMILIES.len(),
+        format_probability(bound)
+    ));
+    if v.status == crate::Status::Present && v.false_alarm_probability > alpha {
+        v.status = crate::Status::Inconclusive;
+    }
+}
