@@ -143,7 +143,7 @@ fn speed_of(args: &AnalyzeArgs, record: &crate::record::Record) -> Result<Option
     if !args.speed.given() {
         return Ok(None);
     }
-    let speed = crate::speed::resolve(&args.speed, &args.signal, args.fs, record)?;
+    let speed = crate::speed::resolve(&args.speed, &args.signal, args.fs, record, None)?;
     if matches!(speed, Speed::Constant { .. }) && args.bearing.is_none() {
         bail!("a constant speed needs --bearing (the lines of --lines are in Hz)");
     }

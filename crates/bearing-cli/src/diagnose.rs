@@ -63,7 +63,6 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         args.fs,
         bearing_diagnosis::MIN_SAMPLES,
     )?;
-    let speed = crate::speed::resolve(&args.speed, &args.signal, args.fs, &record)?;
     let options = options(args, record.fs_hz)?;
     let what = format!("{} [{}]", args.signal.display(), record.column);
     let machine = |speed_rpm| Machine {
@@ -72,6 +71,8 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         rotating: args.rotating,
         mains_hz: args.mains,
     };
+    let bearing = (&machine(60.0), &options);
+    let speed = crate::speed::resolve(&args.speed, &args.signal, args.fs, &record, Some(bearing))?;
     let severity_rpm = match &speed {
         crate::speed::Speed::Constant { rpm, .. } => *rpm,
         crate::speed::Speed::Varying(v) => {

@@ -6,7 +6,7 @@
 //! for bit, as `bearing_kinematics::TimeWarp` treats `SpeedProfile::Constant`.
 
 use anyhow::{bail, Context, Result};
-use bearing_diagnosis::{SpeedInput, SpeedSource};
+use bearing_diagnosis::{DiagnosisOptions, Machine, SpeedInput, SpeedSource};
 use bearing_plot::{Figure, LineChart, Series};
 use bearing_signal::{ShaftAngle, TachoOptions, TrackOptions};
 
@@ -16,12 +16,15 @@ pub use bearing_diagnosis::{ResolvedSpeed as Speed, VaryingSpeed as Varying};
 
 /// Resolves the speed arguments for `record` (the analysed column of `signal`, whose sample
 /// rate was given as `fs`): the files are read here, the speed by
-/// [`bearing_diagnosis::resolve_speed`].
+/// [`bearing_diagnosis::resolve_speed`]; with `bearing` (the machine and the diagnosis
+/// options), `--speed auto` also searches the envelope for the bearing's race fault trains
+/// ([`bearing_diagnosis::resolve_speed_for_machine`]).
 pub fn resolve(
     args: &SpeedArgs,
     signal: &std::path::Path,
     fs: Option<f64>,
     record: &crate::record::Record,
+    bearing: Option<(&Machine, &DiagnosisOptions)>,
 ) -> Result<Speed> {
     let (fs_hz, record) = (record.fs_hz, &record.samples[..]);
     if let Some(path) = &args.speed_profile {
@@ -62,12 +65,18 @@ pub fn resolve(
                 max_rpm: hi,
                 ..TrackOptions::default()
             };
-            let speed =
-                bearing_diagnosis::resolve_speed(&SpeedInput::Tracked(options), record, fs_hz)
-                    .with_context(|| format!("{}: --speed auto", signal.display()))?;
+            let input = SpeedInput::Tracked(options);
+            let speed = match bearing {
+                Some((machine, o)) => {
+                    bearing_diagnosis::resolve_speed_for_machine(&input, record, fs_hz, machine, o)
+                }
+                None => bearing_diagnosis::resolve_speed(&input, record, fs_hz),
+            }
+            .with_context(|| format!("{}: --speed auto", signal.display()))?;
             if let Speed::Varying(v) = &speed {
                 tracing::info!(
                     uncertainty_rpm = v.uncertainty_rpm,
+                    set_by = v.fault_lock.map_or("shaft line", |l| l.fault.name()),
                     "speed tracked from the record"
                 );
             }

@@ -111,7 +111,12 @@ pub fn track_speed_by_faults(
     options: &DiagnosisOptions,
 ) -> Result<FaultTrackedSpeed> {
     options.check()?;
-    machine.check()?;
+    // The orders do not depend on the machine's speed (a tacholess caller may not have one).
+    Machine {
+        speed_rpm: 60.0,
+        ..*machine
+    }
+    .check()?;
     crate::check_record(record, fs_hz)?;
     crate::error::check_positive("max_rpm", track.max_rpm)?;
     let env = band_squared_envelope(record, fs_hz, machine, track.max_rpm, options)?;

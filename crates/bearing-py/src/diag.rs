@@ -1,8 +1,8 @@
 //! `diagnose`: a record and a machine → a verdict per fault type (bearing-diagnosis).
 
 use bearing_diagnosis::{
-    diagnose as lib_diagnose, diagnose_varying, resolve_speed, DiagnosisError, DiagnosisOptions,
-    Machine, ResolvedSpeed, SpeedInput,
+    diagnose as lib_diagnose, diagnose_varying, resolve_speed_for_machine, DiagnosisError,
+    DiagnosisOptions, Machine, ResolvedSpeed, SpeedInput,
 };
 use bearing_monitor::{MachineClass, SeverityReport, VibrationUnit};
 use bearing_signal::{TachoOptions, TrackOptions};
@@ -326,7 +326,7 @@ fn diagnose_with(
     samples_per_rev: Option<usize>,
     (units, class): (Option<VibrationUnit>, MachineClass),
 ) -> Result<Outcome, DiagnosisError> {
-    match resolve_speed(input, x, fs)? {
+    match resolve_speed_for_machine(input, x, fs, &machine, opts)? {
         ResolvedSpeed::Constant { rpm, .. } => {
             let machine = Machine {
                 speed_rpm: rpm,
