@@ -1,7 +1,8 @@
 //! Benchmarks of order tracking (issue 25), on a 10 s record at 48 kHz (480 000 samples) of a
 //! 2:1 run-up (900 -> 1800 rpm): targets
 //! * angular resampling (S = 256, anti-alias low-pass included) ≤ 30 ms;
-//! * tacholess speed estimation ≤ 100 ms;
+//! * tacholess speed estimation ≤ 100 ms (the shaft line; with the race fault trains of the
+//!   envelope, `track_speed_by_faults`, timed and printed, not a target it meets);
 //! * `diagnose` with a tachometer (pulses read, angle, diagnosis in orders) within 2× the
 //!   constant-speed diagnosis of the same record.
 //!
@@ -9,7 +10,9 @@
 //! prints the median of a few timed single runs, wall and thread CPU time (the measure on a
 //! shared machine).
 use bearing_benches::timing::median_ms;
-use bearing_diagnosis::{diagnose, diagnose_in_orders, DiagnosisOptions, Machine};
+use bearing_diagnosis::{
+    diagnose, diagnose_in_orders, track_speed_by_faults, DiagnosisOptions, Machine,
+};
 use bearing_kinematics::Geometry;
 use bearing_signal::{
     tacho_angle, OrderOptions, ShaftAngle, SpectrumAnalyzer, TachoOptions, TrackOptions,
@@ -86,6 +89,15 @@ fn bench(c: &mut Criterion) {
     let tc = median_ms(constant, 5).1;
     let tt = median_ms(with_tacho, 5).1;
     println!("diagnose 10 s at 48 kHz (CPU): constant speed {tc:.1} ms, with a tachometer {tt:.1} ms ({:.2}x; target <= 2x)", tt / tc);
+    // With the race fault trains of the envelope (what `--speed auto` runs with a bearing): a
+    // few single runs, not a criterion group (it is far slower than the shaft line alone).
+    let by_faults = || {
+        black_box(track_speed_by_faults(black_box(&x), FS, &machine, &track, &opts).unwrap());
+    };
+    let (wall, cpu) = median_ms(by_faults, 3);
+    println!(
+        "tacholess speed with the race fault trains, 10 s at 48 kHz: median {wall:.1} ms wall, {cpu:.1} ms CPU (target 100)"
+    );
     g.bench_function("diagnose_constant_10s_48k", |b| b.iter(constant));
     g.bench_function("diagnose_tacho_10s_48k", |b| b.iter(with_tacho));
     g.finish();

@@ -172,3 +172,104 @@ pub fn account_for_search(diagnosis: &mut Diagnosis, lock: &FaultLock) {
         v.status = crate::Status::Inconclusive;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::orders::{diagnose_varying, resolve_speed_for_machine, ResolvedSpeed, SpeedInput};
+    use bearing_kinematics::Geometry;
+    use bearing_testkit::lcg_uniform as uniform;
+    use std::f64::consts::TAU;
+
+    /// A 2:1 run-up, 900 -> 1800 rpm over 2 s at 12 kHz (θ = 15 t + 3.75 t² turns): a 1× line
+    /// of amplitude `shaft`, impacts at the CWRU 6205's outer-race order of amplitude `impacts`
+    /// ringing at 3 kHz (decaying at 800 /s), uniform noise of variance 0.03.
+    fn run_up(shaft: f64, impacts: f64) -> (Vec<f64>, f64, Machine) {
+        let fs = 12_000.0;
+        let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1350.0);
+        let (orders, _) = race_orders(&machine).unwrap();
+        let bpfo = orders[0];
+        let mut seed = 9u64;
+        let x = (0..24_000)
+            .map(|i| {
+                let t = i as f64 / fs;
+                let th = 15.0 * t + 3.75 * t * t;
+                let dt = (bpfo * th).fract() / (bpfo * (15.0 + 7.5 * t));
+                shaft * (TAU * th).cos()
+                    + impacts * (-dt * 800.0).exp() * (TAU * 3000.0 * dt).sin()
+                    + 0.6 * uniform(&mut seed)
+            })
+            .collect();
+        (x, fs, machine)
+    }
+
+    fn track() -> SpeedInput<'static> {
+        SpeedInput::Tracked(TrackOptions {
+            min_rpm: 600.0,
+            max_rpm: 2400.0,
+            ..TrackOptions::default()
+        })
+    }
+
+    fn varying(x: &[f64], fs: f64, m: &Machine) -> Box<crate::VaryingSpeed> {
+        let o = DiagnosisOptions::default();
+        match resolve_speed_for_machine(&track(), x, fs, m, &o).unwrap() {
+            ResolvedSpeed::Varying(v) => v,
+            ResolvedSpeed::Constant { .. } => panic!("a tracked speed is varying"),
+        }
+    }
+
+    fn worst_error(v: &crate::VaryingSpeed) -> f64 {
+        (0..=100)
+            .map(|i| {
+                let t = 2.0 * f64::from(i) / 100.0;
+                (v.angle.speed_rpm_at(t) / (900.0 + 450.0 * t) - 1.0).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_run_up_whose_shaft_line_is_buried_is_tracked_by_its_outer_race_train() {
+        // The 1× line of amplitude 0.005 against noise of variance 0.03: over the record its
+        // coherent power is 0.005² · 24 000 / (4 · 0.03) = 5 times a bin's noise, far below what
+        // a search over ~1e4 speeds needs.
+        let (x, fs, m) = run_up(0.005, 0.5);
+        let v = varying(&x, fs, &m);
+        let lock = v.fault_lock.expect("the outer race's train sets the speed");
+        let err = worst_error(&v);
+        eprintln!(
+            "lock {lock:?}, worst error {err:.2e}, 1σ {:?}",
+            v.uncertainty_rpm
+        );
+        assert_eq!(lock.fault, FaultKind::OuterRace);
+        assert!(err < 0.01, "worst relative speed error {err}");
+        // The stated uncertainty holds the slip's: 2 % / √3 of 1350 rpm = 15.6 rpm.
+        let u = v.uncertainty_rpm.unwrap();
+        assert!((15.5..20.0).contains(&u), "{u}");
+        let o = DiagnosisOptions::default();
+        let d = diagnose_varying(&x, fs, &m, &v, &o, None).unwrap();
+        assert_eq!(d.diagnosis.present(), vec![FaultKind::OuterRace]);
+        let verdict = d.diagnosis.verdict(FaultKind::OuterRace).unwrap();
+        assert!(verdict.false_alarm_log10 >= lock.search.false_alarm_log10);
+        assert!(verdict
+            .reason
+            .contains("the speed was set by this family's lines"));
+        assert_eq!(d.speed.fault_lock, Some(lock));
+    }
+
+    #[test]
+    fn a_healthy_run_up_keeps_the_shaft_lines_speed() {
+        let (x, fs, m) = run_up(0.5, 0.0);
+        let v = varying(&x, fs, &m);
+        assert!(v.fault_lock.is_none(), "{:?}", v.search);
+        let s = v.search.unwrap();
+        assert!(!s.accepted && s.false_alarm_log10 > -2.0, "{s:?}");
+        assert!(worst_error(&v) < 0.01, "{}", worst_error(&v));
+        let d = diagnose_varying(&x, fs, &m, &v, &DiagnosisOptions::default(), None).unwrap();
+        assert!(
+            d.diagnosis.present().is_empty(),
+            "{:?}",
+            d.diagnosis.present()
+        );
+    }
+}
