@@ -20,6 +20,8 @@
 //!    harmonic's searched bins divided by ln 2 (the median of an exponential). In Gaussian noise
 //!    every |Z_h|²/σ_h² is exponential of mean 1 and S is Gamma(H, 1):
 //!    P(S > s) = Q_H(s) = e^{−s} Σ_{k<H} s^k / k!.
+//!    A search whose work would exceed [`MAX_SEARCH_WORK`] (a long record over a wide range:
+//!    the work grows as the square of the duration) is not run.
 //! 3. **Test.** The largest S over the M cells searched (every grid point of every family) is
 //!    chosen; its false-alarm probability is the union bound M · Q_H(S), valid whatever the
 //!    cells' correlation. Only when it is at most `false_alarm` does the family set the speed:
@@ -559,6 +561,27 @@ fn normalise_by_local_median(p: &[f64], out: &mut Vec<f64>) {
     }
 }
 
+/// Largest work of a family search, in FFT operations (len · log₂ len per transform): 2 · 10¹⁰,
+/// some 4 s on one core of the machine that measured the bench (`cargo bench -p
+/// bearing-benches --bench orders`: 10 s at 48 kHz over 600–2400 rpm is 1.4 · 10¹⁰ and
+/// 2.9 s). A longer search is not run: the shaft line's speed is kept.
+const MAX_SEARCH_WORK: f64 = 2e10;
+
+/// The work of the family search (one FFT of `len` per slope, harmonic and family).
+fn search_work(o: &TrackOptions, env: &EnvelopeOrders<'_>, duration: f64, len: usize) -> f64 {
+    let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
+    let reach = (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi);
+    let slopes: f64 = env
+        .orders
+        .iter()
+        .map(|&order| {
+            let step = (1.0 / (order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
+            2.0 * (reach / step).floor() + 1.0
+        })
+        .sum();
+    slopes * f64::from(env.harmonics) * len as f64 * (len as f64).log2()
+}
+
 /// The family search (module docs, steps 2–3): the best cell over every family, with its
 /// statistic and union bound. `None` when the record or the range leaves nothing to scan.
 fn family_search(
@@ -571,7 +594,7 @@ fn family_search(
     let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
     let reach = (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi);
     let len = (4 * y.len()).next_power_of_two();
-    if y.len() < 16 || len > 1 << 24 {
+    if y.len() < 16 || len > 1 << 24 || search_work(o, env, duration, len) > MAX_SEARCH_WORK {
         return None;
     }
     let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
@@ -774,6 +797,17 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn the_bench_record_is_searched_and_a_minute_at_48_khz_is_not() {
+        // 10 s at 48 kHz over 600–2400 rpm: the envelope decimated to ~1950 Hz, 19 500 samples,
+        // FFTs of 131 072; 1025 slopes per family (the cap), 3 harmonics, 2 families.
+        let e = vec![0.0; 4];
+        let env = orders(&e);
+        let w = search_work(&options(), &env, 10.0, 1 << 17);
+        assert!((w / 1.37e10 - 1.0).abs() < 0.01 && w < MAX_SEARCH_WORK, "{w:e}");
+        assert!(search_work(&options(), &env, 60.0, 1 << 19) > MAX_SEARCH_WORK);
     }
 
     #[test]
