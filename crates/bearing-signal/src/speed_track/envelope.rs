@@ -806,7 +806,10 @@ mod tests {
         let e = vec![0.0; 4];
         let env = orders(&e);
         let w = search_work(&options(), &env, 10.0, 1 << 17);
-        assert!((w / 1.37e10 - 1.0).abs() < 0.01 && w < MAX_SEARCH_WORK, "{w:e}");
+        assert!(
+            (w / 1.37e10 - 1.0).abs() < 0.01 && w < MAX_SEARCH_WORK,
+            "{w:e}"
+        );
         assert!(search_work(&options(), &env, 60.0, 1 << 19) > MAX_SEARCH_WORK);
     }
 
