@@ -103,7 +103,7 @@ fn markdown(spec: &RunupSpec, records: &[ScoredRunup], wall: f64, threads: usize
         "# Run-ups: diagnosis in orders (issue 25)\n\n{} records of {} s at {} Hz: linear run-ups to {} rpm \
          from {} rpm divided by the ratio, faults {:?} ({} in spalls), SNRs {:?} dB, {} healthy records; \
          scored in {wall:.1} s on {threads} threads. Tachometer: 1 pulse/rev from the true angle, \
-         ± {} µs jitter, pulse 7 dropped. Tacholess: the shaft order's ridge searched in 0.4–1.2 × {} rpm.\n",
+         ± {} µs jitter, pulse 7 dropped. Tacholess: the race fault trains of the envelope when one stands out after its search's union bound, the shaft order otherwise, searched in 0.4–1.2 × {} rpm.\n",
         records.len(),
         spec.base.duration_s,
         spec.base.sample_rate_hz,
@@ -170,12 +170,14 @@ fn speed_section(md: &mut String, records: &[ScoredRunup]) {
         .filter(|r| r.tacholess_speed_error.is_none())
         .count();
     let within = less.iter().filter(|&&e| e <= 0.01).count();
+    let by_family = records.iter().filter(|r| r.fault_lock.is_some()).count();
     let median = less.get(less.len() / 2).copied().unwrap_or(f64::NAN);
     let _ = writeln!(
         md,
         "## Speed recovered (largest relative error over each record)\n\n\
          * tachometer: worst {:.3} % over {} records (goal ≤ 0.1 %)\n\
-         * tacholess: median {:.3} %, worst {:.3} %, within 1 % on {} of {} records; tracking failed on {failed}\n",
+         * tacholess: median {:.3} %, worst {:.3} %, within 1 % on {} of {} records; tracking failed on {failed}; \
+         speed set by a fault family's train on {by_family} records\n",
         100.0 * tacho,
         records.len(),
         100.0 * median,
