@@ -103,7 +103,7 @@ fn markdown(spec: &RunupSpec, records: &[ScoredRunup], wall: f64, threads: usize
         "# Run-ups: diagnosis in orders (issue 25)\n\n{} records of {} s at {} Hz: linear run-ups to {} rpm \
          from {} rpm divided by the ratio, faults {:?} ({} in spalls), SNRs {:?} dB, {} healthy records; \
          scored in {wall:.1} s on {threads} threads. Tachometer: 1 pulse/rev from the true angle, \
-         ± {} µs jitter, pulse 7 dropped. Tacholess: the shaft order's ridge searched in 0.4–1.2 × {} rpm.\n",
+         ± {} µs jitter, pulse 7 dropped. Tacholess: the race fault trains of the envelope when one stands out after its search's union bound, the shaft order otherwise, searched in 0.4–1.2 × {} rpm.\n",
         records.len(),
         spec.base.duration_s,
         spec.base.sample_rate_hz,
@@ -170,12 +170,14 @@ fn speed_section(md: &mut String, records: &[ScoredRunup]) {
         .filter(|r| r.tacholess_speed_error.is_none())
         .count();
     let within = less.iter().filter(|&&e| e <= 0.01).count();
+    let by_family = records.iter().filter(|r| r.fault_lock.is_some()).count();
     let median = less.get(less.len() / 2).copied().unwrap_or(f64::NAN);
     let _ = writeln!(
         md,
         "## Speed recovered (largest relative error over each record)\n\n\
          * tachometer: worst {:.3} % over {} records (goal ≤ 0.1 %)\n\
-         * tacholess: median {:.3} %, worst {:.3} %, within 1 % on {} of {} records; tracking failed on {failed}\n",
+         * tacholess: median {:.3} %, worst {:.3} %, within 1 % on {} of {} records; tracking failed on {failed}; \
+         speed set by a fault family's train on {by_family} records\n",
         100.0 * tacho,
         records.len(),
         100.0 * median,
@@ -187,7 +189,7 @@ fn speed_section(md: &mut String, records: &[ScoredRunup]) {
 
 fn csv(records: &[ScoredRunup]) -> String {
     let mut s = String::from(
-        "id,fault,snr_db,ratio,constant_present,tacho_present,tacholess_present,tacho_speed_error,tacholess_speed_error\n",
+        "id,fault,snr_db,ratio,constant_present,tacho_present,tacholess_present,tacho_speed_error,tacholess_speed_error,speed_set_by,family_search_log10,candidates,shaft_statistic,margin_log10,conflict\n",
     );
     let names = |v: Vec<bearing_diagnosis::FaultKind>| {
         v.iter().map(|f| f.name()).collect::<Vec<_>>().join(" ")
@@ -196,7 +198,7 @@ fn csv(records: &[ScoredRunup]) -> String {
         let e = &r.tacho.entry;
         let _ = writeln!(
             s,
-            "{},{:?},{},{},{},{},{},{},{}",
+            "{},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             e.id,
             e.fault,
             e.truth.as_ref().map_or(f64::NAN, |t| t.snr_db),
@@ -207,7 +209,17 @@ fn csv(records: &[ScoredRunup]) -> String {
                 .as_ref()
                 .map_or("failed".into(), |t| names(t.present())),
             r.tacho_speed_error,
-            r.tacholess_speed_error.map_or(f64::NAN, |v| v)
+            r.tacholess_speed_error.map_or(f64::NAN, |v| v),
+            r.fault_lock.map_or("shaft line", |l| l.fault.name()),
+            r.search.map_or(f64::NAN, |l| l.false_alarm_log10),
+            r.search.map_or(0, |l| l.candidates),
+            r.search
+                .and_then(|l| l.shaft_statistic)
+                .map_or(f64::NAN, |v| v),
+            r.search
+                .and_then(|l| l.margin_log10)
+                .map_or(f64::NAN, |v| v),
+            r.search.is_some_and(|l| l.conflict)
         );
     }
     s
