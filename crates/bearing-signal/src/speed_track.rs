@@ -159,11 +159,15 @@ fn check_options(o: &TrackOptions, fs_hz: f64) -> Result<()> {
             "must be > 0",
         ));
     }
-    let top = f64::from(o.harmonics) * o.order * o.max_rpm / 60.0;
-    if top >= 0.5 * fs_hz {
+    check_below_nyquist(f64::from(o.harmonics) * o.order * o.max_rpm / 60.0, fs_hz)
+}
+
+/// Refuses a highest searched line `top_hz` (at `max_rpm`) at or above the Nyquist frequency.
+pub(crate) fn check_below_nyquist(top_hz: f64, fs_hz: f64) -> Result<()> {
+    if top_hz >= 0.5 * fs_hz {
         return Err(SignalError::AboveNyquist {
             field: "max_rpm",
-            value_hz: top,
+            value_hz: top_hz,
             nyquist_hz: 0.5 * fs_hz,
         });
     }

@@ -50,7 +50,7 @@ use super::{
     check_options, dechirp_into, invalid, solve, summarise, PolySpeed, TrackOptions, TrackedSpeed,
     AVERAGING_PERIODS, GRID_STEP, MAX_CHIRP_SLOPES,
 };
-use crate::error::{check_sample_rate, check_signal, Result, SignalError};
+use crate::error::{check_sample_rate, check_signal, Result};
 use crate::spectrum::SpectrumAnalyzer;
 use realfft::num_complex::Complex64;
 use serde::Serialize;
@@ -167,15 +167,7 @@ fn check_envelope(e: &EnvelopeOrders<'_>, n: usize, fs_hz: f64, o: &TrackOptions
             "must lie in [0, 0.2)",
         ));
     }
-    let top = top_hz(e, o);
-    if top >= 0.5 * fs_hz {
-        return Err(SignalError::AboveNyquist {
-            field: "max_rpm",
-            value_hz: top,
-            nyquist_hz: 0.5 * fs_hz,
-        });
-    }
-    Ok(())
+    super::check_below_nyquist(top_hz(e, o), fs_hz)
 }
 
 /// The highest line searched: harmonic H of the largest order at `max_rpm`, Hz.
@@ -661,6 +653,7 @@ fn family_search(
 mod tests {
     use super::*;
     use crate::envelope::Band;
+    use crate::error::SignalError;
     use std::f64::consts::TAU;
 
     fn noise(seed: &mut u64) -> f64 {
