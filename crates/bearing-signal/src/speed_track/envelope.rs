@@ -596,8 +596,7 @@ fn family_search(
     let hs = env.harmonics as usize;
     let mut best = (f64::NEG_INFINITY, 0usize, 0.0, 0.0);
     let mut cells = 0.0;
-    let mut acc = Vec::new();
-    let mut seg = Vec::new();
+    let (mut acc, mut seg, mut power) = (Vec::new(), Vec::new(), Vec::new());
     for (fam, &order) in env.orders.iter().enumerate() {
         let step = (1.0 / (order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
         let n = (reach / step).floor() as i64;
@@ -613,8 +612,9 @@ fn family_search(
             for h in 1..=hs {
                 dechirp_into(y, fs_e, h as f64 * order * c1, duration, &mut buf);
                 fft.process_with_scratch(&mut buf, &mut scratch);
-                let p: Vec<f64> = buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr()).collect();
-                normalise_by_local_median(&p, &mut seg);
+                power.clear();
+                power.extend(buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr()));
+                normalise_by_local_median(&power, &mut seg);
                 for (a, k) in acc.iter_mut().zip(0..) {
                     *a += seg[h * k];
                 }
