@@ -399,9 +399,11 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         "band     {:.1}-{:.1} Hz, chosen by {}{level}: {}\n",
         b.low_hz, b.high_hz, b.chosen_by, b.reason
     ));
-    let coherence = d.spectra_searched > 1
-        && d.options.raw_envelope
+    // What the squared-envelope chain reads beside the pre-whitened record (lib.rs,
+    // `searched_outcome`); the plain envelope and the order domain read one spectrum.
+    let coherence = d.options.raw_envelope
         && d.options.prewhiten == Prewhiten::Cepstrum
+        && d.options.envelope == EnvelopeKind::Squared
         && !orders;
     s.push_str(&format!(
         "method   pre-whitening {}, {} envelope spectrum (Hann){}; present needs {} agreeing \

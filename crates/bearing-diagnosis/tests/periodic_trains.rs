@@ -131,7 +131,7 @@ fn strictly_periodic_train_is_read_in_the_raw_envelope() {
 /// on the narrow resonance of [`train`] none, at 800 and 1500 /s, as the physics bounds it), and
 /// never another fault, at either resonance or at noise up to the train's own level.
 #[test]
-fn strictly_periodic_train_on_a_broad_resonance_is_found_by_default() {
+fn strictly_periodic_train_on_a_broad_resonance_is_found_with_the_raw_envelope() {
     let mut found = 0;
     for seed in 1..=6 {
         for (decay, noise) in [(3000.0, 0.5), (3000.0, 1.0), (800.0, 0.5)] {

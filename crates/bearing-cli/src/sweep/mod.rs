@@ -140,10 +140,6 @@ impl Bar {
             bar: std::sync::OnceLock::new(),
         }
     }
-
-    fn get(&self) -> Option<&indicatif::ProgressBar> {
-        self.bar.get()
-    }
 }
 
 impl Progress for Bar {
@@ -159,13 +155,13 @@ impl Progress for Bar {
     }
 
     fn case_done(&self) {
-        if let Some(b) = self.get() {
+        if let Some(b) = self.bar.get() {
             b.inc(1);
         }
     }
 
     fn finish(&self) {
-        if let Some(b) = self.get() {
+        if let Some(b) = self.bar.get() {
             b.finish_and_clear();
         }
     }

@@ -534,17 +534,17 @@ fn floor_allowance(block: usize) -> f64 {
 
 /// `p` divided by its local noise floor: the median of its block of [`NOISE_BLOCK`] bins over
 /// ln 2 (the median of an exponential), times [`floor_allowance`] (a last block shorter than
-/// half a block is judged with the one before). Bins of a zero floor give 0.
-fn normalise_by_local_median(p: &[f64], out: &mut Vec<f64>) {
+/// half a block is judged with the one before). Bins of a zero floor give 0. `tmp` is the
+/// work space of the medians (kept by the caller: this runs once per FFT of the search).
+fn normalise_by_local_median(p: &[f64], out: &mut Vec<f64>, tmp: &mut Vec<f64>) {
     out.clear();
     out.resize(p.len(), 0.0);
-    let mut tmp = Vec::with_capacity(NOISE_BLOCK);
     let mut floor = 0.0;
     for (b, chunk) in p.chunks(NOISE_BLOCK).enumerate() {
         if chunk.len() >= NOISE_BLOCK / 2 || b == 0 {
             tmp.clear();
             tmp.extend_from_slice(chunk);
-            floor = median(&mut tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len());
+            floor = median(tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len());
         }
         let o = &mut out[b * NOISE_BLOCK..b * NOISE_BLOCK + chunk.len()];
         for (d, &v) in o.iter_mut().zip(chunk) {
@@ -597,6 +597,7 @@ fn family_search(
     let mut best = (f64::NEG_INFINITY, 0usize, 0.0, 0.0);
     let mut cells = 0.0;
     let (mut acc, mut seg, mut power) = (Vec::new(), Vec::new(), Vec::new());
+    let mut block = Vec::with_capacity(NOISE_BLOCK);
     for (fam, &order) in env.orders.iter().enumerate() {
         let step = (1.0 / (order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
         let n = (reach / step).floor() as i64;
@@ -614,7 +615,7 @@ fn family_search(
                 fft.process_with_scratch(&mut buf, &mut scratch);
                 power.clear();
                 power.extend(buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr()));
-                normalise_by_local_median(&power, &mut seg);
+                normalise_by_local_median(&power, &mut seg, &mut block);
                 for (a, k) in acc.iter_mut().zip(0..) {
                     *a += seg[h * k];
                 }
