@@ -2,7 +2,7 @@
 //! 2:1 run-up (900 -> 1800 rpm): targets
 //! * angular resampling (S = 256, anti-alias low-pass included) ≤ 30 ms;
 //! * tacholess speed estimation ≤ 100 ms (the shaft line; with the race fault trains of the
-//!   envelope, `track_speed_by_faults`, timed and printed, not a target it meets);
+//!   envelope, `track_speed_by_faults`, timed and printed: 147 ms, not within the target);
 //! * `diagnose` with a tachometer (pulses read, angle, diagnosis in orders) within 2× the
 //!   constant-speed diagnosis of the same record.
 //!
@@ -10,45 +10,20 @@
 //! prints the median of a few timed single runs, wall and thread CPU time (the measure on a
 //! shared machine).
 use bearing_benches::timing::median_ms;
+use bearing_benches::{runup_record, RUNUP_FS_HZ};
 use bearing_diagnosis::{
     diagnose, diagnose_in_orders, track_speed_by_faults, DiagnosisOptions, Machine,
 };
 use bearing_kinematics::Geometry;
-use bearing_signal::{
-    tacho_angle, OrderOptions, ShaftAngle, SpectrumAnalyzer, TachoOptions, TrackOptions,
-};
+use bearing_signal::{tacho_angle, OrderOptions, SpectrumAnalyzer, TachoOptions, TrackOptions};
 use criterion::{criterion_group, criterion_main, Criterion};
-use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::time::Duration;
 
-const FS: f64 = 48_000.0;
-const N: usize = 480_000;
-
-/// The run-up: shaft lines 1× and 2×, impacts at order 3.58 ringing at 3 kHz, noise; and a
-/// 1-pulse/rev tachometer channel.
-fn record() -> (Vec<f64>, Vec<f64>, ShaftAngle) {
-    let angle = ShaftAngle::from_speed_table(&[(0.0, 900.0), (10.0, 1800.0)]).unwrap();
-    let mut state = 0x1234_5678_9abc_def0_u64;
-    let mut x = Vec::with_capacity(N);
-    let mut tacho = Vec::with_capacity(N);
-    for i in 0..N {
-        let t = i as f64 / FS;
-        let th = angle.turns_at(t);
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        let noise = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        let ph = (3.58 * th).fract();
-        let ring = (-ph * 40.0).exp() * (TAU * 3000.0 * t).sin();
-        x.push(0.5 * (TAU * th).cos() + 0.2 * (TAU * 2.0 * th).cos() + ring + noise);
-        tacho.push(if th.fract() < 0.5 { 5.0 } else { 0.0 });
-    }
-    (x, tacho, angle)
-}
+const FS: f64 = RUNUP_FS_HZ;
 
 fn bench(c: &mut Criterion) {
-    let (x, tacho, angle) = record();
+    let (x, tacho, angle) = runup_record();
     let mut an = SpectrumAnalyzer::new();
     let mut out = Vec::new();
     let o = OrderOptions::default();

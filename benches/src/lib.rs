@@ -4,6 +4,8 @@
 
 mod diagnosis_record;
 pub mod integrator_models;
+mod runup_record;
 pub mod timing;
 
 pub use diagnosis_record::diagnosis_record;
+pub use runup_record::{runup_record, RUNUP_FS_HZ, RUNUP_SAMPLES};

@@ -47,6 +47,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
 mod envelope;
+mod family_search;
 pub use envelope::{EnvelopeLock, EnvelopeOrders};
 
 /// Options of [`SpectrumAnalyzer::track_speed`].

@@ -20,10 +20,14 @@
 //!    harmonic's searched bins divided by ln 2 (the median of an exponential). In Gaussian noise
 //!    every |Z_h|²/σ_h² is exponential of mean 1 and S is Gamma(H, 1):
 //!    P(S > s) = Q_H(s) = e^{−s} Σ_{k<H} s^k / k!.
-//!    A search whose work would exceed [`MAX_SEARCH_WORK`] (a long record over a wide range:
-//!    the work grows as the square of the duration) is not run.
-//! 3. **Test.** The largest S over the M cells searched (every grid point of every family) is
-//!    chosen; its false-alarm probability is the union bound M · Q_H(S), valid whatever the
+//!    Scanning every slope costs one FFT of the record per slope, harmonic and family, a work
+//!    that grows as the square of the duration; a larger search is **coarse-to-fine**: a
+//!    semi-coherent Hough sum over short segments finds each family's neighbourhood, the
+//!    segments' spectra stitched coherently pick the best fine slope there, and only those
+//!    slopes are scanned exactly (`family_search` module: the same cells and statistic, at most
+//!    a weak train's loss of sensitivity, never a smaller stated probability).
+//! 3. **Test.** The largest S found over the M cells of the grid (every grid point of every
+//!    family) is chosen; its false-alarm probability is the union bound M · Q_H(S), valid whatever the
 //!    cells' correlation. Only when it is at most `false_alarm` does the family set the speed:
 //!    a speed chosen to maximise a family's energy makes a later test of that family at that
 //!    speed biased toward "present", and the bound is the honest probability that noise alone
@@ -46,6 +50,7 @@
 //! speed; taken uniform in ± `order_tolerance`, its standard deviation is
 //! `order_tolerance` / √3 of the speed. The two are added in quadrature.
 
+use super::family_search::{family_search, floor_allowance, median, NOISE_BLOCK};
 use super::{
     check_options, dechirp_into, invalid, solve, summarise, PolySpeed, TrackOptions, TrackedSpeed,
     AVERAGING_PERIODS, GRID_STEP, MAX_CHIRP_SLOPES,
@@ -92,8 +97,12 @@ pub struct EnvelopeLock {
     pub order: f64,
     /// Its statistic S at the best cell (module docs).
     pub statistic: f64,
-    /// Cells searched, every family's.
+    /// Cells searched, every family's (the fine grid's, whether every slope was scanned or
+    /// only the neighbourhoods the coarse stage found).
     pub cells: f64,
+    /// Segments of the search's coarse stage (0: every slope of the fine grid was scanned; see
+    /// the module docs, step 2).
+    pub coarse_segments: usize,
     /// log₁₀ of the union bound M · Q_H(S) (capped at 0).
     pub false_alarm_log10: f64,
     /// Whether the family set the speed (false: the shaft line's speed was kept).
@@ -206,7 +215,7 @@ impl SpectrumAnalyzer {
         check_envelope(envelope, x.len(), fs_hz, options)?;
         let (y, fs_e) = self.detrended_envelope(envelope.envelope, fs_hz, envelope, options)?;
         let duration = y.len() as f64 / fs_e;
-        let mut found = family_search(&y, fs_e, options, envelope, duration);
+        let mut found = search_families(&y, fs_e, options, envelope);
         let shaft = self.track_speed(x, fs_hz, options);
         if let Some(f) = found.as_mut().filter(|f| f.lock.accepted) {
             let o = TrackOptions {
@@ -229,12 +238,21 @@ impl SpectrumAnalyzer {
                 ys: &ys,
                 fs_s,
             };
-            let choice = choose_family(&records, options, envelope, &poly, f.lock.family);
+            let mut lines = Lines::new();
+            let choice = choose_family(
+                &mut lines,
+                &records,
+                options,
+                envelope,
+                &poly,
+                f.lock.family,
+            );
             f.lock.candidates = choice.candidates;
             f.lock.margin_log10 = choice.margin_log10;
             f.lock.shaft_statistic = Some(choice.shaft_statistic);
             f.lock.conflict = shaft.as_ref().is_ok_and(|t| {
-                shaft_contradicts(&ys, fs_s, options, envelope, t, choice.shaft_statistic)
+                let s_env = choice.shaft_statistic;
+                shaft_contradicts(&mut lines, &ys, fs_s, options, envelope, t, s_env)
             });
             let decisive = choice
                 .margin_log10
@@ -316,6 +334,7 @@ struct Choice {
 /// the one of strongest joint evidence: the smallest ln Q_L(Σ S_q) + ln e^{−S_shaft} (the
 /// envelope's lattice of L lines and the shaft line, independent in noise).
 fn choose_family(
+    lines: &mut Lines,
     r: &Records<'_>,
     o: &TrackOptions,
     env: &EnvelopeOrders<'_>,
@@ -339,8 +358,8 @@ fn choose_family(
             if a.min(b) < lo || a.max(b) > hi {
                 continue;
             }
-            let shaft = line_statistic(r.ys, r.fs_s, o.order, &c);
-            let ln_p = lattice_ln_p(r.y, r.fs_e, &c, og, m, env) - shaft;
+            let shaft = lines.statistic(r.ys, r.fs_s, o.order, &c);
+            let ln_p = lattice_ln_p(lines, r.y, r.fs_e, &c, og, m, env) - shaft;
             scored.push((ln_p, c, g, shaft));
         }
     }
@@ -360,15 +379,16 @@ fn choose_family(
             family,
             candidates: 1,
             margin_log10: None,
-            shaft_statistic: line_statistic(r.ys, r.fs_s, o.order, poly),
+            shaft_statistic: lines.statistic(r.ys, r.fs_s, o.order, poly),
         },
     }
 }
 
 /// ln Q_L(Σ S_q) of family (order `og`, modulation `m`) along `poly`: its L lines
 /// q = h·og + n·m (h = 1..=H, |n| ≤ sidebands when modulated, q > 0), each's S (as
-/// [`line_statistic`]) on the envelope.
+/// [`Lines::statistic`]) on the envelope.
 fn lattice_ln_p(
+    lines_work: &mut Lines,
     y: &[f64],
     fs_e: f64,
     poly: &PolySpeed,
@@ -383,7 +403,7 @@ fn lattice_ln_p(
         for n in -n_sb..=n_sb {
             let q = f64::from(h) * og + n as f64 * m;
             if q > 0.0 {
-                sum += line_statistic(y, fs_e, q, poly);
+                sum += lines_work.statistic(y, fs_e, q, poly);
                 lines += 1;
             }
         }
@@ -396,6 +416,7 @@ fn lattice_ln_p(
 /// `false_alarm`, yet not even a single line's `shaft_false_alarm` at the envelope's speed
 /// (statistic `s_env`).
 fn shaft_contradicts(
+    lines: &mut Lines,
     ys: &[f64],
     fs_s: f64,
     o: &TrackOptions,
@@ -410,7 +431,7 @@ fn shaft_contradicts(
         c: [rm, 0.5 * (r1 - r0), 0.5 * (r0 + r1) - rm],
         duration_s: duration,
     };
-    let s = line_statistic(ys, fs_s, o.order, &poly);
+    let s = lines.statistic(ys, fs_s, o.order, &poly);
     let cells = shaft_search_cells(o, duration, fs_s, ys.len(), rm);
     let significant = cells.ln() - s <= env.false_alarm.ln();
     significant && s_env < -env.shaft_false_alarm.ln()
@@ -444,34 +465,63 @@ fn chirp_cells(o: &TrackOptions, duration: f64, fs: f64, n: usize) -> f64 {
         .max(1.0)
 }
 
-/// S = J / σ² of order `q` along `poly` on `y`: J its coherent power over the record, σ² the
-/// median over ln 2 of the record's power, dechirped at `poly`'s slope, in the [`NOISE_BLOCK`]
-/// bins around the line (fewer in a short record), times [`floor_allowance`] (exponential of
-/// mean at most 1 in noise). 0 above the record's band.
-fn line_statistic(y: &[f64], fs: f64, q: f64, poly: &PolySpeed) -> f64 {
-    let len = (4 * y.len()).next_power_of_two();
-    let half = len / 2;
-    let centre = (q * poly.c[0] / (fs / len as f64)).round() as usize;
-    let block = NOISE_BLOCK.min(half - 1);
-    if centre >= half || block < 16 {
-        return 0.0;
+/// The work space of [`Lines::statistic`]: its FFT plans (one per record length) and buffers.
+struct Lines {
+    planner: rustfft::FftPlanner<f64>,
+    buf: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+    power: Vec<f64>,
+}
+
+impl Lines {
+    fn new() -> Self {
+        Self {
+            planner: rustfft::FftPlanner::new(),
+            buf: Vec::new(),
+            scratch: Vec::new(),
+            power: Vec::new(),
+        }
     }
-    let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
-    let mut buf = vec![Complex64::new(0.0, 0.0); len];
-    dechirp_into(y, fs, q * poly.c[1], poly.duration_s, &mut buf);
-    fft.process(&mut buf);
-    let a = centre.saturating_sub(block / 2).clamp(1, half - block);
-    let mut p: Vec<f64> = buf[a..a + block].iter().map(|z| z.norm_sqr()).collect();
-    let floor = median(&mut p) / std::f64::consts::LN_2 * floor_allowance(block);
-    let o = TrackOptions {
-        order: q,
-        harmonics: 1,
-        ..TrackOptions::default()
-    };
-    if floor > 0.0 {
-        poly.objective(y, fs, &o) / floor
-    } else {
-        0.0
+
+    /// S = J / σ² of order `q` along `poly` on `y`: J its coherent power over the record, σ²
+    /// the median over ln 2 of the record's power, dechirped at `poly`'s slope, in the
+    /// [`NOISE_BLOCK`] / 4 = 256 independent bins around the line (fewer in a short record;
+    /// one FFT of the record padded to the next power of two), times the allowance for the
+    /// median's own error ([`floor_allowance`]): exponential of mean at most 1 in noise. 0
+    /// above the record's band.
+    fn statistic(&mut self, y: &[f64], fs: f64, q: f64, poly: &PolySpeed) -> f64 {
+        let len = y.len().next_power_of_two();
+        let half = len / 2;
+        let centre = (q * poly.c[0] / (fs / len as f64)).round() as usize;
+        let per_bin = len as f64 / y.len() as f64;
+        let block = (((NOISE_BLOCK / 4) as f64 * per_bin).round() as usize).min(half - 1);
+        if centre >= half || block < 16 {
+            return 0.0;
+        }
+        let fft = self.planner.plan_fft_forward(len);
+        self.buf.resize(len, Complex64::new(0.0, 0.0));
+        self.scratch
+            .resize(fft.get_inplace_scratch_len(), Complex64::new(0.0, 0.0));
+        dechirp_into(y, fs, q * poly.c[1], poly.duration_s, &mut self.buf);
+        fft.process_with_scratch(&mut self.buf, &mut self.scratch);
+        let a = centre.saturating_sub(block / 2).clamp(1, half - block);
+        self.power.clear();
+        let powers = self.buf[a..a + block].iter().map(|z| z.norm_sqr());
+        self.power.extend(powers);
+        // floor_allowance counts a block of 4× padded bins: 4 per independent bin.
+        let independent = (block as f64 / per_bin).round() as usize;
+        let floor =
+            median(&mut self.power) / std::f64::consts::LN_2 * floor_allowance(4 * independent);
+        let o = TrackOptions {
+            order: q,
+            harmonics: 1,
+            ..TrackOptions::default()
+        };
+        if floor > 0.0 {
+            poly.objective(y, fs, &o) / floor
+        } else {
+            0.0
+        }
     }
 }
 
@@ -513,134 +563,26 @@ fn ln_gamma_tail(h: u32, s: f64) -> f64 {
     -s + sum.ln()
 }
 
-/// The median of `v` (reordered).
-fn median(v: &mut [f64]) -> f64 {
-    let m = v.len() / 2;
-    *v.select_nth_unstable_by(m, f64::total_cmp).1
-}
-
-/// Bins per block of the local noise floor: 256 bins of the unpadded record (the padding is
-/// 4×), narrow enough to follow the envelope spectrum's slope over a band of a few hundred
-/// lines, wide enough that a line (a few bins) leaves the median alone.
-const NOISE_BLOCK: usize = 1024;
-
-/// The floor's allowance for its own estimation error: the median of n exponentials has a
-/// relative standard deviation of 1 / (ln 2 · √n) (asymptotically; n = `block` / 4
-/// independent bins of a block of `block` padded bins), and the floor is raised by two of them (so that a floor estimated too low,
-/// which would inflate every statistic of its block, is covered in 97.7 % of the blocks).
-fn floor_allowance(block: usize) -> f64 {
-    1.0 + 2.0 / (std::f64::consts::LN_2 * ((block / 4).max(1) as f64).sqrt())
-}
-
-/// `p` divided by its local noise floor: the median of its block of [`NOISE_BLOCK`] bins over
-/// ln 2 (the median of an exponential), times [`floor_allowance`] (a last block shorter than
-/// half a block is judged with the one before). Bins of a zero floor give 0. `tmp` is the
-/// work space of the medians (kept by the caller: this runs once per FFT of the search).
-fn normalise_by_local_median(p: &[f64], out: &mut Vec<f64>, tmp: &mut Vec<f64>) {
-    out.clear();
-    out.resize(p.len(), 0.0);
-    let mut floor = 0.0;
-    for (b, chunk) in p.chunks(NOISE_BLOCK).enumerate() {
-        if chunk.len() >= NOISE_BLOCK / 2 || b == 0 {
-            tmp.clear();
-            tmp.extend_from_slice(chunk);
-            floor = median(tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len());
-        }
-        let o = &mut out[b * NOISE_BLOCK..b * NOISE_BLOCK + chunk.len()];
-        for (d, &v) in o.iter_mut().zip(chunk) {
-            *d = if floor > 0.0 { v / floor } else { 0.0 };
-        }
-    }
-}
-
-/// Largest work of a family search, in FFT operations (len · log₂ len per transform): 2 · 10¹⁰,
-/// some 4 s on one core of the machine that measured the bench (`cargo bench -p
-/// bearing-benches --bench orders`: 10 s at 48 kHz over 600–2400 rpm is 1.4 · 10¹⁰ and
-/// 2.9 s). A longer search is not run: the shaft line's speed is kept.
-const MAX_SEARCH_WORK: f64 = 2e10;
-
-/// The work of the family search (one FFT of `len` per slope, harmonic and family).
-fn search_work(o: &TrackOptions, env: &EnvelopeOrders<'_>, duration: f64, len: usize) -> f64 {
-    let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
-    let reach = (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi);
-    let slopes: f64 = env
-        .orders
-        .iter()
-        .map(|&order| {
-            let step = (1.0 / (order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
-            2.0 * (reach / step).floor() + 1.0
-        })
-        .sum();
-    slopes * f64::from(env.harmonics) * len as f64 * (len as f64).log2()
-}
-
-/// The family search (module docs, steps 2–3): the best cell over every family, with its
-/// statistic and union bound. `None` when the record or the range leaves nothing to scan.
-fn family_search(
+/// The family search (module docs, steps 2–3; [`family_search`]): the best cell over every
+/// family, with its statistic and union bound. `None` when the record or the range leaves
+/// nothing to scan.
+fn search_families(
     y: &[f64],
     fs_e: f64,
     o: &TrackOptions,
     env: &EnvelopeOrders<'_>,
-    duration: f64,
 ) -> Option<Found> {
-    let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
-    let reach = (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi);
-    let len = (4 * y.len()).next_power_of_two();
-    if y.len() < 16 || len > 1 << 24 || search_work(o, env, duration, len) > MAX_SEARCH_WORK {
-        return None;
-    }
-    let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
-    let mut buf = vec![Complex64::new(0.0, 0.0); len];
-    let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
-    let bin = fs_e / len as f64;
-    let hs = env.harmonics as usize;
-    let mut best = (f64::NEG_INFINITY, 0usize, 0.0, 0.0);
-    let mut cells = 0.0;
-    let (mut acc, mut seg, mut power) = (Vec::new(), Vec::new(), Vec::new());
-    let mut block = Vec::with_capacity(NOISE_BLOCK);
-    for (fam, &order) in env.orders.iter().enumerate() {
-        let step = (1.0 / (order * duration)).max(2.0 * reach / MAX_CHIRP_SLOPES as f64);
-        let n = (reach / step).floor() as i64;
-        for i in -n..=n {
-            let c1 = i as f64 * step;
-            let k0 = (order * (lo + c1.abs()) / bin).ceil() as usize;
-            let k1 = ((order * (hi - c1.abs()) / bin).floor() as usize).min(len / 2 / hs);
-            if k1 < k0.max(1) {
-                continue;
-            }
-            acc.clear();
-            acc.resize(k1 - k0 + 1, 0.0);
-            for h in 1..=hs {
-                dechirp_into(y, fs_e, h as f64 * order * c1, duration, &mut buf);
-                fft.process_with_scratch(&mut buf, &mut scratch);
-                power.clear();
-                power.extend(buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr()));
-                normalise_by_local_median(&power, &mut seg, &mut block);
-                for (a, k) in acc.iter_mut().zip(0..) {
-                    *a += seg[h * k];
-                }
-            }
-            cells += acc.len() as f64;
-            for (a, k) in acc.iter().zip(k0..) {
-                if *a > best.0 {
-                    best = (*a, fam, k as f64 * bin / order, c1);
-                }
-            }
-        }
-    }
-    if !best.0.is_finite() {
-        return None;
-    }
-    let ln_p = (cells.ln() + ln_gamma_tail(env.harmonics, best.0)).min(0.0);
-    let false_alarm_log10 = ln_p / std::f64::consts::LN_10;
+    let best = family_search(y, fs_e, o, env.orders, env.harmonics)?;
+    let ln_p = (best.cells.ln() + ln_gamma_tail(env.harmonics, best.statistic)).min(0.0);
     Some(Found {
-        c: [best.2, best.3],
+        c: best.c,
         lock: EnvelopeLock {
-            family: best.1,
-            order: env.orders[best.1],
-            statistic: best.0,
-            cells,
-            false_alarm_log10,
+            family: best.family,
+            order: env.orders[best.family],
+            statistic: best.statistic,
+            cells: best.cells,
+            coarse_segments: best.segments,
+            false_alarm_log10: ln_p / std::f64::consts::LN_10,
             accepted: ln_p <= env.false_alarm.ln(),
             candidates: 0,
             margin_log10: None,
@@ -791,20 +733,6 @@ mod tests {
                 ..
             })
         ));
-    }
-
-    #[test]
-    fn the_bench_record_is_searched_and_a_minute_at_48_khz_is_not() {
-        // 10 s at 48 kHz over 600–2400 rpm: the envelope decimated to ~1950 Hz, 19 500 samples,
-        // FFTs of 131 072; 1025 slopes per family (the cap), 3 harmonics, 2 families.
-        let e = vec![0.0; 4];
-        let env = orders(&e);
-        let w = search_work(&options(), &env, 10.0, 1 << 17);
-        assert!(
-            (w / 1.37e10 - 1.0).abs() < 0.01 && w < MAX_SEARCH_WORK,
-            "{w:e}"
-        );
-        assert!(search_work(&options(), &env, 60.0, 1 << 19) > MAX_SEARCH_WORK);
     }
 
     #[test]

@@ -1,0 +1,713 @@
+//! The family search of [`SpectrumAnalyzer::track_speed_with_envelope`] (its module docs,
+//! steps 2–3): the cell of largest statistic S over the **fine grid** of every family, and the
+//! grid's size M for the union bound.
+//!
+//! **The fine grid and its statistic.** For family O, slopes c₁ = i·s (s = 1/(O T), widened so
+//! that at most [`MAX_CHIRP_SLOPES`] are scanned) and mean speeds c₀ on the bins of one
+//! zero-padded FFT of the envelope dechirped at harmonic h's rate h·O·c₁; S sums over h the
+//! power at bin h·k over its local median floor ([`normalise_by_local_median`]). Scanning every
+//! slope costs one FFT of the padded record per slope, harmonic and family: the work grows as
+//! the square of the duration (2.9 s for 10 s at 48 kHz over 600–2400 rpm).
+//!
+//! **Exhaustive or coarse-to-fine.** Where that work is at most [`EXHAUSTIVE_WORK`] every
+//! slope is scanned. Above it, a **semi-coherent** stage finds each family's best neighbourhood
+//! (the method of hierarchical searches for long weak chirps, e.g. Brady & Creighton, Phys. Rev.
+//! D 61 (2000) 082001): the envelope is cut into K segments, each dechirped on one shared grid of
+//! rates and transformed (a short FFT), and for every (c₀, c₁) of a grid matched to the
+//! segments' resolution the normalised powers at h·O·(c₀ + c₁ u_k) are summed over segments k
+//! and harmonics h (a Hough sum: the incoherent sum loses about √K in sensitivity, not the
+//! coherent gain of each segment). Only the fine slopes within the coarse grid's uncertainty of
+//! each family's best coarse cell are then scanned exactly, as above.
+//!
+//! **Why the stated bound stays true.** Whatever cell the search ends on, its statistic is at
+//! most the largest over the whole fine grid, so P(S > s) ≤ M · Q_H(s) with M the fine grid's
+//! size, however the cell was chosen. The coarse stage can only miss a weak train (where the
+//! exhaustive scan would have found it), never state a probability smaller than the truth; and
+//! where the exhaustive scan's best cell lies in the scanned neighbourhood, the result is the
+//! exhaustive scan's, bit for bit (same cells, same order, same arithmetic).
+
+use super::{dechirp_into, TrackOptions, MAX_CHIRP_SLOPES};
+use realfft::num_complex::Complex64;
+use std::sync::Arc;
+
+/// Bins per block of the fine statistic's local noise floor: 256 bins of the unpadded record
+/// (the padding is 4×), narrow enough to follow the envelope spectrum's slope over a band of a
+/// few hundred lines, wide enough that a line (a few bins) leaves the median alone.
+pub(super) const NOISE_BLOCK: usize = 1024;
+
+/// Bins per block of the coarse stage's floor (32 independent bins of a segment): it only ranks
+/// the cells of one family.
+const COARSE_BLOCK: usize = 128;
+
+/// Largest work (FFT operations, len · log₂ len per transform) of an exhaustive scan: about
+/// 0.15 s on one core of the machine that measured `cargo bench -p bearing-benches --bench
+/// orders`. A 2 s record at 12 kHz over 0.4–1.2 × 1800 rpm is 3 · 10⁸.
+const EXHAUSTIVE_WORK: f64 = 1e9;
+
+/// Largest work of the coarse stage's Hough sum (additions); the number of segments is the
+/// smallest power of two that keeps it below (some 20 ms). Fewer segments cost more here and
+/// far more in the stitched sum (its cells around a candidate grow as K², each costs K), and
+/// lose less sensitivity.
+const COARSE_WORK: f64 = 8e7;
+
+/// Fine slopes scanned exactly on either side of the stitched sum's best (its slope is off by
+/// the rate grid's rounding).
+const FINE_SLOPES: i64 = 1;
+
+/// Fewest samples per segment of the coarse stage.
+const MIN_SEGMENT: usize = 32;
+
+/// The floor's allowance for its own estimation error: the median of n exponentials has a
+/// relative standard deviation of 1 / (ln 2 · √n) (asymptotically; n = `block` / 4
+/// independent bins of a block of `block` padded bins), and the floor is raised by two of them
+/// (so that a floor estimated too low, which would inflate every statistic of its block, is
+/// covered in 97.7 % of the blocks).
+pub(super) fn floor_allowance(block: usize) -> f64 {
+    1.0 + 2.0 / (std::f64::consts::LN_2 * ((block / 4).max(1) as f64).sqrt())
+}
+
+/// The median of `v` (reordered).
+pub(super) fn median(v: &mut [f64]) -> f64 {
+    let m = v.len() / 2;
+    *v.select_nth_unstable_by(m, f64::total_cmp).1
+}
+
+/// Calls `f(range, floor)` for each block of `block` bins of `p`: its floor is the median of
+/// the block over ln 2 (the median of an exponential), times [`floor_allowance`] (a last block
+/// shorter than half a block is judged with the one before). `tmp` is the work space of the
+/// medians (kept by the caller: this runs once per FFT of the search).
+fn for_each_block_floor(
+    p: &[f64],
+    block: usize,
+    tmp: &mut Vec<f64>,
+    mut f: impl FnMut(std::ops::Range<usize>, f64),
+) {
+    let mut floor = 0.0;
+    for (b, chunk) in p.chunks(block).enumerate() {
+        if chunk.len() >= block / 2 || b == 0 {
+            tmp.clear();
+            tmp.extend_from_slice(chunk);
+            floor = median(tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len());
+        }
+        f(b * block..b * block + chunk.len(), floor);
+    }
+}
+
+/// `p` divided by its local noise floor ([`for_each_block_floor`]); bins of a zero floor give 0.
+fn normalise_by_local_median(p: &[f64], block: usize, out: &mut Vec<f64>, tmp: &mut Vec<f64>) {
+    out.clear();
+    out.resize(p.len(), 0.0);
+    for_each_block_floor(p, block, tmp, |r, floor| {
+        for (d, &v) in out[r.clone()].iter_mut().zip(&p[r]) {
+            *d = if floor > 0.0 { v / floor } else { 0.0 };
+        }
+    });
+}
+
+/// The best cell of the family search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Best {
+    /// Its statistic S.
+    pub statistic: f64,
+    /// Index of its family.
+    pub family: usize,
+    /// Its mean speed c₀ and slope c₁, Hz.
+    pub c: [f64; 2],
+    /// Cells of the fine grid, every family's (M of the union bound).
+    pub cells: f64,
+    /// Segments of the coarse stage (0: every slope was scanned).
+    pub segments: usize,
+}
+
+/// The search's geometry: the decimated envelope and the range of its speeds.
+struct Grid<'a> {
+    y: &'a [f64],
+    fs: f64,
+    duration: f64,
+    lo: f64,
+    hi: f64,
+    reach: f64,
+    orders: &'a [f64],
+    hs: usize,
+    /// Length of the fine FFTs.
+    len: usize,
+}
+
+impl<'a> Grid<'a> {
+    fn new(y: &'a [f64], fs: f64, o: &TrackOptions, orders: &'a [f64], harmonics: u32) -> Self {
+        let duration = y.len() as f64 / fs;
+        let (lo, hi) = (o.min_rpm / 60.0, o.max_rpm / 60.0);
+        Self {
+            y,
+            fs,
+            duration,
+            lo,
+            hi,
+            reach: (0.5 * (hi - lo)).min(0.5 * o.max_change_per_s * duration * hi),
+            orders,
+            hs: harmonics as usize,
+            len: (4 * y.len()).next_power_of_two(),
+        }
+    }
+
+    /// The fine slope step of family `order`, Hz.
+    fn step(&self, order: f64) -> f64 {
+        (1.0 / (order * self.duration)).max(2.0 * self.reach / MAX_CHIRP_SLOPES as f64)
+    }
+
+    /// Slopes on either side of 0 of family `order`.
+    fn slopes(&self, order: f64) -> i64 {
+        (self.reach / self.step(order)).floor() as i64
+    }
+
+    /// The fine bins k0..=k1 of mean speeds whose ends stay in range at slope `c1` (`None`:
+    /// none).
+    fn bins(&self, order: f64, c1: f64) -> Option<(usize, usize)> {
+        let bin = self.fs / self.len as f64;
+        let k0 = (order * (self.lo + c1.abs()) / bin).ceil() as usize;
+        let k1 =
+            ((order * (self.hi - c1.abs()) / bin).floor() as usize).min(self.len / 2 / self.hs);
+        (k1 >= k0.max(1)).then_some((k0, k1))
+    }
+
+    /// Cells of the fine grid, every family's.
+    fn cells(&self) -> f64 {
+        self.orders
+            .iter()
+            .map(|&order| {
+                let n = self.slopes(order);
+                (-n..=n)
+                    .filter_map(|i| self.bins(order, i as f64 * self.step(order)))
+                    .map(|(k0, k1)| (k1 - k0 + 1) as f64)
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// The work of the exhaustive scan (one FFT of `len` per slope, harmonic and family).
+    fn exhaustive_work(&self) -> f64 {
+        let slopes: f64 = self
+            .orders
+            .iter()
+            .map(|&order| 2.0 * self.slopes(order) as f64 + 1.0)
+            .sum();
+        let len = self.len as f64;
+        slopes * self.hs as f64 * len * len.log2()
+    }
+}
+
+/// The fine scan's FFT and work space.
+struct Fine {
+    fft: Arc<dyn rustfft::Fft<f64>>,
+    buf: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+    power: Vec<f64>,
+    seg: Vec<f64>,
+    block: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+impl Fine {
+    fn new(len: usize) -> Self {
+        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
+        let scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        Self {
+            fft,
+            buf: vec![Complex64::new(0.0, 0.0); len],
+            scratch,
+            power: Vec::new(),
+            seg: Vec::new(),
+            block: Vec::with_capacity(NOISE_BLOCK),
+            acc: Vec::new(),
+        }
+    }
+
+    /// Scans the fine slopes `slopes` of family `fam`, keeping in `best` the cell of largest
+    /// statistic (the first of equals, in the order of families, slopes and bins).
+    fn scan(
+        &mut self,
+        g: &Grid<'_>,
+        fam: usize,
+        slopes: impl Iterator<Item = i64>,
+        best: &mut Best,
+    ) {
+        let order = g.orders[fam];
+        let bin = g.fs / g.len as f64;
+        for i in slopes {
+            let c1 = i as f64 * g.step(order);
+            let Some((k0, k1)) = g.bins(order, c1) else {
+                continue;
+            };
+            self.acc.clear();
+            self.acc.resize(k1 - k0 + 1, 0.0);
+            for h in 1..=g.hs {
+                dechirp_into(g.y, g.fs, h as f64 * order * c1, g.duration, &mut self.buf);
+                self.fft
+                    .process_with_scratch(&mut self.buf, &mut self.scratch);
+                self.power.clear();
+                let powers = self.buf[h * k0..=h * k1].iter().map(|z| z.norm_sqr());
+                self.power.extend(powers);
+                normalise_by_local_median(&self.power, NOISE_BLOCK, &mut self.seg, &mut self.block);
+                for (a, k) in self.acc.iter_mut().zip(0..) {
+                    *a += self.seg[h * k];
+                }
+            }
+            for (a, k) in self.acc.iter().zip(k0..) {
+                if *a > best.statistic {
+                    best.statistic = *a;
+                    best.family = fam;
+                    best.c = [k as f64 * bin / order, c1];
+                }
+            }
+        }
+    }
+}
+
+/// The family search (module docs): the best cell over every family's fine grid. `None` when
+/// the record or the range leaves nothing to scan.
+pub(super) fn family_search(
+    y: &[f64],
+    fs: f64,
+    o: &TrackOptions,
+    orders: &[f64],
+    harmonics: u32,
+) -> Option<Best> {
+    let g = Grid::new(y, fs, o, orders, harmonics);
+    if y.len() < 16 || g.len > 1 << 24 {
+        return None;
+    }
+    let mut best = Best {
+        statistic: f64::NEG_INFINITY,
+        family: 0,
+        c: [0.0; 2],
+        cells: g.cells(),
+        segments: 0,
+    };
+    let mut fine = Fine::new(g.len);
+    if g.exhaustive_work() <= EXHAUSTIVE_WORK {
+        for (fam, &order) in orders.iter().enumerate() {
+            let n = g.slopes(order);
+            fine.scan(&g, fam, -n..=n, &mut best);
+        }
+    } else {
+        let coarse = Coarse::new(&g);
+        best.segments = coarse.k;
+        for (fam, &order) in orders.iter().enumerate() {
+            if let Some(i) = coarse.best_fine_cell(&g, fam) {
+                let n = g.slopes(order);
+                fine.scan(
+                    &g,
+                    fam,
+                    (i - FINE_SLOPES).max(-n)..=(i + FINE_SLOPES).min(n),
+                    &mut best,
+                );
+            }
+        }
+    }
+    best.statistic.is_finite().then_some(best)
+}
+
+/// Candidates of each family the Hough sum hands to the stitched coherent sum: the rows (slopes)
+/// of largest Hough sum.
+const CANDIDATES: usize = 4;
+
+/// Half-width of the stitched sum's window around a candidate, in coarse steps (of slope and
+/// of mean speed): a weak train's Hough peak is broad and its noise moves it.
+const WINDOW: f64 = 2.0;
+
+/// The coarse stage (module docs): every segment's spectrum at every rate of the shared grid,
+/// each bin divided by the square root of its local floor (|z|² is exponential of mean at most
+/// 1 in noise).
+struct Coarse {
+    /// Segments.
+    k: usize,
+    /// Samples per segment.
+    l: usize,
+    /// Bin width of a segment's padded FFT, Hz.
+    b: f64,
+    /// Rate step of the shared grid (Hz at the record's ends, as h·O·c₁).
+    da: f64,
+    /// Rates on either side of 0.
+    rates: i64,
+    /// Bins kept per spectrum.
+    nb: usize,
+    /// Normalised spectra, `[(rate + rates) · k + segment] · nb + bin`.
+    z: Vec<Complex64>,
+    /// Their powers |z|², same layout.
+    pw: Vec<f64>,
+}
+
+impl Coarse {
+    /// The smallest power of two of segments whose Hough sum stays within [`COARSE_WORK`] and
+    /// whose spectra within twice the fine FFT (segments of at least [`MIN_SEGMENT`] samples),
+    /// and its spectra.
+    fn new(g: &Grid<'_>) -> Self {
+        let mut k = 4;
+        while g.y.len() / (2 * k) >= MIN_SEGMENT
+            && (hough_work(g, k) > COARSE_WORK || coarse_size(g, k).0 > 2 * g.len)
+        {
+            k *= 2;
+        }
+        Self::spectra(g, k)
+    }
+
+    fn spectra(g: &Grid<'_>, k: usize) -> Self {
+        let l = g.y.len() / k;
+        let ls = (4 * l).next_power_of_two();
+        let t_seg = l as f64 / g.fs;
+        let (size, da, rates, nb) = coarse_size(g, k);
+        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(ls);
+        let mut buf = vec![Complex64::new(0.0, 0.0); ls];
+        let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        let (mut power, mut tmp, mut centred) = (Vec::new(), Vec::new(), Vec::with_capacity(l));
+        let mut z = Vec::with_capacity(size);
+        for r in -rates..=rates {
+            // The segment's own chirp a (t²/T_seg − t) with a = r·da·T_seg/T: r·da τ²/T about
+            // its centre, up to a constant phase (`Coarse::phase`).
+            let a = r as f64 * da * t_seg / g.duration;
+            for seg in g.y.chunks_exact(l).take(k) {
+                // Each segment's own mean removed: its leakage would raise the floor of the
+                // lowest bins (a segment's sidelobes are K times wider than the record's).
+                let mean = seg.iter().sum::<f64>() / l as f64;
+                centred.clear();
+                centred.extend(seg.iter().map(|v| v - mean));
+                dechirp_into(&centred, g.fs, a, t_seg, &mut buf);
+                fft.process_with_scratch(&mut buf, &mut scratch);
+                power.clear();
+                power.extend(buf[..nb].iter().map(|v| v.norm_sqr()));
+                let start = z.len();
+                z.extend_from_slice(&buf[..nb]);
+                for_each_block_floor(&power, COARSE_BLOCK, &mut tmp, |range, floor| {
+                    let w = if floor > 0.0 {
+                        floor.sqrt().recip()
+                    } else {
+                        0.0
+                    };
+                    z[start + range.start..start + range.end]
+                        .iter_mut()
+                        .for_each(|v| *v *= w);
+                });
+            }
+        }
+        let pw = z.iter().map(|v| v.norm_sqr()).collect();
+        Self {
+            k,
+            l,
+            b: g.fs / ls as f64,
+            da,
+            rates,
+            nb,
+            z,
+            pw,
+        }
+    }
+
+    /// The coarse slope step of family `order`: the top harmonic's line moves by at most one
+    /// segment bin at the record's ends between neighbours (the mean speed's step is half).
+    fn slope_step(&self, g: &Grid<'_>, order: f64) -> f64 {
+        2.0 * self.b / (g.hs as f64 * order)
+    }
+
+    /// Segment `s`'s centre in u = 2t/T − 1.
+    fn centre_u(&self, g: &Grid<'_>, s: usize) -> f64 {
+        2.0 * ((s as f64 + 0.5) * self.l as f64 / g.fs) / g.duration - 1.0
+    }
+
+    /// Where the row of rate `r`, segment `s` starts.
+    fn row_start(&self, r: i64, s: usize) -> usize {
+        ((r + self.rates) as usize * self.k + s) * self.nb
+    }
+
+    /// The nearest rate of the shared grid to `a` (as h·O·c₁).
+    fn rate(&self, a: f64) -> i64 {
+        ((a / self.da).round() as i64).clamp(-self.rates, self.rates)
+    }
+
+    /// The (c₀, c₁) of family `fam`'s [`CANDIDATES`] slopes of largest Hough sum, each at its
+    /// best mean speed, largest first.
+    fn candidates(&self, g: &Grid<'_>, fam: usize) -> Vec<(f64, f64, f64)> {
+        let order = g.orders[fam];
+        let d1 = self.slope_step(g, order);
+        let d0 = 0.5 * d1;
+        let m1 = (g.reach / d1).floor() as i64;
+        let u: Vec<f64> = (0..self.k).map(|s| self.centre_u(g, s)).collect();
+        let mut acc = Vec::new();
+        let mut rows: Vec<(f64, f64, f64)> = Vec::new();
+        for m in -m1..=m1 {
+            let c1 = m as f64 * d1;
+            let p0 = ((g.lo + c1.abs()) / d0).ceil() as i64;
+            let p1 = ((g.hi - c1.abs()) / d0).floor() as i64;
+            if p1 < p0 {
+                continue;
+            }
+            acc.clear();
+            acc.resize((p1 - p0 + 1) as usize, 0.0);
+            for h in 1..=g.hs {
+                let ho = h as f64 * order;
+                let r = self.rate(ho * c1);
+                // c₀ = (p0 + j) d0 puts the top harmonic's line j bins on: harmonic h, h/H bins.
+                let scale = h as f64 / g.hs as f64;
+                for (s, &us) in u.iter().enumerate() {
+                    let start = self.row_start(r, s);
+                    let row = &self.pw[start..start + self.nb];
+                    let off = (ho * (p0 as f64 * d0 + c1 * us)) / self.b + 0.5;
+                    add_row(&mut acc, row, off, scale, h == g.hs);
+                }
+            }
+            let (j, &v) = acc
+                .iter()
+                .enumerate()
+                .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(&x.0)))
+                .expect("a row of at least one cell");
+            rows.push((v, (p0 + j as i64) as f64 * d0, c1));
+        }
+        rows.sort_by(|x, y| y.0.total_cmp(&x.0));
+        rows.truncate(CANDIDATES);
+        rows
+    }
+
+    /// The stitched coherent statistic of family `order` at slope `c1` and the mean speeds
+    /// c₀ = k·bin/O of the fine bins k in `ks` (bin = f_s / the fine FFT's length), into `out` (one per bin): for each harmonic h,
+    /// |Σ_k e^{−j2π φ_k} z_k|² / K, z_k segment k's normalised bin nearest the line's frequency
+    /// f_k = h·O·(c₀ + c₁ u_k) at its centre (dechirped at the nearest rate), φ_k the line's
+    /// phase h·O·θ(t_k) at the centre plus the segment's own phase references (its chirp's
+    /// constant, the bin's phase at the centre). Exponential of mean at most 1 per harmonic in
+    /// noise; the whole record's coherent power where the train is (up to the rounding of bin
+    /// and rate). Along the row the phase advances by a phasor product per bin.
+    fn stitched_row(
+        &self,
+        g: &Grid<'_>,
+        order: f64,
+        c1: f64,
+        ks: (usize, usize),
+        out: &mut Vec<f64>,
+        sums: &mut Vec<Complex64>,
+    ) {
+        let cis = |turns: f64| {
+            let (sn, cs) = (-std::f64::consts::TAU * (turns - turns.floor())).sin_cos();
+            Complex64::new(cs, sn)
+        };
+        let t_seg = self.l as f64 / g.fs;
+        let bin = g.fs / g.len as f64;
+        let n = ks.1 + 1 - ks.0;
+        out.clear();
+        out.resize(n, 0.0);
+        let c0_step = bin / order;
+        for h in 1..=g.hs {
+            let ho = h as f64 * order;
+            let r = self.rate(ho * c1);
+            // The chirp's constant a_r T_seg² / (4 T), in turns.
+            let chirp_const = r as f64 * self.da * t_seg * t_seg / (4.0 * g.duration);
+            sums.clear();
+            sums.resize(n, Complex64::new(0.0, 0.0));
+            for s in 0..self.k {
+                let t_c = (s * self.l) as f64 / g.fs + 0.5 * t_seg;
+                let u = 2.0 * t_c / g.duration - 1.0;
+                let row = &self.z[self.row_start(r, s)..self.row_start(r, s) + self.nb];
+                let c0 = ks.0 as f64 * c0_step;
+                let mut line =
+                    cis(ho * (c0 * t_c + c1 * (t_c * t_c / g.duration - t_c)) + chirp_const);
+                let advance = cis(ho * c0_step * t_c);
+                let mut q_last = usize::MAX;
+                let mut reference = Complex64::new(0.0, 0.0);
+                for (j, sum) in sums.iter_mut().enumerate() {
+                    let f = ho * ((ks.0 + j) as f64 * c0_step + c1 * u) / self.b;
+                    let q = f.round();
+                    if q >= 0.0 && (q as usize) < self.nb {
+                        let q = q as usize;
+                        if q != q_last {
+                            // The bin's phase reference at the segment's start: q b T_seg / 2
+                            // turns at its centre.
+                            reference = row[q] * cis(-0.5 * q as f64 * self.b * t_seg);
+                            q_last = q;
+                        }
+                        *sum += reference * line;
+                    }
+                    line *= advance;
+                }
+            }
+            for (o, z) in out.iter_mut().zip(sums.iter()) {
+                *o += z.norm_sqr() / self.k as f64;
+            }
+        }
+    }
+
+    /// The fine slope of largest stitched statistic around family `fam`'s candidates: on the
+    /// fine grid, slopes and mean speeds within [`WINDOW`] coarse steps of each.
+    fn best_fine_cell(&self, g: &Grid<'_>, fam: usize) -> Option<i64> {
+        let order = g.orders[fam];
+        let (n, step) = (g.slopes(order), g.step(order));
+        let bin = g.fs / g.len as f64;
+        let d1 = self.slope_step(g, order);
+        let d0 = 0.5 * d1;
+        let (mut out, mut sums) = (Vec::new(), Vec::new());
+        let mut best = (f64::NEG_INFINITY, None);
+        for (_, c0, c1) in self.candidates(g, fam) {
+            let i0 = (((c1 - WINDOW * d1) / step).floor() as i64).max(-n);
+            let i1 = (((c1 + WINDOW * d1) / step).ceil() as i64).min(n);
+            for i in i0..=i1 {
+                let c1f = i as f64 * step;
+                let Some((k0, k1)) = g.bins(order, c1f) else {
+                    continue;
+                };
+                let ka = ((order * (c0 - WINDOW * d0) / bin).floor() as usize).max(k0);
+                let kb = ((order * (c0 + WINDOW * d0) / bin).ceil() as usize).min(k1);
+                if ka > kb {
+                    continue;
+                }
+                self.stitched_row(g, order, c1f, (ka, kb), &mut out, &mut sums);
+                for &v in &out {
+                    if v > best.0 {
+                        best = (v, Some(i));
+                    }
+                }
+            }
+        }
+        best.1
+    }
+}
+
+/// Adds to `acc[j]` the power of `row` at bin ⌊`off` + j·`scale`⌋ (0 beyond the row);
+/// `contiguous` when `scale` is 1 (the top harmonic: one shifted slice).
+fn add_row(acc: &mut [f64], row: &[f64], off: f64, scale: f64, contiguous: bool) {
+    if contiguous && off >= 0.0 {
+        let base = off as usize;
+        let end = (base + acc.len()).min(row.len());
+        if base < end {
+            for (a, &v) in acc.iter_mut().zip(&row[base..end]) {
+                *a += v;
+            }
+        }
+        return;
+    }
+    for (j, a) in acc.iter_mut().enumerate() {
+        let idx = (off + j as f64 * scale) as usize;
+        *a += row.get(idx).copied().unwrap_or(0.0);
+    }
+}
+
+/// The coarse stage's size with `k` segments: the powers it keeps, its rate step, the rates on
+/// either side of 0 and the bins kept per spectrum.
+fn coarse_size(g: &Grid<'_>, k: usize) -> (usize, f64, i64, usize) {
+    let l = g.y.len() / k;
+    let ls = (4 * l).next_power_of_two();
+    let b = g.fs / ls as f64;
+    let t_seg = l as f64 / g.fs;
+    // A residual rate δ leaves a quadratic phase of 2π δ (T_seg/2)² / T at a segment's ends:
+    // at most π/4 with the nearest rate of a grid T / T_seg² apart.
+    let da = g.duration / (t_seg * t_seg);
+    let top = g.hs as f64 * g.orders.iter().fold(0.0f64, |a, &v| a.max(v));
+    let rates = (top * g.reach / da).ceil() as i64;
+    let nb = ((top * g.hi / b).ceil() as usize + 2).min(ls / 2);
+    ((2 * rates as usize + 1) * k * nb, da, rates, nb)
+}
+
+/// The additions of the Hough sum with `k` segments: cells (c₀ × c₁ on grids of a quarter and
+/// half a segment bin at the top harmonic) times segments and harmonics.
+fn hough_work(g: &Grid<'_>, k: usize) -> f64 {
+    let l = g.y.len() / k;
+    let b = g.fs / (4 * l).next_power_of_two() as f64;
+    g.orders
+        .iter()
+        .map(|&order| {
+            let d1 = 2.0 * b / (g.hs as f64 * order);
+            let c1_cells = 2.0 * g.reach / d1 + 1.0;
+            let c0_cells = (g.hi - g.lo) / (0.5 * d1) + 1.0;
+            c1_cells * c0_cells
+        })
+        .sum::<f64>()
+        * (k * g.hs) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An impulse train's squared envelope through a 2:1 run-up, 15 → 30 Hz over `duration_s`
+    /// at `fs`: order 3.58 and its next two harmonics, and noise (variance 1/3).
+    pub(super) fn train(duration_s: f64, fs: f64, amplitude: f64, seed: u64) -> Vec<f64> {
+        let n = (duration_s * fs) as usize;
+        let mut s = seed;
+        let slope = 15.0 / duration_s;
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / fs;
+                let th = 15.0 * t + 0.5 * slope * t * t;
+                let ph = std::f64::consts::TAU * 3.58 * th;
+                let noise: f64 = (0..4).map(|_| bearing_testkit::lcg_uniform(&mut s)).sum();
+                amplitude * (ph.cos() + 0.6 * (2.0 * ph).cos() + 0.3 * (3.0 * ph).cos()) + noise
+            })
+            .collect()
+    }
+
+    fn options() -> TrackOptions {
+        TrackOptions {
+            min_rpm: 600.0,
+            max_rpm: 2400.0,
+            ..TrackOptions::default()
+        }
+    }
+
+    const ORDERS: [f64; 2] = [3.58, 5.42];
+
+    fn exhaustive(y: &[f64], fs: f64) -> Best {
+        let g = Grid::new(y, fs, &options(), &ORDERS, 3);
+        let mut best = Best {
+            statistic: f64::NEG_INFINITY,
+            family: 0,
+            c: [0.0; 2],
+            cells: g.cells(),
+            segments: 0,
+        };
+        let mut fine = Fine::new(g.len);
+        for (fam, &order) in ORDERS.iter().enumerate() {
+            let n = g.slopes(order);
+            fine.scan(&g, fam, -n..=n, &mut best);
+        }
+        best
+    }
+
+    #[test]
+    fn coarse_to_fine_ends_on_the_exhaustive_scans_cell() {
+        // 4 s at 1400 Hz (the work is above the exhaustive limit): a train well above the
+        // noise and a weak one; the coarse-to-fine search ends on the exhaustive scan's best
+        // cell, bit for bit, and on its speed within a bin.
+        for (amplitude, seed) in [(0.3, 1), (0.08, 2), (0.08, 3)] {
+            let fs = 1400.0;
+            let y = train(4.0, fs, amplitude, seed);
+            let g = Grid::new(&y, fs, &options(), &ORDERS, 3);
+            assert!(
+                g.exhaustive_work() > EXHAUSTIVE_WORK,
+                "{:e}",
+                g.exhaustive_work()
+            );
+            let fast = family_search(&y, fs, &options(), &ORDERS, 3).unwrap();
+            let slow = exhaustive(&y, fs);
+            eprintln!("fast {fast:?}\nslow {slow:?}");
+            assert!(fast.segments >= 4);
+            assert_eq!(
+                (fast.statistic, fast.family, fast.c, fast.cells),
+                (slow.statistic, slow.family, slow.c, slow.cells)
+            );
+            // Mean speed 22.5 Hz, slope 7.5 Hz over u in [-1, 1].
+            assert!(
+                (fast.c[0] - 22.5).abs() < 0.05 && (fast.c[1] - 7.5).abs() < 0.05,
+                "{fast:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_hough_work_is_bounded_however_long_the_record() {
+        // 10 s (the bench's envelope) and 60 s at 2 kHz over 600–2400 rpm: the segments
+        // multiply until the sum fits, and the spectra stay within twice the fine FFT.
+        for n in [20_000, 120_000] {
+            let y = vec![0.0; n];
+            let g = Grid::new(&y, 2000.0, &options(), &ORDERS, 3);
+            let c = Coarse::new(&g);
+            let w = hough_work(&g, c.k);
+            assert!(w <= COARSE_WORK, "{} segments: {w:e}", c.k);
+            assert!(c.z.len() <= 2 * g.len, "{} of {}", c.z.len(), g.len);
+        }
+    }
+}
