@@ -75,7 +75,8 @@ fn race_orders(machine: &Machine) -> Result<([f64; 2], [f64; 2])> {
 }
 
 /// The squared envelope of the pre-processed record in the band the diagnosis chooses for the
-/// lines at `max_rpm`.
+/// lines at `max_rpm`, at the band's own rate
+/// ([`SpectrumAnalyzer::band_squared_envelope`]: the full-rate squared envelope at its instants).
 fn band_squared_envelope(
     record: &[f64],
     fs_hz: f64,
@@ -91,10 +92,10 @@ fn band_squared_envelope(
         ..*machine
     };
     let (band, _) = select_band_with_kurtogram(&x, fs_hz, &fastest.fault_families()?, options)?;
-    let env = analyzer
-        .envelope(&x, fs_hz, Some(&band.band()))
+    let (env, _rate) = analyzer
+        .band_squared_envelope(&x, fs_hz, &band.band())
         .map_err(DiagnosisError::signal("envelope"))?;
-    Ok(env.iter().map(|v| v * v).collect())
+    Ok(env)
 }
 
 /// The speed of `record` without a tachometer, searched with `track` and the impulse trains of

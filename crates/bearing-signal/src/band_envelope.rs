@@ -109,6 +109,35 @@ impl SpectrumAnalyzer {
         })
     }
 
+    /// The squared envelope |z|² of `x` in `band` at the band's own rate: m =
+    /// `band_envelope_len` ≈ 2n·B/f_s samples spanning the record (rate f_s·m/n, the first at
+    /// t = 0), exactly the full-rate squared envelope at those instants (module docs: |z|² is
+    /// band limited to the band's width B). One real FFT of n and one complex FFT of m, against
+    /// three FFTs of n and a decimation for the full-rate envelope. Returns the samples and their
+    /// rate.
+    ///
+    /// # Errors
+    /// An empty or non-finite record, a bad sample rate, a band outside the record's range or
+    /// holding no DFT bin.
+    pub fn band_squared_envelope(
+        &mut self,
+        x: &[f64],
+        sample_rate_hz: f64,
+        band: &Band,
+    ) -> Result<(Vec<f64>, f64)> {
+        let spectrum = self.record_spectrum(x, sample_rate_hz)?;
+        let n = x.len();
+        let bins = self.band_bins(n, sample_rate_hz, band)?;
+        self.band_baseband(&spectrum.bins, n, bins, Window::Rectangular);
+        self.spec_buf = spectrum.bins;
+        let mut z = std::mem::take(&mut self.complex_buf);
+        self.complex_inverse_in_place(&mut z);
+        let m = z.len();
+        let env = z.iter().map(|c| c.norm_sqr()).collect();
+        self.complex_buf = z;
+        Ok((env, sample_rate_hz * m as f64 / n as f64))
+    }
+
     /// The squared envelope spectrum of the record of `spectrum` in `band` with `window`: the
     /// numbers of [`Self::envelope_spectrum`] with `options.band = Some(band)`, `squared` and no
     /// zero padding, up to the band's width (the module docs say why it is exact; the plain
@@ -287,6 +316,64 @@ mod tests {
                     + 0.1 * ((i * 7919) % 101) as f64 / 101.0
             })
             .collect()
+    }
+
+    /// The band-rate squared envelope is the full-rate one at its own instants: the full-rate
+    /// |z|² (of [`SpectrumAnalyzer::envelope`]), band limited, interpolated exactly by its DFT
+    /// (a direct sum) at t_i = i·n/(m f_s), agrees to 1e-9 of its largest value.
+    #[test]
+    fn band_squared_envelope_is_the_full_rate_one_at_its_instants() {
+        let fs = 12_000.0;
+        for n in [6_000usize, 6_001] {
+            let x = test_signal(n, fs);
+            let band = Band::new(2250.0, 3750.0).unwrap();
+            let mut an = SpectrumAnalyzer::new();
+            let full: Vec<f64> = an
+                .envelope(&x, fs, Some(&band))
+                .unwrap()
+                .iter()
+                .map(|v| v * v)
+                .collect();
+            let (dec, rate) = an.band_squared_envelope(&x, fs, &band).unwrap();
+            let m = dec.len();
+            assert!(
+                (rate - fs * m as f64 / n as f64).abs() < 1e-9 && m < n / 3,
+                "{m}"
+            );
+            // The DFT of the full-rate |z|² up to the band's width (1500 Hz = 750 bins).
+            let tau = std::f64::consts::TAU;
+            let width = 760;
+            let coef: Vec<Complex64> = (0..=width)
+                .map(|k| {
+                    full.iter()
+                        .enumerate()
+                        .map(|(j, &e)| {
+                            let (sn, cs) = (-tau * (k * j % n) as f64 / n as f64).sin_cos();
+                            Complex64::new(cs, sn) * e
+                        })
+                        .sum::<Complex64>()
+                        / n as f64
+                })
+                .collect();
+            let top = full.iter().fold(0.0f64, |a, &b| a.max(b));
+            for i in [0, 1, m / 3, m / 2 + 1, m - 1] {
+                let t = i as f64 * n as f64 / m as f64; // in full-rate samples
+                let v: f64 = coef
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| {
+                        let w = if k == 0 { 1.0 } else { 2.0 };
+                        let (sn, cs) = (tau * k as f64 * t / n as f64).sin_cos();
+                        w * (c * Complex64::new(cs, sn)).re
+                    })
+                    .sum();
+                assert!(
+                    (v - dec[i]).abs() < 1e-9 * top,
+                    "n {n}, i {i}: {v} vs {}",
+                    dec[i]
+                );
+            }
+        }
     }
 
     /// The decimated squared band envelope equals the full-rate one of `envelope_spectrum` bin

@@ -53,6 +53,7 @@ struct Cache {
     forward: HashMap<usize, Arc<dyn RealToComplex<f64>>>,
     inverse: HashMap<usize, Arc<dyn ComplexToReal<f64>>>,
     complex_inverse: HashMap<usize, Arc<dyn Fft<f64>>>,
+    complex_forward: HashMap<usize, Arc<dyn Fft<f64>>>,
     windows: HashMap<(Window, usize), Arc<[f64]>>,
     bytes: usize,
 }
@@ -64,6 +65,7 @@ impl Cache {
             forward: HashMap::new(),
             inverse: HashMap::new(),
             complex_inverse: HashMap::new(),
+            complex_forward: HashMap::new(),
             windows: HashMap::new(),
             bytes: 0,
         }
@@ -74,6 +76,7 @@ impl Cache {
         self.forward.clear();
         self.inverse.clear();
         self.complex_inverse.clear();
+        self.complex_forward.clear();
         self.windows.clear();
         self.bytes = 0;
     }
@@ -149,6 +152,19 @@ pub(crate) fn complex_inverse(planner: &mut FftPlanner<f64>, n: usize) -> Arc<dy
         n,
         complex_plan_bytes(n),
         |c| &mut c.complex_inverse,
+        make,
+    )
+}
+
+/// The forward complex FFT plan of length `n` (`Z_k = Σ_u z_u e^{−j2πku/n}`, unnormalised;
+/// see [`forward`]).
+pub(crate) fn complex_forward(planner: &mut FftPlanner<f64>, n: usize) -> Arc<dyn Fft<f64>> {
+    let make = || planner.plan_fft_forward(n);
+    cached_in(
+        cache(),
+        n,
+        complex_plan_bytes(n),
+        |c| &mut c.complex_forward,
         make,
     )
 }

@@ -235,12 +235,29 @@ impl SpectrumAnalyzer {
         check_signal("signal", x, 64)?;
         check_sample_rate(fs_hz)?;
         check_options(options, fs_hz)?;
-        let o = options;
+        let (y, fs_d) = self.shaft_band(x, fs_hz, options)?;
+        self.track_speed_in_shaft_band(&y, fs_d, x.len(), fs_hz, options)
+    }
+
+    /// The record, mean removed, decimated above the highest harmonic of the tracked order at
+    /// `max_rpm` (module docs, step 1): samples and rate.
+    fn shaft_band(&mut self, x: &[f64], fs_hz: f64, o: &TrackOptions) -> Result<(Vec<f64>, f64)> {
         let top_hz = f64::from(o.harmonics) * o.order * o.max_rpm / 60.0;
         let mean = x.iter().sum::<f64>() / x.len() as f64;
         let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-        let (y, fs_d) = self.spectral_decimate(&centred, fs_hz, 1.2 * top_hz)?;
-        drop(centred);
+        self.spectral_decimate(&centred, fs_hz, 1.2 * top_hz)
+    }
+
+    /// [`Self::track_speed`] from the record's [`Self::shaft_band`] `y` at `fs_d` (the record:
+    /// `n` samples at `fs_hz`).
+    fn track_speed_in_shaft_band(
+        &mut self,
+        y: &[f64],
+        fs_d: f64,
+        n: usize,
+        fs_hz: f64,
+        o: &TrackOptions,
+    ) -> Result<TrackedSpeed> {
         let duration = y.len() as f64 / fs_d;
         let frame_s = o
             .frame_s
@@ -250,19 +267,19 @@ impl SpectrumAnalyzer {
         if frame < 16 {
             return Err(SignalError::TooShort {
                 field: "signal",
-                len: x.len(),
+                len: n,
                 min: (16.0 * fs_hz / fs_d).ceil() as usize * 4,
             });
         }
-        let ridge = self.coarse_ridge(&y, fs_d, frame, o)?;
-        let poly = best_fit(&y, fs_d, o, &ridge, duration);
+        let ridge = self.coarse_ridge(y, fs_d, frame, o)?;
+        let poly = best_fit(y, fs_d, o, &ridge, duration);
         let base = poly.angle(duration)?;
         let (lo, _) = base.rate_range_hz(0.0, duration);
         let avg_s = AVERAGING_PERIODS / lo;
         if !o.local_refinement {
             let t = summarise(base, duration, 0.0, o.order, avg_s);
             return Ok(TrackedSpeed {
-                uncertainty_rpm: poly.uncertainty_rpm(&y, fs_d, o, duration),
+                uncertainty_rpm: poly.uncertainty_rpm(y, fs_d, o, duration),
                 ..t
             });
         }
@@ -271,7 +288,7 @@ impl SpectrumAnalyzer {
         let avg_s = AVERAGING_PERIODS / angle.rate_range_hz(0.0, duration).0;
         let mut sigma_phi = f64::INFINITY;
         for _ in 0..3 {
-            let (a, s) = refine(&y, fs_d, &angle, o, avg_s)?;
+            let (a, s) = refine(y, fs_d, &angle, o, avg_s)?;
             angle = a;
             sigma_phi = s;
         }
@@ -618,14 +635,21 @@ impl PolySpeed {
         for s in span.iter_mut().skip(2) {
             *s = (3.0 * GRID_STEP * self.c[0]).max(2.0 * lobe);
         }
-        self.scan(y, fs_d, o, span)
+        self.scan(y, fs_d, o, span, SCAN_ROUNDS)
     }
 
-    /// Five rounds of coordinate scans, 21 points each over ± `span`, the span shrinking
-    /// fourfold per round.
-    fn scan(mut self, y: &[f64], fs_d: f64, o: &TrackOptions, mut span: [f64; 3]) -> Self {
+    /// `rounds` rounds of coordinate scans, 21 points each over ± `span`, the span shrinking
+    /// fourfold per round (the last step: `span` / (10 · 4^(rounds − 1))).
+    fn scan(
+        mut self,
+        y: &[f64],
+        fs_d: f64,
+        o: &TrackOptions,
+        mut span: [f64; 3],
+        rounds: usize,
+    ) -> Self {
         let mut best = self.objective(y, fs_d, o);
-        for _round in 0..5 {
+        for _round in 0..rounds {
             #[allow(clippy::needless_range_loop)]
             for k in 0..=POLY_DEGREE {
                 let centre = self.c[k];
@@ -731,13 +755,17 @@ fn best_fit(
         return from_ridge;
     };
     let one = TrackOptions { harmonics: 1, ..*o };
-    let from_chirp = chirp.refine(y, fs_d, &one);
+    let from_chirp = chirp.refine(y, fs_d, &one, SCAN_ROUNDS);
     if from_chirp.objective(y, fs_d, &one) > from_ridge.objective(y, fs_d, &one) {
         from_chirp
     } else {
         from_ridge
     }
 }
+
+/// Rounds of the whole-record fit's coordinate scans ([`PolySpeed::scan`]): the last step is
+/// 1/2560 of the first span.
+const SCAN_ROUNDS: usize = 5;
 
 /// Most slopes the chirp search scans (its step is widened beyond that).
 const MAX_CHIRP_SLOPES: usize = 1024;
@@ -759,7 +787,7 @@ impl PolySpeed {
         if y.len() < 16 || len > 1 << 24 {
             return None;
         }
-        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
+        let fft = crate::plan_cache::complex_forward(&mut rustfft::FftPlanner::new(), len);
         let mut buf = vec![Complex64::new(0.0, 0.0); len];
         let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         let bin_hz = fs_d / len as f64 / o.order;
@@ -784,12 +812,13 @@ impl PolySpeed {
         })
     }
 
-    /// Coordinate scans (as [`Self::maximise`] after its grid) from a start within a main lobe
-    /// and a slope step of the optimum: spans of a lobe, a slope step and the curvature's.
-    fn refine(self, y: &[f64], fs_d: f64, o: &TrackOptions) -> Self {
+    /// `rounds` rounds of coordinate scans (as [`Self::maximise`] after its grid) from a start
+    /// within a main lobe and a slope step of the optimum: spans of a lobe, a slope step and
+    /// the curvature's.
+    fn refine(self, y: &[f64], fs_d: f64, o: &TrackOptions, rounds: usize) -> Self {
         let lobe = 1.0 / (self.duration_s * o.order);
         let span = [lobe, lobe, (3.0 * GRID_STEP * self.c[0]).max(2.0 * lobe)];
-        self.scan(y, fs_d, o, span)
+        self.scan(y, fs_d, o, span, rounds)
     }
 }
 

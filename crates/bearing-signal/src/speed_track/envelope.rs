@@ -64,8 +64,10 @@ use serde::Serialize;
 /// [`SpectrumAnalyzer::track_speed_with_envelope`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnvelopeOrders<'a> {
-    /// The (squared) envelope of the record, same rate and first sample (e.g. of its
-    /// resonance band).
+    /// The (squared) envelope of the record (e.g. of its resonance band), from the same first
+    /// sample, at the record's rate or lower: its samples span the record, at the rate
+    /// f_s · `envelope.len()` / the record's length (e.g.
+    /// [`SpectrumAnalyzer::band_squared_envelope`], at the band's own rate).
     pub envelope: &'a [f64],
     /// Fundamental orders of the families (× shaft speed; each in (0, 1000]); family `i`'s lines
     /// are h · `orders[i]`, h = 1..=`harmonics`.
@@ -121,11 +123,11 @@ pub struct EnvelopeLock {
 
 fn check_envelope(e: &EnvelopeOrders<'_>, n: usize, fs_hz: f64, o: &TrackOptions) -> Result<()> {
     check_signal("envelope", e.envelope, 64)?;
-    if e.envelope.len() != n {
+    if e.envelope.len() > n {
         return Err(invalid(
             "envelope",
             e.envelope.len() as f64,
-            "must have as many samples as the record",
+            "must have at most as many samples as the record (it spans the record)",
         ));
     }
     if e.orders.is_empty() || e.orders.len() > 16 {
@@ -176,7 +178,8 @@ fn check_envelope(e: &EnvelopeOrders<'_>, n: usize, fs_hz: f64, o: &TrackOptions
             "must lie in [0, 0.2)",
         ));
     }
-    super::check_below_nyquist(top_hz(e, o), fs_hz)
+    let fs_env = fs_hz * e.envelope.len() as f64 / n as f64;
+    super::check_below_nyquist(top_hz(e, o), fs_env)
 }
 
 /// The highest line searched: harmonic H of the largest order at `max_rpm`, Hz.
@@ -200,7 +203,7 @@ impl SpectrumAnalyzer {
     ///
     /// # Errors
     /// As [`Self::track_speed`] (when the shaft line's speed is kept), and
-    /// [`SignalError`] naming `envelope` (another length than `x`, not finite), `orders`,
+    /// [`SignalError`](crate::SignalError) naming `envelope` (longer than `x`, not finite), `orders`,
     /// `harmonics`, `false_alarm` or `order_tolerance` out of range.
     pub fn track_speed_with_envelope(
         &mut self,
@@ -213,25 +216,28 @@ impl SpectrumAnalyzer {
         check_sample_rate(fs_hz)?;
         check_options(options, fs_hz)?;
         check_envelope(envelope, x.len(), fs_hz, options)?;
-        let (y, fs_e) = self.detrended_envelope(envelope.envelope, fs_hz, envelope, options)?;
+        let fs_env = fs_hz * envelope.envelope.len() as f64 / x.len() as f64;
+        let (y, fs_e) = self.detrended_envelope(envelope.envelope, fs_env, envelope, options)?;
         let duration = y.len() as f64 / fs_e;
         let mut found = search_families(&y, fs_e, options, envelope);
-        let shaft = self.track_speed(x, fs_hz, options);
+        // The shaft band, for the shaft line's own speed and for the family choice (step 5).
+        let (ys, fs_s) = self.shaft_band(x, fs_hz, options)?;
+        let shaft = self.track_speed_in_shaft_band(&ys, fs_s, x.len(), fs_hz, options);
         if let Some(f) = found.as_mut().filter(|f| f.lock.accepted) {
             let o = TrackOptions {
                 order: f.lock.order,
                 harmonics: envelope.harmonics,
                 ..*options
             };
+            // Refined on the envelope low-passed above this family's top line (the others'
+            // bands hold none of its lines; fewer samples for the scans).
+            let top = 1.2 * f64::from(envelope.harmonics) * f.lock.order * options.max_rpm / 60.0;
+            let (yf, fs_f) = self.spectral_decimate(&y, fs_e, top)?;
             let poly = PolySpeed {
                 c: [f.c[0], f.c[1], 0.0],
                 duration_s: duration,
             }
-            .refine(&y, fs_e, &o);
-            let mean = x.iter().sum::<f64>() / x.len() as f64;
-            let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-            let keep = 1.2 * options.order * options.max_rpm / 60.0;
-            let (ys, fs_s) = self.spectral_decimate(&centred, fs_hz, keep)?;
+            .refine(&yf, fs_f, &o, REFINE_ROUNDS);
             let records = Records {
                 y: &y,
                 fs_e,
@@ -312,6 +318,12 @@ fn envelope_speed(
         ..t
     })
 }
+
+/// Rounds of the coordinate scans that refine a family's speed from the search's best cell
+/// (within half a fine step of the optimum): the last step is 1/160 of a main lobe, some
+/// 0.005 % of the speed on a 2 s record, far below its Cramér–Rao bound at the statistics a
+/// family needs to set the speed.
+const REFINE_ROUNDS: usize = 3;
 
 /// The decimated envelope and record.
 struct Records<'a> {
@@ -498,7 +510,7 @@ impl Lines {
         if centre >= half || block < 16 {
             return 0.0;
         }
-        let fft = self.planner.plan_fft_forward(len);
+        let fft = crate::plan_cache::complex_forward(&mut self.planner, len);
         self.buf.resize(len, Complex64::new(0.0, 0.0));
         self.scratch
             .resize(fft.get_inplace_scratch_len(), Complex64::new(0.0, 0.0));
@@ -708,9 +720,9 @@ mod tests {
     }
 
     #[test]
-    fn refuses_an_envelope_of_another_length_and_orders_out_of_range() {
+    fn refuses_an_envelope_longer_than_the_record_and_orders_out_of_range() {
         let (x, fs) = record(1.0, 0.0, 1);
-        let e = vec![0.0; 100];
+        let e = vec![0.0; x.len() + 1];
         let mut a = SpectrumAnalyzer::new();
         let r = a.track_speed_with_envelope(&x, fs, &options(), &orders(&e));
         assert!(matches!(

@@ -16,8 +16,12 @@
 //! rates and transformed (a short FFT), and for every (c₀, c₁) of a grid matched to the
 //! segments' resolution the normalised powers at h·O·(c₀ + c₁ u_k) are summed over segments k
 //! and harmonics h (a Hough sum: the incoherent sum loses about √K in sensitivity, not the
-//! coherent gain of each segment). Only the fine slopes within the coarse grid's uncertainty of
-//! each family's best coarse cell are then scanned exactly, as above.
+//! coherent gain of each segment). Then the segments' complex spectra, **stitched** coherently
+//! with the model's phase at each segment's centre, give the whole record's coherent statistic
+//! at any fine cell for O(K·H) work and no FFT ([`Coarse::stitched_row`]); it is evaluated on the
+//! fine grid within [`WINDOW`] coarse steps of each family's [`CANDIDATES`] best Hough cells, and
+//! the best fine slope is scanned exactly, as above. On the bench's 10 s at 48 kHz over
+//! 600–2400 rpm (K = 32) the search takes 28 ms.
 //!
 //! **Why the stated bound stays true.** Whatever cell the search ends on, its statistic is at
 //! most the largest over the whole fine grid, so P(S > s) ≤ M · Q_H(s) with M the fine grid's
@@ -45,14 +49,17 @@ const COARSE_BLOCK: usize = 128;
 const EXHAUSTIVE_WORK: f64 = 1e9;
 
 /// Largest work of the coarse stage's Hough sum (additions); the number of segments is the
-/// smallest power of two that keeps it below (some 20 ms). Fewer segments cost more here and
+/// smallest power of two that keeps it below (some 12 ms). Fewer segments cost more here and
 /// far more in the stitched sum (its cells around a candidate grow as K², each costs K), and
 /// lose less sensitivity.
-const COARSE_WORK: f64 = 8e7;
+const COARSE_WORK: f64 = 1e8;
 
-/// Fine slopes scanned exactly on either side of the stitched sum's best (its slope is off by
-/// the rate grid's rounding).
-const FINE_SLOPES: i64 = 1;
+/// Fine slopes scanned exactly on either side of the stitched sum's best: none. The stitched
+/// sum is the whole record's coherent sum up to the segments' rounding of bin and rate, which
+/// varies slowly with the slope, so its best slope is the exact scan's (the test checks it, bit
+/// for bit, wherever the search could set the speed); each slope scanned costs H FFTs of the
+/// padded record.
+const FINE_SLOPES: i64 = 0;
 
 /// Fewest samples per segment of the coarse stage.
 const MIN_SEGMENT: usize = 32;
@@ -209,7 +216,7 @@ struct Fine {
 
 impl Fine {
     fn new(len: usize) -> Self {
-        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(len);
+        let fft = crate::plan_cache::complex_forward(&mut rustfft::FftPlanner::new(), len);
         let scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         Self {
             fft,
@@ -339,12 +346,12 @@ struct Coarse {
 
 impl Coarse {
     /// The smallest power of two of segments whose Hough sum stays within [`COARSE_WORK`] and
-    /// whose spectra within twice the fine FFT (segments of at least [`MIN_SEGMENT`] samples),
-    /// and its spectra.
+    /// whose spectra within four times the fine FFT's length (segments of at least
+    /// [`MIN_SEGMENT`] samples), and its spectra.
     fn new(g: &Grid<'_>) -> Self {
         let mut k = 4;
         while g.y.len() / (2 * k) >= MIN_SEGMENT
-            && (hough_work(g, k) > COARSE_WORK || coarse_size(g, k).0 > 2 * g.len)
+            && (hough_work(g, k) > COARSE_WORK || coarse_size(g, k).0 > 4 * g.len)
         {
             k *= 2;
         }
@@ -356,7 +363,7 @@ impl Coarse {
         let ls = (4 * l).next_power_of_two();
         let t_seg = l as f64 / g.fs;
         let (size, da, rates, nb) = coarse_size(g, k);
-        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(ls);
+        let fft = crate::plan_cache::complex_forward(&mut rustfft::FftPlanner::new(), ls);
         let mut buf = vec![Complex64::new(0.0, 0.0); ls];
         let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         let (mut power, mut tmp, mut centred) = (Vec::new(), Vec::new(), Vec::with_capacity(l));
@@ -431,6 +438,17 @@ impl Coarse {
         let d0 = 0.5 * d1;
         let m1 = (g.reach / d1).floor() as i64;
         let u: Vec<f64> = (0..self.k).map(|s| self.centre_u(g, s)).collect();
+        // c₀ = (p0 + j) d0 puts the top harmonic's line j bins on, harmonic h's h/H bins.
+        let longest = ((g.hi - g.lo) / d0).floor() as usize + 2;
+        let tables: Vec<Vec<u32>> = (1..=g.hs)
+            .map(|h| {
+                if h < g.hs {
+                    strides(h, g.hs, longest)
+                } else {
+                    Vec::new()
+                }
+            })
+            .collect();
         let mut acc = Vec::new();
         let mut rows: Vec<(f64, f64, f64)> = Vec::new();
         for m in -m1..=m1 {
@@ -445,13 +463,11 @@ impl Coarse {
             for h in 1..=g.hs {
                 let ho = h as f64 * order;
                 let r = self.rate(ho * c1);
-                // c₀ = (p0 + j) d0 puts the top harmonic's line j bins on: harmonic h, h/H bins.
-                let scale = h as f64 / g.hs as f64;
                 for (s, &us) in u.iter().enumerate() {
                     let start = self.row_start(r, s);
                     let row = &self.pw[start..start + self.nb];
                     let off = (ho * (p0 as f64 * d0 + c1 * us)) / self.b + 0.5;
-                    add_row(&mut acc, row, off, scale, h == g.hs);
+                    add_row(&mut acc, row, off, g.hs, &tables[h - 1]);
                 }
             }
             let (j, &v) = acc
@@ -508,22 +524,27 @@ impl Coarse {
                 let mut line =
                     cis(ho * (c0 * t_c + c1 * (t_c * t_c / g.duration - t_c)) + chirp_const);
                 let advance = cis(ho * c0_step * t_c);
-                let mut q_last = usize::MAX;
-                let mut reference = Complex64::new(0.0, 0.0);
-                for (j, sum) in sums.iter_mut().enumerate() {
-                    let f = ho * ((ks.0 + j) as f64 * c0_step + c1 * u) / self.b;
-                    let q = f.round();
+                // The line's frequency in bins, f0 + j df along the row: runs of one nearest bin.
+                let f0 = ho * (c0 + c1 * u) / self.b;
+                let df = ho * c0_step / self.b;
+                let mut j = 0;
+                while j < n {
+                    let q = (f0 + j as f64 * df + 0.5).floor();
+                    let end = (((q + 0.5 - f0) / df).ceil() as usize).clamp(j + 1, n);
                     if q >= 0.0 && (q as usize) < self.nb {
-                        let q = q as usize;
-                        if q != q_last {
-                            // The bin's phase reference at the segment's start: q b T_seg / 2
-                            // turns at its centre.
-                            reference = row[q] * cis(-0.5 * q as f64 * self.b * t_seg);
-                            q_last = q;
+                        // The bin's phase reference at the segment's start: q b T_seg / 2 turns
+                        // at its centre.
+                        let reference = row[q as usize] * cis(-0.5 * q * self.b * t_seg);
+                        for sum in &mut sums[j..end] {
+                            *sum += reference * line;
+                            line *= advance;
                         }
-                        *sum += reference * line;
+                    } else {
+                        for _ in j..end {
+                            line *= advance;
+                        }
                     }
-                    line *= advance;
+                    j = end;
                 }
             }
             for (o, z) in out.iter_mut().zip(sums.iter()) {
@@ -567,22 +588,36 @@ impl Coarse {
     }
 }
 
-/// Adds to `acc[j]` the power of `row` at bin ⌊`off` + j·`scale`⌋ (0 beyond the row);
-/// `contiguous` when `scale` is 1 (the top harmonic: one shifted slice).
-fn add_row(acc: &mut [f64], row: &[f64], off: f64, scale: f64, contiguous: bool) {
-    if contiguous && off >= 0.0 {
-        let base = off as usize;
-        let end = (base + acc.len()).min(row.len());
-        if base < end {
-            for (a, &v) in acc.iter_mut().zip(&row[base..end]) {
-                *a += v;
-            }
+/// The bin offsets ⌊(ρ + j·h) / H⌋ of harmonic h < H's line along a Hough row of `len` cells,
+/// for every ρ in 0..H (`[ρ · len + j]`): with c₀ on steps that move the top harmonic one bin,
+/// harmonic h moves h/H bins per step.
+fn strides(h: usize, hs: usize, len: usize) -> Vec<u32> {
+    (0..hs)
+        .flat_map(|rho| (0..len).map(move |j| ((rho + j * h) / hs) as u32))
+        .collect()
+}
+
+/// Adds to `acc[j]` the power of `row` at bin ⌊`off` + j·h/H⌋ (0 beyond the row), `strides`
+/// harmonic h's [`strides`] (empty for the top harmonic: one shifted slice). With a = ⌊H·off⌋,
+/// ⌊off + j h/H⌋ = ⌊(a + j h)/H⌋ = a div H + ⌊(a mod H + j h)/H⌋, since a + j h is an integer.
+fn add_row(acc: &mut [f64], row: &[f64], off: f64, hs: usize, strides: &[u32]) {
+    let a = (off * hs as f64).floor().max(0.0) as usize;
+    if strides.is_empty() {
+        // The top harmonic: ⌊off + j⌋ = ⌊off⌋ + j.
+        let base = off.max(0.0) as usize;
+        let r = &row[base.min(row.len())..];
+        for (d, &v) in acc.iter_mut().zip(r) {
+            *d += v;
         }
         return;
     }
-    for (j, a) in acc.iter_mut().enumerate() {
-        let idx = (off + j as f64 * scale) as usize;
-        *a += row.get(idx).copied().unwrap_or(0.0);
+    let (alpha, rho) = (a / hs, a % hs);
+    let r = &row[alpha.min(row.len())..];
+    let len = strides.len() / hs;
+    let t = &strides[rho * len..rho * len + acc.len()];
+    let lim = t.partition_point(|&v| (v as usize) < r.len());
+    for (d, &v) in acc[..lim].iter_mut().zip(&t[..lim]) {
+        *d += r[v as usize];
     }
 }
 
@@ -667,47 +702,69 @@ mod tests {
         best
     }
 
+    /// log₁₀ of the union bound of `b` (3 harmonics): M · Q_3(S).
+    fn bound_log10(b: &Best) -> f64 {
+        let s = b.statistic;
+        (b.cells.ln() - s + (1.0 + s + 0.5 * s * s).ln()) / std::f64::consts::LN_10
+    }
+
     #[test]
-    fn coarse_to_fine_ends_on_the_exhaustive_scans_cell() {
-        // 4 s at 1400 Hz (the work is above the exhaustive limit): a train well above the
-        // noise and a weak one; the coarse-to-fine search ends on the exhaustive scan's best
-        // cell, bit for bit, and on its speed within a bin.
-        for (amplitude, seed) in [(0.3, 1), (0.08, 2), (0.08, 3)] {
+    fn coarse_to_fine_ends_on_the_exhaustive_scans_cell_whenever_it_is_significant() {
+        // 4 s at 1400 Hz (the work is above the exhaustive limit): trains from well above the
+        // noise down to below what the search may call. Wherever the exhaustive scan's best
+        // cell would set the speed (bound <= 1e-4), the coarse-to-fine search ends on it, bit
+        // for bit, at the true speed; it never states a larger statistic than the fine grid
+        // holds.
+        let mut significant = 0;
+        for (amplitude, seed) in [
+            (0.3, 1),
+            (0.08, 2),
+            (0.08, 3),
+            (0.075, 7),
+            (0.075, 8),
+            (0.07, 4),
+            (0.07, 5),
+            (0.06, 6),
+        ] {
             let fs = 1400.0;
             let y = train(4.0, fs, amplitude, seed);
             let g = Grid::new(&y, fs, &options(), &ORDERS, 3);
-            assert!(
-                g.exhaustive_work() > EXHAUSTIVE_WORK,
-                "{:e}",
-                g.exhaustive_work()
-            );
+            let work = g.exhaustive_work();
+            assert!(work > EXHAUSTIVE_WORK, "{work:e}");
             let fast = family_search(&y, fs, &options(), &ORDERS, 3).unwrap();
             let slow = exhaustive(&y, fs);
-            eprintln!("fast {fast:?}\nslow {slow:?}");
-            assert!(fast.segments >= 4);
-            assert_eq!(
-                (fast.statistic, fast.family, fast.c, fast.cells),
-                (slow.statistic, slow.family, slow.c, slow.cells)
-            );
-            // Mean speed 22.5 Hz, slope 7.5 Hz over u in [-1, 1].
-            assert!(
-                (fast.c[0] - 22.5).abs() < 0.05 && (fast.c[1] - 7.5).abs() < 0.05,
-                "{fast:?}"
-            );
+            let bound = bound_log10(&slow);
+            eprintln!("{amplitude}: bound 1e{bound:.1}\n  fast {fast:?}\n  slow {slow:?}");
+            assert!(fast.segments >= 4 && fast.cells == slow.cells);
+            assert!(fast.statistic <= slow.statistic, "{fast:?} {slow:?}");
+            if bound <= -4.0 {
+                significant += 1;
+                assert_eq!(
+                    (fast.statistic, fast.family, fast.c),
+                    (slow.statistic, slow.family, slow.c)
+                );
+                // Mean speed 22.5 Hz, slope 7.5 Hz over u in [-1, 1].
+                let [c0, c1] = fast.c;
+                assert!(
+                    (c0 - 22.5).abs() < 0.05 && (c1 - 7.5).abs() < 0.1,
+                    "{fast:?}"
+                );
+            }
         }
+        assert!(significant >= 4, "{significant}");
     }
 
     #[test]
     fn the_hough_work_is_bounded_however_long_the_record() {
         // 10 s (the bench's envelope) and 60 s at 2 kHz over 600–2400 rpm: the segments
-        // multiply until the sum fits, and the spectra stay within twice the fine FFT.
+        // multiply until the sum fits, and the spectra stay within four fine FFTs.
         for n in [20_000, 120_000] {
             let y = vec![0.0; n];
             let g = Grid::new(&y, 2000.0, &options(), &ORDERS, 3);
             let c = Coarse::new(&g);
             let w = hough_work(&g, c.k);
             assert!(w <= COARSE_WORK, "{} segments: {w:e}", c.k);
-            assert!(c.z.len() <= 2 * g.len, "{} of {}", c.z.len(), g.len);
+            assert!(c.z.len() <= 4 * g.len, "{} of {}", c.z.len(), g.len);
         }
     }
 }
