@@ -186,16 +186,22 @@ mod tests {
     /// of amplitude `shaft`, impacts at the CWRU 6205's outer-race order of amplitude `impacts`
     /// ringing at 3 kHz (decaying at 800 /s), uniform noise of variance 0.03.
     fn run_up(shaft: f64, impacts: f64) -> (Vec<f64>, f64, Machine) {
+        run_up_over(2.0, shaft, impacts)
+    }
+
+    /// [`run_up`] over `duration_s` (900 -> 1800 rpm, θ = 15 t + 3.75 t² · 2 / `duration_s`).
+    fn run_up_over(duration_s: f64, shaft: f64, impacts: f64) -> (Vec<f64>, f64, Machine) {
         let fs = 12_000.0;
         let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1350.0);
         let (orders, _) = race_orders(&machine).unwrap();
         let bpfo = orders[0];
         let mut seed = 9u64;
-        let x = (0..24_000)
+        let a = 7.5 / duration_s;
+        let x = (0..(duration_s * fs) as usize)
             .map(|i| {
                 let t = i as f64 / fs;
-                let th = 15.0 * t + 3.75 * t * t;
-                let dt = (bpfo * th).fract() / (bpfo * (15.0 + 7.5 * t));
+                let th = 15.0 * t + a * t * t;
+                let dt = (bpfo * th).fract() / (bpfo * (15.0 + 2.0 * a * t));
                 shaft * (TAU * th).cos()
                     + impacts * (-dt * 800.0).exp() * (TAU * 3000.0 * dt).sin()
                     + 0.6 * uniform(&mut seed)
@@ -256,6 +262,37 @@ mod tests {
             .reason
             .contains("the speed was set by this family's lines"));
         assert_eq!(d.speed.fault_lock, Some(lock));
+    }
+
+    #[test]
+    fn a_four_second_run_up_is_searched_coarse_to_fine_and_tracked_by_its_train() {
+        // Over 4 s the exhaustive scan would be 1.6e9 FFT operations, above its limit: the
+        // coarse-to-fine search (bearing_signal's family_search) runs, and the outer race's
+        // train still sets the speed, within 1 % over the whole run-up.
+        let (x, fs, m) = run_up_over(4.0, 0.005, 0.3);
+        let t = track_speed_by_faults(
+            &x,
+            fs,
+            &m,
+            &TrackOptions {
+                min_rpm: 600.0,
+                max_rpm: 2400.0,
+                ..TrackOptions::default()
+            },
+            &DiagnosisOptions::default(),
+        )
+        .unwrap();
+        let lock = t.lock.expect("the outer race's train sets the speed");
+        assert_eq!(lock.fault, FaultKind::OuterRace);
+        assert!(lock.search.coarse_segments >= 4, "{:?}", lock.search);
+        assert!(lock.search.false_alarm_log10 < -10.0, "{:?}", lock.search);
+        let worst = (0..=100)
+            .map(|i| {
+                let s = 4.0 * f64::from(i) / 100.0;
+                (t.tracked.angle.speed_rpm_at(s) / (900.0 + 225.0 * s) - 1.0).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 0.01, "worst relative speed error {worst}");
     }
 
     #[test]
