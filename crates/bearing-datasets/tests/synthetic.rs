@@ -129,12 +129,30 @@ fn simulated_spalls_are_found_with_the_right_class() {
 
 /// The same spalls on balls that do not slip: cepstrum pre-whitening removes a strictly periodic
 /// impulse train, so by default they are not all found (28 of 36 when written; issue 24, item 3,
-/// not met), but a wrong class is never called; with the raw record's envelope coherence read
+/// not met), but a wrong class is never called, and a missed one is inconclusive, never "absent"
+/// (its raw envelope holds the train); with the raw record's envelope coherence read
 /// too (`raw_envelope`) 34 of 36 (the two missed: outer race, 10 dB), never a wrong class;
 /// without pre-whitening every one is found.
 #[test]
 fn spalls_without_slip_never_give_a_wrong_class() {
-    let default = spall_verdicts((0.0, 0.0), &DiagnosisOptions::default());
+    let records = spall_records((0.0, 0.0), &DiagnosisOptions::default());
+    // Where the pre-whitened envelope misses a spall, its raw envelope holds the strictly
+    // periodic train: the verdict is inconclusive, never "absent".
+    for (i, r) in records.iter().enumerate() {
+        let truth = bearing_datasets::benchmark::truth_kind(r.entry.fault).unwrap();
+        let v = r.verdicts.iter().find(|v| v.fault == truth).unwrap();
+        assert_ne!(
+            v.status,
+            bearing_diagnosis::Status::Absent,
+            "case {i}: {}",
+            v.reason
+        );
+    }
+    let default: Vec<(usize, bool, bool)> = records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (i, r.found(), r.wrong_class()))
+        .collect();
     assert!(default.iter().all(|&(_, _, wrong)| !wrong), "{default:?}");
     let found = default.iter().filter(|r| r.1).count();
     let missed: Vec<usize> = default.iter().filter(|r| !r.1).map(|r| r.0).collect();
@@ -163,6 +181,18 @@ fn spalls_without_slip_never_give_a_wrong_class() {
 
 /// (case, true fault present, another fault present) of the 36 spall records at `slip`.
 fn spall_verdicts(slip: (f64, f64), o: &DiagnosisOptions) -> Vec<(usize, bool, bool)> {
+    spall_records(slip, o)
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (i, r.found(), r.wrong_class()))
+        .collect()
+}
+
+/// The 36 spall records at `slip`, scored with `o`.
+fn spall_records(
+    slip: (f64, f64),
+    o: &DiagnosisOptions,
+) -> Vec<bearing_datasets::closed_loop::ScoredRecord> {
     let spec = SyntheticSpec {
         name: "spalls".into(),
         healthy_records: 0,
@@ -182,7 +212,7 @@ fn spall_verdicts(slip: (f64, f64), o: &DiagnosisOptions) -> Vec<(usize, bool, b
         .map(|i| {
             let r = bearing_datasets::closed_loop::score_case(&spec, i, o).unwrap();
             assert_ne!(r.entry.fault, RecordFault::Healthy);
-            (i, r.found(), r.wrong_class())
+            r
         })
         .collect()
 }

@@ -23,7 +23,11 @@
 //!    the search band `h'·f_0'(1 ± slip)` of one of its harmonics), in which
 //!    case they are discounted and the test is repeated on what remains. Faults are accepted
 //!    strongest first.
-//! 5. **Absent** when at least `min_harmonics` harmonics are testable and none is detected.
+//! 5. **Absent** when at least `min_harmonics` harmonics are testable and none is detected, and,
+//!    for a pre-whitened squared envelope, the raw record's squared envelope spectrum of the same
+//!    band does not hold the family's lines as the options would call present there (the
+//!    pre-whitening removes a strictly periodic train and discrete lines alike: the record then
+//!    cannot rule the fault out, and the verdict is inconclusive, with that reason).
 //! 6. The cage is never called present from the envelope: a ball defect carried through the
 //!    load zone, and rolling elements of unequal size, modulate at the cage rate too. Its
 //!    agreeing lines give an inconclusive verdict that says so.

@@ -534,6 +534,11 @@ fn decide_with_limits(
         };
         // The raw record's primary band at the primary spectrum's weight.
         let w = search::weight(true, v.spectra_searched);
+        if let Some(reason) = raw_lines_contradict_absence(raw, w, band, chain.options) {
+            v.status = Status::Inconclusive;
+            v.reason = reason;
+            continue;
+        }
         v.detection_limit =
             search::detection_limit(raw, band.band(), w, mean_square, chain.options);
         if let Some(l) = &v.detection_limit {
@@ -545,6 +550,40 @@ fn decide_with_limits(
         }
     }
     verdicts
+}
+
+/// Why a family the pre-whitened envelope calls absent is not: its lines stand in the raw
+/// record's squared envelope spectrum of the same band (`raw`, read at the primary spectrum's
+/// weight `w`) as the options would call a fault present there (at least `min_harmonics`
+/// agreeing harmonics, false-alarm probability at most `fault_false_alarm`). "Absent" says the
+/// record holds none of the fault's lines; these are lines the pre-whitening removed as strictly
+/// periodic, either the train of a defect on elements that do not slip or discrete lines of the
+/// machine at the fault's frequencies (race waviness, another source; their phases tell them
+/// apart only over a broad band, [`EnvelopeSource::RawCoherence`]). Either way the record cannot
+/// rule the fault out. `None` when the raw envelope holds no such lines.
+fn raw_lines_contradict_absence(
+    raw: &decision::Candidate,
+    w: f64,
+    band: &BandReport,
+    options: &DiagnosisOptions,
+) -> Option<String> {
+    let log10 = (raw.verdict.false_alarm_log10 - w.log10()).min(0.0);
+    let agreeing = raw.group.len();
+    if agreeing < options.min_harmonics as usize || log10 > options.fault_false_alarm.log10() {
+        return None;
+    }
+    let slip = raw.verdict.slip.unwrap_or(0.0);
+    Some(format!(
+        "no harmonic above the noise in the pre-whitened envelope, but the raw envelope of \
+         {:.0}–{:.0} Hz holds {agreeing} agreeing harmonics at slip {:+.2} % (false-alarm \
+         probability {}): a strictly periodic train (a defect on elements that do not slip) or \
+         discrete lines of the machine at the fault's frequencies (race waviness, another \
+         source); the record cannot rule the fault out",
+        band.low_hz,
+        band.high_hz,
+        100.0 * slip,
+        decision::format_probability(log10)
+    ))
 }
 
 /// The plan of the fault bands and known lines for a spectrum of this resolution and bin width.

@@ -135,6 +135,14 @@ pub fn diagnose_in_orders(
         ..*machine
     };
     let families_hz = fastest.fault_families()?;
+    // The raw record too, where the verdicts read a pre-whitened squared envelope: an "absent"
+    // its raw envelope contradicts is inconclusive, as at constant speed.
+    let mut raw = (options.prewhiten == crate::Prewhiten::Cepstrum
+        && options.envelope == EnvelopeKind::Squared)
+        .then(|| x.clone());
+    if let Some(r) = raw.as_mut() {
+        preprocess_in_place(r, crate::Prewhiten::None, &mut SpectrumAnalyzer::new())?;
+    }
     preprocess_in_place(
         &mut x,
         options.prewhiten,
@@ -144,11 +152,16 @@ pub fn diagnose_in_orders(
     let bandwidth_hz = band.high_hz - band.low_hz;
     let s = samples_per_rev.unwrap_or_else(|| auto_samples_per_rev(bandwidth_hz, w_min));
     let (spectrum, resampling) = order_envelope(x, fs_hz, &band, angle, s, options.envelope)?;
+    let raw_spectrum = match raw {
+        Some(r) => Some(raw_order_envelope(&r, fs_hz, &band, angle, s)?),
+        None => None,
+    };
     let max_order = (bandwidth_hz / w_max).min(resampling.max_order);
     let diagnosis = decide_in_orders(DecideInputs {
         machine,
         options,
         spectrum,
+        raw_spectrum,
         max_order,
         band,
         kurtogram,
@@ -214,11 +227,54 @@ fn order_envelope(
     Ok((spectrum, resampling))
 }
 
+/// The raw record's (mean removed) squared envelope in `band`, at the band's own rate
+/// ([`SpectrumAnalyzer::band_squared_envelope`]), resampled at `s` samples per revolution of
+/// `angle`, and its amplitude spectrum (Hann, mean removed): what the detection limits and the
+/// check of an "absent" against the raw envelope read.
+fn raw_order_envelope(
+    raw: &[f64],
+    fs_hz: f64,
+    band: &crate::BandReport,
+    angle: &ShaftAngle,
+    s: usize,
+) -> Result<bearing_signal::AmplitudeSpectrum> {
+    let mut analyzer = SpectrumAnalyzer::without_plan_cache();
+    let (env, rate) = analyzer
+        .band_squared_envelope(raw, fs_hz, &band.band())
+        .map_err(DiagnosisError::signal("raw envelope"))?;
+    let order_options = OrderOptions {
+        samples_per_rev: s,
+        anti_alias: true,
+    };
+    let mut angular = Vec::new();
+    analyzer
+        .order_resample_into(&env, rate, 0.0, angle, &order_options, &mut angular)
+        .map_err(DiagnosisError::signal(
+            "angular resampling of the raw envelope",
+        ))?;
+    drop(env);
+    angular.truncate(fast_fft_len(angular.len()));
+    analyzer
+        .amplitude_spectrum_of(
+            angular,
+            s as f64,
+            &SpectrumOptions {
+                window: Window::Hann,
+                n_fft: None,
+                remove_mean: true,
+            },
+        )
+        .map_err(DiagnosisError::signal("raw order envelope spectrum"))
+}
+
 /// What [`decide_in_orders`] reads.
 struct DecideInputs<'a> {
     machine: &'a Machine,
     options: &'a DiagnosisOptions,
     spectrum: bearing_signal::AmplitudeSpectrum,
+    /// The raw record's order envelope spectrum ([`raw_order_envelope`]; `None` unless the
+    /// verdicts read a pre-whitened squared envelope).
+    raw_spectrum: Option<bearing_signal::AmplitudeSpectrum>,
     max_order: f64,
     band: crate::BandReport,
     kurtogram: Option<bearing_signal::Kurtogram>,
@@ -229,7 +285,8 @@ struct DecideInputs<'a> {
 
 /// The fault bands, metrics and decision of the constant-speed chain on the order envelope
 /// spectrum, the machine at 60 rpm (shaft = order 1) and no mains lines: one spectrum, as the
-/// plain-envelope chain reads it (no band search, no detection limits in orders).
+/// plain-envelope chain reads it (no band search), and the raw record's for the detection
+/// limits and the check of an "absent" against the raw envelope.
 fn decide_in_orders(inp: DecideInputs<'_>) -> Result<Diagnosis> {
     let order_machine = Machine {
         speed_rpm: 60.0,
@@ -254,8 +311,12 @@ fn decide_in_orders(inp: DecideInputs<'_>) -> Result<Diagnosis> {
         high_hz: inp.max_order,
     };
     let primary = chain.evaluate_spectrum(inp.spectrum, order_band, source);
+    let raw = inp
+        .raw_spectrum
+        .map(|r| chain.evaluate_spectrum(r, order_band, crate::EnvelopeSource::Raw));
     let chosen = primary.candidates.clone();
-    let parts = crate::Parts::of(&primary, chosen, None, primary.max_hz);
+    let raw_candidates = raw.as_ref().map(|r| r.candidates.as_slice());
+    let parts = crate::Parts::of(&primary, chosen, raw_candidates, primary.max_hz);
     let verdicts = crate::decide_with_limits(&chain, parts, &inp.statistics, &inp.band);
     let spectrum = primary.spectrum;
     Ok(Diagnosis {
