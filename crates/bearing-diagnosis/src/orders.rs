@@ -174,7 +174,10 @@ pub fn diagnose_in_orders(
 
 /// The squared (or plain) envelope of the pre-processed record `x` in `band`, resampled at `s`
 /// samples per revolution of `angle`, and its amplitude spectrum (Hann, mean removed; its axis
-/// in orders).
+/// in orders). The squared envelope is taken at four times the band's own rate
+/// ([`SpectrumAnalyzer::band_squared_envelope`]: the full-rate one at its instants, for one FFT
+/// of the record instead of three and a shorter resampling input); the plain envelope |z|, not
+/// band limited, at the record's rate.
 fn order_envelope(
     x: Vec<f64>,
     fs_hz: f64,
@@ -184,27 +187,43 @@ fn order_envelope(
     kind: EnvelopeKind,
 ) -> Result<(bearing_signal::AmplitudeSpectrum, OrderRecord)> {
     let mut analyzer = SpectrumAnalyzer::without_plan_cache();
-    let mut env = analyzer
-        .envelope(&x, fs_hz, Some(&band.band()))
-        .map_err(DiagnosisError::signal("envelope"))?;
+    let (env, rate) = match kind {
+        EnvelopeKind::Squared => analyzer
+            .band_squared_envelope(&x, fs_hz, &band.band())
+            .map_err(DiagnosisError::signal("envelope"))?,
+        EnvelopeKind::Plain => (
+            analyzer
+                .envelope(&x, fs_hz, Some(&band.band()))
+                .map_err(DiagnosisError::signal("envelope"))?,
+            fs_hz,
+        ),
+    };
     drop(x);
-    if kind == EnvelopeKind::Squared {
-        env.iter_mut().for_each(|v| *v *= *v);
-    }
+    in_orders(&mut analyzer, &env, rate, angle, s)
+}
+
+/// The envelope `env` (at `rate`, first sample at t = 0 of `angle`) resampled at `s` samples
+/// per revolution and its amplitude spectrum (Hann, mean removed; its axis in orders).
+fn in_orders(
+    analyzer: &mut SpectrumAnalyzer,
+    env: &[f64],
+    rate: f64,
+    angle: &ShaftAngle,
+    s: usize,
+) -> Result<(bearing_signal::AmplitudeSpectrum, OrderRecord)> {
     let order_options = OrderOptions {
         samples_per_rev: s,
         anti_alias: true,
     };
     let mut angular = Vec::new();
     let resampling = analyzer
-        .order_resample_into(&env, fs_hz, 0.0, angle, &order_options, &mut angular)
+        .order_resample_into(env, rate, 0.0, angle, &order_options, &mut angular)
         .map_err(|e| {
             keep_parameter(e, |source| DiagnosisError::Signal {
                 step: "angular resampling",
                 source,
             })
         })?;
-    drop(env);
     if angular.len() < crate::MIN_SAMPLES {
         return Err(DiagnosisError::InvalidParameter {
             field: "revolutions",
@@ -227,10 +246,9 @@ fn order_envelope(
     Ok((spectrum, resampling))
 }
 
-/// The raw record's (mean removed) squared envelope in `band`, at the band's own rate
-/// ([`SpectrumAnalyzer::band_squared_envelope`]), resampled at `s` samples per revolution of
-/// `angle`, and its amplitude spectrum (Hann, mean removed): what the detection limits and the
-/// check of an "absent" against the raw envelope read.
+/// The raw record's (mean removed) squared envelope in `band` ([`order_envelope`]) resampled
+/// at `s` samples per revolution of `angle`, and its amplitude spectrum: what the detection
+/// limits and the check of an "absent" against the raw envelope read.
 fn raw_order_envelope(
     raw: &[f64],
     fs_hz: f64,
@@ -242,29 +260,7 @@ fn raw_order_envelope(
     let (env, rate) = analyzer
         .band_squared_envelope(raw, fs_hz, &band.band())
         .map_err(DiagnosisError::signal("raw envelope"))?;
-    let order_options = OrderOptions {
-        samples_per_rev: s,
-        anti_alias: true,
-    };
-    let mut angular = Vec::new();
-    analyzer
-        .order_resample_into(&env, rate, 0.0, angle, &order_options, &mut angular)
-        .map_err(DiagnosisError::signal(
-            "angular resampling of the raw envelope",
-        ))?;
-    drop(env);
-    angular.truncate(fast_fft_len(angular.len()));
-    analyzer
-        .amplitude_spectrum_of(
-            angular,
-            s as f64,
-            &SpectrumOptions {
-                window: Window::Hann,
-                n_fft: None,
-                remove_mean: true,
-            },
-        )
-        .map_err(DiagnosisError::signal("raw order envelope spectrum"))
+    Ok(in_orders(&mut analyzer, &env, rate, angle, s)?.0)
 }
 
 /// What [`decide_in_orders`] reads.

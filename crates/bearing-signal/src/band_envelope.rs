@@ -109,12 +109,14 @@ impl SpectrumAnalyzer {
         })
     }
 
-    /// The squared envelope |z|² of `x` in `band` at the band's own rate: m =
-    /// `band_envelope_len` ≈ 2n·B/f_s samples spanning the record (rate f_s·m/n, the first at
-    /// t = 0), exactly the full-rate squared envelope at those instants (module docs: |z|² is
-    /// band limited to the band's width B). One real FFT of n and one complex FFT of m, against
-    /// three FFTs of n and a decimation for the full-rate envelope. Returns the samples and their
-    /// rate.
+    /// The squared envelope |z|² of `x` in `band` at four times the band's own rate (at most
+    /// the record's): m ≥ 4 · `band_envelope_len` ≈ 8n·B/f_s samples spanning the record (rate f_s·m/n, the first
+    /// at t = 0), exactly the full-rate squared envelope at those instants (module docs: |z|² is
+    /// band limited to the band's width B, and the baseband spectrum zero-padded fourfold samples
+    /// it four times as densely, so that a cubic interpolation of it, as the angular resampling
+    /// does, is accurate to a few thousandths at its highest frequency). One real FFT of n and
+    /// one complex FFT of m, against three FFTs of n and a decimation for the full-rate envelope.
+    /// Returns the samples and their rate.
     ///
     /// # Errors
     /// An empty or non-finite record, a bad sample rate, a band outside the record's range or
@@ -131,6 +133,9 @@ impl SpectrumAnalyzer {
         self.band_baseband(&spectrum.bins, n, bins, Window::Rectangular);
         self.spec_buf = spectrum.bins;
         let mut z = std::mem::take(&mut self.complex_buf);
+        // Never denser than the record itself.
+        let m = transform_len_at_least((ENVELOPE_OVERSAMPLING * z.len()).min(n).max(z.len()));
+        z.resize(m, Complex64::new(0.0, 0.0));
         self.complex_inverse_in_place(&mut z);
         let m = z.len();
         let env = z.iter().map(|c| c.norm_sqr()).collect();
@@ -270,6 +275,10 @@ impl SpectrumAnalyzer {
     }
 }
 
+/// How much denser than its shortest exact rate [`SpectrumAnalyzer::band_squared_envelope`]
+/// samples the squared envelope.
+const ENVELOPE_OVERSAMPLING: usize = 4;
+
 /// Length of the decimated squared envelope of a band `width_bins` wide under `window`: the
 /// windowed |z|² reaches `width_bins` plus the window's `terms − 1` bins on each side, so a DFT
 /// of `2·width_bins + 2·terms − 1` points (at least 3 more than twice the width) holds it
@@ -326,7 +335,7 @@ mod tests {
         let fs = 12_000.0;
         for n in [6_000usize, 6_001] {
             let x = test_signal(n, fs);
-            let band = Band::new(2250.0, 3750.0).unwrap();
+            let band = Band::new(2750.0, 3250.0).unwrap();
             let mut an = SpectrumAnalyzer::new();
             let full: Vec<f64> = an
                 .envelope(&x, fs, Some(&band))
@@ -337,12 +346,12 @@ mod tests {
             let (dec, rate) = an.band_squared_envelope(&x, fs, &band).unwrap();
             let m = dec.len();
             assert!(
-                (rate - fs * m as f64 / n as f64).abs() < 1e-9 && m < n / 3,
+                (rate - fs * m as f64 / n as f64).abs() < 1e-9 && m < n / 2,
                 "{m}"
             );
-            // The DFT of the full-rate |z|² up to the band's width (1500 Hz = 750 bins).
+            // The DFT of the full-rate |z|² up to the band's width (500 Hz = 250 bins).
             let tau = std::f64::consts::TAU;
-            let width = 760;
+            let width = 260;
             let coef: Vec<Complex64> = (0..=width)
                 .map(|k| {
                     full.iter()
