@@ -2,7 +2,7 @@
 //! 2:1 run-up (900 -> 1800 rpm): targets
 //! * angular resampling (S = 256, anti-alias low-pass included) ≤ 30 ms;
 //! * tacholess speed estimation ≤ 100 ms (the shaft line; with the race fault trains of the
-//!   envelope, `track_speed_by_faults`, timed and printed: 96.7 ms on the machine of the last
+//!   envelope, `track_speed_by_faults`, timed and printed: 91.1 ms on the machine of the last
 //!   measurement);
 //! * `diagnose` with a tachometer (pulses read, angle, diagnosis in orders) within 2× the
 //!   constant-speed diagnosis of the same record.
