@@ -126,6 +126,27 @@ pub(super) struct Best {
     pub segments: usize,
 }
 
+impl Best {
+    /// No cell yet, over a fine grid of `cells` cells.
+    fn none(cells: f64) -> Self {
+        Self {
+            statistic: f64::NEG_INFINITY,
+            family: 0,
+            c: [0.0; 2],
+            cells,
+            segments: 0,
+        }
+    }
+}
+
+/// The exhaustive scan: every slope of every family's fine grid, into `best`.
+fn scan_every_slope(g: &Grid<'_>, fine: &mut Fine, best: &mut Best) {
+    for (fam, &order) in g.orders.iter().enumerate() {
+        let n = g.slopes(order);
+        fine.scan(g, fam, -n..=n, best);
+    }
+}
+
 /// The search's geometry: the decimated envelope and the range of its speeds.
 struct Grid<'a> {
     y: &'a [f64],
@@ -283,19 +304,10 @@ pub(super) fn family_search(
     if y.len() < 16 || g.len > 1 << 24 {
         return None;
     }
-    let mut best = Best {
-        statistic: f64::NEG_INFINITY,
-        family: 0,
-        c: [0.0; 2],
-        cells: g.cells(),
-        segments: 0,
-    };
+    let mut best = Best::none(g.cells());
     let mut fine = Fine::new(g.len);
     if g.exhaustive_work() <= EXHAUSTIVE_WORK {
-        for (fam, &order) in orders.iter().enumerate() {
-            let n = g.slopes(order);
-            fine.scan(&g, fam, -n..=n, &mut best);
-        }
+        scan_every_slope(&g, &mut fine, &mut best);
     } else {
         let coarse = Coarse::new(&g);
         best.segments = coarse.k;
@@ -687,18 +699,8 @@ mod tests {
 
     fn exhaustive(y: &[f64], fs: f64) -> Best {
         let g = Grid::new(y, fs, &options(), &ORDERS, 3);
-        let mut best = Best {
-            statistic: f64::NEG_INFINITY,
-            family: 0,
-            c: [0.0; 2],
-            cells: g.cells(),
-            segments: 0,
-        };
-        let mut fine = Fine::new(g.len);
-        for (fam, &order) in ORDERS.iter().enumerate() {
-            let n = g.slopes(order);
-            fine.scan(&g, fam, -n..=n, &mut best);
-        }
+        let mut best = Best::none(g.cells());
+        scan_every_slope(&g, &mut Fine::new(g.len), &mut best);
         best
     }
 
