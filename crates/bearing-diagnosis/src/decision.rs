@@ -237,15 +237,40 @@ pub(crate) struct Candidate {
     /// only there, and in the raw record's coherence in that band, can a fault be called present
     /// (see [`crate::search`]).
     pub primary: bool,
-    /// Whether it may call the fault present: the primary spectrum, or the raw record's envelope
-    /// coherence in the primary band.
+    /// Whether it may call the fault present: the primary spectrum, the raw record's envelope
+    /// coherence in the primary band, or another band of the search whose agreeing harmonics the
+    /// primary spectrum supports ([`Candidate::supported_by`]).
     pub may_call: bool,
+    /// For a candidate of another band of the search: the harmonic of the same family that the
+    /// primary spectrum detects at the same slip, which lets it call the fault present.
+    pub supported_by: Option<u32>,
     /// The options' `min_harmonics`: the agreeing set's sidebands count in the stated
     /// probability only from this size on (they strengthen a case the harmonics make).
     pub min_harmonics: usize,
 }
 
 impl Candidate {
+    /// The harmonic by which `primary` (the same family's candidate in the primary spectrum)
+    /// supports this one: detected there at its weight (p / weight ≤ `line_false_alarm`), not
+    /// masked, at this candidate's measured slip within `slip_consistency` plus two bins of the
+    /// primary's line. `None` when it has no measured slip or no such harmonic.
+    pub fn support_in(&self, primary: &Candidate, o: &DiagnosisOptions) -> Option<u32> {
+        let slip = self.verdict.slip?;
+        primary.verdict.harmonics.iter().find_map(|h| {
+            let l = &h.line;
+            let m = l.metrics?;
+            if l.masked_by.is_some()
+                || m.false_alarm_probability / primary.weight > o.line_false_alarm
+            {
+                return None;
+            }
+            let hf = f64::from(l.harmonic) * primary.verdict.fundamental_hz;
+            let bin = (l.band_hz[1] - l.band_hz[0]) / m.bins.max(1) as f64;
+            let s = m.peak_hz? / hf - 1.0;
+            ((s - slip).abs() <= o.slip_consistency + 2.0 * bin / hf).then_some(l.harmonic)
+        })
+    }
+
     /// The smallest false-alarm probability of a single tested harmonic (1 if none).
     pub fn smallest_line_p(&self) -> f64 {
         smallest_tested_p(&self.verdict.harmonics)
@@ -333,6 +358,7 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
         weight: 1.0,
         primary: true,
         may_call: true,
+        supported_by: None,
         min_harmonics: inp.options.min_harmonics as usize,
     };
     summarise(&mut c);
@@ -713,12 +739,18 @@ fn finish(
     } else if confirmed && !c.may_call {
         v.status = Status::Inconclusive;
         v.reason = format!(
-            "{}, but not in the kurtogram's band: the band search alone never calls a fault present",
+            "{}, but not in the kurtogram's band: the band search never calls a fault present \
+             unless the kurtogram's band shows one of its harmonics at the same slip",
             agreement(v, m, inp.orders)
         );
     } else if confirmed {
         v.status = Status::Present;
         v.reason = agreement(v, m, inp.orders);
+        if let Some(h) = c.supported_by {
+            v.reason.push_str(&format!(
+                "; the kurtogram's band shows its harmonic {h} above the noise at the same slip"
+            ));
+        }
     } else if c.testable < o.min_harmonics as usize {
         v.status = Status::Inconclusive;
         v.reason = format!(
@@ -742,5 +774,91 @@ fn finish(
     } else {
         v.status = Status::Inconclusive;
         v.reason = unconfirmed(v, m, &detected, o.fault_false_alarm);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A candidate of a 100 Hz family whose harmonics `lines` = (harmonic, measured Hz, p) sit in
+    /// bands of 20 bins of 0.5 Hz, with slip `slip` and weight `weight`.
+    fn candidate(lines: &[(u32, f64, f64)], slip: Option<f64>, weight: f64) -> Candidate {
+        let harmonics = lines
+            .iter()
+            .map(|&(h, f, p)| {
+                let nominal = 100.0 * f64::from(h);
+                HarmonicEvidence {
+                    line: LineEvidence {
+                        harmonic: h,
+                        sideband: 0,
+                        nominal_hz: nominal,
+                        band_hz: [nominal - 5.0, nominal + 5.0],
+                        masked_by: None,
+                        metrics: Some(BandMetrics {
+                            peak_hz: Some(f),
+                            peak_amplitude: 1.0,
+                            band_power: 1.0,
+                            noise_floor: 0.1,
+                            snr_db: 20.0,
+                            false_alarm_probability: p,
+                            bins: 20,
+                            floor_bins: 100,
+                        }),
+                        detected: p <= 1e-3,
+                        agrees_with_carrier: false,
+                    },
+                    agrees: false,
+                    sidebands: Vec::new(),
+                }
+            })
+            .collect();
+        Candidate {
+            verdict: Verdict {
+                fault: FaultKind::OuterRace,
+                status: Status::Inconclusive,
+                fundamental_hz: 100.0,
+                measured_hz: slip.map(|s| 100.0 * (1.0 + s)),
+                slip,
+                harmonics,
+                snr_db: None,
+                false_alarm_probability: 1.0,
+                false_alarm_log10: 0.0,
+                band_hz: [1000.0, 2000.0],
+                envelope_source: EnvelopeSource::Prewhitened,
+                spectra_searched: 1,
+                detection_limit: None,
+                sidebands_detected: [0, 0],
+                sidebands_agreeing: [0, 0],
+                reason: String::new(),
+            },
+            group: Vec::new(),
+            testable: lines.len(),
+            weight,
+            primary: weight == 0.5,
+            may_call: weight == 0.5,
+            supported_by: None,
+            min_harmonics: 2,
+        }
+    }
+
+    #[test]
+    fn another_band_is_supported_only_by_a_primary_line_at_its_own_slip() {
+        let o = DiagnosisOptions::default();
+        // The other band's harmonics agree at −1.0 % slip.
+        let other = candidate(&[(1, 99.0, 1e-9), (2, 198.0, 1e-8)], Some(-0.01), 0.01);
+        // The primary band detects harmonic 1 at −1.0 % (p = 1e-6 at weight 1/2): support.
+        let at_slip = candidate(&[(1, 99.0, 1e-6), (2, 201.0, 0.3)], None, 0.5);
+        assert_eq!(other.support_in(&at_slip, &o), Some(1));
+        // Its line at +1.0 %: 2 % from the other's slip, beyond the consistency (0.25 %) and two
+        // bins (1 %): no support.
+        let off_slip = candidate(&[(1, 101.0, 1e-6), (2, 201.0, 0.3)], None, 0.5);
+        assert_eq!(other.support_in(&off_slip, &o), None);
+        // A primary line at the slip but not detected at its weight (p / weight > 1e-3): none.
+        let weak = candidate(&[(1, 99.0, 8e-4), (2, 198.0, 0.3)], None, 0.5);
+        assert_eq!(other.support_in(&weak, &o), None);
+        // A candidate with no measured slip is supported by nothing.
+        let none = candidate(&[(1, 99.0, 0.5)], None, 0.01);
+        assert_eq!(none.support_in(&at_slip, &o), None);
     }
 }

@@ -24,7 +24,11 @@
 //! one of its harmonics passes the per-line threshold at its weight (p ≤ `line_false_alarm` ×
 //! weight): otherwise the verdict reads the kurtogram's band, as without the search, so "absent"
 //! keeps its meaning and healthy records are not made inconclusive by chance lines in the many
-//! bands.
+//! bands. Another band's evidence may call the fault present only where the kurtogram's band
+//! supports it: one of the family's harmonics detected there (at its weight) at the slip the other
+//! band's agreeing harmonics give ([`Candidate::support_in`]); the kurtogram's band chose where to
+//! look, the other band confirms with the lines the kurtogram's band was too narrow or too noisy to
+//! hold. Without that support its verdict is inconclusive.
 
 use crate::band_select::{min_bandwidth_hz, BandReport};
 use crate::bands::{fault_bands, known_lines, FaultBand, KnownLine};
@@ -315,7 +319,13 @@ impl Best {
                 let stronger = other.verdict.false_alarm_log10 < primary.verdict.false_alarm_log10
                     || (other.verdict.false_alarm_log10 == primary.verdict.false_alarm_log10
                         && line < primary_line);
-                Some(if stronger { other } else { primary })
+                if !stronger {
+                    return Some(primary);
+                }
+                let mut other = other;
+                other.supported_by = other.support_in(&primary, o);
+                other.may_call |= other.supported_by.is_some();
+                Some(other)
             }
             _ => Some(primary),
         }
