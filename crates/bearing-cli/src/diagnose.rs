@@ -358,27 +358,15 @@ fn order_header(d: &Diagnosis, what: &str, machine: &Machine) -> String {
     )
 }
 
-/// [`table_text`], in orders when `orders` (the fault frequencies, lines found and the orders
-/// analysed are orders of the shaft; the band stays in Hz).
-fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> String {
-    let r = &d.record;
+/// The table's `machine` line at constant speed: the speed the lines are at (refined from the
+/// record when its tolerance was given) and the fault frequencies.
+fn machine_line(d: &Diagnosis, machine: &Machine) -> String {
     let f = &d.frequencies;
-    let b = &d.band;
-    let mut s = if orders {
-        order_header(d, what, machine)
-    } else {
-        format!(
-            "record   {what}: {} samples at {} Hz = {:.3} s; envelope resolution {:.2} Hz\n",
-            r.samples, r.sample_rate_hz, r.duration_s, r.resolution_hz
-        )
+    let (rpm, rpm_text) = match &d.speed_estimate {
+        Some(e) if e.refined => (e.rpm, format!("{:.2}", e.rpm)),
+        _ => (machine.speed_rpm, machine.speed_rpm.to_string()),
     };
-    if !orders {
-        // The speed the lines are at: refined from the record when its tolerance was given.
-        let (rpm, rpm_text) = match &d.speed_estimate {
-            Some(e) if e.refined => (e.rpm, format!("{:.2}", e.rpm)),
-            _ => (machine.speed_rpm, machine.speed_rpm.to_string()),
-        };
-        s.push_str(&format!(
+    format!(
         "machine  {rpm_text} rpm ({} race turning), shaft {:.2} Hz; BPFO {:.2}, BPFI {:.2}, BSF {:.2}, FTF {:.2} Hz{}\n",
         machine.rotating.name(),
         rpm / 60.0,
@@ -389,7 +377,24 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         machine
             .mains_hz
             .map_or(String::new(), |m| format!("; mains {m} Hz"))
-        ));
+    )
+}
+
+/// [`table_text`], in orders when `orders` (the fault frequencies, lines found and the orders
+/// analysed are orders of the shaft; the band stays in Hz).
+fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> String {
+    let r = &d.record;
+    let b = &d.band;
+    let mut s = if orders {
+        order_header(d, what, machine)
+    } else {
+        format!(
+            "record   {what}: {} samples at {} Hz = {:.3} s; envelope resolution {:.2} Hz\n",
+            r.samples, r.sample_rate_hz, r.duration_s, r.resolution_hz
+        )
+    };
+    if !orders {
+        s.push_str(&machine_line(d, machine));
     }
     let level = match (b.level, b.kurtosis) {
         (Some(l), Some(k)) => format!(", level {l:.1}, spectral kurtosis {k:.2}"),
