@@ -520,10 +520,8 @@ impl Lines {
         self.power.clear();
         let powers = self.buf[a..a + block].iter().map(|z| z.norm_sqr());
         self.power.extend(powers);
-        // floor_allowance counts a block of 4× padded bins: 4 per independent bin.
         let independent = (block as f64 / per_bin).round() as usize;
-        let floor =
-            median(&mut self.power) / std::f64::consts::LN_2 * floor_allowance(4 * independent);
+        let floor = median(&mut self.power) / std::f64::consts::LN_2 * floor_allowance(independent);
         let o = TrackOptions {
             order: q,
             harmonics: 1,

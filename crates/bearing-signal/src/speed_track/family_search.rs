@@ -54,23 +54,15 @@ const EXHAUSTIVE_WORK: f64 = 1e9;
 /// lose less sensitivity.
 const COARSE_WORK: f64 = 1e8;
 
-/// Fine slopes scanned exactly on either side of the stitched sum's best: none. The stitched
-/// sum is the whole record's coherent sum up to the segments' rounding of bin and rate, which
-/// varies slowly with the slope, so its best slope is the exact scan's (the test checks it, bit
-/// for bit, wherever the search could set the speed); each slope scanned costs H FFTs of the
-/// padded record.
-const FINE_SLOPES: i64 = 0;
-
 /// Fewest samples per segment of the coarse stage.
 const MIN_SEGMENT: usize = 32;
 
 /// The floor's allowance for its own estimation error: the median of n exponentials has a
-/// relative standard deviation of 1 / (ln 2 · √n) (asymptotically; n = `block` / 4
-/// independent bins of a block of `block` padded bins), and the floor is raised by two of them
-/// (so that a floor estimated too low, which would inflate every statistic of its block, is
-/// covered in 97.7 % of the blocks).
-pub(super) fn floor_allowance(block: usize) -> f64 {
-    1.0 + 2.0 / (std::f64::consts::LN_2 * ((block / 4).max(1) as f64).sqrt())
+/// relative standard deviation of 1 / (ln 2 · √n) (asymptotically; n = `independent` bins), and
+/// the floor is raised by two of them (so that a floor estimated too low, which would inflate
+/// every statistic of its block, is covered in 97.7 % of the blocks).
+pub(super) fn floor_allowance(independent: usize) -> f64 {
+    1.0 + 2.0 / (std::f64::consts::LN_2 * (independent.max(1) as f64).sqrt())
 }
 
 /// The median of `v` (reordered).
@@ -80,7 +72,8 @@ pub(super) fn median(v: &mut [f64]) -> f64 {
 }
 
 /// Calls `f(range, floor)` for each block of `block` bins of `p`: its floor is the median of
-/// the block over ln 2 (the median of an exponential), times [`floor_allowance`] (a last block
+/// the block over ln 2 (the median of an exponential), times [`floor_allowance`] of its
+/// independent bins (a quarter of them: the FFTs are padded at least fourfold; a last block
 /// shorter than half a block is judged with the one before). `tmp` is the work space of the
 /// medians (kept by the caller: this runs once per FFT of the search).
 fn for_each_block_floor(
@@ -94,7 +87,7 @@ fn for_each_block_floor(
         if chunk.len() >= block / 2 || b == 0 {
             tmp.clear();
             tmp.extend_from_slice(chunk);
-            floor = median(tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len());
+            floor = median(tmp) / std::f64::consts::LN_2 * floor_allowance(chunk.len() / 4);
         }
         f(b * block..b * block + chunk.len(), floor);
     }
@@ -311,15 +304,14 @@ pub(super) fn family_search(
     } else {
         let coarse = Coarse::new(&g);
         best.segments = coarse.k;
-        for (fam, &order) in orders.iter().enumerate() {
+        for fam in 0..orders.len() {
+            // The stitched sum's best slope alone: the stitched sum is the whole record's
+            // coherent sum up to the segments' rounding of bin and rate, which varies slowly
+            // with the slope, so its best slope is the exact scan's (the test checks it, bit for
+            // bit, wherever the search could set the speed); each slope scanned costs H FFTs of
+            // the padded record.
             if let Some(i) = coarse.best_fine_cell(&g, fam) {
-                let n = g.slopes(order);
-                fine.scan(
-                    &g,
-                    fam,
-                    (i - FINE_SLOPES).max(-n)..=(i + FINE_SLOPES).min(n),
-                    &mut best,
-                );
+                fine.scan(&g, fam, i..=i, &mut best);
             }
         }
     }
@@ -361,28 +353,34 @@ impl Coarse {
     /// whose spectra within four times the fine FFT's length (segments of at least
     /// [`MIN_SEGMENT`] samples), and its spectra.
     fn new(g: &Grid<'_>) -> Self {
-        let mut k = 4;
-        while g.y.len() / (2 * k) >= MIN_SEGMENT
-            && (hough_work(g, k) > COARSE_WORK || coarse_size(g, k).0 > 4 * g.len)
+        let mut geo = Segments::new(g, 4);
+        while g.y.len() / (2 * geo.k) >= MIN_SEGMENT
+            && (geo.hough_work(g) > COARSE_WORK || geo.size() > 4 * g.len)
         {
-            k *= 2;
+            geo = Segments::new(g, 2 * geo.k);
         }
-        Self::spectra(g, k)
+        Self::spectra(g, geo)
     }
 
-    fn spectra(g: &Grid<'_>, k: usize) -> Self {
-        let l = g.y.len() / k;
-        let ls = (4 * l).next_power_of_two();
+    fn spectra(g: &Grid<'_>, geo: Segments) -> Self {
+        let Segments {
+            k,
+            l,
+            ls,
+            b,
+            da,
+            rates,
+            nb,
+        } = geo;
         let t_seg = l as f64 / g.fs;
-        let (size, da, rates, nb) = coarse_size(g, k);
         let fft = crate::plan_cache::complex_forward(&mut rustfft::FftPlanner::new(), ls);
         let mut buf = vec![Complex64::new(0.0, 0.0); ls];
         let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         let (mut power, mut tmp, mut centred) = (Vec::new(), Vec::new(), Vec::with_capacity(l));
-        let mut z = Vec::with_capacity(size);
+        let mut z = Vec::with_capacity(geo.size());
         for r in -rates..=rates {
             // The segment's own chirp a (t²/T_seg − t) with a = r·da·T_seg/T: r·da τ²/T about
-            // its centre, up to a constant phase (`Coarse::phase`).
+            // its centre, up to a constant phase (`Coarse::stitched_row` removes it).
             let a = r as f64 * da * t_seg / g.duration;
             for seg in g.y.chunks_exact(l).take(k) {
                 // Each segment's own mean removed: its leakage would raise the floor of the
@@ -412,7 +410,7 @@ impl Coarse {
         Self {
             k,
             l,
-            b: g.fs / ls as f64,
+            b,
             da,
             rates,
             nb,
@@ -442,8 +440,8 @@ impl Coarse {
         ((a / self.da).round() as i64).clamp(-self.rates, self.rates)
     }
 
-    /// The (c₀, c₁) of family `fam`'s [`CANDIDATES`] slopes of largest Hough sum, each at its
-    /// best mean speed, largest first.
+    /// (Hough sum, c₀, c₁) of family `fam`'s [`CANDIDATES`] slopes of largest Hough sum, each
+    /// at its best mean speed, largest first.
     fn candidates(&self, g: &Grid<'_>, fam: usize) -> Vec<(f64, f64, f64)> {
         let order = g.orders[fam];
         let d1 = self.slope_step(g, order);
@@ -521,6 +519,7 @@ impl Coarse {
         out.clear();
         out.resize(n, 0.0);
         let c0_step = bin / order;
+        let c0 = ks.0 as f64 * c0_step;
         for h in 1..=g.hs {
             let ho = h as f64 * order;
             let r = self.rate(ho * c1);
@@ -531,8 +530,8 @@ impl Coarse {
             for s in 0..self.k {
                 let t_c = (s * self.l) as f64 / g.fs + 0.5 * t_seg;
                 let u = 2.0 * t_c / g.duration - 1.0;
-                let row = &self.z[self.row_start(r, s)..self.row_start(r, s) + self.nb];
-                let c0 = ks.0 as f64 * c0_step;
+                let start = self.row_start(r, s);
+                let row = &self.z[start..start + self.nb];
                 let mut line =
                     cis(ho * (c0 * t_c + c1 * (t_c * t_c / g.duration - t_c)) + chirp_const);
                 let advance = cis(ho * c0_step * t_c);
@@ -613,7 +612,6 @@ fn strides(h: usize, hs: usize, len: usize) -> Vec<u32> {
 /// harmonic h's [`strides`] (empty for the top harmonic: one shifted slice). With a = ⌊H·off⌋,
 /// ⌊off + j h/H⌋ = ⌊(a + j h)/H⌋ = a div H + ⌊(a mod H + j h)/H⌋, since a + j h is an integer.
 fn add_row(acc: &mut [f64], row: &[f64], off: f64, hs: usize, strides: &[u32]) {
-    let a = (off * hs as f64).floor().max(0.0) as usize;
     if strides.is_empty() {
         // The top harmonic: ⌊off + j⌋ = ⌊off⌋ + j.
         let base = off.max(0.0) as usize;
@@ -623,6 +621,7 @@ fn add_row(acc: &mut [f64], row: &[f64], off: f64, hs: usize, strides: &[u32]) {
         }
         return;
     }
+    let a = (off * hs as f64).floor().max(0.0) as usize;
     let (alpha, rho) = (a / hs, a % hs);
     let r = &row[alpha.min(row.len())..];
     let len = strides.len() / hs;
@@ -633,37 +632,65 @@ fn add_row(acc: &mut [f64], row: &[f64], off: f64, hs: usize, strides: &[u32]) {
     }
 }
 
-/// The coarse stage's size with `k` segments: the powers it keeps, its rate step, the rates on
-/// either side of 0 and the bins kept per spectrum.
-fn coarse_size(g: &Grid<'_>, k: usize) -> (usize, f64, i64, usize) {
-    let l = g.y.len() / k;
-    let ls = (4 * l).next_power_of_two();
-    let b = g.fs / ls as f64;
-    let t_seg = l as f64 / g.fs;
-    // A residual rate δ leaves a quadratic phase of 2π δ (T_seg/2)² / T at a segment's ends:
-    // at most π/4 with the nearest rate of a grid T / T_seg² apart.
-    let da = g.duration / (t_seg * t_seg);
-    let top = g.hs as f64 * g.orders.iter().fold(0.0f64, |a, &v| a.max(v));
-    let rates = (top * g.reach / da).ceil() as i64;
-    let nb = ((top * g.hi / b).ceil() as usize + 2).min(ls / 2);
-    ((2 * rates as usize + 1) * k * nb, da, rates, nb)
+/// The coarse stage's geometry with `k` segments.
+#[derive(Debug, Clone, Copy)]
+struct Segments {
+    /// Segments.
+    k: usize,
+    /// Samples per segment.
+    l: usize,
+    /// Length of a segment's padded FFT.
+    ls: usize,
+    /// Its bin width, Hz.
+    b: f64,
+    /// Rate step of the shared grid (Hz at the record's ends, as h·O·c₁).
+    da: f64,
+    /// Rates on either side of 0.
+    rates: i64,
+    /// Bins kept per spectrum.
+    nb: usize,
 }
 
-/// The additions of the Hough sum with `k` segments: cells (c₀ × c₁ on grids of a quarter and
-/// half a segment bin at the top harmonic) times segments and harmonics.
-fn hough_work(g: &Grid<'_>, k: usize) -> f64 {
-    let l = g.y.len() / k;
-    let b = g.fs / (4 * l).next_power_of_two() as f64;
-    g.orders
-        .iter()
-        .map(|&order| {
-            let d1 = 2.0 * b / (g.hs as f64 * order);
-            let c1_cells = 2.0 * g.reach / d1 + 1.0;
-            let c0_cells = (g.hi - g.lo) / (0.5 * d1) + 1.0;
-            c1_cells * c0_cells
-        })
-        .sum::<f64>()
-        * (k * g.hs) as f64
+impl Segments {
+    fn new(g: &Grid<'_>, k: usize) -> Self {
+        let l = g.y.len() / k;
+        let ls = (4 * l).next_power_of_two();
+        let b = g.fs / ls as f64;
+        let t_seg = l as f64 / g.fs;
+        // A residual rate δ leaves a quadratic phase of 2π δ (T_seg/2)² / T at a segment's
+        // ends: at most π/4 with the nearest rate of a grid T / T_seg² apart.
+        let da = g.duration / (t_seg * t_seg);
+        let top = g.hs as f64 * g.orders.iter().fold(0.0f64, |a, &v| a.max(v));
+        Self {
+            k,
+            l,
+            ls,
+            b,
+            da,
+            rates: (top * g.reach / da).ceil() as i64,
+            nb: ((top * g.hi / b).ceil() as usize + 2).min(ls / 2),
+        }
+    }
+
+    /// The spectra's size: rates × segments × bins.
+    fn size(&self) -> usize {
+        (2 * self.rates as usize + 1) * self.k * self.nb
+    }
+
+    /// The additions of the Hough sum: cells (c₀ × c₁ on grids of a quarter and half a segment
+    /// bin at the top harmonic) times segments and harmonics.
+    fn hough_work(&self, g: &Grid<'_>) -> f64 {
+        g.orders
+            .iter()
+            .map(|&order| {
+                let d1 = 2.0 * self.b / (g.hs as f64 * order);
+                let c1_cells = 2.0 * g.reach / d1 + 1.0;
+                let c0_cells = (g.hi - g.lo) / (0.5 * d1) + 1.0;
+                c1_cells * c0_cells
+            })
+            .sum::<f64>()
+            * (self.k * g.hs) as f64
+    }
 }
 
 #[cfg(test)]
@@ -764,7 +791,7 @@ mod tests {
             let y = vec![0.0; n];
             let g = Grid::new(&y, 2000.0, &options(), &ORDERS, 3);
             let c = Coarse::new(&g);
-            let w = hough_work(&g, c.k);
+            let w = Segments::new(&g, c.k).hough_work(&g);
             assert!(w <= COARSE_WORK, "{} segments: {w:e}", c.k);
             assert!(c.z.len() <= 4 * g.len, "{} of {}", c.z.len(), g.len);
         }
