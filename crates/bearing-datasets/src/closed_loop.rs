@@ -144,7 +144,8 @@ pub struct CalibrationRow {
 pub struct Calibration {
     /// Healthy records.
     pub records: usize,
-    /// Fault tests on them (verdicts present or absent; inconclusive ones state no probability).
+    /// Fault tests on them (verdicts present or absent, and balls without lines, which carry a
+    /// detection limit; other inconclusive ones state no probability).
     pub tests: usize,
     /// "present" verdicts among them.
     pub present: usize,
@@ -179,7 +180,7 @@ impl Calibration {
                 .iter()
                 .filter(|v| SCORED_KINDS.contains(&v.fault))
             {
-                if v.status != Status::Inconclusive {
+                if v.status != Status::Inconclusive || v.detection_limit.is_some() {
                     fault_p.push(v.false_alarm_probability);
                 }
                 for h in &v.harmonics {

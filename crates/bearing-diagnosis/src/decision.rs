@@ -27,7 +27,11 @@
 //!    for a pre-whitened squared envelope, the raw record's squared envelope spectrum of the same
 //!    band does not hold the family's lines as the options would call present there (the
 //!    pre-whitening removes a strictly periodic train and discrete lines alike: the record then
-//!    cannot rule the fault out, and the verdict is inconclusive, with that reason).
+//!    cannot rule the fault out, and the verdict is inconclusive, with that reason). A **ball**
+//!    is never absent: its defect strikes only while it lies on the ball's rolling track, which
+//!    wanders with the spin axis, so a record without its lines does not show a healthy ball;
+//!    the verdict is inconclusive, keeps the detection limit, and names the cage-rate modulation
+//!    where the cage verdict holds a detected line.
 //! 6. The cage is never called present from the envelope: a ball defect carried through the
 //!    load zone, and rolling elements of unequal size, modulate at the cage rate too. Its
 //!    agreeing lines give an inconclusive verdict that says so.
@@ -47,7 +51,8 @@ use serde::{Deserialize, Serialize};
 pub enum Status {
     /// The fault's lines are there, agreeing across harmonics, beyond the stated false-alarm level.
     Present,
-    /// Its lines are testable and none stands above the noise.
+    /// Its lines are testable and none stands above the noise (never for a ball, see the module
+    /// docs, step 5).
     Absent,
     /// The evidence supports neither (see the verdict's reason).
     Inconclusive,
@@ -147,8 +152,8 @@ pub struct Verdict {
     /// corrected for them (see [`crate::search`]).
     #[serde(default)]
     pub spectra_searched: usize,
-    /// For an absent fault: the smallest fault lines the test would have called (see
-    /// [`DetectionLimit`]).
+    /// For an absent fault, and for a ball without lines (inconclusive): the smallest fault
+    /// lines the test would have called (see [`DetectionLimit`]).
     #[serde(default)]
     pub detection_limit: Option<DetectionLimit>,
     /// Detected sidebands over the sidebands testable, of every harmonic.

@@ -19,7 +19,9 @@
 //!
 //! An **absent** verdict states its detection limit ([`DetectionLimit`]): the squared-envelope
 //! line amplitude, in the record's units squared and relative to its mean square, at which two
-//! harmonics would have been called present. No stated probability is 0: smaller ones than
+//! harmonics would have been called present. A ball is never absent (its defect may leave the
+//! rolling track for a whole record): without lines it is inconclusive, with that limit. No
+//! stated probability is 0: smaller ones than
 //! [`MIN_STATED_PROBABILITY`] print as that bound, with their exact size in
 //! `Verdict::false_alarm_log10`.
 //!
@@ -549,7 +551,48 @@ fn decide_with_limits(
             ));
         }
     }
+    ball_absence_not_concluded(&mut verdicts);
     verdicts
+}
+
+/// A ball the envelope finds no lines of is **inconclusive**, never absent: the detection limit
+/// binds a defect that strikes the races once per spin, but a defect on a ball strikes only while
+/// it lies on the ball's rolling track, and the track wanders with the ball's spin axis, so a
+/// defective ball can leave a record without its lines (Smith & Randall, MSSP 64–65 (2015)
+/// 100–131, found most of the CWRU ball faults undiagnosable; two training records, B007 at
+/// 0 and 1 hp, show no ball line, no cage-rate line and no impulsiveness in any band). The
+/// reason keeps the detection limit, and names the cage-rate modulation where the cage verdict
+/// holds a detected line: a ball defect carried in and out of the load zone modulates the
+/// envelope at that rate (Randall & Antoni, MSSP 25 (2011) 485–520, §2.2).
+fn ball_absence_not_concluded(verdicts: &mut [Verdict]) {
+    let cage = verdicts
+        .iter()
+        .find(|v| v.fault == FaultKind::Cage)
+        .and_then(|c| {
+            c.harmonics
+                .iter()
+                .filter(|h| h.line.detected && h.line.sideband == 0)
+                .filter_map(|h| Some((h.line.harmonic, h.line.metrics?.false_alarm_probability)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        });
+    let Some(ball) = verdicts
+        .iter_mut()
+        .find(|v| v.fault == FaultKind::Ball && v.status == Status::Absent)
+    else {
+        return;
+    };
+    ball.status = Status::Inconclusive;
+    ball.reason.push_str(
+        "; but a defect on a ball strikes the races only while it lies on the ball's rolling \
+         track, which wanders with the spin axis, so the envelope cannot rule a ball defect out",
+    );
+    if let Some((h, p)) = cage {
+        ball.reason.push_str(&format!(
+            "; and the envelope is modulated at the cage rate (its harmonic {h} detected, \
+             false-alarm probability {p:.1e}), as a ball defect carried in and out of the load \
+             zone modulates it"
+        ));
+    }
 }
 
 /// Why a family the pre-whitened envelope calls absent is not: its lines stand in the raw

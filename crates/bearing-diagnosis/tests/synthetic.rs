@@ -159,6 +159,42 @@ fn shaft_harmonics_and_noise_are_never_a_fault() {
     }
 }
 
+/// Issue 24, item 4: the envelope may state a race absent, never a ball: a healthy record's races
+/// are absent with their detection limits, its ball inconclusive with the limit kept and the
+/// reason why; where impacts at another rate are modulated at the cage rate, the ball's reason
+/// names that modulation too.
+#[test]
+fn a_ball_is_never_called_absent_and_says_why() {
+    let m = cwru();
+    let f = m.frequencies().unwrap();
+    let x = background(60_000, m.shaft_hz(), 1.0, 21);
+    let d = diagnose(&x, FS, &m, &DiagnosisOptions::default()).unwrap();
+    for race in [FaultKind::OuterRace, FaultKind::InnerRace] {
+        let v = d.verdict(race).unwrap();
+        assert_eq!(v.status, Status::Absent, "{race:?}: {}", v.reason);
+    }
+    let ball = d.verdict(FaultKind::Ball).unwrap();
+    assert_eq!(ball.status, Status::Inconclusive, "{}", ball.reason);
+    assert!(ball.detection_limit.is_some(), "{ball:?}");
+    assert!(ball.reason.contains("rolling track"), "{}", ball.reason);
+    assert!(!ball.reason.contains("cage rate"), "{}", ball.reason);
+    // Broadband noise fully modulated at the cage rate (rolling elements of unequal size, or a
+    // ball defect carried through the load zone): the envelope holds the cage lines alone.
+    let mut g = Gauss(23);
+    let mut y = background(60_000, m.shaft_hz(), 0.2, 22);
+    for (i, v) in y.iter_mut().enumerate() {
+        let t = i as f64 / FS;
+        *v += (1.0 + (2.0 * PI * f.cage_hz * t).cos()) * g.next();
+    }
+    let d = diagnose(&y, FS, &m, &DiagnosisOptions::default()).unwrap();
+    let cage = d.verdict(FaultKind::Cage).unwrap();
+    assert!(cage.harmonics.iter().any(|h| h.line.detected), "{cage:?}");
+    let ball = d.verdict(FaultKind::Ball).unwrap();
+    assert_eq!(ball.status, Status::Inconclusive, "{}", ball.reason);
+    assert!(ball.reason.contains("cage rate"), "{}", ball.reason);
+    assert!(d.present().is_empty(), "{:?}", d.present());
+}
+
 #[test]
 fn a_fault_line_on_a_shaft_harmonic_is_inconclusive() {
     // N = 9, d/D = 1/9: BPFO = N/2 (1 − d/D) f_r = 4 f_r exactly, on the 4th shaft harmonic.
