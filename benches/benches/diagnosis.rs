@@ -17,7 +17,7 @@ fn bench_rate(c: &mut Criterion, fs: f64, target_ms: f64, search: bool) {
     let machine = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
     let x = diagnosis_record(&machine, fs);
     let opts = DiagnosisOptions {
-        band_search: search,
+        band_support: search,
         raw_envelope: search,
         ..DiagnosisOptions::default()
     };

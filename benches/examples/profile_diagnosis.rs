@@ -25,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mode = args.next();
     let search = mode.as_deref() == Some("search");
     let opts = DiagnosisOptions {
-        band_search: search,
+        band_support: search,
         raw_envelope: search,
         ..DiagnosisOptions::default()
     };

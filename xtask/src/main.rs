@@ -76,9 +76,14 @@ enum Cmd {
         /// Worker threads (default: the available parallelism).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// Measured records: diagnose with the band search on (`bearing diagnose --band-search`).
-        #[arg(long)]
-        band_search: bool,
+        /// Measured records: another band of the search may call a fault present where the
+        /// kurtogram's band supports it (`bearing diagnose --band-support`, alias
+        /// `--band-search`).
+        #[arg(long, alias = "band-search")]
+        band_support: bool,
+        /// Measured records: the kurtogram's band alone (`bearing diagnose --no-band-search`).
+        #[arg(long, conflicts_with = "band_support")]
+        no_band_search: bool,
         /// Measured records: also read the raw record's envelope coherence
         /// (`bearing diagnose --raw-envelope`).
         #[arg(long)]
@@ -467,7 +472,8 @@ fn main() -> Result<()> {
         Cmd::DiagnoseBenchmark {
             dirs,
             out,
-            band_search,
+            band_support,
+            no_band_search,
             raw_envelope,
             speed_factor,
             speed_tolerance,
@@ -475,7 +481,8 @@ fn main() -> Result<()> {
         } => {
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark"));
             let options = bearing_diagnosis::DiagnosisOptions {
-                band_search,
+                band_search: !no_band_search,
+                band_support,
                 raw_envelope,
                 speed_tolerance,
                 ..bearing_diagnosis::DiagnosisOptions::default()

@@ -365,11 +365,17 @@ pub struct DiagnoseArgs {
     /// Envelope spectrum kind.
     #[arg(long, value_enum, default_value = "squared")]
     pub envelope: EnvelopeChoice,
-    /// Also search each fault's lines in every candidate band of the kurtogram's tree (the
-    /// stated probability corrected for the bands searched; a fault found only there is
-    /// inconclusive, never present).
-    #[arg(long)]
-    pub band_search: bool,
+    /// Read the kurtogram's band alone: no search of the other bands of its tree (by default
+    /// every fault's lines are searched there too, the stated probability corrected for the
+    /// bands searched; a fault found only there is inconclusive, never present, and keeps a
+    /// fault from being called absent).
+    #[arg(long, conflicts_with = "band_support")]
+    pub no_band_search: bool,
+    /// Let another band of the search call a fault present where the kurtogram's band
+    /// supports it (one of its harmonics detected there at the other band's slip). `--band-search`
+    /// is the same flag (its name before the search became the default).
+    #[arg(long, alias = "band-search")]
+    pub band_support: bool,
     /// With --speed RPM: its tolerance, a fraction (0 to 0.2; e.g. 0.04 for a motor's nameplate
     /// speed): the shaft speed is refined from the record's shaft harmonics within
     /// RPM·(1 ± FRACTION) when they stand out at the stated false-alarm rate, else the speed is

@@ -293,7 +293,8 @@ fn options(args: &DiagnoseArgs, fs_hz: f64) -> Result<DiagnosisOptions> {
             EnvelopeChoice::Plain => EnvelopeKind::Plain,
         },
         band,
-        band_search: args.band_search,
+        band_search: !args.no_band_search,
+        band_support: args.band_support,
         raw_envelope: args.raw_envelope,
         speed_tolerance: args.speed_tolerance,
         ..DiagnosisOptions::default()
@@ -410,8 +411,12 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         && d.options.prewhiten == Prewhiten::Cepstrum
         && d.options.envelope == EnvelopeKind::Squared
         && !orders;
+    let searched = d.options.band_search
+        && d.options.envelope == EnvelopeKind::Squared
+        && d.kurtogram.is_some()
+        && !orders;
     s.push_str(&format!(
-        "method   pre-whitening {}, {} envelope spectrum (Hann){}; present needs {} agreeing \
+        "method   pre-whitening {}, {} envelope spectrum (Hann){}{}; present needs {} agreeing \
          harmonics and a false-alarm probability <= {:.0e}\n\n",
         match d.options.prewhiten {
             Prewhiten::Cepstrum => "cepstrum",
@@ -422,6 +427,15 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
             ", beside the raw record's envelope coherence"
         } else {
             ""
+        },
+        match (searched, d.options.band_support) {
+            (false, _) => "",
+            (true, false) =>
+                "; every band of the kurtogram's tree searched too (evidence, never \
+                              a present verdict by itself)",
+            (true, true) =>
+                "; every band of the kurtogram's tree searched too (present where \
+                             the kurtogram's band supports it)",
         },
         d.options.min_harmonics,
         d.options.fault_false_alarm

@@ -743,11 +743,19 @@ fn finish(
         );
     } else if confirmed && !c.may_call {
         v.status = Status::Inconclusive;
-        v.reason = format!(
-            "{}, but not in the kurtogram's band: the band search never calls a fault present \
-             unless the kurtogram's band shows one of its harmonics at the same slip",
-            agreement(v, m, inp.orders)
-        );
+        v.reason = match c.supported_by {
+            Some(h) => format!(
+                "{}, but not in the kurtogram's band, which shows its harmonic {h} above the \
+                 noise at the same slip: another band calls a fault present only with \
+                 band_support (--band-support)",
+                agreement(v, m, inp.orders)
+            ),
+            None => format!(
+                "{}, but not in the kurtogram's band: the band search never calls a fault \
+                 present unless the kurtogram's band shows one of its harmonics at the same slip",
+                agreement(v, m, inp.orders)
+            ),
+        };
     } else if confirmed {
         v.status = Status::Present;
         v.reason = agreement(v, m, inp.orders);
@@ -783,12 +791,12 @@ fn finish(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A candidate of a 100 Hz family whose harmonics `lines` = (harmonic, measured Hz, p) sit in
     /// bands of 20 bins of 0.5 Hz, with slip `slip` and weight `weight`.
-    fn candidate(lines: &[(u32, f64, f64)], slip: Option<f64>, weight: f64) -> Candidate {
+    pub(crate) fn candidate(lines: &[(u32, f64, f64)], slip: Option<f64>, weight: f64) -> Candidate {
         let harmonics = lines
             .iter()
             .map(|&(h, f, p)| {

@@ -75,12 +75,22 @@ pub struct DiagnosisOptions {
     /// Harmonics that must agree for a fault to be present; default 2.
     pub min_harmonics: u32,
     /// Search each family's lines in every candidate band of the kurtogram's tree besides the
-    /// kurtogram's own band (see [`crate::search`]); default false. The search never calls a
-    /// fault present by itself: a fault found only there is inconclusive, with its evidence.
-    /// Off by default because on the 26 training records it found no fault the kurtogram's band
-    /// missed (ball faults 0 of 6 either way; allowed to call faults present it called a wrong
-    /// one on 5 of 21 faulted records) and made 3 more healthy-bearing verdicts inconclusive.
+    /// kurtogram's own band (see [`crate::search`]); default **true**. Another band's evidence
+    /// is shown where it is stronger and turns an "absent" into an inconclusive verdict (the
+    /// record shows the family's lines, in a band the kurtogram did not choose), but calls no
+    /// fault present unless [`Self::band_support`] allows it. On the 26 training records the
+    /// search changes no present verdict and makes five "absent" verdicts inconclusive (the
+    /// healthy fan-end channel of an outer-race test holding the other bearing's lines, among
+    /// them); it halves the primary band's false-alarm budget (the stated probabilities double).
+    /// The order domain ([`crate::diagnose_in_orders`]) reads the kurtogram's band alone.
     pub band_search: bool,
+    /// With [`Self::band_search`]: another band may call a fault present where the kurtogram's
+    /// band supports it, one of the family's harmonics detected there at the slip of the other
+    /// band's agreeing harmonics ([`crate::search`]); default false. On the training records it
+    /// finds the MFPT outer race (P = 5e-48 in 8138–16276 Hz) but also an outer race on the
+    /// ball-fault record CWRU 118 (P = 2e-20, two BPFO harmonics at +0.37 % that the benchmark
+    /// counts as a wrong class).
+    pub band_support: bool,
     /// Also read the raw record's envelope coherence in the kurtogram's band when the default
     /// record is pre-whitened (an impulse train that does not slip is strictly periodic and
     /// pre-whitening removes it); it may call a fault present, with half the false-alarm budget
@@ -119,7 +129,8 @@ impl Default for DiagnosisOptions {
             line_false_alarm: 1e-3,
             fault_false_alarm: 1e-4,
             min_harmonics: 2,
-            band_search: false,
+            band_search: true,
+            band_support: false,
             raw_envelope: false,
             speed_tolerance: 0.0,
         }

@@ -28,7 +28,8 @@
 //! supports it: one of the family's harmonics detected there (at its weight) at the slip the other
 //! band's agreeing harmonics give ([`Candidate::support_in`]); the kurtogram's band chose where to
 //! look, the other band confirms with the lines the kurtogram's band was too narrow or too noisy to
-//! hold. Without that support its verdict is inconclusive.
+//! hold. That call is opt-in ([`DiagnosisOptions::band_support`]); by default, and without that
+//! support, another band's verdict is inconclusive.
 
 use crate::band_select::{min_bandwidth_hz, BandReport};
 use crate::bands::{fault_bands, known_lines, FaultBand, KnownLine};
@@ -274,19 +275,40 @@ pub(crate) fn weight(is_primary: bool, m: usize) -> f64 {
     }
 }
 
-/// The best candidates of a family so far: the primary spectrum's and the best other one.
+/// The best candidates of a family so far: the primary spectrum's, the best other one, and the
+/// best other one that calls the fault present and may.
 #[derive(Clone, Default)]
 struct Best {
     primary: Option<Candidate>,
-    other: Option<(f64, f64, Candidate)>,
+    other: Option<((f64, f64), Candidate)>,
+    caller: Option<((f64, f64), Candidate)>,
+}
+
+/// Whether `c`'s agreeing harmonics pass the stated test (as the decision's "confirmed").
+fn confirms(c: &Candidate, o: &DiagnosisOptions) -> bool {
+    c.group.len() >= o.min_harmonics as usize
+        && c.verdict.false_alarm_probability <= o.fault_false_alarm
+}
+
+/// Keeps `cand` in `slot` when its key (stated log₁₀ probability, then weighted single-line
+/// probability) is smaller.
+fn keep_smaller(slot: &mut Option<((f64, f64), Candidate)>, key: (f64, f64), cand: &Candidate) {
+    let better = slot
+        .as_ref()
+        .is_none_or(|(k, _)| key.0 < k.0 || (key.0 == k.0 && key.1 < k.1));
+    if better {
+        *slot = Some((key, cand.clone()));
+    }
 }
 
 impl Best {
-    /// Keeps `cand` if it is the primary spectrum's, or better than the best other one: the
-    /// smallest stated probability, then the smallest weighted single-line probability; a
+    /// Keeps `cand` if it is the primary spectrum's (read first), or better than the best other
+    /// one (the smallest stated probability, then the smallest weighted single-line
+    /// probability), or the best other one that may call the fault present and does; a
     /// non-primary spectrum only when one of its lines passes the per-line threshold at its
-    /// weight.
-    fn consider(&mut self, cand: Candidate, w: f64, o: &DiagnosisOptions) {
+    /// weight. Another band's support by the primary is found here
+    /// ([`Candidate::support_in`]); with `band_support` it lets that band call.
+    fn consider(&mut self, mut cand: Candidate, w: f64, o: &DiagnosisOptions) {
         if cand.primary {
             self.primary = Some(cand);
             return;
@@ -295,39 +317,36 @@ impl Best {
         if line > o.line_false_alarm {
             return;
         }
-        let key = (cand.verdict.false_alarm_log10, line);
-        let better = self
-            .other
-            .as_ref()
-            .is_none_or(|(p, l, _)| key.0 < *p || (key.0 == *p && key.1 < *l));
-        if better {
-            self.other = Some((key.0, key.1, cand));
+        if let Some(primary) = &self.primary {
+            cand.supported_by = cand.support_in(primary, o);
+            cand.may_call |= cand.supported_by.is_some() && o.band_support;
         }
+        let key = (cand.verdict.false_alarm_log10, line);
+        if cand.may_call && confirms(&cand, o) {
+            keep_smaller(&mut self.caller, key, &cand);
+        }
+        keep_smaller(&mut self.other, key, &cand);
     }
 
-    /// The candidate shown: the primary one when it calls the fault present (or nothing else
-    /// stands out), else the best other one if it is stronger evidence.
+    /// The candidate shown: the primary one when it calls the fault present; else the best
+    /// other one that may call it and does; else the best other one if it is stronger evidence
+    /// than the primary's; else the primary one.
     fn shown(self, o: &DiagnosisOptions) -> Option<Candidate> {
         let primary = self.primary?;
-        let calls = |c: &Candidate| {
-            c.group.len() >= o.min_harmonics as usize
-                && c.verdict.false_alarm_probability <= o.fault_false_alarm
-        };
+        if confirms(&primary, o) {
+            return Some(primary);
+        }
+        if let Some((_, caller)) = self.caller {
+            return Some(caller);
+        }
         match self.other {
-            Some((_, line, other)) if !calls(&primary) => {
+            Some(((log10, line), other)) => {
                 let primary_line = primary.smallest_line_p() / primary.weight;
-                let stronger = other.verdict.false_alarm_log10 < primary.verdict.false_alarm_log10
-                    || (other.verdict.false_alarm_log10 == primary.verdict.false_alarm_log10
-                        && line < primary_line);
-                if !stronger {
-                    return Some(primary);
-                }
-                let mut other = other;
-                other.supported_by = other.support_in(&primary, o);
-                other.may_call |= other.supported_by.is_some();
-                Some(other)
+                let stronger = log10 < primary.verdict.false_alarm_log10
+                    || (log10 == primary.verdict.false_alarm_log10 && line < primary_line);
+                Some(if stronger { other } else { primary })
             }
-            _ => Some(primary),
+            None => Some(primary),
         }
     }
 }
@@ -406,4 +425,57 @@ fn line_amplitude_for(p: f64, m: &BandMetrics) -> Option<f64> {
         }
     }
     Some(m.noise_floor * hi.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decision::tests::candidate;
+
+    /// `c` as if its agreeing set were its first two harmonics with stated probability `p`.
+    fn agreeing(mut c: Candidate, p: f64) -> Candidate {
+        c.group = vec![0, 1];
+        c.verdict.false_alarm_probability = p;
+        c.verdict.false_alarm_log10 = p.log10();
+        c
+    }
+
+    /// The primary band detects harmonic 1 at −1 % (no agreeing set); another band's two
+    /// harmonics agree at −1 % (P = 1e-12), a third band's at +1 % more strongly (P = 1e-20).
+    fn best(o: &DiagnosisOptions) -> Option<Candidate> {
+        let primary = candidate(&[(1, 99.0, 1e-6), (2, 201.0, 0.3)], None, 0.5);
+        let mut primary = primary.reweighted(0.5, true);
+        primary.group.clear();
+        let supported = agreeing(
+            candidate(&[(1, 99.0, 1e-14), (2, 198.0, 1e-14)], Some(-0.01), 0.01),
+            1e-12,
+        );
+        let unsupported = agreeing(
+            candidate(&[(1, 101.0, 1e-22), (2, 202.0, 1e-22)], Some(0.01), 0.01),
+            1e-20,
+        );
+        let mut b = Best::default();
+        b.consider(primary, 0.5, o);
+        b.consider(supported, 0.01, o);
+        b.consider(unsupported, 0.01, o);
+        b.shown(o)
+    }
+
+    /// By default another band is evidence only: the strongest is shown and cannot call; with
+    /// `band_support` the supported band calls, even where an unsupported one is stronger.
+    #[test]
+    fn another_band_calls_only_with_band_support_and_support() {
+        let o = DiagnosisOptions::default();
+        let shown = best(&o).unwrap();
+        assert!(!shown.may_call);
+        assert_eq!(shown.verdict.slip, Some(0.01));
+        let with = DiagnosisOptions {
+            band_support: true,
+            ..o
+        };
+        let shown = best(&with).unwrap();
+        assert!(shown.may_call);
+        assert_eq!(shown.supported_by, Some(1));
+        assert_eq!(shown.verdict.slip, Some(-0.01));
+    }
 }

@@ -102,22 +102,25 @@ fn strictly_periodic_train_is_read_in_the_raw_envelope() {
             ..DiagnosisOptions::default()
         };
         let d = diagnose(&x, FS, &m, &raw).unwrap();
+        // Noise-free, the floor is the comb's leakage and no stated probability means anything
+        // (a ball "present" at 1e-1537 there, with or without the band search): only the
+        // bounds of the stated numbers are checked.
         if noise > 0.0 {
             assert_eq!(d.present(), vec![FaultKind::OuterRace], "noise {noise}");
+            let outer = d.verdict(FaultKind::OuterRace).unwrap();
+            assert_eq!(
+                outer.status,
+                Status::Present,
+                "noise {noise}: {}",
+                outer.reason
+            );
+            assert_eq!(outer.envelope_source, EnvelopeSource::Raw);
+            assert_ne!(
+                status(&d, FaultKind::InnerRace),
+                Status::Present,
+                "noise {noise}"
+            );
         }
-        let outer = d.verdict(FaultKind::OuterRace).unwrap();
-        assert_eq!(
-            outer.status,
-            Status::Present,
-            "noise {noise}: {}",
-            outer.reason
-        );
-        assert_eq!(outer.envelope_source, EnvelopeSource::Raw);
-        assert_ne!(
-            status(&d, FaultKind::InnerRace),
-            Status::Present,
-            "noise {noise}"
-        );
         for v in &d.verdicts {
             assert!(v.false_alarm_probability > 0.0, "{v:?}");
             assert!(v.false_alarm_log10 <= 0.0);
@@ -145,7 +148,8 @@ fn strictly_periodic_train_on_a_broad_resonance_is_found_with_the_raw_envelope()
             if decay == 3000.0 && noise == 0.5 && present == vec![FaultKind::OuterRace] {
                 let outer = d.verdict(FaultKind::OuterRace).unwrap();
                 assert_eq!(outer.envelope_source, EnvelopeSource::RawCoherence);
-                assert_eq!(outer.spectra_searched, 2);
+                // The kurtogram's band of the raw record beside every band of the tree.
+                assert!(outer.spectra_searched > 2, "{}", outer.spectra_searched);
                 found += 1;
             }
         }

@@ -191,7 +191,8 @@ fn speed_data<'py>(a: &SpeedArgs<'py>) -> PyResult<SpeedData<'py>> {
 ///     **options: fields of DiagnosisOptions: prewhiten ("cepstrum" | "none"), band
 ///         ("kurtogram" or (low_hz, high_hz)), envelope ("squared" | "plain"), harmonics,
 ///         sidebands, slip, slip_consistency, min_band_multiple, kurtogram_max_level,
-///         line_false_alarm, fault_false_alarm, min_harmonics, band_search, raw_envelope,
+///         line_false_alarm, fault_false_alarm, min_harmonics, band_search (default True),
+///         band_support, raw_envelope,
 ///         speed_tolerance (a constant speed known within this fraction: refined from the
 ///         record's shaft lines, or kept with the fault bands widened; the result then holds
 ///         "speed_estimate").

@@ -174,6 +174,7 @@ def diagnose(
     fault_false_alarm: float = ...,
     min_harmonics: int = ...,
     band_search: bool = ...,
+    band_support: bool = ...,
     raw_envelope: bool = ...,
     speed_tolerance: float = ...,
 ) -> Dict[str, Any]: ...
