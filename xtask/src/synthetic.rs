@@ -154,7 +154,69 @@ fn markdown(
     );
     calibration_section(&mut md, cal);
     power_section(&mut md, spec, cells);
+    verdicts_section(&mut md, records);
     md
+}
+
+/// The true fault's verdict on the faulted records, per class and SNR: present / absent /
+/// inconclusive, and the records with a wrong class present (issue 24: "absent" goal 0).
+fn verdicts_section(md: &mut String, records: &[ScoredRecord]) {
+    use bearing_diagnosis::Status;
+    let _ = writeln!(
+        md,
+        "## Verdicts on the faulted records
+"
+    );
+    let _ = writeln!(
+        md,
+        "The true fault's verdict per class and SNR (a faulted record called \"absent\" tells an \
+         engineer the bearing is fine: the goal is none).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| fault | SNR | records | present | absent | inconclusive | wrong class present |\n\
+         |---|---|---|---|---|---|---|"
+    );
+    let mut rows: Vec<(RecordFault, i64)> = records
+        .iter()
+        .filter(|r| r.entry.fault != RecordFault::Healthy)
+        .filter_map(|r| Some((r.entry.fault, r.entry.truth.as_ref()?.snr_db.round() as i64)))
+        .collect();
+    rows.sort_by_key(|&(f, snr)| (fault_name(f), snr));
+    rows.dedup();
+    let mut absent_total = 0;
+    for (fault, snr) in rows {
+        let of: Vec<&ScoredRecord> = records
+            .iter()
+            .filter(|r| {
+                r.entry.fault == fault
+                    && r.entry
+                        .truth
+                        .as_ref()
+                        .is_some_and(|t| t.snr_db.round() as i64 == snr)
+            })
+            .collect();
+        let status_of = |r: &ScoredRecord| {
+            let t = bearing_datasets::benchmark::truth_kind(r.entry.fault)?;
+            r.verdicts.iter().find(|v| v.fault == t).map(|v| v.status)
+        };
+        let count = |st: Status| of.iter().filter(|r| status_of(r) == Some(st)).count();
+        let absent = count(Status::Absent);
+        absent_total += absent;
+        let _ = writeln!(
+            md,
+            "| {} | {snr} dB | {} | {} | {absent} | {} | {} |",
+            fault_name(fault),
+            of.len(),
+            count(Status::Present),
+            count(Status::Inconclusive),
+            of.iter().filter(|r| r.wrong_class()).count()
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nFaulted records whose true fault is \"absent\": {absent_total}.\n"
+    );
 }
 
 fn calibration_section(md: &mut String, cal: &Calibration) {
@@ -168,7 +230,7 @@ fn calibration_rows(md: &mut String, cal: &Calibration) {
         writeln!(
         md,
         "{} healthy records, {} fault tests (outer race, inner race, ball; inconclusive verdicts \
-         state no probability and are not counted): **{} present**, where the stated threshold \
+         state no probability and are not counted, but for balls without lines): **{} present**, where the stated threshold \
          {:e} predicts {:.2} and the 95 % binomial quantile is {} — {}.\n",
         cal.records,
         cal.tests,

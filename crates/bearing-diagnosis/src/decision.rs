@@ -796,7 +796,11 @@ pub(crate) mod tests {
 
     /// A candidate of a 100 Hz family whose harmonics `lines` = (harmonic, measured Hz, p) sit in
     /// bands of 20 bins of 0.5 Hz, with slip `slip` and weight `weight`.
-    pub(crate) fn candidate(lines: &[(u32, f64, f64)], slip: Option<f64>, weight: f64) -> Candidate {
+    pub(crate) fn candidate(
+        lines: &[(u32, f64, f64)],
+        slip: Option<f64>,
+        weight: f64,
+    ) -> Candidate {
         let harmonics = lines
             .iter()
             .map(|&(h, f, p)| {

@@ -15,7 +15,7 @@
 //! | decision | [`diagnose`] | the stated test of [`decision`] |
 //! | speed roughly known | [`estimate_speed`] | with [`DiagnosisOptions::speed_tolerance`]: the shaft speed refined from the record's shaft lines within the tolerance, or the fault bands widened by it ([`speed_refine`]) |
 //! | speed that changes | [`diagnose_in_orders`] | the same chain on the order envelope spectrum ([`orders`]) |
-//! | band search (opt-in) | [`search`] | every family's test in every band of the kurtogram's tree and in the raw record's envelope, the stated probability corrected for the spectra searched; evidence, never a verdict by itself |
+//! | band search (default on) | [`search`] | every family's test in every band of the kurtogram's tree (and, opt-in, in the raw record's envelope coherence), the stated probability corrected for the spectra searched; evidence that keeps a fault from being called absent, a present verdict only with [`DiagnosisOptions::band_support`] |
 //!
 //! An **absent** verdict states its detection limit ([`DetectionLimit`]): the squared-envelope
 //! line amplitude, in the record's units squared and relative to its mean square, at which two
