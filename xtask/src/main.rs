@@ -76,15 +76,15 @@ enum Cmd {
         /// Worker threads (default: the available parallelism).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// Measured records: another band of the search may call a fault present where the
+        /// Another band of the search may call a fault present where the
         /// kurtogram's band supports it (`bearing diagnose --band-support`, alias
         /// `--band-search`).
         #[arg(long, alias = "band-search")]
         band_support: bool,
-        /// Measured records: the kurtogram's band alone (`bearing diagnose --no-band-search`).
+        /// The kurtogram's band alone (`bearing diagnose --no-band-search`).
         #[arg(long, conflicts_with = "band_support")]
         no_band_search: bool,
-        /// Measured records: also read the raw record's envelope coherence
+        /// Also read the raw record's envelope coherence
         /// (`bearing diagnose --raw-envelope`).
         #[arg(long)]
         raw_envelope: bool,
@@ -455,17 +455,27 @@ fn main() -> Result<()> {
             check,
             write_set,
             threads,
+            band_support,
+            no_band_search,
+            raw_envelope,
             ..
         } => {
             if !dirs.is_empty() {
                 bail!("--synthetic generates its records; it takes no --dir");
             }
+            let options = bearing_diagnosis::DiagnosisOptions {
+                band_search: !no_band_search,
+                band_support,
+                raw_envelope,
+                ..bearing_diagnosis::DiagnosisOptions::default()
+            };
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark-synthetic"));
             let args = synthetic::SyntheticArgs {
                 quick,
                 threads: default_threads(threads),
                 write_set,
                 measured_dirs: measured_healthy_dirs(&root),
+                options,
             };
             run_synthetic(&args, &out, check, t0)?;
         }

@@ -26,6 +26,9 @@ pub struct SyntheticArgs {
     /// Manifest directories whose healthy records are cut into 1 s segments for the measured
     /// calibration.
     pub measured_dirs: Vec<std::path::PathBuf>,
+    /// The diagnosis options (the defaults, or with the band search's calls or the raw
+    /// coherence switched on).
+    pub options: DiagnosisOptions,
 }
 
 /// Runs the synthetic benchmark and writes its report into `out`; returns whether the
@@ -36,7 +39,7 @@ pub fn run(args: &SyntheticArgs, out: &Path) -> Result<bool> {
     } else {
         SyntheticSpec::default()
     };
-    let options = DiagnosisOptions::default();
+    let options = args.options;
     let n = spec.n_cases();
     let bar = indicatif::ProgressBar::new(n as u64).with_style(
         indicatif::ProgressStyle::with_template(
