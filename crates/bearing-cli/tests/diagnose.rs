@@ -127,6 +127,47 @@ fn json_contract_healthy_record_has_no_fault_present() {
     assert!(v["band"]["high_hz"].as_f64().unwrap() < 24_000.0);
 }
 
+/// The band search's flags: on by default (every band of the kurtogram's tree, its calls off),
+/// `--no-band-search` reads one spectrum, `--band-support` (alias `--band-search`) lets a
+/// supported band call; the options in the JSON say which.
+#[test]
+fn band_search_flags_set_the_options_and_the_spectra_searched() {
+    let rec = excerpt("cwru_105_ir007_12k_de.npy");
+    let run = |extra: &[&str]| -> Value {
+        let mut args = diagnose_args(&rec, "12000", "1797");
+        args.extend(["--format", "json"]);
+        args.extend(extra);
+        serde_json::from_str(&ok(&args)).unwrap()
+    };
+    let searched = |v: &Value| {
+        verdict(v, "inner_race")["spectra_searched"]
+            .as_u64()
+            .unwrap()
+    };
+    let d = run(&[]);
+    assert_eq!(d["options"]["band_search"], true);
+    assert_eq!(d["options"]["band_support"], false);
+    assert!(searched(&d) > 1, "{}", searched(&d));
+    let one = run(&["--no-band-search"]);
+    assert_eq!(one["options"]["band_search"], false);
+    assert_eq!(searched(&one), 1);
+    // Half the budget at the kurtogram's band: the same lines, stated twice as likely.
+    let (p, p1) = (
+        verdict(&d, "inner_race")["false_alarm_log10"]
+            .as_f64()
+            .unwrap(),
+        verdict(&one, "inner_race")["false_alarm_log10"]
+            .as_f64()
+            .unwrap(),
+    );
+    assert!((p - p1 - 2f64.log10()).abs() < 1e-9, "{p} vs {p1}");
+    for flag in ["--band-support", "--band-search"] {
+        let v = run(&[flag]);
+        assert_eq!(v["options"]["band_support"], true, "{flag}");
+        assert_eq!(v["options"]["band_search"], true, "{flag}");
+    }
+}
+
 #[test]
 fn table_csv_and_ron_agree_with_the_json() {
     let rec = excerpt("cwru_105_ir007_12k_de.npy");
