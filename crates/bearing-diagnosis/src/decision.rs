@@ -23,7 +23,9 @@
 //!    the search band `h'·f_0'(1 ± slip)` of one of its harmonics), in which
 //!    case they are discounted and the test is repeated on what remains. Faults are accepted
 //!    strongest first.
-//! 5. **Absent** when at least `min_harmonics` harmonics are testable and none is detected, and,
+//! 5. **Absent** when at least `min_harmonics` harmonics are testable and none is detected, the
+//!    detection limit is below what any impulse train in the band could give
+//!    ([`DetectionLimit::train_fraction`] < 1), and,
 //!    for a pre-whitened squared envelope, the raw record's squared envelope spectrum of the same
 //!    band does not hold the family's lines as the options would call present there (the
 //!    pre-whitening removes a strictly periodic train and discrete lines alike: the record then
@@ -210,6 +212,15 @@ pub struct DetectionLimit {
     pub amplitude: f64,
     /// `amplitude` over the record's mean square (dimensionless).
     pub relative_to_mean_square: f64,
+    /// The smallest share of the band's envelope power (the mean of its squared envelope, μ) a
+    /// fault's impulse train must carry to give such lines: `amplitude / (2μ)`. The squared
+    /// envelope of a train is non-negative, so its Fourier coefficients are at most its mean,
+    /// and its one-sided line amplitudes at most twice the mean (reached by short impulses),
+    /// whatever noise is added (independent noise adds no periodic part); at 1 or above, no
+    /// fault in this band could have been called. `None` where the mean is not known (the order
+    /// domain).
+    #[serde(default)]
+    pub train_fraction: Option<f64>,
     /// Per testable harmonic: its number and the amplitude it would need alone.
     pub harmonics: Vec<(u32, f64)>,
 }

@@ -379,12 +379,13 @@ fn diagnose_analysed(
         EnvelopeKind::Plain => single_spectrum(&chain, x, &band, options)?,
     };
     let chosen = std::mem::take(&mut outcome.chosen);
-    let parts = Parts::of(
+    let mut parts = Parts::of(
         &outcome.primary,
         chosen,
         outcome.raw_primary.as_deref(),
         outcome.max_hz,
     );
+    parts.raw_envelope_mean = outcome.raw_envelope_mean;
     let verdicts = decide_with_limits(&chain, parts, &statistics, &band);
     drop(raw);
     let primary = outcome.primary;
@@ -449,6 +450,7 @@ fn searched_outcome(
             EnvelopeSource::Raw,
         )?;
         outcome.raw_primary = Some(raw_band.candidates);
+        outcome.raw_envelope_mean = raw_band.envelope_mean;
     }
     Ok(outcome)
 }
@@ -473,6 +475,7 @@ fn single_spectrum(
         chosen: primary.candidates.clone(),
         max_hz: primary.max_hz,
         raw_primary: None,
+        raw_envelope_mean: f64::NAN,
         primary,
         spectra: 1,
     })
@@ -485,6 +488,8 @@ struct Parts<'a> {
     max_hz: f64,
     resolution_hz: f64,
     bin_hz: f64,
+    /// The mean of the raw record's squared envelope in the primary band (NaN if not known).
+    raw_envelope_mean: f64,
 }
 
 impl<'a> Parts<'a> {
@@ -501,6 +506,7 @@ impl<'a> Parts<'a> {
             max_hz,
             resolution_hz: primary.spectrum.resolution_hz(),
             bin_hz: primary.spectrum.axis.bin_width_hz(),
+            raw_envelope_mean: f64::NAN,
         }
     }
 }
@@ -541,18 +547,50 @@ fn decide_with_limits(
             v.reason = reason;
             continue;
         }
-        v.detection_limit =
-            search::detection_limit(raw, band.band(), w, mean_square, chain.options);
+        let means = (mean_square, parts.raw_envelope_mean);
+        v.detection_limit = search::detection_limit(raw, band.band(), w, means, chain.options);
         if let Some(l) = &v.detection_limit {
-            v.reason.push_str(&format!(
-                "; the test would have called lines of {:.2e} (units²; {:.1e} of the record's mean \
-                 square) in the raw envelope of {:.0}–{:.0} Hz",
-                l.amplitude, l.relative_to_mean_square, l.band_hz[0], l.band_hz[1]
-            ));
+            v.reason.push_str(&limit_text(l));
+            if l.train_fraction.is_some_and(|f| f >= 1.0) {
+                v.status = Status::Inconclusive;
+                v.reason.push_str(
+                    ": more than any impulse train in this band can give, so the record could \
+                     not have shown the fault",
+                );
+            }
         }
     }
     ball_absence_not_concluded(&mut verdicts);
     verdicts
+}
+
+/// The detection limit as an absent verdict's reason states it.
+fn limit_text(l: &DetectionLimit) -> String {
+    let share = match l.train_fraction {
+        Some(f) => format!(
+            ", lines a fault's impulse train gives only if it carries at least {} of the band's \
+             envelope power",
+            percent(f)
+        ),
+        None => String::new(),
+    };
+    format!(
+        "; the test would have called lines of {:.2e} (units²; {:.1e} of the record's mean \
+         square) in the raw envelope of {:.0}–{:.0} Hz{share}",
+        l.amplitude, l.relative_to_mean_square, l.band_hz[0], l.band_hz[1]
+    )
+}
+
+/// A fraction as a percentage with two significant digits (at least 0.01 %).
+fn percent(f: f64) -> String {
+    let p = 100.0 * f;
+    if p >= 10.0 {
+        format!("{p:.0} %")
+    } else if p >= 1.0 {
+        format!("{p:.1} %")
+    } else {
+        format!("{:.2} %", p.max(0.01))
+    }
 }
 
 /// A ball the envelope finds no lines of is **inconclusive**, never absent: the detection limit

@@ -94,6 +94,9 @@ fn family_min_bandwidth_hz(
 /// One envelope spectrum of the search and what every family shows in it.
 pub(crate) struct Searched {
     pub spectrum: AmplitudeSpectrum,
+    /// The mean of the squared envelope the spectrum is taken of (units²; NaN where not known:
+    /// a spectrum given ready-made, or the dimensionless coherence).
+    pub envelope_mean: f64,
     pub known: Vec<KnownLine>,
     pub max_hz: f64,
     pub candidates: Vec<Candidate>,
@@ -105,6 +108,8 @@ pub(crate) struct Outcome {
     pub chosen: Vec<Candidate>,
     pub primary: Searched,
     pub raw_primary: Option<Vec<Candidate>>,
+    /// The mean of the raw record's squared envelope in the primary band (NaN if not read).
+    pub raw_envelope_mean: f64,
     pub max_hz: f64,
     pub spectra: usize,
 }
@@ -129,18 +134,23 @@ impl Chain<'_> {
         band: Band,
         source: EnvelopeSource,
     ) -> Result<Searched> {
-        let spectrum = match source {
-            EnvelopeSource::RawCoherence => analyzer
-                .band_envelope_coherence(record, &band)
-                .map_err(DiagnosisError::signal("envelope coherence"))?,
-            EnvelopeSource::Prewhitened | EnvelopeSource::Raw => {
+        let (spectrum, mean) = match source {
+            EnvelopeSource::RawCoherence => (
                 analyzer
+                    .band_envelope_coherence(record, &band)
+                    .map_err(DiagnosisError::signal("envelope coherence"))?,
+                f64::NAN,
+            ),
+            EnvelopeSource::Prewhitened | EnvelopeSource::Raw => {
+                let e = analyzer
                     .band_squared_envelope_spectrum(record, &band, Window::Hann)
-                    .map_err(DiagnosisError::signal("envelope spectrum"))?
-                    .spectrum
+                    .map_err(DiagnosisError::signal("envelope spectrum"))?;
+                (e.spectrum, e.envelope_mean)
             }
         };
-        Ok(self.evaluate_spectrum(spectrum, band, source))
+        let mut searched = self.evaluate_spectrum(spectrum, band, source);
+        searched.envelope_mean = mean;
+        Ok(searched)
     }
 
     /// The families' evidence in an envelope spectrum of `band`.
@@ -174,6 +184,7 @@ impl Chain<'_> {
         });
         Searched {
             spectrum,
+            envelope_mean: f64::NAN,
             known,
             max_hz,
             candidates,
@@ -196,6 +207,7 @@ impl Chain<'_> {
         let mut analyzer = SpectrumAnalyzer::new();
         let mut best: Vec<Best> = vec![Best::default(); self.families.len()];
         let (mut primary, mut raw_primary, mut max_hz) = (None, None, 0.0f64);
+        let mut raw_envelope_mean = f64::NAN;
         for (r, &(source, record)) in records.iter().enumerate() {
             // The raw record beside a pre-whitened one is read in the primary band only.
             let take = if r > 0 { 1 } else { bands.len() };
@@ -213,6 +225,9 @@ impl Chain<'_> {
                         cand.may_call |= i == 0 && source == EnvelopeSource::RawCoherence;
                         best[f].consider(cand, w, self.options);
                     }
+                }
+                if i == 0 && source == EnvelopeSource::Raw {
+                    raw_envelope_mean = searched.envelope_mean;
                 }
                 if is_primary {
                     primary = Some(searched);
@@ -239,6 +254,7 @@ impl Chain<'_> {
         Ok(Outcome {
             chosen,
             raw_primary,
+            raw_envelope_mean,
             primary,
             max_hz,
             spectra: spectra.iter().copied().max().unwrap_or(1),
@@ -360,7 +376,7 @@ pub(crate) fn detection_limit(
     raw: &Candidate,
     band: Band,
     weight: f64,
-    mean_square: f64,
+    (mean_square, envelope_mean): (f64, f64),
     o: &DiagnosisOptions,
 ) -> Option<DetectionLimit> {
     let tested: Vec<(u32, BandMetrics)> = raw
@@ -396,6 +412,7 @@ pub(crate) fn detection_limit(
         } else {
             f64::NAN
         },
+        train_fraction: (envelope_mean > 0.0).then(|| amplitude / (2.0 * envelope_mean)),
         harmonics,
     })
 }

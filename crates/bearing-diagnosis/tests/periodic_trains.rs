@@ -209,3 +209,62 @@ fn absent_states_its_detection_limit() {
         outer.reason
     );
 }
+
+/// The share of the band's envelope power an "absent" verdict states (`train_fraction`) rests
+/// on a bound: a train's squared envelope is non-negative, so its lines are at most twice its
+/// mean. Checked on the train itself: its first harmonic, read in the raw envelope of the
+/// diagnosis band, lies between 0.5 and 1 times twice the mean squared envelope of that band (a
+/// full-rate envelope, another code path), close to the bound for these short impulses; and a
+/// record of noise alone states a share in (0, 1) beside its "absent".
+#[test]
+fn an_absent_verdict_states_the_share_a_train_would_need() {
+    let (x, m) = train_with_decay(0.0, 0.0, 4, 3000.0);
+    let raw = DiagnosisOptions {
+        prewhiten: Prewhiten::None,
+        ..DiagnosisOptions::default()
+    };
+    let d = diagnose(&x, FS, &m, &raw).unwrap();
+    let outer = d.verdict(FaultKind::OuterRace).unwrap();
+    let line = outer.harmonics[0].line.metrics.unwrap().peak_amplitude;
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let env = bearing_signal::envelope_spectrum(
+        &centred,
+        FS,
+        &bearing_signal::EnvelopeOptions {
+            band: Some(bearing_signal::Band {
+                low_hz: outer.band_hz[0],
+                high_hz: outer.band_hz[1],
+            }),
+            squared: true,
+            window: bearing_signal::Window::Hann,
+            n_fft: None,
+        },
+    )
+    .unwrap();
+    let bound = 2.0 * env.envelope_mean;
+    assert!(line <= bound * (1.0 + 1e-6), "{line} > {bound}");
+    assert!(line >= 0.5 * bound, "{line} vs {bound}");
+    eprintln!(
+        "first harmonic {line:.3e} = {:.3} of the bound",
+        line / bound
+    );
+    let noise: Vec<f64> = (0..60_000)
+        .map(|i| bearing_kinematics::random::standard_normal(9, 3, i))
+        .collect();
+    let d = diagnose(&noise, FS, &m, &DiagnosisOptions::default()).unwrap();
+    let outer = d.verdict(FaultKind::OuterRace).unwrap();
+    assert_eq!(outer.status, Status::Absent, "{}", outer.reason);
+    let share = outer
+        .detection_limit
+        .as_ref()
+        .unwrap()
+        .train_fraction
+        .unwrap();
+    assert!(share > 0.0 && share < 1.0, "{share}");
+    assert!(
+        outer.reason.contains("of the band's envelope power"),
+        "{}",
+        outer.reason
+    );
+}
