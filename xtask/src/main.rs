@@ -463,12 +463,7 @@ fn main() -> Result<()> {
             if !dirs.is_empty() {
                 bail!("--synthetic generates its records; it takes no --dir");
             }
-            let options = bearing_diagnosis::DiagnosisOptions {
-                band_search: !no_band_search,
-                band_support,
-                raw_envelope,
-                ..bearing_diagnosis::DiagnosisOptions::default()
-            };
+            let options = diagnosis_options(!no_band_search, band_support, raw_envelope, 0.0);
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark-synthetic"));
             let args = synthetic::SyntheticArgs {
                 quick,
@@ -490,17 +485,28 @@ fn main() -> Result<()> {
             ..
         } => {
             let out = out.unwrap_or_else(|| root.join("target/diagnose-benchmark"));
-            let options = bearing_diagnosis::DiagnosisOptions {
-                band_search: !no_band_search,
-                band_support,
-                raw_envelope,
-                speed_tolerance,
-                ..bearing_diagnosis::DiagnosisOptions::default()
-            };
+            let options =
+                diagnosis_options(!no_band_search, band_support, raw_envelope, speed_tolerance);
             diagnose_benchmark(&root, dirs, &out, &options, speed_factor)?;
             println!("took {:.1} s", t0.elapsed().as_secs_f64());
         }
         Cmd::Bless { only, threads } => bless(&root, &only, threads, t0)?,
     }
     Ok(())
+}
+
+/// The diagnosis options of `diagnose-benchmark`'s flags (the defaults otherwise).
+fn diagnosis_options(
+    band_search: bool,
+    band_support: bool,
+    raw_envelope: bool,
+    speed_tolerance: f64,
+) -> bearing_diagnosis::DiagnosisOptions {
+    bearing_diagnosis::DiagnosisOptions {
+        band_search,
+        band_support,
+        raw_envelope,
+        speed_tolerance,
+        ..bearing_diagnosis::DiagnosisOptions::default()
+    }
 }

@@ -405,6 +405,30 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         "band     {:.1}-{:.1} Hz, chosen by {}{level}: {}\n",
         b.low_hz, b.high_hz, b.chosen_by, b.reason
     ));
+    s.push_str(&method_line(d, orders));
+    let rows = verdict_rows(d, orders);
+    s.push_str(&output::text_table(
+        &[
+            "fault",
+            "verdict",
+            if orders {
+                "nominal order"
+            } else {
+                "nominal Hz"
+            },
+            "line found",
+            "SNR dB",
+            "false alarm",
+            "why",
+        ],
+        &rows,
+        &[false, false, true, true, true, true, false],
+    ));
+    s
+}
+
+/// The table's method line: pre-whitening, envelope, what else is read, the stated test.
+fn method_line(d: &Diagnosis, orders: bool) -> String {
     // What the squared-envelope chain reads beside the pre-whitened record (lib.rs,
     // `searched_outcome`); the plain envelope and the order domain read one spectrum.
     let coherence = d.options.raw_envelope
@@ -415,7 +439,7 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         && d.options.envelope == EnvelopeKind::Squared
         && d.kurtogram.is_some()
         && !orders;
-    s.push_str(&format!(
+    format!(
         "method   pre-whitening {}, {} envelope spectrum (Hann){}{}; present needs {} agreeing \
          harmonics and a false-alarm probability <= {:.0e}\n\n",
         match d.options.prewhiten {
@@ -439,26 +463,7 @@ fn table_text_in(d: &Diagnosis, what: &str, machine: &Machine, orders: bool) -> 
         },
         d.options.min_harmonics,
         d.options.fault_false_alarm
-    ));
-    let rows = verdict_rows(d, orders);
-    s.push_str(&output::text_table(
-        &[
-            "fault",
-            "verdict",
-            if orders {
-                "nominal order"
-            } else {
-                "nominal Hz"
-            },
-            "line found",
-            "SNR dB",
-            "false alarm",
-            "why",
-        ],
-        &rows,
-        &[false, false, true, true, true, true, false],
-    ));
-    s
+    )
 }
 
 /// One table row per verdict.
