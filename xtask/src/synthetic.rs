@@ -165,11 +165,7 @@ fn markdown(
 /// inconclusive, and the records with a wrong class present (issue 24: "absent" goal 0).
 fn verdicts_section(md: &mut String, records: &[ScoredRecord]) {
     use bearing_diagnosis::Status;
-    let _ = writeln!(
-        md,
-        "## Verdicts on the faulted records
-"
-    );
+    let _ = writeln!(md, "## Verdicts on the faulted records\n");
     let _ = writeln!(
         md,
         "The true fault's verdict per class and SNR (a faulted record called \"absent\" tells an \
@@ -233,8 +229,8 @@ fn calibration_rows(md: &mut String, cal: &Calibration) {
         writeln!(
         md,
         "{} healthy records, {} fault tests (outer race, inner race, ball; inconclusive verdicts \
-         state no probability and are not counted, but for balls without lines): **{} present**, where the stated threshold \
-         {:e} predicts {:.2} and the 95 % binomial quantile is {} — {}.\n",
+         state no probability and are not counted, but for balls without lines): **{} present**, \
+         where the stated threshold {:e} predicts {:.2} and the 95 % binomial quantile is {} — {}.\n",
         cal.records,
         cal.tests,
         cal.present,

@@ -287,6 +287,13 @@ impl Candidate {
         })
     }
 
+    /// Whether its agreeing harmonics pass the stated test: at least `min_harmonics` of them,
+    /// false-alarm probability at most `fault_false_alarm` (before the cage and band rules).
+    pub(crate) fn confirms(&self, o: &DiagnosisOptions) -> bool {
+        self.group.len() >= o.min_harmonics as usize
+            && self.verdict.false_alarm_probability <= o.fault_false_alarm
+    }
+
     /// The smallest false-alarm probability of a single tested harmonic (1 if none).
     pub fn smallest_line_p(&self) -> f64 {
         smallest_tested_p(&self.verdict.harmonics)
@@ -728,6 +735,7 @@ fn finish(
 ) {
     summarise(c);
     let o = inp.options;
+    let confirmed = c.confirms(o);
     let v = &mut c.verdict;
     let m = c.group.len();
     let detected: Vec<u32> = v
@@ -742,8 +750,6 @@ fn finish(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let confirmed =
-        m >= o.min_harmonics as usize && v.false_alarm_probability <= o.fault_false_alarm;
     if confirmed && v.fault == FaultKind::Cage {
         v.status = Status::Inconclusive;
         v.reason = format!(
@@ -754,19 +760,19 @@ fn finish(
         );
     } else if confirmed && !c.may_call {
         v.status = Status::Inconclusive;
-        v.reason = match c.supported_by {
+        let why = match c.supported_by {
             Some(h) => format!(
-                "{}, but not in the kurtogram's band, which shows its harmonic {h} above the \
-                 noise at the same slip: another band calls a fault present only with \
-                 band_support (--band-support)",
-                agreement(v, m, inp.orders)
+                ", which shows its harmonic {h} above the noise at the same slip: another band \
+                 calls a fault present only with band_support (--band-support)"
             ),
-            None => format!(
-                "{}, but not in the kurtogram's band: the band search never calls a fault \
-                 present unless the kurtogram's band shows one of its harmonics at the same slip",
-                agreement(v, m, inp.orders)
-            ),
+            None => ": the band search never calls a fault present unless the kurtogram's band \
+                     shows one of its harmonics at the same slip"
+                .into(),
         };
+        v.reason = format!(
+            "{}, but not in the kurtogram's band{why}",
+            agreement(v, m, inp.orders)
+        );
     } else if confirmed {
         v.status = Status::Present;
         v.reason = agreement(v, m, inp.orders);

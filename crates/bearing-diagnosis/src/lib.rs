@@ -379,13 +379,11 @@ fn diagnose_analysed(
         EnvelopeKind::Plain => single_spectrum(&chain, x, &band, options)?,
     };
     let chosen = std::mem::take(&mut outcome.chosen);
-    let mut parts = Parts::of(
-        &outcome.primary,
-        chosen,
-        outcome.raw_primary.as_deref(),
-        outcome.max_hz,
-    );
-    parts.raw_envelope_mean = outcome.raw_envelope_mean;
+    let raw_primary = outcome
+        .raw_primary
+        .as_ref()
+        .map(|r| (r.candidates.as_slice(), r.envelope_mean));
+    let parts = Parts::of(&outcome.primary, chosen, raw_primary, outcome.max_hz);
     let verdicts = decide_with_limits(&chain, parts, &statistics, &band);
     drop(raw);
     let primary = outcome.primary;
@@ -449,8 +447,7 @@ fn searched_outcome(
             band.band(),
             EnvelopeSource::Raw,
         )?;
-        outcome.raw_primary = Some(raw_band.candidates);
-        outcome.raw_envelope_mean = raw_band.envelope_mean;
+        outcome.raw_primary = Some(raw_band.into());
     }
     Ok(outcome)
 }
@@ -475,7 +472,6 @@ fn single_spectrum(
         chosen: primary.candidates.clone(),
         max_hz: primary.max_hz,
         raw_primary: None,
-        raw_envelope_mean: f64::NAN,
         primary,
         spectra: 1,
     })
@@ -484,12 +480,12 @@ fn single_spectrum(
 /// What the cross-family decision reads of a search.
 struct Parts<'a> {
     chosen: Vec<decision::Candidate>,
-    raw_primary: Option<&'a [decision::Candidate]>,
+    /// The raw record's primary band: every family's evidence and its mean squared envelope
+    /// (units²; NaN where not known, as in the order domain).
+    raw_primary: Option<(&'a [decision::Candidate], f64)>,
     max_hz: f64,
     resolution_hz: f64,
     bin_hz: f64,
-    /// The mean of the raw record's squared envelope in the primary band (NaN if not known).
-    raw_envelope_mean: f64,
 }
 
 impl<'a> Parts<'a> {
@@ -497,7 +493,7 @@ impl<'a> Parts<'a> {
     fn of(
         primary: &search::Searched,
         chosen: Vec<decision::Candidate>,
-        raw_primary: Option<&'a [decision::Candidate]>,
+        raw_primary: Option<(&'a [decision::Candidate], f64)>,
         max_hz: f64,
     ) -> Self {
         Parts {
@@ -506,7 +502,6 @@ impl<'a> Parts<'a> {
             max_hz,
             resolution_hz: primary.spectrum.resolution_hz(),
             bin_hz: primary.spectrum.axis.bin_width_hz(),
-            raw_envelope_mean: f64::NAN,
         }
     }
 }
@@ -537,7 +532,8 @@ fn decide_with_limits(
         if v.status != Status::Absent {
             continue;
         }
-        let Some(raw) = parts.raw_primary.and_then(|r| r.get(i)) else {
+        let Some((raw, envelope_mean)) = parts.raw_primary.and_then(|(r, m)| Some((r.get(i)?, m)))
+        else {
             continue;
         };
         // The raw record's primary band at the primary spectrum's weight.
@@ -547,7 +543,7 @@ fn decide_with_limits(
             v.reason = reason;
             continue;
         }
-        let means = (mean_square, parts.raw_envelope_mean);
+        let means = (mean_square, envelope_mean);
         v.detection_limit = search::detection_limit(raw, band.band(), w, means, chain.options);
         if let Some(l) = &v.detection_limit {
             v.reason.push_str(&limit_text(l));

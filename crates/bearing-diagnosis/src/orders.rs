@@ -311,7 +311,8 @@ fn decide_in_orders(inp: DecideInputs<'_>) -> Result<Diagnosis> {
         .raw_spectrum
         .map(|r| chain.evaluate_spectrum(r, order_band, crate::EnvelopeSource::Raw));
     let chosen = primary.candidates.clone();
-    let raw_candidates = raw.as_ref().map(|r| r.candidates.as_slice());
+    // The order envelope's mean is not kept: no train share is stated in orders.
+    let raw_candidates = raw.as_ref().map(|r| (r.candidates.as_slice(), f64::NAN));
     let parts = crate::Parts::of(&primary, chosen, raw_candidates, primary.max_hz);
     let verdicts = crate::decide_with_limits(&chain, parts, &inp.statistics, &inp.band);
     let spectrum = primary.spectrum;

@@ -107,11 +107,25 @@ pub(crate) struct Searched {
 pub(crate) struct Outcome {
     pub chosen: Vec<Candidate>,
     pub primary: Searched,
-    pub raw_primary: Option<Vec<Candidate>>,
-    /// The mean of the raw record's squared envelope in the primary band (NaN if not read).
-    pub raw_envelope_mean: f64,
+    pub raw_primary: Option<RawPrimary>,
     pub max_hz: f64,
     pub spectra: usize,
+}
+
+/// The raw record's primary band: every family's evidence there and the mean of its squared
+/// envelope (units²), for the detection limits and the check of an "absent".
+pub(crate) struct RawPrimary {
+    pub candidates: Vec<Candidate>,
+    pub envelope_mean: f64,
+}
+
+impl From<Searched> for RawPrimary {
+    fn from(s: Searched) -> Self {
+        RawPrimary {
+            candidates: s.candidates,
+            envelope_mean: s.envelope_mean,
+        }
+    }
 }
 
 /// Everything one spectrum's evaluation reads.
@@ -207,7 +221,6 @@ impl Chain<'_> {
         let mut analyzer = SpectrumAnalyzer::new();
         let mut best: Vec<Best> = vec![Best::default(); self.families.len()];
         let (mut primary, mut raw_primary, mut max_hz) = (None, None, 0.0f64);
-        let mut raw_envelope_mean = f64::NAN;
         for (r, &(source, record)) in records.iter().enumerate() {
             // The raw record beside a pre-whitened one is read in the primary band only.
             let take = if r > 0 { 1 } else { bands.len() };
@@ -226,13 +239,10 @@ impl Chain<'_> {
                         best[f].consider(cand, w, self.options);
                     }
                 }
-                if i == 0 && source == EnvelopeSource::Raw {
-                    raw_envelope_mean = searched.envelope_mean;
-                }
                 if is_primary {
                     primary = Some(searched);
                 } else if i == 0 && source == EnvelopeSource::Raw {
-                    raw_primary = Some(searched.candidates);
+                    raw_primary = Some(RawPrimary::from(searched));
                 }
             }
         }
@@ -249,12 +259,14 @@ impl Chain<'_> {
             chosen.push(c);
         }
         if records.first().map(|r| r.0) == Some(EnvelopeSource::Raw) {
-            raw_primary = Some(primary.candidates.clone());
+            raw_primary = Some(RawPrimary {
+                candidates: primary.candidates.clone(),
+                envelope_mean: primary.envelope_mean,
+            });
         }
         Ok(Outcome {
             chosen,
             raw_primary,
-            raw_envelope_mean,
             primary,
             max_hz,
             spectra: spectra.iter().copied().max().unwrap_or(1),
@@ -300,12 +312,6 @@ struct Best {
     caller: Option<((f64, f64), Candidate)>,
 }
 
-/// Whether `c`'s agreeing harmonics pass the stated test (as the decision's "confirmed").
-fn confirms(c: &Candidate, o: &DiagnosisOptions) -> bool {
-    c.group.len() >= o.min_harmonics as usize
-        && c.verdict.false_alarm_probability <= o.fault_false_alarm
-}
-
 /// Keeps `cand` in `slot` when its key (stated log₁₀ probability, then weighted single-line
 /// probability) is smaller.
 fn keep_smaller(slot: &mut Option<((f64, f64), Candidate)>, key: (f64, f64), cand: &Candidate) {
@@ -338,7 +344,7 @@ impl Best {
             cand.may_call |= cand.supported_by.is_some() && o.band_support;
         }
         let key = (cand.verdict.false_alarm_log10, line);
-        if cand.may_call && confirms(&cand, o) {
+        if cand.may_call && cand.confirms(o) {
             keep_smaller(&mut self.caller, key, &cand);
         }
         keep_smaller(&mut self.other, key, &cand);
@@ -349,7 +355,7 @@ impl Best {
     /// than the primary's; else the primary one.
     fn shown(self, o: &DiagnosisOptions) -> Option<Candidate> {
         let primary = self.primary?;
-        if confirms(&primary, o) {
+        if primary.confirms(o) {
             return Some(primary);
         }
         if let Some((_, caller)) = self.caller {
