@@ -63,6 +63,8 @@ pub fn run(args: &SyntheticArgs, out: &Path) -> Result<bool> {
     let cal = Calibration::of(&records, &options);
     let cells = power_cells(&records);
     let mut md = markdown(&spec, &records, &cal, &cells, wall, args.threads);
+    let checks = bearing_datasets::closed_loop::absent_limit_checks(&spec, &records, &options)?;
+    limits_section(&mut md, &checks);
     measured_section(&mut md, &args.measured_dirs, &options)?;
     write(out, "report.md", &md)?;
     write(out, "report.html", &html(&md))?;
@@ -156,9 +158,105 @@ fn markdown(
         n as f64 / wall.max(1e-9),
     );
     calibration_section(&mut md, cal);
+    false_alarms_section(&mut md, records);
     power_section(&mut md, spec, cells);
     verdicts_section(&mut md, records);
     md
+}
+
+/// The stated detection limit of every "absent" verdict on a faulted record against the
+/// noise-free truth (issue 24, item 4: "absent" means something only if its limit is true).
+fn limits_section(md: &mut String, checks: &[bearing_datasets::closed_loop::LimitCheck]) {
+    let _ = writeln!(md, "## The detection limits of the \"absent\" verdicts\n");
+    if checks.is_empty() {
+        let _ = writeln!(md, "No faulted record is called \"absent\".\n");
+        return;
+    }
+    let honest = checks.iter().filter(|c| c.honest()).count();
+    let _ = writeln!(
+        md,
+        "Each faulted record called \"absent\" simulated again without its noise: its fault's \
+         lines in the band of the stated detection limit (raw squared envelope spectrum, the \
+         largest bin of each harmonic's fault band) against the line each harmonic would need \
+         alone to be called. A limit is honest when fewer harmonics than the test needs reach \
+         it: **{honest} of {}** are.\n",
+        checks.len()
+    );
+    let _ = writeln!(
+        md,
+        "| record | fault | SNR | harmonics: noise-free line / needed | reached | honest |\n\
+         |---|---|---|---|---|---|"
+    );
+    for c in checks {
+        let lines: Vec<String> = c
+            .harmonics
+            .iter()
+            .map(|(h, needed, clean)| format!("{h}: {:.2}", clean / needed))
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {} | {:?} | {:.0} dB | {} | {} of {} needed | {} |",
+            c.id,
+            c.fault,
+            c.snr_db,
+            lines.join(", "),
+            c.reached,
+            c.min_harmonics,
+            if c.honest() { "yes" } else { "**no**" }
+        );
+    }
+    let _ = writeln!(md);
+}
+
+/// Every healthy record with a fault called present, and the evidence that called it: a
+/// reviewer of the calibration reads its exceptions, not only their count.
+fn false_alarms_section(md: &mut String, records: &[ScoredRecord]) {
+    let alarms: Vec<(&ScoredRecord, &bearing_diagnosis::Verdict)> = records
+        .iter()
+        .filter(|r| r.entry.fault == RecordFault::Healthy)
+        .flat_map(|r| {
+            r.verdicts
+                .iter()
+                .filter(|v| v.status == bearing_diagnosis::Status::Present)
+                .map(move |v| (r, v))
+        })
+        .collect();
+    if alarms.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "Healthy records with a fault called present:\n\n\
+         | record | speed, rpm | SNR | fault | band, Hz | read in | slip | log10 P | detected lines (harmonic: log10 p) |\n\
+         |---|---|---|---|---|---|---|---|---|"
+    );
+    for (r, v) in alarms {
+        let lines: Vec<String> = v
+            .harmonics
+            .iter()
+            .filter(|h| h.line.detected)
+            .filter_map(|h| {
+                let p = h.line.metrics.as_ref()?.false_alarm_probability;
+                Some(format!("{}: {:.1}", h.line.harmonic, p.max(1e-300).log10()))
+            })
+            .collect();
+        let snr = r.entry.truth.as_ref().map_or(f64::NAN, |t| t.snr_db);
+        let _ = writeln!(
+            md,
+            "| {} | {:.1} | {snr:.0} dB | {:?} | {:.0}–{:.0} | {:?} | {} | {:.1} | {} |",
+            r.entry.id,
+            r.entry.shaft_speed_rpm,
+            v.fault,
+            v.band_hz[0],
+            v.band_hz[1],
+            v.envelope_source,
+            v.slip
+                .map_or("–".into(), |s| format!("{:+.2} %", 100.0 * s)),
+            v.false_alarm_log10,
+            lines.join(", ")
+        );
+    }
+    let _ = writeln!(md);
 }
 
 /// The true fault's verdict on the faulted records, per class and SNR: present / absent /

@@ -14,6 +14,11 @@
 //! * [`power_cells`]: per (fault, defect length, SNR) the fraction found present and the
 //!   fraction with a wrong class present; [`snr_for_power`] the SNR at which a (fault, length)
 //!   reaches a power (linear interpolation on the SNR grid).
+//! * [`absent_limit_checks`]: on every faulted record whose true fault is called "absent", the
+//!   stated detection limit against the truth — the fault's lines in the same record simulated
+//!   without its noise, read in the limit's band: an honest limit is one the noise-free fault
+//!   does not reach (at most `min_harmonics − 1` of its harmonics at the amplitude each would
+//!   need).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -117,6 +122,116 @@ pub fn score_case(
         entry: case.entry,
         verdicts: d.verdicts,
     })
+}
+
+/// The stated detection limit of an "absent" verdict against the noise-free truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitCheck {
+    /// The record's manifest id.
+    pub id: String,
+    /// The true fault.
+    pub fault: FaultKind,
+    /// The record's SNR, dB.
+    pub snr_db: f64,
+    /// Per harmonic of the limit: its number, the line amplitude it would need alone (units²),
+    /// and the noise-free record's line there (the largest bin of its fault band, units²).
+    pub harmonics: Vec<(u32, f64, f64)>,
+    /// Harmonics whose noise-free line reaches what it would need.
+    pub reached: usize,
+    /// The options' `min_harmonics`: a limit is contradicted when `reached` is at least this.
+    pub min_harmonics: usize,
+}
+
+impl LimitCheck {
+    /// Whether the noise-free fault stays below the stated limit.
+    pub fn honest(&self) -> bool {
+        self.reached < self.min_harmonics
+    }
+}
+
+/// [`LimitCheck`] of every faulted record of `records` (scored from `spec`) whose true fault is
+/// absent with a detection limit: the case simulated again without its noise (the same draws
+/// otherwise), its raw squared envelope spectrum in the limit's band (Hann window, as the
+/// diagnosis reads it), and per harmonic of the limit the largest bin of that harmonic's fault
+/// band.
+///
+/// # Errors
+/// A case that cannot be rebuilt or simulated, or a band outside the record.
+pub fn absent_limit_checks(
+    spec: &SyntheticSpec,
+    records: &[ScoredRecord],
+    options: &DiagnosisOptions,
+) -> Result<Vec<LimitCheck>, DatasetError> {
+    let mut out = Vec::new();
+    for r in records {
+        let (Some(kind), Some(truth)) = (truth_kind(r.entry.fault), r.entry.truth.as_ref()) else {
+            continue;
+        };
+        let Some(v) = r
+            .verdicts
+            .iter()
+            .find(|v| v.fault == kind && v.status == Status::Absent)
+        else {
+            continue;
+        };
+        let Some(limit) = &v.detection_limit else {
+            continue;
+        };
+        let mut case = spec.case(truth.case)?;
+        if let Some(m) = case.scenario.measurement.as_mut() {
+            m.noise = None;
+        }
+        let clean = synthesize(&case)?;
+        let harmonics =
+            noise_free_lines(&clean, &case.entry, v, limit).map_err(|e| DatasetError::Record {
+                id: bearing_io::excerpt(&r.entry.id),
+                problem: RecordProblem::Signal(e),
+            })?;
+        let reached = harmonics.iter().filter(|h| h.2 >= h.1).count();
+        out.push(LimitCheck {
+            id: r.entry.id.clone(),
+            fault: kind,
+            snr_db: truth.snr_db,
+            harmonics,
+            reached,
+            min_harmonics: options.min_harmonics as usize,
+        });
+    }
+    Ok(out)
+}
+
+/// Per harmonic of `limit`: (harmonic, amplitude needed, the noise-free record's largest bin in
+/// that harmonic's fault band of `v`).
+fn noise_free_lines(
+    clean: &[f64],
+    entry: &RecordEntry,
+    v: &Verdict,
+    limit: &bearing_diagnosis::DetectionLimit,
+) -> Result<Vec<(u32, f64, f64)>, bearing_signal::SignalError> {
+    let mean = clean.iter().sum::<f64>() / clean.len() as f64;
+    let x: Vec<f64> = clean.iter().map(|v| v - mean).collect();
+    let mut a = bearing_signal::SpectrumAnalyzer::new();
+    let spectrum = a.record_spectrum(&x, entry.sample_rate_hz)?;
+    let band = bearing_signal::Band {
+        low_hz: limit.band_hz[0],
+        high_hz: limit.band_hz[1],
+    };
+    let ses = a
+        .band_squared_envelope_spectrum(&spectrum, &band, bearing_signal::Window::Hann)?
+        .spectrum;
+    Ok(limit
+        .harmonics
+        .iter()
+        .filter_map(|&(h, needed)| {
+            let line = v
+                .harmonics
+                .iter()
+                .find(|e| e.line.harmonic == h)
+                .map(|e| e.line.band_hz)?;
+            let (_, peak) = ses.peak_in(line[0], line[1])?;
+            Some((h, needed, peak))
+        })
+        .collect())
 }
 
 /// The fault types a record is scored on (the cage has no seeded fault in the sets).

@@ -102,6 +102,9 @@ pub enum RecordProblem {
     /// The diagnosis refused the record.
     #[error(transparent)]
     Diagnosis(#[from] bearing_diagnosis::DiagnosisError),
+    /// A signal-processing step of a check refused the record.
+    #[error(transparent)]
+    Signal(#[from] bearing_signal::SignalError),
     /// A field of a synthetic set's spec is not valid.
     #[error("`{field}`: {message}")]
     Spec {

@@ -131,8 +131,9 @@ fn simulated_spalls_are_found_with_the_right_class() {
 /// impulse train, so by default they are not all found (28 of 36 when written; issue 24, item 3,
 /// not met), but a wrong class is never called, and a missed one is inconclusive, never "absent"
 /// (its raw envelope holds the train); with the raw record's envelope coherence read
-/// too (`raw_envelope`) 34 of 36 (the two missed: outer race, 10 dB), never a wrong class;
-/// without pre-whitening every one is found.
+/// too (`raw_envelope`: in the band where the raw record is most impulsive) all 36, never a
+/// wrong class (read in the kurtogram's band of the pre-whitened record, which no longer holds
+/// the train, it found 34); without pre-whitening every one is found.
 #[test]
 fn spalls_without_slip_never_give_a_wrong_class() {
     let records = spall_records((0.0, 0.0), &DiagnosisOptions::default());
@@ -167,16 +168,45 @@ fn spalls_without_slip_never_give_a_wrong_class() {
     let with = spall_verdicts((0.0, 0.0), &coherence);
     assert!(with.iter().all(|&(_, _, wrong)| !wrong), "{with:?}");
     let found_with = with.iter().filter(|r| r.1).count();
-    assert!(
-        found_with >= found && found_with >= 34,
-        "{found_with} of 36"
-    );
+    let missed_with: Vec<usize> = with.iter().filter(|r| !r.1).map(|r| r.0).collect();
+    eprintln!("no slip, raw envelope coherence: {found_with} of 36 found; missed {missed_with:?}");
+    assert_eq!(found_with, 36, "missed {missed_with:?}");
     let raw = DiagnosisOptions {
         prewhiten: bearing_diagnosis::Prewhiten::None,
         ..DiagnosisOptions::default()
     };
     let plain = spall_verdicts((0.0, 0.0), &raw);
     assert!(plain.iter().all(|&(_, f, wrong)| f && !wrong), "{plain:?}");
+}
+
+/// The raw record's envelope coherence tests phase locking, and a healthy bearing's own
+/// ball-pass vibration (its varying compliance, strictly periodic at BPFO) locks the phases of
+/// its lines too: on five of the 2000 healthy simulated records, all at 20 dB, it gives two or
+/// three BPFO harmonics in 1000–2000 Hz (here three of them, P = 3e-12 … 6e-18) and would call
+/// an outer-race fault, seven in all with the two whose band is mildly impulsive, where the
+/// calibration allows two. Their band, the most impulsive of the raw record, is not impulsive
+/// enough (its spectral kurtosis 0.7 to 2.6 null standard deviations from a Gaussian's, under
+/// 3.09), so the coherence may not call; the verdict is inconclusive and says why.
+#[test]
+fn a_smooth_periodic_vibration_at_bpfo_is_not_called_an_outer_race_fault() {
+    use bearing_diagnosis::{FaultKind, Status};
+    let spec = SyntheticSpec::default();
+    let o = DiagnosisOptions {
+        raw_envelope: true,
+        ..DiagnosisOptions::default()
+    };
+    for i in [1379, 1494, 1819] {
+        let r = bearing_datasets::closed_loop::score_case(&spec, i, &o).unwrap();
+        assert_eq!(r.entry.fault, RecordFault::Healthy);
+        let v = r
+            .verdicts
+            .iter()
+            .find(|v| v.fault == FaultKind::OuterRace)
+            .unwrap();
+        assert_eq!(v.status, Status::Inconclusive, "case {i}: {}", v.reason);
+        assert!(v.reason.contains("not impulsive"), "case {i}: {}", v.reason);
+        assert!(v.false_alarm_log10 < -11.0, "case {i}: {}", v.reason);
+    }
 }
 
 /// (case, true fault present, another fault present) of the 36 spall records at `slip`.

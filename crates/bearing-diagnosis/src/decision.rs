@@ -250,16 +250,21 @@ pub(crate) struct Candidate {
     /// [`crate::search`]); the stated probability is the spectrum's divided by it.
     pub weight: f64,
     /// Whether it is read in the primary spectrum (the kurtogram's band of the default record):
-    /// only there, and in the raw record's coherence in that band, can a fault be called present
+    /// only there, and in the raw record's coherence (in its most impulsive band, where that band
+    /// is impulsive), can a fault be called present
     /// (see [`crate::search`]).
     pub primary: bool,
     /// Whether it may call the fault present: the primary spectrum, the raw record's envelope
-    /// coherence in the primary band, or another band of the search whose agreeing harmonics the
+    /// coherence in an impulsive band, or another band of the search whose agreeing harmonics the
     /// primary spectrum supports ([`Candidate::supported_by`]).
     pub may_call: bool,
     /// For a candidate of another band of the search: the harmonic of the same family that the
     /// primary spectrum detects at the same slip, which lets it call the fault present.
     pub supported_by: Option<u32>,
+    /// For the raw record's envelope coherence: the z-score of the raw band's spectral
+    /// kurtosis ([`bearing_signal::BandKurtosis`]); it may call a fault present only above
+    /// [`crate::search::IMPULSIVE_BAND_Z`].
+    pub raw_kurtosis_z: Option<f64>,
     /// The options' `min_harmonics`: the agreeing set's sidebands count in the stated
     /// probability only from this size on (they strengthen a case the harmonics make).
     pub min_harmonics: usize,
@@ -382,6 +387,7 @@ fn evidence(inp: &Inputs<'_>, fam: &FaultFamily) -> Candidate {
         primary: true,
         may_call: true,
         supported_by: None,
+        raw_kurtosis_z: None,
         min_harmonics: inp.options.min_harmonics as usize,
     };
     summarise(&mut c);
@@ -758,6 +764,17 @@ fn finish(
              same rate, so the envelope alone cannot single out a cage fault",
             format_probability(v.false_alarm_log10)
         );
+    } else if confirmed && !c.may_call && v.envelope_source == EnvelopeSource::RawCoherence {
+        v.status = Status::Inconclusive;
+        v.reason = format!(
+            "{}, but that band of the raw record is not impulsive (its spectral kurtosis stands \
+             {:.1} standard deviations from a Gaussian's, under {}): a smooth periodic vibration \
+             (a healthy bearing's varying compliance, shaft lines) locks the phases of its lines \
+             too, and only an impulse train's coherence calls a fault present",
+            agreement(v, m, inp.orders),
+            c.raw_kurtosis_z.unwrap_or(f64::NAN),
+            crate::search::IMPULSIVE_BAND_Z
+        );
     } else if confirmed && !c.may_call {
         v.status = Status::Inconclusive;
         let why = match c.supported_by {
@@ -872,6 +889,7 @@ pub(crate) mod tests {
             primary: weight == 0.5,
             may_call: weight == 0.5,
             supported_by: None,
+            raw_kurtosis_z: None,
             min_harmonics: 2,
         }
     }

@@ -99,11 +99,14 @@ pub struct DiagnosisOptions {
     /// noise model (read so, it made 12 of 20 healthy-bearing verdicts of the training records
     /// inconclusive, with stated probabilities down to 1e-49 on a healthy channel); its coherence
     /// ([`bearing_signal::envelope_coherence`]: the squared envelope spectrum over its spread
-    /// under random phases) is not fooled by them. Default false: on the training records it
-    /// finds the simulated spalls on balls that do not slip (34 of 36 instead of 28) but calls
-    /// the inner race present on a ball-fault record (CWRU 223, B021, P = 6e-19: a phase-locked
-    /// BPFI comb with shaft sidebands that the benchmark counts as a wrong class) and makes 2
-    /// more healthy-bearing verdicts inconclusive.
+    /// under random phases) is not fooled by them. It is read in the band where the raw record
+    /// is most impulsive, and calls a fault present only where that band is impulsive
+    /// ([`crate::search::IMPULSIVE_BAND_Z`]: a healthy bearing's smooth ball-pass vibration locks
+    /// phases too). Default false: it finds all 36 simulated spalls on balls that do not slip
+    /// (28 without it) and holds its calibration on the simulated healthy records (2 present in
+    /// 5948 tests, bound 2), but on the training records it calls the outer race present on a
+    /// ball-fault record (CWRU 119, B007, P = 1.9e-17: two BPFO harmonics at +0.37 %, which the
+    /// benchmark counts as a wrong class).
     pub raw_envelope: bool,
     /// The given speed's tolerance, a fraction (0 to 0.2): with a speed only roughly known (a
     /// nameplate speed, an induction motor's slip) the shaft speed is refined from the record's

@@ -9,7 +9,9 @@
 //! spectrum of every candidate band — the cells of the fast kurtogram's 1/3-binary tree at
 //! levels ≥ 1 that hold neither DC nor Nyquist and are wide enough for the family's lines, the
 //! kurtogram's own band first — each read from the pre-whitened record and from the raw one
-//! ([`EnvelopeSource`]). All of them come from two spectra of the record
+//! ([`EnvelopeSource`]; the raw record's envelope coherence, opt-in, in one band: the one where
+//! the raw record is most impulsive, and it calls a fault present only where that band is
+//! impulsive, [`IMPULSIVE_BAND_Z`]). All of them come from two spectra of the record
 //! ([`bearing_signal::RecordSpectrum`], the decimated band envelopes of
 //! [`bearing_signal::band_envelope`]).
 //!
@@ -41,6 +43,15 @@ use crate::options::DiagnosisOptions;
 use bearing_signal::{
     AmplitudeSpectrum, Band, Kurtogram, RecordSpectrum, SpectrumAnalyzer, Window,
 };
+
+/// How many null standard deviations the raw band's spectral kurtosis must exceed before the
+/// raw record's envelope coherence may call a fault present: Φ⁻¹(1 − 10⁻³), the one-sided
+/// normal quantile at the default per-line threshold. The coherence tests phase locking, which
+/// an impulse train shows whether or not it slips, but so does any deterministic periodic
+/// vibration at a fault's period — a healthy bearing's varying compliance at the ball-pass
+/// frequency, shaft harmonics — whose band is not impulsive (a tone's kurtosis is −1); on the
+/// simulated healthy records such a comb at BPFO, read at 20 dB, was called an outer-race fault.
+pub const IMPULSIVE_BAND_Z: f64 = 3.09;
 
 /// The candidate bands, the primary (kurtogram's or fixed) band first: every kurtogram cell at
 /// level ≥ 1 holding neither DC nor Nyquist and at least `min_bw_hz` wide.
@@ -222,9 +233,19 @@ impl Chain<'_> {
         let mut best: Vec<Best> = vec![Best::default(); self.families.len()];
         let (mut primary, mut raw_primary, mut max_hz) = (None, None, 0.0f64);
         for (r, &(source, record)) in records.iter().enumerate() {
-            // The raw record beside a pre-whitened one is read in the primary band only.
-            let take = if r > 0 { 1 } else { bands.len() };
-            for (i, band) in bands.iter().enumerate().take(take) {
+            // The raw record beside a pre-whitened one is read in one band: its coherence in
+            // the band where it is most impulsive.
+            let mut raw_kurtosis_z = None;
+            let own: Vec<Band> = if r == 0 {
+                bands.to_vec()
+            } else if source == EnvelopeSource::RawCoherence {
+                let (band, k) = most_impulsive_band(&mut analyzer, record, bands, &min_bw)?;
+                raw_kurtosis_z = Some(k.z_score());
+                vec![band]
+            } else {
+                bands[..1].to_vec()
+            };
+            for (i, band) in own.iter().enumerate() {
                 let is_primary = r == 0 && i == 0;
                 if !min_bw.iter().any(|&w| eligible(w, band, i)) {
                     continue;
@@ -235,7 +256,9 @@ impl Chain<'_> {
                     if eligible(min_bw[f], band, i) {
                         let w = weight(is_primary, spectra[f]);
                         let mut cand = cand.clone().reweighted(w, is_primary);
-                        cand.may_call |= i == 0 && source == EnvelopeSource::RawCoherence;
+                        cand.raw_kurtosis_z = raw_kurtosis_z;
+                        cand.may_call |=
+                            i == 0 && raw_kurtosis_z.is_some_and(|z| z > IMPULSIVE_BAND_Z);
                         best[f].consider(cand, w, self.options);
                     }
                 }
@@ -272,6 +295,46 @@ impl Chain<'_> {
             spectra: spectra.iter().copied().max().unwrap_or(1),
         })
     }
+}
+
+/// The band of `bands` (primary first) in which the record of `spectrum` is most impulsive —
+/// the largest spectral kurtosis of its complex envelope ([`SpectrumAnalyzer::band_kurtosis`])
+/// among the primary band and the bands wide enough for every family's lines — and that
+/// kurtosis. The kurtogram chose the primary band in the pre-whitened record, from which a
+/// strictly periodic impulse train has been removed; this is the same choice, by impulsiveness
+/// before any fault line is read, in the raw record that still holds it.
+fn most_impulsive_band(
+    analyzer: &mut SpectrumAnalyzer,
+    spectrum: &RecordSpectrum,
+    bands: &[Band],
+    min_bw: &[f64],
+) -> Result<(Band, bearing_signal::BandKurtosis)> {
+    let widest_need = min_bw
+        .iter()
+        .copied()
+        .filter(|w| w.is_finite())
+        .fold(0.0, f64::max);
+    let mut best: Option<(Band, f64)> = None;
+    for (i, band) in bands.iter().enumerate() {
+        if !eligible(widest_need, band, i) {
+            continue;
+        }
+        let k = analyzer
+            .band_envelope_kurtosis(spectrum, band)
+            .map_err(DiagnosisError::signal("band kurtosis"))?;
+        if best.is_none_or(|(_, b)| k > b) {
+            best = Some((*band, k));
+        }
+    }
+    let (band, _) = best.ok_or_else(|| DiagnosisError::Band {
+        low_hz: bands.first().map_or(0.0, |b| b.low_hz),
+        high_hz: bands.first().map_or(0.0, |b| b.high_hz),
+        reason: "no band to search".into(),
+    })?;
+    let k = analyzer
+        .band_kurtosis(spectrum, &band)
+        .map_err(DiagnosisError::signal("band kurtosis"))?;
+    Ok((band, k))
 }
 
 /// Whether the `index`-th candidate band is searched for a family whose lines need `min_bw_hz`

@@ -100,7 +100,7 @@ impl SpectrumAnalyzer {
 
     /// `Σ_k a_{k+m} ā_k` for m = 0..=len/2 (the sequence `a` zero beyond its end; `len` at
     /// least twice its length, so nothing wraps): the DFT of `|ifft_len(a)|²` over len.
-    fn lag_products(
+    pub(crate) fn lag_products(
         &mut self,
         a: impl Iterator<Item = Complex64>,
         len: usize,

@@ -17,6 +17,13 @@
 //! level 0 the real signal's excess kurtosis `m4/m2² − 3`; the first `filter length − 1` samples of
 //! every band signal (filter transient) are skipped.
 //!
+//! **One band of a record** ([`SpectrumAnalyzer::band_kurtosis`]): the same kurtosis of the
+//! band's complex envelope, formed from the record's DFT bins in the band (exact, circular), with
+//! its spread under the Gaussian null: for a circular complex Gaussian band signal of normalised
+//! autocorrelation ρ, the delta method gives `Var K = 4 · mean_{i,j} |ρ_ij|⁴`, which by Parseval
+//! is `4 Σ_l W(l)² / (Σ_k P_k)⁴` with `P_k = |X_k|²` the band's bins and `W(l) = Σ_k P_k P_{k+l}`
+//! (`4/N` for N independent samples; the periodogram stands in for the spectrum).
+//!
 //! **STFT spectral kurtosis** (Antoni 2006, MSSP 20, 282–307): `SK(f) = ⟨|X(t,f)|⁴⟩/⟨|X(t,f)|²⟩² − 2`
 //! over Hann-windowed segments (`− 3` at the real DC and Nyquist bins), 0 for Gaussian noise.
 
@@ -395,7 +402,79 @@ pub struct SpectralKurtosis {
     pub sk: Vec<f64>,
 }
 
+/// The spectral kurtosis of one band of a record and its spread under the Gaussian null
+/// ([`SpectrumAnalyzer::band_kurtosis`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BandKurtosis {
+    /// `E|z|⁴ / (E|z|²)² − 2` of the band's complex envelope z: 0 for Gaussian noise, −1 for a
+    /// tone, about `1/duty` for a train of short bursts.
+    pub kurtosis: f64,
+    /// Its standard deviation for Gaussian noise of the band's spectrum (module docs).
+    pub null_std: f64,
+}
+
+impl BandKurtosis {
+    /// The kurtosis in units of its null spread (0 where the spread is not finite and positive).
+    pub fn z_score(&self) -> f64 {
+        if self.null_std.is_finite() && self.null_std > 0.0 {
+            self.kurtosis / self.null_std
+        } else {
+            0.0
+        }
+    }
+}
+
 impl SpectrumAnalyzer {
+    /// The kurtosis of the complex envelope of `band` of the record of `spectrum` and its null
+    /// spread (module docs). One inverse FFT of the band's length and one lag product of its
+    /// powers.
+    ///
+    /// # Errors
+    /// A band outside the record's range or holding no DFT bin.
+    pub fn band_kurtosis(
+        &mut self,
+        spectrum: &crate::RecordSpectrum,
+        band: &Band,
+    ) -> Result<BandKurtosis> {
+        let kurtosis = self.band_envelope_kurtosis(spectrum, band)?;
+        let (lo, hi) = self.band_bins(spectrum.samples, spectrum.sample_rate_hz, band)?;
+        let powers = &spectrum.bins[lo..=hi];
+        let total: f64 = powers.iter().map(|b| b.norm_sqr()).sum();
+        let len = crate::band_envelope::next_fast_len(2 * powers.len());
+        let w = self.lag_products(powers.iter().map(|b| b.norm_sqr().into()), len)?;
+        let width = powers.len().min(w.len());
+        let sum_w2 = w[0].re * w[0].re + 2.0 * w[1..width].iter().map(|l| l.re * l.re).sum::<f64>();
+        let null_std = 2.0 * sum_w2.sqrt() / (total * total);
+        Ok(BandKurtosis { kurtosis, null_std })
+    }
+
+    /// The kurtosis alone of [`Self::band_kurtosis`] (one inverse FFT of the band's length): to
+    /// rank bands by impulsiveness before the spread of the chosen one is computed.
+    ///
+    /// # Errors
+    /// A band outside the record's range or holding no DFT bin.
+    pub fn band_envelope_kurtosis(
+        &mut self,
+        spectrum: &crate::RecordSpectrum,
+        band: &Band,
+    ) -> Result<f64> {
+        let n = spectrum.samples;
+        let (lo, hi) = self.band_bins(n, spectrum.sample_rate_hz, band)?;
+        self.band_baseband(&spectrum.bins, n, (lo, hi), Window::Rectangular);
+        let mut z = std::mem::take(&mut self.complex_buf);
+        self.complex_inverse_in_place(&mut z);
+        let (mut m2, mut m4) = (0.0, 0.0);
+        for c in &z {
+            let p = c.norm_sqr();
+            m2 += p;
+            m4 += p * p;
+        }
+        let m = z.len() as f64;
+        self.complex_buf = z;
+        let (m2, m4) = (m2 / m, m4 / m);
+        Ok(if m2 > 0.0 { m4 / (m2 * m2) - 2.0 } else { 0.0 })
+    }
+
     /// STFT spectral kurtosis with Hann segments of `segment_len` and 75 % overlap.
     pub fn spectral_kurtosis(
         &mut self,

@@ -80,7 +80,8 @@ pub use error::{
 pub use filter::{bandpass_zero_phase, decimate, Biquad, Decimated, SosFilter, SosStream};
 pub use integrate::{band_limited, band_rms, Integration};
 pub use kurtogram::{
-    fast_kurtogram, kurtogram_levels, Kurtogram, KurtogramBand, KurtogramOptions, SpectralKurtosis,
+    fast_kurtogram, kurtogram_levels, BandKurtosis, Kurtogram, KurtogramBand, KurtogramOptions,
+    SpectralKurtosis,
 };
 pub use lines::{
     estimate_lines, interpolated_peak, least_squares_lines, peak_search_lines, same_line,

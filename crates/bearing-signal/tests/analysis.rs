@@ -1017,3 +1017,62 @@ fn memory_lean_forms_give_the_same_bits_as_the_caching_forms() {
         assert_eq!(bits(&w), bits(&v));
     }
 }
+
+/// The kurtosis of one band's complex envelope and its null spread: over 400 records of
+/// Gaussian noise, white and coloured by a resonance (whose correlated samples the spread must
+/// account for), the z-scores have mean 0 and standard deviation 1 within their sampling
+/// error; a tone in noise scores about −1 and a train of short bursts far above 0.
+#[test]
+fn band_kurtosis_is_calibrated_on_noise_and_tells_tones_from_impulses() {
+    let fs = 12_000.0;
+    let n = 12_000;
+    let band = Band {
+        low_hz: 2000.0,
+        high_hz: 4000.0,
+    };
+    let mut a = SpectrumAnalyzer::new();
+    let mut rng = Rng(7);
+    for resonance in [false, true] {
+        let zs: Vec<f64> = (0..400)
+            .map(|_| {
+                let mut x: Vec<f64> = (0..n).map(|_| rng.gauss()).collect();
+                if resonance {
+                    // A two-pole resonance at 3 kHz, ~100 Hz wide: strongly coloured band.
+                    let (r, w) = (0.975f64, 2.0 * PI * 3000.0 / fs);
+                    let (mut y1, mut y2) = (0.0, 0.0);
+                    for v in x.iter_mut() {
+                        let y = *v + 2.0 * r * w.cos() * y1 - r * r * y2;
+                        (y2, y1) = (y1, y);
+                        *v = y;
+                    }
+                }
+                let s = a.record_spectrum(&x, fs).unwrap();
+                a.band_kurtosis(&s, &band).unwrap().z_score()
+            })
+            .collect();
+        let mean = zs.iter().sum::<f64>() / zs.len() as f64;
+        let sd = (zs.iter().map(|z| (z - mean).powi(2)).sum::<f64>() / zs.len() as f64).sqrt();
+        eprintln!("resonance {resonance}: z mean {mean:.3}, sd {sd:.3}");
+        // Standard error of the mean 0.05, of the sd about 0.035.
+        assert!(mean.abs() < 0.2, "{mean}");
+        assert!((0.8..1.2).contains(&sd), "{sd}");
+    }
+    let tone: Vec<f64> = (0..n)
+        .map(|i| (2.0 * PI * 3000.0 * i as f64 / fs).sin() + 0.1 * rng.gauss())
+        .collect();
+    let s = a.record_spectrum(&tone, fs).unwrap();
+    let k = a.band_kurtosis(&s, &band).unwrap();
+    // (A line spectrum widens the Gaussian spread, so the z-score is only negative.)
+    assert!(k.kurtosis < -0.9 && k.z_score() < 0.0, "{k:?}");
+    // Bursts of 1 ms every 10 ms: duty 0.1, kurtosis about 1/duty − 2 for unit bursts.
+    let bursts: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let on = (t % 0.01) < 0.001;
+            f64::from(u8::from(on)) * (2.0 * PI * 3000.0 * t).sin() + 0.1 * rng.gauss()
+        })
+        .collect();
+    let s = a.record_spectrum(&bursts, fs).unwrap();
+    let k = a.band_kurtosis(&s, &band).unwrap();
+    assert!(k.kurtosis > 4.0 && k.z_score() > 10.0, "{k:?}");
+}
