@@ -177,21 +177,31 @@ fn limits_section(md: &mut String, checks: &[bearing_datasets::closed_loop::Limi
         md,
         "Each faulted record called \"absent\" simulated again without its noise: its fault's \
          lines in the band of the stated detection limit (raw squared envelope spectrum, the \
-         largest bin of each harmonic's fault band) against the line each harmonic would need \
-         alone to be called. A limit is honest when fewer harmonics than the test needs reach \
-         it: **{honest} of {}** are.\n",
+         largest bin of each harmonic's fault band) against the line at which each harmonic \
+         is called with probability {} (a line at the test's threshold is called only about \
+         half the time). A limit is honest when fewer harmonics than the test needs reach it: \
+         **{honest} of {}** are.\n",
+        bearing_diagnosis::search::DETECTION_PROBABILITY,
         checks.len()
     );
     let _ = writeln!(
         md,
-        "| record | fault | SNR | harmonics: noise-free line / needed | reached | honest |\n\
-         |---|---|---|---|---|---|"
+        "| record | fault | SNR | harmonics: noise-free line / threshold / called at {} | reached | honest |\n\
+         |---|---|---|---|---|---|",
+        bearing_diagnosis::search::DETECTION_PROBABILITY
     );
     for c in checks {
         let lines: Vec<String> = c
             .harmonics
             .iter()
-            .map(|(h, needed, clean)| format!("{h}: {:.2}", clean / needed))
+            .map(|l| {
+                format!(
+                    "{}: {:.2} / {:.2}",
+                    l.harmonic,
+                    l.noise_free / l.threshold,
+                    l.noise_free / l.detected
+                )
+            })
             .collect();
         let _ = writeln!(
             md,

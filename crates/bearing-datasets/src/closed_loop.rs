@@ -17,8 +17,8 @@
 //! * [`absent_limit_checks`]: on every faulted record whose true fault is called "absent", the
 //!   stated detection limit against the truth — the fault's lines in the same record simulated
 //!   without its noise, read in the limit's band: an honest limit is one the noise-free fault
-//!   does not reach (at most `min_harmonics − 1` of its harmonics at the amplitude each would
-//!   need).
+//!   does not reach (at most `min_harmonics − 1` of its harmonics at the amplitude at which
+//!   each is called with the detection probability).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -133,13 +133,26 @@ pub struct LimitCheck {
     pub fault: FaultKind,
     /// The record's SNR, dB.
     pub snr_db: f64,
-    /// Per harmonic of the limit: its number, the line amplitude it would need alone (units²),
-    /// and the noise-free record's line there (the largest bin of its fault band, units²).
-    pub harmonics: Vec<(u32, f64, f64)>,
-    /// Harmonics whose noise-free line reaches what it would need.
+    /// Per harmonic of the limit.
+    pub harmonics: Vec<LineCheck>,
+    /// Harmonics whose noise-free line reaches the amplitude at which it is called with the
+    /// detection probability ([`bearing_diagnosis::DetectionLimit::harmonics_detected`]).
     pub reached: usize,
     /// The options' `min_harmonics`: a limit is contradicted when `reached` is at least this.
     pub min_harmonics: usize,
+}
+
+/// One harmonic of a [`LimitCheck`] (amplitudes of the raw squared envelope spectrum, units²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineCheck {
+    /// The harmonic.
+    pub harmonic: u32,
+    /// The line at which it alone reaches the test's level (called about half the time).
+    pub threshold: f64,
+    /// The line at which it is called with the detection probability.
+    pub detected: f64,
+    /// The noise-free record's line there (the largest bin of its fault band).
+    pub noise_free: f64,
 }
 
 impl LimitCheck {
@@ -187,7 +200,10 @@ pub fn absent_limit_checks(
                 id: bearing_io::excerpt(&r.entry.id),
                 problem: RecordProblem::Signal(e),
             })?;
-        let reached = harmonics.iter().filter(|h| h.2 >= h.1).count();
+        let reached = harmonics
+            .iter()
+            .filter(|h| h.noise_free >= h.detected)
+            .count();
         out.push(LimitCheck {
             id: r.entry.id.clone(),
             fault: kind,
@@ -200,14 +216,14 @@ pub fn absent_limit_checks(
     Ok(out)
 }
 
-/// Per harmonic of `limit`: (harmonic, amplitude needed, the noise-free record's largest bin in
-/// that harmonic's fault band of `v`).
+/// Per harmonic of `limit`: its amplitudes and the noise-free record's largest bin in that
+/// harmonic's fault band of `v`.
 fn noise_free_lines(
     clean: &[f64],
     entry: &RecordEntry,
     v: &Verdict,
     limit: &bearing_diagnosis::DetectionLimit,
-) -> Result<Vec<(u32, f64, f64)>, bearing_signal::SignalError> {
+) -> Result<Vec<LineCheck>, bearing_signal::SignalError> {
     let mean = clean.iter().sum::<f64>() / clean.len() as f64;
     let x: Vec<f64> = clean.iter().map(|v| v - mean).collect();
     let mut a = bearing_signal::SpectrumAnalyzer::new();
@@ -222,14 +238,20 @@ fn noise_free_lines(
     Ok(limit
         .harmonics
         .iter()
-        .filter_map(|&(h, needed)| {
+        .zip(&limit.harmonics_detected)
+        .filter_map(|(&(harmonic, threshold), &(_, detected))| {
             let line = v
                 .harmonics
                 .iter()
-                .find(|e| e.line.harmonic == h)
+                .find(|e| e.line.harmonic == harmonic)
                 .map(|e| e.line.band_hz)?;
-            let (_, peak) = ses.peak_in(line[0], line[1])?;
-            Some((h, needed, peak))
+            let (_, noise_free) = ses.peak_in(line[0], line[1])?;
+            Some(LineCheck {
+                harmonic,
+                threshold,
+                detected,
+                noise_free,
+            })
         })
         .collect())
 }

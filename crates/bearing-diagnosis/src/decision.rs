@@ -223,6 +223,18 @@ pub struct DetectionLimit {
     pub train_fraction: Option<f64>,
     /// Per testable harmonic: its number and the amplitude it would need alone.
     pub harmonics: Vec<(u32, f64)>,
+    /// The line amplitude (units²) at which each harmonic is called with probability
+    /// [`crate::search::DETECTION_PROBABILITY`] in the noise of its band (a line of `amplitude`
+    /// is called only about half the time): the k-th smallest of `harmonics_detected`, as
+    /// `amplitude` is of `harmonics`. A fault whose `min_harmonics` harmonics reach it would have
+    /// been called with at least that probability per harmonic.
+    #[serde(default)]
+    pub amplitude_detected: f64,
+    /// Per testable harmonic: its number and the amplitude at which it is called with
+    /// [`crate::search::DETECTION_PROBABILITY`] (Rician law of a line in the band's noise,
+    /// [`crate::metrics::marcum_q1`]).
+    #[serde(default)]
+    pub harmonics_detected: Vec<(u32, f64)>,
 }
 
 /// Everything the decision reads.

@@ -572,8 +572,14 @@ fn limit_text(l: &DetectionLimit) -> String {
     };
     format!(
         "; the test would have called lines of {:.2e} (units²; {:.1e} of the record's mean \
-         square) in the raw envelope of {:.0}–{:.0} Hz{share}",
-        l.amplitude, l.relative_to_mean_square, l.band_hz[0], l.band_hz[1]
+         square) in the raw envelope of {:.0}–{:.0} Hz, and lines of {:.2e} with probability \
+         {}{share}",
+        l.amplitude,
+        l.relative_to_mean_square,
+        l.band_hz[0],
+        l.band_hz[1],
+        l.amplitude_detected,
+        search::DETECTION_PROBABILITY
     )
 }
 

@@ -133,6 +133,37 @@ pub fn bin_exceedance(power_ratio: f64, floor_bins: usize) -> f64 {
     log_p.exp()
 }
 
+/// Marcum's Q-function Q₁(a, b) = P(|a + Z| > b) for Z complex Gaussian with E|Z|² = 2: the
+/// probability that a line of amplitude a in noise of unit variance per component exceeds b
+/// (J. I. Marcum, IRE Trans. Inf. Theory 6 (1960) 59–267). Summed as the Poisson mixture of
+/// the noncentral χ² law with two degrees of freedom,
+/// `Q₁(a, b) = Σ_k Pois(k; a²/2) · P(Pois(b²/2) ≤ k)`, in logs (no underflow for large a, b).
+pub fn marcum_q1(a: f64, b: f64) -> f64 {
+    if !(a.is_finite() && b.is_finite()) || b <= 0.0 {
+        return 1.0;
+    }
+    let (lambda, mu) = (0.5 * a * a, 0.5 * b * b);
+    let k_max = (lambda + 12.0 * lambda.sqrt() + 40.0).ceil() as usize;
+    let log_pois = |mean: f64, k: usize, log_fact: f64| {
+        if mean > 0.0 {
+            -mean + k as f64 * mean.ln() - log_fact
+        } else if k == 0 {
+            0.0
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    let (mut log_fact, mut cdf_mu, mut q) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 0..=k_max {
+        if k > 0 {
+            log_fact += (k as f64).ln();
+        }
+        cdf_mu += log_pois(mu, k, log_fact).exp();
+        q += log_pois(lambda, k, log_fact).exp() * cdf_mu.min(1.0);
+    }
+    q.clamp(0.0, 1.0)
+}
+
 fn noise_floor_power(
     spectrum: &AmplitudeSpectrum,
     band: &FaultBand,
@@ -206,6 +237,42 @@ mod tests {
         }
         // The median treated as exact would state 2^-6 = 0.0156; the sample median gives more.
         assert!(bin_exceedance(6.0, l) > 1.2 * 2f64.powi(-6));
+    }
+
+    /// Q₁(0, b) is the Rayleigh tail e^{−b²/2} exactly; Q₁(a, b) against a Monte Carlo of
+    /// |a + Z| (200 000 trials, within 5 standard errors) on both sides of the median, and
+    /// Q₁(b, b) slightly above 1/2.
+    #[test]
+    fn marcum_q_is_the_tail_of_a_line_in_noise() {
+        for b in [0.5, 2.0, 5.0] {
+            let q = marcum_q1(0.0, b);
+            assert!((q / (-0.5 * b * b).exp() - 1.0).abs() < 1e-12, "{b}: {q}");
+        }
+        let trials = 200_000u64;
+        for (a, b) in [(3.0, 4.0), (5.0, 4.0), (6.0, 7.5)] {
+            let hits = (0..trials)
+                .filter(|&t| {
+                    let (u, v) = (uniform_open(5, t, 0), uniform_open(5, t, 1));
+                    let r = (-2.0 * u.ln()).sqrt();
+                    let (x, y) = (
+                        a + r * (std::f64::consts::TAU * v).cos(),
+                        r * (std::f64::consts::TAU * v).sin(),
+                    );
+                    x.hypot(y) > b
+                })
+                .count();
+            let p = marcum_q1(a, b);
+            let obs = hits as f64 / trials as f64;
+            let se = (p * (1.0 - p) / trials as f64).sqrt();
+            assert!(
+                (obs - p).abs() < 5.0 * se,
+                "Q({a}, {b}) = {p}, observed {obs}"
+            );
+        }
+        let half = marcum_q1(6.0, 6.0);
+        assert!(half > 0.5 && half < 0.6, "{half}");
+        let far = marcum_q1(40.0, 30.0);
+        assert!(far > 1.0 - 1e-9, "{far}");
     }
 
     #[test]

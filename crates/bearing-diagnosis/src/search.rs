@@ -462,18 +462,28 @@ pub(crate) fn detection_limit(
     let combos = decision::binomial_of(tested.len(), k);
     let p_star =
         ((o.fault_false_alarm * weight / combos).powf(1.0 / k as f64)).min(o.line_false_alarm);
-    let mut harmonics: Vec<(u32, f64)> = tested
+    let mut lines: Vec<(u32, f64, f64)> = tested
         .iter()
-        .filter_map(|(h, m)| Some((*h, line_amplitude_for(p_star, m)?)))
+        .filter_map(|(h, m)| {
+            let threshold = line_amplitude_for(p_star, m)?;
+            Some((*h, threshold, detected_amplitude(threshold, m)?))
+        })
         .collect();
-    if harmonics.len() < k {
+    if lines.len() < k {
         return None;
     }
-    let mut amps: Vec<f64> = harmonics.iter().map(|h| h.1).collect();
-    amps.sort_by(f64::total_cmp);
-    let amplitude = amps[k - 1];
-    harmonics.sort_by_key(|h| h.0);
+    lines.sort_by_key(|l| l.0);
+    let harmonics: Vec<(u32, f64)> = lines.iter().map(|l| (l.0, l.1)).collect();
+    let harmonics_detected: Vec<(u32, f64)> = lines.iter().map(|l| (l.0, l.2)).collect();
+    let kth_smallest = |list: &[(u32, f64)]| {
+        let mut amps: Vec<f64> = list.iter().map(|h| h.1).collect();
+        amps.sort_by(f64::total_cmp);
+        amps.get(k - 1).copied().unwrap_or(f64::NAN)
+    };
+    let amplitude = kth_smallest(&harmonics);
     Some(DetectionLimit {
+        amplitude_detected: kth_smallest(&harmonics_detected),
+        harmonics_detected,
         band_hz: [band.low_hz, band.high_hz],
         amplitude,
         relative_to_mean_square: if mean_square > 0.0 {
@@ -484,6 +494,32 @@ pub(crate) fn detection_limit(
         train_fraction: (envelope_mean > 0.0).then(|| amplitude / (2.0 * envelope_mean)),
         harmonics,
     })
+}
+
+/// The probability with which [`DetectionLimit::amplitude_detected`] is called per harmonic.
+pub const DETECTION_PROBABILITY: f64 = 0.9;
+
+/// The line amplitude called with [`DETECTION_PROBABILITY`] where a line of `threshold` reaches
+/// the test's level, in a band with `m`'s floor: the bin's power under noise is exponential with
+/// median `noise_floor²` (mean `noise_floor²/ln 2`), so a line A in it exceeds the threshold
+/// with probability Q₁(A/s, threshold/s), s = noise_floor/√(2 ln 2) the noise's spread per
+/// component ([`crate::metrics::marcum_q1`]); solved for A by bisection (Q₁ grows with A).
+fn detected_amplitude(threshold: f64, m: &BandMetrics) -> Option<f64> {
+    let s = m.noise_floor / (2.0 * std::f64::consts::LN_2).sqrt();
+    if !(s > 0.0 && threshold.is_finite()) {
+        return None;
+    }
+    let b = threshold / s;
+    let (mut lo, mut hi) = (b, b + 10.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if crate::metrics::marcum_q1(mid, b) < DETECTION_PROBABILITY {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(hi * s)
 }
 
 /// The peak amplitude at which a band with `m`'s floor and size reaches false-alarm

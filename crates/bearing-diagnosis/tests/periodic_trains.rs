@@ -268,3 +268,101 @@ fn an_absent_verdict_states_the_share_a_train_would_need() {
         outer.reason
     );
 }
+
+/// The detection limit an "absent" verdict states is the line the test calls. Over 24 seeds: 2 s
+/// of noise and a steady 3 kHz carrier (fixed band 2–4 kHz, no pre-whitening) is absent for the
+/// outer race, with its limit; the same record with the carrier's squared envelope modulated at
+/// BPFO and 2×BPFO so that those lines stand at the limit's per-harmonic `harmonics_detected`
+/// (called with probability 0.9 each, so both with about 0.81) is called present on at least 17
+/// seeds; at the per-harmonic threshold `harmonics` (each called a little over half the time)
+/// on 2 to 14; at half of it on at most 2. (The modulation's scale is
+/// read from the noise-free carrier's own squared envelope spectrum.)
+#[test]
+fn a_fault_at_the_stated_limit_is_called_with_the_stated_probability() {
+    let m = Machine::inner_rotating(Geometry::cwru_6205(), 1797.0);
+    let bpfo = m.frequencies().unwrap().bpfo_hz;
+    let options = DiagnosisOptions {
+        band: bearing_diagnosis::BandChoice::Fixed {
+            low_hz: 2000.0,
+            high_hz: 4000.0,
+        },
+        prewhiten: Prewhiten::None,
+        ..DiagnosisOptions::default()
+    };
+    let n = 24_000;
+    let carrier = |a: [f64; 2]| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / FS;
+                let tau = std::f64::consts::TAU;
+                let power =
+                    1.0 + a[0] * (tau * bpfo * t).cos() + a[1] * (tau * 2.0 * bpfo * t).cos();
+                power.sqrt() * (tau * 3000.0 * t).cos()
+            })
+            .collect()
+    };
+    // The squared envelope spectrum's line per unit of modulation depth, harmonics 1 and 2.
+    let mut a = bearing_signal::SpectrumAnalyzer::new();
+    let band = bearing_signal::Band {
+        low_hz: 2000.0,
+        high_hz: 4000.0,
+    };
+    let mut scale = [0.0; 2];
+    for (h, s) in scale.iter_mut().enumerate() {
+        let mut depth = [0.0; 2];
+        depth[h] = 0.1;
+        let spectrum = a.record_spectrum(&carrier(depth), FS).unwrap();
+        let ses = a
+            .band_squared_envelope_spectrum(&spectrum, &band, bearing_signal::Window::Hann)
+            .unwrap()
+            .spectrum;
+        let f = (h + 1) as f64 * bpfo;
+        *s = ses.peak_in(0.99 * f, 1.01 * f).unwrap().1 / 0.1;
+    }
+    let (mut at_detected, mut at_threshold, mut at_half, mut seeds) = (0, 0, 0, 0);
+    for seed in 1..=24u64 {
+        let noise: Vec<f64> = (0..n).map(|i| standard_normal(seed, 7, i as u64)).collect();
+        let with = |depth: [f64; 2]| -> Vec<f64> {
+            carrier(depth)
+                .iter()
+                .zip(&noise)
+                .map(|(c, w)| c + w)
+                .collect()
+        };
+        let d0 = diagnose(&with([0.0, 0.0]), FS, &m, &options).unwrap();
+        let outer = d0.verdict(FaultKind::OuterRace).unwrap();
+        assert_eq!(
+            outer.status,
+            Status::Absent,
+            "seed {seed}: {}",
+            outer.reason
+        );
+        let limit = outer.detection_limit.as_ref().unwrap();
+        let need = |list: &[(u32, f64)], h: u32| list.iter().find(|l| l.0 == h).unwrap().1;
+        let depth_for = |list: &[(u32, f64)], factor: f64| {
+            [
+                factor * need(list, 1) / scale[0],
+                factor * need(list, 2) / scale[1],
+            ]
+        };
+        let called = |depth: [f64; 2]| {
+            let d = diagnose(&with(depth), FS, &m, &options).unwrap();
+            status(&d, FaultKind::OuterRace) == Status::Present
+        };
+        at_detected += usize::from(called(depth_for(&limit.harmonics_detected, 1.0)));
+        at_threshold += usize::from(called(depth_for(&limit.harmonics, 1.0)));
+        at_half += usize::from(called(depth_for(&limit.harmonics, 0.5)));
+        seeds += 1;
+    }
+    eprintln!(
+        "at the 0.9 line: {at_detected} of {seeds}; at the threshold: {at_threshold}; at half \
+         the threshold: {at_half}"
+    );
+    assert!(at_detected >= 17, "{at_detected} of {seeds}");
+    // At the threshold each line is called a little over half the time: both about 0.3.
+    assert!(
+        (2..=14).contains(&at_threshold),
+        "{at_threshold} of {seeds}"
+    );
+    assert!(at_half <= 2, "{at_half} of {seeds}");
+}
