@@ -144,22 +144,26 @@ pub fn marcum_q1(a: f64, b: f64) -> f64 {
     }
     let (lambda, mu) = (0.5 * a * a, 0.5 * b * b);
     let k_max = (lambda + 12.0 * lambda.sqrt() + 40.0).ceil() as usize;
-    let log_pois = |mean: f64, k: usize, log_fact: f64| {
-        if mean > 0.0 {
-            -mean + k as f64 * mean.ln() - log_fact
+    // Poisson terms by their recurrence t_k = t_{k−1} · mean / k from t_0 = e^{−mean}; past
+    // e^{−700} (near the smallest normal f64) each term is taken in logs instead.
+    let term = |mean: f64, k: usize, prev: f64, log_fact: f64| {
+        if mean > 700.0 {
+            (-mean + k as f64 * mean.ln() - log_fact).exp()
         } else if k == 0 {
-            0.0
+            (-mean).exp()
         } else {
-            f64::NEG_INFINITY
+            prev * mean / k as f64
         }
     };
-    let (mut log_fact, mut cdf_mu, mut q) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut log_fact, mut p, mut r, mut cdf_mu, mut q) = (0.0f64, 0.0, 0.0, 0.0f64, 0.0f64);
     for k in 0..=k_max {
-        if k > 0 {
+        if k > 0 && (lambda > 700.0 || mu > 700.0) {
             log_fact += (k as f64).ln();
         }
-        cdf_mu += log_pois(mu, k, log_fact).exp();
-        q += log_pois(lambda, k, log_fact).exp() * cdf_mu.min(1.0);
+        p = term(lambda, k, p, log_fact);
+        r = term(mu, k, r, log_fact);
+        cdf_mu += r;
+        q += p * cdf_mu.min(1.0);
     }
     q.clamp(0.0, 1.0)
 }

@@ -511,7 +511,8 @@ fn detected_amplitude(threshold: f64, m: &BandMetrics) -> Option<f64> {
     }
     let b = threshold / s;
     let (mut lo, mut hi) = (b, b + 10.0);
-    for _ in 0..100 {
+    // 40 halvings of the bracket: 10 · 2⁻⁴⁰ ≈ 1e-11 of the noise's spread.
+    for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
         if crate::metrics::marcum_q1(mid, b) < DETECTION_PROBABILITY {
             lo = mid;
