@@ -382,9 +382,9 @@ pub struct DiagnoseArgs {
     /// kept and every fault band widens by the tolerance. The report states which.
     #[arg(long, value_name = "FRACTION", default_value_t = 0.0)]
     pub speed_tolerance: f64,
-    /// Also read the raw record's envelope coherence in the chosen band (finds an impulse train
-    /// that does not slip, which pre-whitening removes; may call a fault present, with half the
-    /// false-alarm budget).
+    /// Also read the raw record's envelope coherence, in the band where the raw record is most
+    /// impulsive (finds an impulse train that does not slip, which pre-whitening removes; may
+    /// call a fault present only where that band is impulsive, sharing the false-alarm budget).
     #[arg(long)]
     pub raw_envelope: bool,
     /// Output format.

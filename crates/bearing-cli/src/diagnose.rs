@@ -448,7 +448,7 @@ fn method_line(d: &Diagnosis, orders: bool) -> String {
         },
         envelope_name(d.options.envelope),
         if coherence {
-            ", beside the raw record's envelope coherence"
+            ", beside the raw record's envelope coherence in its most impulsive band"
         } else {
             ""
         },
