@@ -233,18 +233,8 @@ impl Chain<'_> {
         let mut best: Vec<Best> = vec![Best::default(); self.families.len()];
         let (mut primary, mut raw_primary, mut max_hz) = (None, None, 0.0f64);
         for (r, &(source, record)) in records.iter().enumerate() {
-            // The raw record beside a pre-whitened one is read in one band: its coherence in
-            // the band where it is most impulsive.
-            let mut raw_kurtosis_z = None;
-            let own: Vec<Band> = if r == 0 {
-                bands.to_vec()
-            } else if source == EnvelopeSource::RawCoherence {
-                let (band, k) = most_impulsive_band(&mut analyzer, record, bands, &min_bw)?;
-                raw_kurtosis_z = Some(k.z_score());
-                vec![band]
-            } else {
-                bands[..1].to_vec()
-            };
+            let (own, raw_kurtosis_z) =
+                bands_of_record(&mut analyzer, (r, source, record), bands, &min_bw)?;
             for (i, band) in own.iter().enumerate() {
                 let is_primary = r == 0 && i == 0;
                 if !min_bw.iter().any(|&w| eligible(w, band, i)) {
@@ -269,11 +259,7 @@ impl Chain<'_> {
                 }
             }
         }
-        let no_band = || DiagnosisError::Band {
-            low_hz: bands.first().map_or(0.0, |b| b.low_hz),
-            high_hz: bands.first().map_or(0.0, |b| b.high_hz),
-            reason: "no band to search".into(),
-        };
+        let no_band = || no_band_to_search(bands);
         let primary = primary.ok_or_else(no_band)?;
         let mut chosen = Vec::with_capacity(best.len());
         for (b, &m) in best.into_iter().zip(&spectra) {
@@ -294,6 +280,35 @@ impl Chain<'_> {
             max_hz,
             spectra: spectra.iter().copied().max().unwrap_or(1),
         })
+    }
+}
+
+/// The bands the `r`-th record of a search is read in, and for the raw record's coherence the
+/// z-score of its band's kurtosis: the default record (r = 0) in every band; the raw record
+/// beside a pre-whitened one in one band — its coherence where it is most impulsive, its plain
+/// squared envelope in the primary band.
+fn bands_of_record(
+    analyzer: &mut SpectrumAnalyzer,
+    (r, source, record): (usize, EnvelopeSource, &RecordSpectrum),
+    bands: &[Band],
+    min_bw: &[f64],
+) -> Result<(Vec<Band>, Option<f64>)> {
+    Ok(if r == 0 {
+        (bands.to_vec(), None)
+    } else if source == EnvelopeSource::RawCoherence {
+        let (band, k) = most_impulsive_band(analyzer, record, bands, min_bw)?;
+        (vec![band], Some(k.z_score()))
+    } else {
+        (bands[..1.min(bands.len())].to_vec(), None)
+    })
+}
+
+/// The error of a search with no band to read.
+fn no_band_to_search(bands: &[Band]) -> DiagnosisError {
+    DiagnosisError::Band {
+        low_hz: bands.first().map_or(0.0, |b| b.low_hz),
+        high_hz: bands.first().map_or(0.0, |b| b.high_hz),
+        reason: "no band to search".into(),
     }
 }
 
@@ -326,11 +341,7 @@ fn most_impulsive_band(
             best = Some((*band, k));
         }
     }
-    let (band, _) = best.ok_or_else(|| DiagnosisError::Band {
-        low_hz: bands.first().map_or(0.0, |b| b.low_hz),
-        high_hz: bands.first().map_or(0.0, |b| b.high_hz),
-        reason: "no band to search".into(),
-    })?;
+    let (band, _) = best.ok_or_else(|| no_band_to_search(bands))?;
     let k = analyzer
         .band_kurtosis(spectrum, &band)
         .map_err(DiagnosisError::signal("band kurtosis"))?;
