@@ -118,13 +118,21 @@ fn a_line_shared_by_two_faults_is_the_stronger_faults() {
 /// 0.021 in, simulated through the closed loop's measurement chain (a sensor resonance, shaft
 /// lines, a speed fluctuation of up to 1 %, rolling elements that slip by 1–2 %), in noise at
 /// 10 dB and at 0 dB (noise as strong as the signal), three records of 2 s per cell with their
-/// own seeds: each is found present with the right class, and no other class is. (At 1 s, one
+/// own seeds: each is found present with the right class, and no other class is, with the raw
+/// record's envelope coherence read too or not. (At 1 s, one
 /// 0.021 in inner-race record at 0 dB of the twelve is missed: the closed loop's power table puts
 /// that size's 90 % point at -0.5 dB for 1 s records.)
 #[test]
 fn simulated_spalls_are_found_with_the_right_class() {
     let found = spall_verdicts((0.01, 0.02), &DiagnosisOptions::default());
     assert!(found.iter().all(|&(_, f, wrong)| f && !wrong), "{found:?}");
+    // The raw record's envelope coherence read too changes none of them.
+    let coherence = DiagnosisOptions {
+        raw_envelope: true,
+        ..DiagnosisOptions::default()
+    };
+    let with = spall_verdicts((0.01, 0.02), &coherence);
+    assert!(with.iter().all(|&(_, f, wrong)| f && !wrong), "{with:?}");
 }
 
 /// The same spalls on balls that do not slip: cepstrum pre-whitening removes a strictly periodic
