@@ -210,7 +210,7 @@ fn limits_section(md: &mut String, checks: &[bearing_datasets::closed_loop::Limi
             c.fault,
             c.snr_db,
             lines.join(", "),
-            c.reached,
+            c.reached(),
             c.min_harmonics,
             if c.honest() { "yes" } else { "**no**" }
         );

@@ -135,10 +135,8 @@ pub struct LimitCheck {
     pub snr_db: f64,
     /// Per harmonic of the limit.
     pub harmonics: Vec<LineCheck>,
-    /// Harmonics whose noise-free line reaches the amplitude at which it is called with the
-    /// detection probability ([`bearing_diagnosis::DetectionLimit::harmonics_detected`]).
-    pub reached: usize,
-    /// The options' `min_harmonics`: a limit is contradicted when `reached` is at least this.
+    /// The options' `min_harmonics`: a limit is contradicted when [`LimitCheck::reached`] is
+    /// at least this.
     pub min_harmonics: usize,
 }
 
@@ -156,9 +154,17 @@ pub struct LineCheck {
 }
 
 impl LimitCheck {
+    /// Harmonics whose noise-free line reaches the amplitude at which it is called with the
+    /// detection probability ([`bearing_diagnosis::DetectionLimit::harmonics_detected`]).
+    pub fn reached(&self) -> usize {
+        self.harmonics
+            .iter()
+            .filter(|h| h.noise_free >= h.detected)
+            .count()
+    }
     /// Whether the noise-free fault stays below the stated limit.
     pub fn honest(&self) -> bool {
-        self.reached < self.min_harmonics
+        self.reached() < self.min_harmonics
     }
 }
 
@@ -194,22 +200,18 @@ pub fn absent_limit_checks(
         if let Some(m) = case.scenario.measurement.as_mut() {
             m.noise = None;
         }
-        let clean = synthesize(&case)?;
         let harmonics =
-            noise_free_lines(&clean, &case.entry, v, limit).map_err(|e| DatasetError::Record {
-                id: bearing_io::excerpt(&r.entry.id),
-                problem: RecordProblem::Signal(e),
+            noise_free_lines(synthesize(&case)?, &case.entry, v, limit).map_err(|problem| {
+                DatasetError::Record {
+                    id: bearing_io::excerpt(&r.entry.id),
+                    problem,
+                }
             })?;
-        let reached = harmonics
-            .iter()
-            .filter(|h| h.noise_free >= h.detected)
-            .count();
         out.push(LimitCheck {
             id: r.entry.id.clone(),
             fault: kind,
             snr_db: truth.snr_db,
             harmonics,
-            reached,
             min_harmonics: options.min_harmonics as usize,
         });
     }
@@ -217,17 +219,16 @@ pub fn absent_limit_checks(
 }
 
 /// Per harmonic of `limit`: its amplitudes and the noise-free record's largest bin in that
-/// harmonic's fault band of `v`.
+/// harmonic's fault band of `v` (the record prepared as the diagnosis prepares it).
 fn noise_free_lines(
-    clean: &[f64],
+    mut clean: Vec<f64>,
     entry: &RecordEntry,
     v: &Verdict,
     limit: &bearing_diagnosis::DetectionLimit,
-) -> Result<Vec<LineCheck>, bearing_signal::SignalError> {
-    let mean = clean.iter().sum::<f64>() / clean.len() as f64;
-    let x: Vec<f64> = clean.iter().map(|v| v - mean).collect();
+) -> Result<Vec<LineCheck>, RecordProblem> {
     let mut a = bearing_signal::SpectrumAnalyzer::new();
-    let spectrum = a.record_spectrum(&x, entry.sample_rate_hz)?;
+    bearing_diagnosis::preprocess_in_place(&mut clean, bearing_diagnosis::Prewhiten::None, &mut a)?;
+    let spectrum = a.record_spectrum(&clean, entry.sample_rate_hz)?;
     let band = bearing_signal::Band {
         low_hz: limit.band_hz[0],
         high_hz: limit.band_hz[1],

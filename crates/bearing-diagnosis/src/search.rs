@@ -247,8 +247,8 @@ impl Chain<'_> {
                         let w = weight(is_primary, spectra[f]);
                         let mut cand = cand.clone().reweighted(w, is_primary);
                         cand.raw_kurtosis_z = raw_kurtosis_z;
-                        cand.may_call |=
-                            i == 0 && raw_kurtosis_z.is_some_and(|z| z > IMPULSIVE_BAND_Z);
+                        // (Only the raw coherence's one band carries a kurtosis.)
+                        cand.may_call |= raw_kurtosis_z.is_some_and(|z| z > IMPULSIVE_BAND_Z);
                         best[f].consider(cand, w, self.options);
                     }
                 }
@@ -313,7 +313,8 @@ fn no_band_to_search(bands: &[Band]) -> DiagnosisError {
 }
 
 /// The band of `bands` (primary first) in which the record of `spectrum` is most impulsive —
-/// the largest spectral kurtosis of its complex envelope ([`SpectrumAnalyzer::band_kurtosis`])
+/// the largest spectral kurtosis of its complex envelope
+/// ([`SpectrumAnalyzer::band_envelope_kurtosis`])
 /// among the primary band and the bands wide enough for every family's lines — and that
 /// kurtosis. The kurtogram chose the primary band in the pre-whitened record, from which a
 /// strictly periodic impulse train has been removed; this is the same choice, by impulsiveness
@@ -341,11 +342,11 @@ fn most_impulsive_band(
             best = Some((*band, k));
         }
     }
-    let (band, _) = best.ok_or_else(|| no_band_to_search(bands))?;
-    let k = analyzer
-        .band_kurtosis(spectrum, &band)
+    let (band, kurtosis) = best.ok_or_else(|| no_band_to_search(bands))?;
+    let null_std = analyzer
+        .band_kurtosis_null_std(spectrum, &band)
         .map_err(DiagnosisError::signal("band kurtosis"))?;
-    Ok((band, k))
+    Ok((band, bearing_signal::BandKurtosis { kurtosis, null_std }))
 }
 
 /// Whether the `index`-th candidate band is searched for a family whose lines need `min_bw_hz`

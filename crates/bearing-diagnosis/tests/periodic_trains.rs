@@ -184,7 +184,8 @@ fn a_comb_of_unlocked_tones_is_not_a_fault() {
 }
 
 /// An absent verdict on a noise record states its detection limit, below a tenth of the
-/// record's mean square and named in its reason.
+/// record's mean square and named in its reason, and the share of the band's envelope power a
+/// train would need, in (0, 1).
 #[test]
 fn absent_states_its_detection_limit() {
     let (noise_only, m) = {
@@ -203,19 +204,19 @@ fn absent_states_its_detection_limit() {
         .expect("absent states its limit");
     assert!(limit.amplitude > 0.0 && limit.relative_to_mean_square > 0.0);
     assert!(limit.relative_to_mean_square < 0.1, "{limit:?}");
-    assert!(
-        outer.reason.contains("would have called"),
-        "{}",
-        outer.reason
-    );
+    let share = limit.train_fraction.unwrap();
+    assert!(share > 0.0 && share < 1.0, "{share}");
+    for named in ["would have called", "of the band's envelope power"] {
+        assert!(outer.reason.contains(named), "{}", outer.reason);
+    }
 }
 
 /// The share of the band's envelope power an "absent" verdict states (`train_fraction`) rests
 /// on a bound: a train's squared envelope is non-negative, so its lines are at most twice its
 /// mean. Checked on the train itself: its first harmonic, read in the raw envelope of the
 /// diagnosis band, lies between 0.5 and 1 times twice the mean squared envelope of that band (a
-/// full-rate envelope, another code path), close to the bound for these short impulses; and a
-/// record of noise alone states a share in (0, 1) beside its "absent".
+/// full-rate envelope, another code path), close to the bound for these short impulses (a
+/// noise record's share: `absent_states_its_detection_limit`).
 #[test]
 fn an_absent_verdict_states_the_share_a_train_would_need() {
     let (x, m) = train_with_decay(0.0, 0.0, 4, 3000.0);
@@ -248,24 +249,6 @@ fn an_absent_verdict_states_the_share_a_train_would_need() {
     eprintln!(
         "first harmonic {line:.3e} = {:.3} of the bound",
         line / bound
-    );
-    let noise: Vec<f64> = (0..60_000)
-        .map(|i| bearing_kinematics::random::standard_normal(9, 3, i))
-        .collect();
-    let d = diagnose(&noise, FS, &m, &DiagnosisOptions::default()).unwrap();
-    let outer = d.verdict(FaultKind::OuterRace).unwrap();
-    assert_eq!(outer.status, Status::Absent, "{}", outer.reason);
-    let share = outer
-        .detection_limit
-        .as_ref()
-        .unwrap()
-        .train_fraction
-        .unwrap();
-    assert!(share > 0.0 && share < 1.0, "{share}");
-    assert!(
-        outer.reason.contains("of the band's envelope power"),
-        "{}",
-        outer.reason
     );
 }
 

@@ -436,7 +436,22 @@ impl SpectrumAnalyzer {
         spectrum: &crate::RecordSpectrum,
         band: &Band,
     ) -> Result<BandKurtosis> {
-        let kurtosis = self.band_envelope_kurtosis(spectrum, band)?;
+        Ok(BandKurtosis {
+            kurtosis: self.band_envelope_kurtosis(spectrum, band)?,
+            null_std: self.band_kurtosis_null_std(spectrum, band)?,
+        })
+    }
+
+    /// The null spread alone of [`Self::band_kurtosis`] (one lag product of the band's powers):
+    /// `2 √(Σ_l W(l)²) / (Σ_k P_k)²`, module docs.
+    ///
+    /// # Errors
+    /// A band outside the record's range or holding no DFT bin.
+    pub fn band_kurtosis_null_std(
+        &mut self,
+        spectrum: &crate::RecordSpectrum,
+        band: &Band,
+    ) -> Result<f64> {
         let (lo, hi) = self.band_bins(spectrum.samples, spectrum.sample_rate_hz, band)?;
         let powers = &spectrum.bins[lo..=hi];
         let total: f64 = powers.iter().map(|b| b.norm_sqr()).sum();
@@ -444,12 +459,12 @@ impl SpectrumAnalyzer {
         let w = self.lag_products(powers.iter().map(|b| b.norm_sqr().into()), len)?;
         let width = powers.len().min(w.len());
         let sum_w2 = w[0].re * w[0].re + 2.0 * w[1..width].iter().map(|l| l.re * l.re).sum::<f64>();
-        let null_std = 2.0 * sum_w2.sqrt() / (total * total);
-        Ok(BandKurtosis { kurtosis, null_std })
+        Ok(2.0 * sum_w2.sqrt() / (total * total))
     }
 
     /// The kurtosis alone of [`Self::band_kurtosis`] (one inverse FFT of the band's length): to
-    /// rank bands by impulsiveness before the spread of the chosen one is computed.
+    /// rank bands by impulsiveness before the spread of the chosen one is computed
+    /// ([`Self::band_kurtosis_null_std`]).
     ///
     /// # Errors
     /// A band outside the record's range or holding no DFT bin.
